@@ -1,0 +1,1 @@
+"""wmr_pymoo: multi-objective trajectory planning of differential-drive mobile robots on pymoo."""

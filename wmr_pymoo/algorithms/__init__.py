@@ -1,0 +1,1 @@
+"""Optimization algorithms that plug into pymoo."""
