@@ -1,0 +1,170 @@
+"""Clearance between the robot's disc footprint and the obstacles through python-fcl.
+
+This is the only module that imports ``fcl``.  The robot is an ``fcl.Sphere`` of the footprint
+radius at z = 0 (see ``_fcl_object`` for the obstacles); all shapes are centred on z = 0 and the
+prisms are tall, so the 3-D signed distance equals the planar signed distance between the disc and
+the footprint (negative: penetration depth).
+
+Moving obstacles translate at constant velocity; instead of moving the obstacle, the robot is
+placed at its position relative to the obstacle's frame at t = 0: q = p(t) - v_obs t.
+
+For the population evaluation (``critical_clearance``) an exact NumPy broadphase
+(``geometry.py``) finds, for each trajectory and obstacle, the sample that decides the
+constraint, and fcl computes the clearance there: one fcl query per (trajectory, obstacle) pair
+instead of one per sample.
+"""
+from __future__ import annotations
+
+import fcl
+import numpy as np
+
+from .geometry import CircleObstacle
+from .meshes import PRISM_HEIGHT, prism
+
+
+def _rectangle_frame(vertices: np.ndarray):
+    """(width, height, centre, angle) if the polygon is a rectangle, else None."""
+    if len(vertices) != 4:
+        return None
+    e = np.roll(vertices, -1, axis=0) - vertices
+    lengths = np.linalg.norm(e, axis=1)
+    dots = np.abs(np.sum(e * np.roll(e, -1, axis=0), axis=1))
+    if np.any(dots > 1e-9 * lengths * np.roll(lengths, -1)):
+        return None
+    return lengths[0], lengths[1], vertices.mean(axis=0), np.arctan2(e[0, 1], e[0, 0])
+
+
+def _fcl_object(obstacle):
+    """fcl collision object of an obstacle at t = 0.
+
+    Discs are fcl spheres centred on z = 0 (sphere-sphere distance is exact and equals the planar
+    disc-disc distance), rectangles fcl boxes (exact sphere-box distance), other convex polygons
+    trimesh prisms as ``fcl.Convex`` (GJK, accurate to a few 1e-4 m).
+    """
+    if isinstance(obstacle, CircleObstacle):
+        return fcl.CollisionObject(fcl.Sphere(float(obstacle.radius)),
+                                   fcl.Transform(np.array([*obstacle.center, 0.0])))
+    rect = _rectangle_frame(obstacle.vertices)
+    if rect is not None:
+        w, h, c, a = rect
+        rot = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
+        return fcl.CollisionObject(fcl.Box(float(w), float(h), PRISM_HEIGHT), fcl.Transform(rot, np.array([*c, 0.0])))
+    verts, faces = prism(obstacle.vertices)
+    flat = np.hstack([np.full((len(faces), 1), 3), faces]).ravel()
+    return fcl.CollisionObject(fcl.Convex(verts, len(faces), flat), fcl.Transform())
+
+
+class ClearanceModel:
+    """fcl objects of a scene's obstacles and the robot, with batched clearance queries.
+
+    Parameters
+    ----------
+    obstacles : sequence of PolygonObstacle or CircleObstacle
+    robot_radius : float
+        Radius of the robot's disc footprint, m.
+    """
+
+    def __init__(self, obstacles, robot_radius: float):
+        self.obstacles = tuple(obstacles)
+        self.robot_radius = float(robot_radius)
+        self._build()
+
+    def _build(self) -> None:
+        self._objects = [_fcl_object(ob) for ob in self.obstacles]
+        self._robot = fcl.CollisionObject(fcl.Sphere(self.robot_radius), fcl.Transform())
+        self._unsigned = fcl.DistanceRequest()
+        self._signed = fcl.DistanceRequest(enable_signed_distance=True)
+        self._velocities = np.array([ob.velocity for ob in self.obstacles]).reshape(-1, 2)
+
+    # fcl objects are not picklable: rebuild them after unpickling (pymoo pickles problems for checkpoints)
+    def __getstate__(self):
+        return {"obstacles": self.obstacles, "robot_radius": self.robot_radius}
+
+    def __setstate__(self, state):
+        self.obstacles, self.robot_radius = state["obstacles"], state["robot_radius"]
+        self._build()
+
+    @property
+    def n_obstacles(self) -> int:
+        return len(self.obstacles)
+
+    @property
+    def obstacle_speeds(self) -> np.ndarray:
+        """|v| of each obstacle, shape (n_obs,), m/s."""
+        return np.linalg.norm(self._velocities, axis=1)
+
+    def _query(self, k: int, q: np.ndarray) -> float:
+        """Signed distance robot-obstacle k with the robot centre at q (obstacle frame at t = 0).
+
+        The unsigned query is exact for sphere-sphere and sphere-box; fcl answers -1 on contact,
+        and only then the signed (EPA) query gives the penetration depth.
+        """
+        self._robot.setTranslation(np.array([q[0], q[1], 0.0]))
+        d = fcl.distance(self._robot, self._objects[k], self._unsigned, fcl.DistanceResult())
+        if d < 0.0:
+            d = fcl.distance(self._robot, self._objects[k], self._signed, fcl.DistanceResult())
+        return float(d)
+
+    def clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Signed clearance from every point to every obstacle, one fcl query each.
+
+        Parameters
+        ----------
+        points : ndarray, shape (n, 2)
+            Robot centre, m.
+        times : ndarray, shape (n,)
+            Times of the points, s (moving obstacles are taken there).
+
+        Returns
+        -------
+        ndarray, shape (n, n_obs)
+            Distance between the footprint and each obstacle, m; negative when they overlap.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        times = np.asarray(times, dtype=float).reshape(-1)
+        out = np.empty((len(points), self.n_obstacles))
+        for k in range(self.n_obstacles):
+            rel = points - times[:, None] * self._velocities[k]
+            for i, q in enumerate(rel):
+                out[i, k] = self._query(k, q)
+        return out
+
+    def analytic_clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Same as ``clearance`` from the exact planar formulas (no fcl); shape (..., n_obs)."""
+        out = np.empty(points.shape[:-1] + (self.n_obstacles,))
+        for k, ob in enumerate(self.obstacles):
+            rel = points - times[..., None] * self._velocities[k]
+            out[..., k] = ob.signed_distance(rel) - self.robot_radius
+        return out
+
+    def critical_clearance(self, points: np.ndarray, times: np.ndarray, margin: np.ndarray) -> np.ndarray:
+        """Worst clearance shortfall of each trajectory against each obstacle.
+
+        Computes ``max_k (margin[k, j] - clearance(points[k], times[k])[j])`` for every trajectory,
+        the clearance at the maximizing sample coming from fcl.
+
+        Parameters
+        ----------
+        points : ndarray, shape (n_pop, n, 2)
+        times : ndarray, shape (n_pop, n)
+        margin : ndarray, shape (n_pop, n, n_obs)
+            Clearance each sample must keep (the inflation that makes the check hold in
+            continuous time), m.
+
+        Returns
+        -------
+        ndarray, shape (n_pop, n_obs)
+            Positive where the constraint is violated, m.
+        """
+        n_pop = points.shape[0]
+        out = np.empty((n_pop, self.n_obstacles))
+        if self.n_obstacles == 0:
+            return out
+        shortfall = margin - self.analytic_clearance(points, times)
+        idx = np.argmax(shortfall, axis=1)  # (n_pop, n_obs)
+        for i in range(n_pop):
+            for k in range(self.n_obstacles):
+                j = idx[i, k]
+                q = points[i, j] - times[i, j] * self._velocities[k]
+                out[i, k] = margin[i, j, k] - self._query(k, q)
+        return out

@@ -1,0 +1,155 @@
+"""Cubic NURBS curves in piecewise power form, evaluated for a whole population at once.
+
+A clamped NURBS of degree k with ``n_spans`` unit-length spans on u in [0, n_spans] has
+``n_spans + k`` control points.  On span s, every B-spline basis function is a polynomial in the
+local parameter xi = u - s in [0, 1]; the matrices ``M[s]`` of their power coefficients depend
+only on the knots, so they are computed once.  Then the weighted numerator A(u) = sum N_i w_i V_i
+and the denominator W(u) = sum N_i w_i are cubic polynomials per span, and the rational curve
+C = A / W and its derivatives follow from Leibniz' rule applied to A = W C.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.interpolate import BSpline, PPoly
+
+
+def clamped_uniform_knots(n_spans: int, degree: int = 3) -> np.ndarray:
+    """Knot vector [0]*(k+1) + [1, ..., n_spans-1] + [n_spans]*(k+1), shape (n_spans + 2k + 1,)."""
+    if n_spans < 1:
+        raise ValueError(f"n_spans must be >= 1, got {n_spans!r}")
+    inner = np.arange(1, n_spans, dtype=float)
+    return np.concatenate([np.zeros(degree + 1), inner, np.full(degree + 1, float(n_spans))])
+
+
+def span_power_matrices(n_spans: int, degree: int = 3) -> np.ndarray:
+    """Power-basis coefficients of every basis function on every span.
+
+    Returns
+    -------
+    M : ndarray, shape (n_spans, degree + 1, n_ctrl)
+        ``N_i(s + xi) = sum_p M[s, p, i] xi**p`` for xi in [0, 1].
+    """
+    knots = clamped_uniform_knots(n_spans, degree)
+    n_ctrl = n_spans + degree
+    M = np.zeros((n_spans, degree + 1, n_ctrl))
+    for i in range(n_ctrl):
+        c = np.zeros(n_ctrl)
+        c[i] = 1.0
+        pp = PPoly.from_spline(BSpline(knots, c, degree, extrapolate=False))
+        # keep the intervals of positive length: they start at 0, 1, ..., n_spans - 1
+        for s in range(n_spans):
+            j = np.flatnonzero((pp.x[:-1] == s) & (pp.x[1:] == s + 1))[0]
+            M[s, :, i] = pp.c[::-1, j]  # PPoly stores descending powers
+    return M
+
+
+@dataclass(frozen=True)
+class NurbsCurveFamily:
+    """Cubic NURBS with fixed knots and weights; control points vary per individual.
+
+    Parameters
+    ----------
+    n_spans : int
+        Number of segments (spans) of the curve; the paper uses four.
+    weights : array_like, shape (n_spans + 3,)
+        Positive weights of the control points.
+    """
+
+    n_spans: int
+    weights: tuple
+
+    def __post_init__(self) -> None:
+        w = np.asarray(self.weights, dtype=float)
+        if w.shape != (self.n_spans + 3,):
+            raise ValueError(f"path.weights: expected {self.n_spans + 3} weights for {self.n_spans} "
+                             f"segments, got {len(w)}")
+        if not np.all(np.isfinite(w)) or np.any(w <= 0):
+            raise ValueError(f"path.weights: weights must be positive and finite, got {list(w)}")
+
+    @property
+    def n_ctrl(self) -> int:
+        return self.n_spans + 3
+
+    @cached_property
+    def _w(self) -> np.ndarray:
+        return np.asarray(self.weights, dtype=float)
+
+    @cached_property
+    def _M(self) -> np.ndarray:
+        return span_power_matrices(self.n_spans)
+
+    @cached_property
+    def _den_coeffs(self) -> np.ndarray:
+        """Power coefficients of W on each span, shape (n_spans, 4)."""
+        return self._M @ self._w
+
+    def evaluate(self, ctrl: np.ndarray, xi: np.ndarray, order: int = 3) -> list[np.ndarray]:
+        """Curve and its u-derivatives at local parameters.
+
+        Parameters
+        ----------
+        ctrl : ndarray, shape (n_pop, n_ctrl, 2)
+            Control points in m.
+        xi : ndarray, shape (n_pop, n_spans, m)
+            Local parameter in [0, 1] of m samples on each span.
+        order : int
+            Highest derivative returned (0-3).
+
+        Returns
+        -------
+        list of ndarray, each shape (n_pop, n_spans, m, 2)
+            [C, C', C'', C'''][:order + 1], derivatives with respect to u (m per unit u).
+        """
+        num = np.einsum("spi,i,nid->nspd", self._M, self._w, ctrl)  # (n_pop, S, 4, 2)
+        den = self._den_coeffs  # (S, 4)
+        xi = np.clip(xi, 0.0, 1.0)
+        # power and derivative monomials: P[q][..., p] = d^q/dxi^q xi^p
+        one, zero = np.ones_like(xi), np.zeros_like(xi)
+        x2 = xi * xi
+        P = [np.stack([one, xi, x2, x2 * xi], axis=-1),
+             np.stack([zero, one, 2 * xi, 3 * x2], axis=-1),
+             np.stack([zero, zero, 2 * one, 6 * xi], axis=-1),
+             np.stack([zero, zero, zero, 6 * one], axis=-1)]
+        A = [np.einsum("nsmp,nspd->nsmd", P[q], num) for q in range(order + 1)]
+        W = [np.einsum("nsmp,sp->nsm", P[q], den)[..., None] for q in range(order + 1)]
+        C = [A[0] / W[0]]
+        if order >= 1:
+            C.append((A[1] - W[1] * C[0]) / W[0])
+        if order >= 2:
+            C.append((A[2] - 2 * W[1] * C[1] - W[2] * C[0]) / W[0])
+        if order >= 3:
+            C.append((A[3] - 3 * W[1] * C[2] - 3 * W[2] * C[1] - W[3] * C[0]) / W[0])
+        return C
+
+    def evaluate_at(self, ctrl: np.ndarray, u: np.ndarray, order: int = 3) -> list[np.ndarray]:
+        """Curve and derivatives of one curve at arbitrary parameters u in [0, n_spans].
+
+        Parameters
+        ----------
+        ctrl : ndarray, shape (n_ctrl, 2)
+        u : ndarray, shape (m,)
+
+        Returns
+        -------
+        list of ndarray, each shape (m, 2)
+        """
+        u = np.clip(np.asarray(u, dtype=float), 0.0, self.n_spans)
+        span = np.minimum(np.floor(u).astype(int), self.n_spans - 1)
+        xi = np.zeros((1, self.n_spans, u.size))
+        xi[0, span, np.arange(u.size)] = u - span
+        out = self.evaluate(ctrl[None], xi, order)
+        return [c[0, span, np.arange(u.size)] for c in out]
+
+
+def repeat_segment_weights(n_spans: int, pattern=(1.0, 2.0, 2.0, 1.0)) -> tuple:
+    """Weights of the ``n_spans + 3`` control points continuing the paper's per-segment pattern.
+
+    The pattern {1, 2, 2, 1} is laid along the control polygon sharing its end weights
+    (1, 2, 2, 1, 2, 2, 1, ...), so the first and the last segment see exactly {1, 2, 2, 1}.
+    """
+    body = [pattern[(i % 3)] for i in range(n_spans + 3)]
+    body[-1] = pattern[-1]
+    return tuple(float(w) for w in body)

@@ -1,0 +1,165 @@
+"""Robot parameters, limits, and the differential-drive kinematics and wheel-torque dynamics.
+
+All quantities are SI: m, s, kg, kg*m^2, N*m, rad.  The equations are those of Section 2.4-2.5 of
+Jeyaraj et al. (see ``docs/formulation.md``): eq. (7)-(11) for the kinematics along a path and
+eq. (19)-(20) for the torques of the right and left wheels.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+import math
+
+import numpy as np
+
+
+def _require_positive(owner: str, **values: float) -> None:
+    for key, value in values.items():
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            raise ValueError(f"{owner}.{key}: expected a number, got {value!r}")
+        if not math.isfinite(value) or value <= 0.0:
+            raise ValueError(f"{owner}.{key}: must be a positive finite number, got {value!r}")
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Physical parameters of a differential-drive robot (paper Table III, SI units).
+
+    Parameters
+    ----------
+    mass : float
+        Total mass m = m1 + 2 m2 in kg (Table III: 5 kg).
+    wheel_radius : float
+        Driving wheel radius r in m.  Table III prints "0.15 cm"; read as metres, which is what
+        reproduces the time scale of the paper's Tables IV-VIII.
+    half_track : float
+        Half the distance between the driving wheels, b, in m (Table III: 0.1 m between wheels).
+    inertia : float
+        Moment of inertia I_z of the platform about the vertical axis, kg*m^2 (Table III: 26).
+    tau_max : float
+        Torque limit of each wheel actuator, N*m (Table III: 1).
+    radius : float
+        Radius of the disc footprint used for clearance, m.  The default 0.16 m encloses the two
+        wheels: each wheel's contact patch spans +-r fore/aft at lateral offset +-b, so the farthest
+        wheel point is at sqrt(r^2 + b^2) = 0.158 m from the centre.
+    """
+
+    mass: float = 5.0
+    wheel_radius: float = 0.15
+    half_track: float = 0.05
+    inertia: float = 26.0
+    tau_max: float = 1.0
+    radius: float = 0.16
+
+    def __post_init__(self) -> None:
+        _require_positive("robot", **{f.name: getattr(self, f.name) for f in fields(self)})
+
+    @property
+    def k_linear(self) -> float:
+        """m r / 2: torque per unit linear acceleration, N*m/(m/s^2) (eq. 20)."""
+        return self.mass * self.wheel_radius / 2.0
+
+    @property
+    def k_angular(self) -> float:
+        """r I / (2 b): torque per unit angular acceleration, N*m/(rad/s^2) (eq. 20)."""
+        return self.wheel_radius * self.inertia / (2.0 * self.half_track)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Kinematic limits of the robot's centre point (SI).
+
+    Parameters
+    ----------
+    v_max : float
+        Largest speed |p'| in m/s.
+    a_max : float
+        Largest acceleration norm |p''| in m/s^2.
+    j_max : float
+        Largest jerk norm |p'''| in m/s^3.
+    """
+
+    v_max: float
+    a_max: float
+    j_max: float
+
+    def __post_init__(self) -> None:
+        _require_positive("limits", v_max=self.v_max, a_max=self.a_max, j_max=self.j_max)
+
+
+def wheel_torques(robot: RobotParams, vdot: np.ndarray, omegadot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Right and left wheel torques from eq. (19)-(20).
+
+    ``tau_r = (m r / 2) vdot + (r I / (2 b)) omegadot`` and
+    ``tau_l = (m r / 2) vdot - (r I / (2 b)) omegadot``.
+
+    Parameters
+    ----------
+    vdot, omegadot : ndarray
+        Linear (m/s^2) and angular (rad/s^2) accelerations, any broadcastable shape.
+
+    Returns
+    -------
+    tau_r, tau_l : ndarray
+        Torques in N*m, same shape as the broadcast inputs.
+    """
+    lin = robot.k_linear * vdot
+    ang = robot.k_angular * omegadot
+    return lin + ang, lin - ang
+
+
+@dataclass(frozen=True)
+class PathKinematics:
+    """Kinematic quantities of the robot moving along a path; every field has shape ``(..., n)``."""
+
+    theta: np.ndarray  # heading, rad (from the path tangent, defined at rest too)
+    v: np.ndarray  # speed, m/s
+    omega: np.ndarray  # angular velocity, rad/s
+    vdot: np.ndarray  # linear acceleration, m/s^2
+    omegadot: np.ndarray  # angular acceleration, rad/s^2
+    acc: np.ndarray  # |p''|, m/s^2
+    jerk: np.ndarray  # |p'''|, m/s^3
+
+
+def path_kinematics(d1: np.ndarray, d2: np.ndarray, d3: np.ndarray,
+                    s1: np.ndarray, s2: np.ndarray, s3: np.ndarray,
+                    q_floor: float = 1e-18) -> PathKinematics:
+    """Kinematics of a robot following a geometric path P(u) with time law u(t).
+
+    The position is p(t) = P(u(t)).  Instead of eq. (8)-(11), which divide by the speed and are
+    singular at rest, the heading and its derivatives are taken from the path tangent P'(u), which
+    is non-zero at rest: theta = atan2(P'_y, P'_x), dtheta/du = kappa_u = (P' x P'') / |P'|^2, so
+    omega = kappa_u u' and omegadot = kappa_u' u'^2 + kappa_u u''.  Likewise with s' = |P'|,
+    v = s' u' and vdot = s'' u'^2 + s' u'' where s'' = P'.P'' / |P'|.  These equal eq. (7)-(11)
+    wherever v > 0 (eq. (11) as printed has a typo; this is the exact derivative of eq. (10)).
+
+    Parameters
+    ----------
+    d1, d2, d3 : ndarray, shape (..., n, 2)
+        First, second and third derivatives of the path with respect to the parameter u (m).
+    s1, s2, s3 : ndarray, shape (..., n)
+        u'(t), u''(t), u'''(t) of the time law (1/s, 1/s^2, 1/s^3).
+    q_floor : float
+        Floor on |P'|^2 in m^2, so a degenerate path (a cusp from coincident control points) gives
+        large finite values, never NaN or inf.
+    """
+    x1, y1 = d1[..., 0], d1[..., 1]
+    x2, y2 = d2[..., 0], d2[..., 1]
+    x3, y3 = d3[..., 0], d3[..., 1]
+    q = np.maximum(x1 * x1 + y1 * y1, q_floor)
+    sp = np.sqrt(q)
+    dot12 = x1 * x2 + y1 * y2
+    cross12 = x1 * y2 - y1 * x2
+    cross13 = x1 * y3 - y1 * x3
+    kappa = cross12 / q
+    dkappa = cross13 / q - 2.0 * cross12 * dot12 / (q * q)
+    sdd = dot12 / sp
+    theta = np.arctan2(y1, x1)
+    v = sp * s1
+    vdot = sdd * s1 * s1 + sp * s2
+    omega = kappa * s1
+    omegadot = dkappa * s1 * s1 + kappa * s2
+    acc_vec = d2 * (s1 * s1)[..., None] + d1 * s2[..., None]
+    jerk_vec = d3 * (s1 ** 3)[..., None] + 3.0 * d2 * (s1 * s2)[..., None] + d1 * s3[..., None]
+    return PathKinematics(theta=theta, v=v, omega=omega, vdot=vdot, omegadot=omegadot,
+                          acc=np.hypot(acc_vec[..., 0], acc_vec[..., 1]),
+                          jerk=np.hypot(jerk_vec[..., 0], jerk_vec[..., 1]))

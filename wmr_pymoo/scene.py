@@ -1,0 +1,291 @@
+"""Scenes: robot, limits, workspace, start, (moving) goal and obstacles; TOML scenario files.
+
+A scenario file gives the workspace, start, goal, obstacles and their velocities in its
+``length_unit`` ("m", "cm" or "mm"; velocities in length_unit per second), and the robot, the
+limits and the timing in SI.  Everything is converted to SI here, at the boundary.  Validation
+errors are ``ScenarioError`` (a ``ValueError``) whose one-line message names the file, the key
+and the value.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from pathlib import Path
+import tomllib
+
+import numpy as np
+
+from .geometry import (CircleObstacle, PolygonObstacle, is_convex_ccw, polygon_area,
+                       rectangle_vertices)
+from .nurbs import repeat_segment_weights
+from .robot import Limits, RobotParams
+
+SCENARIO_DIR = Path(__file__).parent / "scenarios"
+UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be planned: the message names the file, the key and the value."""
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """Everything the planner needs to know about one application, in SI units.
+
+    Attributes
+    ----------
+    workspace : tuple (x_min, x_max, y_min, y_max)
+        Box that bounds the path's control points (so, by the convex-hull property, the path), m.
+    start, goal : ndarray, shape (2,)
+        Start position and goal position at t = 0, m.
+    goal_velocity : ndarray, shape (2,)
+        The goal moves at this velocity; the robot must reach goal + goal_velocity * T, m/s.
+    segments : int
+        Number of NURBS segments; each has one duration variable.
+    weights : tuple of float
+        Control-point weights, ``segments + 3`` of them.
+    duration_bounds : tuple (h_min, h_max)
+        Bounds of each segment's duration, s.
+    """
+
+    name: str
+    robot: RobotParams
+    limits: Limits
+    workspace: tuple
+    start: np.ndarray
+    goal: np.ndarray
+    goal_velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    obstacles: tuple = ()
+    segments: int = 4
+    weights: tuple = repeat_segment_weights(4)
+    duration_bounds: tuple = (0.5, 50.0)
+    description: str = ""
+    source: str = ""
+
+    def goal_at(self, T):
+        """Goal position at time(s) T, shape (..., 2)."""
+        return self.goal + np.asarray(T, dtype=float)[..., None] * self.goal_velocity
+
+    def to_json(self) -> dict:
+        """The ``scene.json`` schema (SI units)."""
+        obstacles = []
+        for ob in self.obstacles:
+            if ob.kind == "circle":
+                obstacles.append({"name": ob.name, "kind": "circle", "center": ob.center.tolist(),
+                                  "radius": float(ob.radius), "velocity": ob.velocity.tolist()})
+            else:
+                obstacles.append({"name": ob.name, "kind": "polygon", "vertices": ob.vertices.tolist(),
+                                  "velocity": ob.velocity.tolist()})
+        r = self.robot
+        return {"name": self.name,
+                "robot": {"mass": r.mass, "wheel_radius": r.wheel_radius, "half_track": r.half_track,
+                          "inertia": r.inertia, "tau_max": r.tau_max, "radius": r.radius},
+                "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max},
+                "start": self.start.tolist(), "goal": self.goal.tolist(),
+                "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles}
+
+
+def list_scenarios() -> list[str]:
+    """Names of the shipped scenarios."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def resolve_scenario(name_or_path) -> Path:
+    """Path of a shipped scenario name (``app1``) or of a scenario file."""
+    p = Path(name_or_path)
+    if p.suffix == "" and (SCENARIO_DIR / f"{p.name}.toml").exists() and not p.exists():
+        return SCENARIO_DIR / f"{p.name}.toml"
+    if not p.exists():
+        raise ScenarioError(f"{name_or_path}: no such scenario file or shipped scenario "
+                            f"(shipped: {', '.join(list_scenarios())})")
+    return p
+
+
+def load_scenario(name_or_path) -> Scene:
+    """Load and validate a scenario by shipped name or path; raises ``ScenarioError``."""
+    path = resolve_scenario(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read: {exc}") from None
+    return _Parser(path, data).scene()
+
+
+class _Parser:
+    def __init__(self, path: Path, data: dict):
+        self.path, self.data = path, data
+
+    def fail(self, key: str, msg: str, value) -> None:
+        raise ScenarioError(f"{self.path}: {key}: {msg} (got {value!r})")
+
+    def get(self, table: dict, key: str, where: str, default=None, required=True):
+        if key not in table:
+            if required:
+                raise ScenarioError(f"{self.path}: {where}{key}: missing required key")
+            return default
+        return table[key]
+
+    def number(self, value, key: str, positive=False, nonneg=False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, "expected a number", value)
+        if not math.isfinite(value):
+            self.fail(key, "must be finite", value)
+        if positive and value <= 0:
+            self.fail(key, "must be positive", value)
+        if nonneg and value < 0:
+            self.fail(key, "must be non-negative", value)
+        return float(value)
+
+    def vector(self, value, key: str, n=2) -> np.ndarray:
+        if not isinstance(value, list) or len(value) != n:
+            self.fail(key, f"expected a list of {n} numbers", value)
+        return np.array([self.number(v, f"{key}[{i}]") for i, v in enumerate(value)])
+
+    def table(self, key: str, required=True) -> dict:
+        value = self.data.get(key, None)
+        if value is None:
+            if required:
+                raise ScenarioError(f"{self.path}: {key}: missing required table")
+            return {}
+        if not isinstance(value, dict):
+            self.fail(key, "expected a table", value)
+        return value
+
+    def scene(self) -> Scene:
+        d = self.data
+        name = self.get(d, "name", "", default=self.path.stem, required=False)
+        if not isinstance(name, str) or not name:
+            self.fail("name", "expected a non-empty string", name)
+        unit_name = self.get(d, "length_unit", "", default="m", required=False)
+        if unit_name not in UNITS:
+            self.fail("length_unit", f"expected one of {sorted(UNITS)}", unit_name)
+        unit = UNITS[unit_name]
+
+        rob = self.table("robot", required=False)
+        known = {"mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius"}
+        for key in rob:
+            if key not in known:
+                self.fail(f"robot.{key}", f"unknown key, expected one of {sorted(known)}", rob[key])
+        robot = RobotParams(**{k: self.number(v, f"robot.{k}", positive=True) for k, v in rob.items()})
+
+        lim = self.table("limits")
+        limits = Limits(**{k: self.number(self.get(lim, k, "limits."), f"limits.{k}", positive=True)
+                           for k in ("v_max", "a_max", "j_max")})
+
+        ws = self.table("workspace")
+        xs = self.vector(self.get(ws, "x", "workspace."), "workspace.x") * unit
+        ys = self.vector(self.get(ws, "y", "workspace."), "workspace.y") * unit
+        if xs[1] <= xs[0]:
+            self.fail("workspace.x", "expected [min, max] with min < max", ws["x"])
+        if ys[1] <= ys[0]:
+            self.fail("workspace.y", "expected [min, max] with min < max", ws["y"])
+        workspace = (xs[0], xs[1], ys[0], ys[1])
+
+        start = self.vector(self.get(d, "start", ""), "start") * unit
+        goal = self.vector(self.get(d, "goal", ""), "goal") * unit
+        goal_velocity = self.vector(self.get(d, "goal_velocity", "", [0.0, 0.0], False), "goal_velocity") * unit
+
+        path = self.table("path", required=False)
+        segments = self.get(path, "segments", "path.", 4, False)
+        if isinstance(segments, bool) or not isinstance(segments, int) or segments < 1:
+            self.fail("path.segments", "expected a positive integer", segments)
+        weights = self.get(path, "weights", "path.", None, False)
+        if weights is None:
+            weights = repeat_segment_weights(segments)
+        else:
+            if not isinstance(weights, list) or len(weights) != segments + 3:
+                self.fail("path.weights", f"expected a list of {segments + 3} weights (segments + 3)", weights)
+            weights = tuple(self.number(w, f"path.weights[{i}]", positive=True) for i, w in enumerate(weights))
+
+        timing = self.table("timing")
+        db = self.vector(self.get(timing, "segment_duration", "timing."), "timing.segment_duration")
+        if db[0] <= 0 or db[1] <= db[0]:
+            self.fail("timing.segment_duration", "expected [min, max] with 0 < min < max (s)",
+                      timing["segment_duration"])
+
+        raw = d.get("obstacles", [])
+        if not isinstance(raw, list):
+            self.fail("obstacles", "expected an array of tables [[obstacles]]", raw)
+        obstacles = []
+        for i, ob in enumerate(raw):
+            obstacles.extend(self.obstacle(ob, i, unit))
+        names = [o.name for o in obstacles]
+        for n in names:
+            if names.count(n) > 1:
+                self.fail("obstacles", "obstacle names must be unique", n)
+
+        scene = Scene(name=name, robot=robot, limits=limits, workspace=workspace, start=start, goal=goal,
+                      goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
+                      weights=tuple(weights), duration_bounds=(db[0], db[1]),
+                      description=str(d.get("description", "")), source=str(self.path))
+        self.check_endpoints(scene, unit)
+        return scene
+
+    def obstacle(self, ob, i: int, unit: float) -> list:
+        where = f"obstacles[{i}]."
+        if not isinstance(ob, dict):
+            self.fail(f"obstacles[{i}]", "expected a table", ob)
+        name = self.get(ob, "name", where, f"obstacle {i + 1}", False)
+        if not isinstance(name, str) or not name:
+            self.fail(where + "name", "expected a non-empty string", name)
+        kind = self.get(ob, "kind", where)
+        velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
+        if kind == "circle":
+            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+            radius = self.number(self.get(ob, "radius", where), where + "radius", positive=True) * unit
+            return [CircleObstacle(name, center, radius, velocity)]
+        if kind == "rectangle":
+            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+            size = self.vector(self.get(ob, "size", where), where + "size")
+            for j in range(2):
+                self.number(size[j], f"{where}size[{j}]", positive=True)
+            angle = self.number(self.get(ob, "angle", where, 0.0, False), where + "angle")
+            return [PolygonObstacle(name, rectangle_vertices(center, size * unit, angle), velocity)]
+        if kind == "polygon":
+            raw = self.get(ob, "vertices", where)
+            if not isinstance(raw, list) or len(raw) < 3:
+                self.fail(where + "vertices", "expected a list of at least 3 [x, y] points", raw)
+            v = np.array([self.vector(p, f"{where}vertices[{j}]") for j, p in enumerate(raw)]) * unit
+            return [self.convex_polygon(name, v, velocity, where + "vertices", raw)]
+        if kind == "mesh":
+            from .meshes import mesh_footprint  # trimesh is imported there only
+            file = self.get(ob, "file", where)
+            if not isinstance(file, str):
+                self.fail(where + "file", "expected a path string", file)
+            mesh_path = (self.path.parent / file) if not Path(file).is_absolute() else Path(file)
+            scale = self.number(self.get(ob, "scale", where, 1.0, False), where + "scale", positive=True)
+            offset = self.vector(self.get(ob, "offset", where, [0.0, 0.0], False), where + "offset") * unit
+            try:
+                hull = mesh_footprint(mesh_path) * scale * unit + offset
+            except ValueError as exc:
+                self.fail(where + "file", str(exc), file)
+            return [self.convex_polygon(name, hull, velocity, where + "file", file)]
+        self.fail(where + "kind", "expected 'rectangle', 'polygon', 'circle' or 'mesh'", kind)
+
+    def convex_polygon(self, name, v, velocity, key, raw) -> PolygonObstacle:
+        area = polygon_area(v)
+        if abs(area) <= 1e-15:
+            self.fail(key, "polygon has zero area", raw)
+        if area < 0:
+            v = v[::-1].copy()
+        if not is_convex_ccw(v):
+            self.fail(key, "polygon must be convex (split a non-convex obstacle into convex parts)", raw)
+        return PolygonObstacle(name, v, velocity)
+
+    def check_endpoints(self, scene: Scene, unit: float) -> None:
+        x0, x1, y0, y1 = scene.workspace
+        for key, p in (("start", scene.start), ("goal", scene.goal)):
+            if not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
+                self.fail(key, "lies outside the workspace", (p / unit).tolist())
+        R = scene.robot.radius
+        for ob in scene.obstacles:
+            d = float(ob.signed_distance(scene.start[None])[0])
+            if d < R:
+                self.fail("start", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}' at t = 0",
+                          (scene.start / unit).tolist())
+            if not np.any(ob.velocity) and not np.any(scene.goal_velocity):
+                if float(ob.signed_distance(scene.goal[None])[0]) < R:
+                    self.fail("goal", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}'",
+                              (scene.goal / unit).tolist())
