@@ -453,7 +453,8 @@ def test_zdt_hypervolume_ratio_cr03(name):
 
 # IGD+ thresholds = 1.5 x the largest value measured for HMODE(CR=0.3) over seeds 1-5
 # at pop 100 x 200 generations (BNH 0.187, SRN 0.957, MW1 0.0025; NSGA-II at the same
-# budget: 0.213, 0.887, see docs/hmode.md).  The paper preset (CR = 0.95, 100
+# budget: BNH 0.213, SRN 0.887, MW1 no feasible point in 2 of 5 seeds, 0.008-0.085 in the others;
+# see docs/hmode.md).  The paper preset (CR = 0.95, 100
 # generations) is recorded in docs/hmode.md but not tested here: on MW1 it ends without
 # a feasible solution in 4 of 5 seeds (NSGA-II: 2 of 5).
 CONSTRAINED = {"bnh": 0.28, "srn": 1.44, "mw1": 0.0038}
