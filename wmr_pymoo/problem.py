@@ -1,0 +1,45 @@
+"""``WMRProblem``: the trajectory planning problem as a vectorized pymoo ``Problem``."""
+from __future__ import annotations
+
+import numpy as np
+from pymoo.core.problem import Problem
+
+from .scene import Scene, load_scenario
+from .trajectory import Trajectory, TrajectoryModel
+
+
+class WMRProblem(Problem):
+    """Bi-objective trajectory planning of a differential-drive robot (travel time, effort).
+
+    Parameters
+    ----------
+    scenario : str, path or Scene
+        A shipped scenario name (``"app1"`` ... ``"app5"``), a TOML scenario file or a ``Scene``.
+    n_samples : int
+        Samples per trajectory for the constraints and the effort quadrature (default 100).
+
+    Notes
+    -----
+    ``F = [T, effort]``; ``G`` holds, in ``constraint_names`` order, the graded speed,
+    acceleration, jerk and torque constraints (max ratio to the limit minus one) and one clearance
+    constraint per obstacle (worst clearance shortfall over the robot radius).  ``G <= 0`` is feasible.
+    """
+
+    def __init__(self, scenario, n_samples: int = 100, **kwargs):
+        scene = scenario if isinstance(scenario, Scene) else load_scenario(scenario)
+        self.scene = scene
+        self.model = TrajectoryModel(scene, n_samples)
+        super().__init__(n_var=self.model.n_var, n_obj=2, n_ieq_constr=len(self.model.constraint_names),
+                         xl=self.model.xl, xu=self.model.xu, vtype=float, **kwargs)
+
+    @property
+    def constraint_names(self) -> tuple:
+        return self.model.constraint_names
+
+    def _evaluate(self, x, out, *args, **kwargs):
+        ev = self.model.evaluate(x)
+        out["F"], out["G"] = ev.F, ev.G
+
+    def trajectory(self, x) -> Trajectory:
+        """The trajectory of one decision vector, to be sampled at any times."""
+        return Trajectory(self.model, np.asarray(x, dtype=float))

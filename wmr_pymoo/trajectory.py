@@ -1,0 +1,228 @@
+"""Decision vector -> sampled trajectory, objectives and constraints, for a whole population.
+
+Decision vector (length 2 (S + 1) + S for S segments, S + 3 control points):
+
+    x = [x_1, y_1, ..., x_{S+1}, y_{S+1}, h_1, ..., h_S]
+
+the coordinates (m) of the free control points V_1 ... V_{S+1} (V_0 is the start and V_{S+2} the
+goal at the arrival time T, both fixed) followed by the durations (s) of the S segments.
+See docs/formulation.md for the equations.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .collision import ClearanceModel
+from .nurbs import NurbsCurveFamily
+from .robot import PathKinematics, path_kinematics, wheel_torques
+from .scene import Scene
+from .timelaw import locate, time_law
+
+CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")
+
+
+def simpson_weights(m: int) -> np.ndarray:
+    """Composite Simpson weights on m (odd) equally spaced points of [0, 1], shape (m,)."""
+    if m < 3 or m % 2 == 0:
+        raise ValueError(f"Simpson's rule needs an odd number >= 3 of points, got {m}")
+    w = np.ones(m)
+    w[1:-1:2], w[2:-1:2] = 4.0, 2.0
+    return w / (3.0 * (m - 1))
+
+
+@dataclass(frozen=True, eq=False)
+class BatchSamples:
+    """A population's trajectories at m samples per segment; arrays have shape (n_pop, S, m[, 2])."""
+
+    h: np.ndarray  # (n_pop, S) segment durations, s
+    t: np.ndarray
+    pos: np.ndarray
+    kin: PathKinematics
+    tau_r: np.ndarray
+    tau_l: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Objectives F (n_pop, 2) = [T (s), effort] and constraints G (n_pop, n_constr), G <= 0 feasible."""
+
+    F: np.ndarray
+    G: np.ndarray
+
+
+class TrajectoryModel:
+    """The trajectory planning model of one scene: decoding, sampling, objectives, constraints.
+
+    Parameters
+    ----------
+    scene : Scene
+    n_samples : int
+        Samples per trajectory; rounded to an odd number m >= 5 per segment (Simpson's rule).
+    """
+
+    def __init__(self, scene: Scene, n_samples: int = 100):
+        if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 5:
+            raise ValueError(f"n_samples must be an integer >= 5, got {n_samples!r}")
+        self.scene = scene
+        self.curve = NurbsCurveFamily(scene.segments, tuple(scene.weights))
+        m = max(5, int(round(n_samples / scene.segments)))
+        self.m = m if m % 2 == 1 else m + 1
+        self.x = np.linspace(0.0, 1.0, self.m)
+        self.quad = simpson_weights(self.m)
+        self.clearance = ClearanceModel(scene.obstacles, scene.robot.radius)
+        self.n_free = scene.segments + 1
+        x0, x1, y0, y1 = scene.workspace
+        lo, hi = scene.duration_bounds
+        S = scene.segments
+        self.xl = np.concatenate([np.tile([x0, y0], self.n_free), np.full(S, lo)])
+        self.xu = np.concatenate([np.tile([x1, y1], self.n_free), np.full(S, hi)])
+
+    @property
+    def n_var(self) -> int:
+        return 2 * self.n_free + self.scene.segments
+
+    @property
+    def constraint_names(self) -> tuple:
+        return CONSTRAINT_NAMES_KINEMATIC + tuple(f"clearance:{o.name}" for o in self.scene.obstacles)
+
+    def decode(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Control points (n_pop, S + 3, 2) in m and durations (n_pop, S) in s."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != self.n_var:
+            raise ValueError(f"decision vectors must have {self.n_var} variables, got {X.shape[1]}")
+        n = X.shape[0]
+        h = X[:, 2 * self.n_free:]
+        ctrl = np.empty((n, self.curve.n_ctrl, 2))
+        ctrl[:, 0] = self.scene.start
+        ctrl[:, 1:-1] = X[:, :2 * self.n_free].reshape(n, self.n_free, 2)
+        ctrl[:, -1] = self.scene.goal_at(h.sum(axis=1))
+        return ctrl, h
+
+    def _kinematics(self, ctrl, h, x_local) -> tuple:
+        law = time_law(h, x_local)
+        C = self.curve.evaluate(ctrl, law.xi, order=3)
+        kin = path_kinematics(C[1], C[2], C[3], law.s1, law.s2, law.s3)
+        tau_r, tau_l = wheel_torques(self.scene.robot, kin.vdot, kin.omegadot)
+        return law, C[0], kin, tau_r, tau_l
+
+    def sample(self, X: np.ndarray) -> BatchSamples:
+        """Sample the population's trajectories at the model's fixed local times."""
+        ctrl, h = self.decode(X)
+        law, pos, kin, tau_r, tau_l = self._kinematics(ctrl, h, self.x)
+        return BatchSamples(h=h, t=law.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l)
+
+    def clearance_margin(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Clearance each sample must keep so that the trajectory is collision-free between samples.
+
+        Between two samples dt apart, any instant is within dt/2 of one of them; over dt/2 the robot
+        moves at most (dt/2) max(v_j, v_j+1) + a_max dt^2 / 8 and the obstacle |v_obs| dt/2.
+
+        Parameters
+        ----------
+        h : ndarray, shape (n_pop, S)
+        v : ndarray, shape (n_pop, S, m)
+
+        Returns
+        -------
+        ndarray, shape (n_pop, S, m, n_obs), m
+        """
+        dt = (h / (self.m - 1))[..., None, None]  # (n_pop, S, 1, 1)
+        vmax = np.maximum(v[..., :-1], v[..., 1:])[..., None]  # (n_pop, S, m-1, 1)
+        interval = 0.5 * dt * (vmax + self.clearance.obstacle_speeds) + self.scene.limits.a_max * dt * dt / 8.0
+        margin = np.zeros(v.shape + (self.clearance.n_obstacles,))
+        margin[..., :-1, :] = interval
+        margin[..., 1:, :] = np.maximum(margin[..., 1:, :], interval)
+        return margin
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        """Objectives and graded constraints of a population, shape (n_pop, n_var) -> Evaluation."""
+        b = self.sample(X)
+        robot, lim = self.scene.robot, self.scene.limits
+        T = b.h.sum(axis=1)
+        integrand = (b.tau_r / robot.tau_max) ** 2 + (b.tau_l / robot.tau_max) ** 2
+        effort = np.sum(b.h * (integrand @ self.quad), axis=1)
+        n = X.shape[0] if np.ndim(X) == 2 else 1
+        k = b.kin
+        tau = np.maximum(np.abs(b.tau_r), np.abs(b.tau_l))
+        ratios = np.column_stack([k.v.reshape(n, -1).max(axis=1) / lim.v_max,
+                                  k.acc.reshape(n, -1).max(axis=1) / lim.a_max,
+                                  k.jerk.reshape(n, -1).max(axis=1) / lim.j_max,
+                                  tau.reshape(n, -1).max(axis=1) / robot.tau_max])
+        # log of the worst ratio to the limit: <= 0 iff within the limit, graded, and of comparable
+        # magnitude for all four even when a wild trajectory exceeds a limit 10^4 times
+        G = list(np.log(np.maximum(ratios, 1e-300)).T)
+        if self.clearance.n_obstacles:
+            margin = self.clearance_margin(b.h, k.v).reshape(n, -1, self.clearance.n_obstacles)
+            short = self.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), margin)
+            G.extend((short / robot.radius).T)
+        return Evaluation(F=np.column_stack([T, effort]), G=np.column_stack(G))
+
+    def trajectory(self, x: np.ndarray) -> "Trajectory":
+        return Trajectory(self, x)
+
+
+@dataclass(frozen=True, eq=False)
+class TrajectorySamples:
+    """One trajectory at given times; every field has shape (n,). SI units, angles in rad."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    vdot: np.ndarray
+    omegadot: np.ndarray
+    acc: np.ndarray
+    jerk: np.ndarray
+    tau_r: np.ndarray
+    tau_l: np.ndarray
+    clearance: np.ndarray  # min over obstacles of the footprint's signed distance, m (inf if none)
+
+    COLUMNS = ("t", "x", "y", "theta", "v", "omega", "a", "jerk", "tau_r", "tau_l", "clearance")
+
+    def table(self) -> np.ndarray:
+        """Columns of ``best.csv`` (``COLUMNS``), shape (n, 11)."""
+        return np.column_stack([self.t, self.x, self.y, self.theta, self.v, self.omega, self.acc,
+                                self.jerk, self.tau_r, self.tau_l, self.clearance])
+
+
+class Trajectory:
+    """One planned trajectory, sampled at any times.
+
+    Parameters
+    ----------
+    model : TrajectoryModel
+    x : ndarray, shape (n_var,)
+        Decision vector.
+    """
+
+    def __init__(self, model: TrajectoryModel, x):
+        self.model = model
+        self.x = np.asarray(x, dtype=float).reshape(-1)
+        ctrl, h = model.decode(self.x[None])
+        self.control_points, self.durations = ctrl[0], h[0]
+
+    @property
+    def T(self) -> float:
+        """Travel time, s."""
+        return float(self.durations.sum())
+
+    def sample(self, t=None, n: int = 2000) -> TrajectorySamples:
+        """The trajectory at times ``t`` (s, clipped to [0, T]) or at n uniform times."""
+        t = np.linspace(0.0, self.T, n) if t is None else np.asarray(t, dtype=float).reshape(-1)
+        h = self.durations
+        seg, xloc = locate(h, t)
+        idx = np.arange(t.size)
+        law, pos, kin, tau_r, tau_l = self.model._kinematics(self.control_points[None], h[None], xloc)
+        pick = lambda a: a[0, seg, idx]
+        tt = pick(law.t)
+        pts = pick(pos)
+        cm = self.model.clearance
+        clear = cm.clearance(pts, tt).min(axis=1) if cm.n_obstacles else np.full(t.size, np.inf)
+        return TrajectorySamples(t=tt, x=pts[:, 0], y=pts[:, 1], theta=np.unwrap(pick(kin.theta)),
+                                 v=pick(kin.v), omega=pick(kin.omega), vdot=pick(kin.vdot),
+                                 omegadot=pick(kin.omegadot), acc=pick(kin.acc), jerk=pick(kin.jerk),
+                                 tau_r=pick(tau_r), tau_l=pick(tau_l), clearance=clear)
