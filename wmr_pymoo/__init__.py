@@ -1,1 +1,16 @@
-"""wmr_pymoo: multi-objective trajectory planning of differential-drive mobile robots on pymoo."""
+"""wmr_pymoo: multi-objective trajectory planning of differential-drive mobile robots on pymoo.
+
+>>> from pymoo.optimize import minimize
+>>> from wmr_pymoo import WMRProblem, HMODE
+>>> res = minimize(WMRProblem("app1"), HMODE(), ("n_gen", 100), seed=1)   # doctest: +SKIP
+"""
+from .algorithms import HMODE, hmode_paper
+from .presets import nsga2_paper
+from .problem import WMRProblem
+from .robot import Limits, RobotParams
+from .sampling import CorridorSampling
+from .scene import Scene, ScenarioError, list_scenarios, load_scenario
+
+__all__ = ["WMRProblem", "HMODE", "hmode_paper", "nsga2_paper", "CorridorSampling", "RobotParams", "Limits",
+           "Scene", "ScenarioError", "load_scenario", "list_scenarios"]
+__version__ = "0.1.0"

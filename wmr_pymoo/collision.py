@@ -34,16 +34,24 @@ def _rectangle_frame(vertices: np.ndarray):
     return lengths[0], lengths[1], vertices.mean(axis=0), np.arctan2(e[0, 1], e[0, 0])
 
 
-def _fcl_object(obstacle):
-    """fcl collision object of an obstacle at t = 0.
+def _fcl_objects(obstacle):
+    """fcl collision objects of an obstacle at t = 0: (for the unsigned query, for the signed one).
 
-    Discs are fcl spheres centred on z = 0 (sphere-sphere distance is exact and equals the planar
-    disc-disc distance), rectangles fcl boxes (exact sphere-box distance), other convex polygons
-    trimesh prisms as ``fcl.Convex`` (GJK, accurate to a few 1e-4 m).
+    Discs are fcl spheres centred on z = 0 for the unsigned query (sphere-sphere distance is exact
+    and equals the planar disc-disc distance) and tall cylinders for the penetration depth (fcl's
+    EPA does not terminate for nearly concentric spheres); rectangles are fcl boxes (exact
+    sphere-box distance), other convex polygons trimesh prisms as ``fcl.Convex`` (GJK, accurate
+    to a few 1e-4 m).
     """
     if isinstance(obstacle, CircleObstacle):
-        return fcl.CollisionObject(fcl.Sphere(float(obstacle.radius)),
-                                   fcl.Transform(np.array([*obstacle.center, 0.0])))
+        tf = fcl.Transform(np.array([*obstacle.center, 0.0]))
+        return (fcl.CollisionObject(fcl.Sphere(float(obstacle.radius)), tf),
+                fcl.CollisionObject(fcl.Cylinder(float(obstacle.radius), PRISM_HEIGHT), tf))
+    obj = _polygon_object(obstacle)
+    return obj, obj
+
+
+def _polygon_object(obstacle):
     rect = _rectangle_frame(obstacle.vertices)
     if rect is not None:
         w, h, c, a = rect
@@ -70,7 +78,9 @@ class ClearanceModel:
         self._build()
 
     def _build(self) -> None:
-        self._objects = [_fcl_object(ob) for ob in self.obstacles]
+        pairs = [_fcl_objects(ob) for ob in self.obstacles]
+        self._objects = [p[0] for p in pairs]
+        self._signed_objects = [p[1] for p in pairs]
         self._robot = fcl.CollisionObject(fcl.Sphere(self.robot_radius), fcl.Transform())
         self._unsigned = fcl.DistanceRequest()
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
@@ -102,7 +112,7 @@ class ClearanceModel:
         self._robot.setTranslation(np.array([q[0], q[1], 0.0]))
         d = fcl.distance(self._robot, self._objects[k], self._unsigned, fcl.DistanceResult())
         if d < 0.0:
-            d = fcl.distance(self._robot, self._objects[k], self._signed, fcl.DistanceResult())
+            d = fcl.distance(self._robot, self._signed_objects[k], self._signed, fcl.DistanceResult())
         return float(d)
 
     def clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:

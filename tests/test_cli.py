@@ -1,0 +1,89 @@
+"""wmr-plan end to end: every file written with the documented schema; infeasible runs exit 3."""
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wmr_pymoo.cli import main
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    code = main(["run", "app1", "--pop", "40", "--gen", "30", "--seed", "1", "--out", str(out),
+                 "--export-samples", "300", "--quiet"])
+    return code, out
+
+
+def test_run_writes_every_file(run_dir):
+    code, out = run_dir
+    assert code == 0
+    for name in ("scene.json", "front.csv", "best.csv", "summary.json", "path.png", "front.png", "profiles.png"):
+        assert (out / name).stat().st_size > 0, name
+    assert not list(out.glob(".*"))  # no temporary files left behind
+
+
+def test_scene_json_schema(run_dir):
+    scene = json.loads((run_dir[1] / "scene.json").read_text())
+    assert set(scene) == {"name", "robot", "limits", "start", "goal", "goal_velocity", "obstacles"}
+    assert set(scene["robot"]) == {"mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius"}
+    assert set(scene["limits"]) == {"v_max", "a_max", "j_max"}
+    assert scene["start"] == [0.3, 0.4]  # 30 cm, 40 cm in SI
+    for ob in scene["obstacles"]:
+        assert ob["kind"] == "polygon" and set(ob) == {"name", "kind", "vertices", "velocity"}
+        v = np.array(ob["vertices"])
+        assert 0.5 * np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]) > 0  # CCW
+
+
+def test_best_csv_is_the_compromise_at_full_precision(run_dir):
+    out = run_dir[1]
+    summary = json.loads((out / "summary.json").read_text())
+    rows = list(csv.reader((out / "best.csv").open()))
+    assert rows[0] == ["t", "x", "y", "theta", "v", "omega", "a", "jerk", "tau_r", "tau_l", "clearance"]
+    data = np.array(rows[1:], dtype=float)
+    assert len(data) == 300
+    assert data[-1, 0] == summary["best"]["T"]  # the float round-trips exactly
+    assert np.all(np.diff(data[:, 0]) > 0) and np.all(data[:, -1] >= 0)
+    front = np.loadtxt(out / "front.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert summary["n_feasible"] == len(front)
+    # the compromise is the front member with the highest average fuzzy membership
+    F = front[:, :2]
+    mu = ((F.max(0) - F) / (F.max(0) - F.min(0))).mean(1)
+    assert F[np.argmax(mu)].tolist() == [summary["best"]["T"], summary["best"]["effort"]]
+    for key in ("scenario", "algorithm", "settings", "seed", "n_eval", "exec_time", "n_feasible"):
+        assert key in summary
+    assert summary["n_eval"] == 40 * 30 and summary["feasible"] is True
+    assert summary["verification"]["feasible"] is True
+
+
+def test_infeasible_run_exits_3_and_exports_least_violating(tmp_path):
+    from wmr_pymoo.scene import SCENARIO_DIR
+    text = (SCENARIO_DIR / "app1.toml").read_text()
+    import re
+    text = re.sub(r"v_max = [0-9.]+", "v_max = 1e-6", text)  # no path of 1 m is possible at 1 um/s
+    p = tmp_path / "slow.toml"
+    p.write_text(text)
+    out = tmp_path / "o"
+    r = subprocess.run([sys.executable, "-m", "wmr_pymoo.cli", "run", str(p), "--pop", "10", "--gen", "2",
+                        "--out", str(out), "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 3, r.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["feasible"] is False and summary["best"]["feasible"] is False
+    assert (out / "best.csv").exists() and "no feasible" in r.stderr
+
+
+def test_list_and_show(tmp_path, capsys):
+    assert main(["list"]) == 0
+    assert "app5" in capsys.readouterr().out
+    png = tmp_path / "a4.png"
+    assert main(["show", "app4", "--out", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_option_exit_code():
+    r = subprocess.run([sys.executable, "-m", "wmr_pymoo.cli", "run", "app1", "--pop", "0"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "Traceback" not in r.stderr

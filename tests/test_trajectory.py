@@ -1,0 +1,116 @@
+"""The trajectory model: rest at the ends, vectorization, quadrature accuracy, degenerate inputs."""
+import numpy as np
+import pytest
+from scipy.integrate import trapezoid
+
+from wmr_pymoo.problem import WMRProblem
+from wmr_pymoo.scene import load_scenario
+from wmr_pymoo.trajectory import TrajectoryModel, simpson_weights
+
+
+@pytest.fixture(scope="module")
+def app1():
+    return WMRProblem("app1")
+
+
+def _random_X(problem, n, seed=0):
+    return np.random.default_rng(seed).uniform(problem.xl, problem.xu, (n, problem.n_var))
+
+
+def test_decision_layout_and_travel_time(app1):
+    X = _random_X(app1, 3)
+    ctrl, h = app1.model.decode(X)
+    assert app1.n_var == 2 * (app1.scene.segments + 1) + app1.scene.segments
+    np.testing.assert_array_equal(ctrl[:, 0], np.tile(app1.scene.start, (3, 1)))
+    np.testing.assert_array_equal(ctrl[:, 1:-1].reshape(3, -1), X[:, :10])
+    F = app1.evaluate(X, return_values_of=["F"])
+    np.testing.assert_allclose(F[:, 0], X[:, 10:].sum(axis=1))  # F1 = sum of the durations
+
+
+def test_rest_at_both_ends(app1):
+    x = _random_X(app1, 1, seed=4)[0]
+    s = app1.trajectory(x).sample(t=[0.0, app1.trajectory(x).T])
+    np.testing.assert_allclose(s.v, 0.0, atol=1e-12)
+    np.testing.assert_allclose(s.acc, 0.0, atol=1e-12)
+    np.testing.assert_allclose([s.x[0], s.y[0]], app1.scene.start)
+    np.testing.assert_allclose([s.x[-1], s.y[-1]], app1.scene.goal, atol=1e-12)
+
+
+def test_vectorized_equals_one_at_a_time(app1):
+    X = _random_X(app1, 12, seed=1)
+    F, G = app1.evaluate(X, return_values_of=["F", "G"])
+    for i in range(12):
+        Fi, Gi = app1.evaluate(X[i:i + 1], return_values_of=["F", "G"])
+        np.testing.assert_allclose(Fi[0], F[i], rtol=1e-12)
+        np.testing.assert_allclose(Gi[0], G[i], rtol=1e-12, atol=1e-12)
+
+
+def test_effort_quadrature_within_one_percent_of_dense():
+    # smooth corridor paths (what the optimizer works on): Simpson at the default 100 samples
+    # against a dense trapezoid on 20,001 samples of the same trajectory
+    from wmr_pymoo.sampling import corridor_sample
+    p = WMRProblem("app1")
+    sc = p.scene
+    X = corridor_sample(8, sc.start, sc.goal, p.model.n_free, 0.2, p.xl, p.xu, sc.segments,
+                        np.random.default_rng(3))
+    F = p.evaluate(X, return_values_of=["F"])
+    for i, x in enumerate(X):
+        s = p.trajectory(x).sample(n=20001)
+        dense = trapezoid((s.tau_r / sc.robot.tau_max) ** 2 + (s.tau_l / sc.robot.tau_max) ** 2, s.t)
+        assert F[i, 1] == pytest.approx(dense, rel=0.01)
+
+
+def test_simpson_weights_integrate_cubics_exactly():
+    x = np.linspace(0, 1, 9)
+    assert simpson_weights(9) @ (x ** 3) == pytest.approx(0.25, abs=1e-15)
+    with pytest.raises(ValueError):
+        simpson_weights(8)
+
+
+def test_degenerate_vectors_give_finite_objectives_and_constraints(app1):
+    lo, hi = app1.xl, app1.xu
+    X = np.array([
+        np.r_[np.tile(app1.scene.start, 5), np.full(4, lo[-1])],   # all control points on the start
+        np.r_[np.tile(app1.scene.goal, 5), np.full(4, hi[-1])],    # all on the goal
+        np.r_[np.tile([0.5, 0.5], 5), lo[-4:]],                    # coincident interior points
+        lo, hi,
+    ])
+    F, G = app1.evaluate(X, return_values_of=["F", "G"])
+    assert np.all(np.isfinite(F)) and np.all(np.isfinite(G))
+    s = app1.trajectory(X[0]).sample(n=50)
+    for name in ("theta", "v", "omega", "vdot", "omegadot", "acc", "jerk", "tau_r", "tau_l", "clearance"):
+        assert np.all(np.isfinite(getattr(s, name))), name
+
+
+def test_moving_goal_is_reached_at_arrival():
+    p = WMRProblem("app5")
+    x = _random_X(p, 1, seed=2)[0]
+    tr = p.trajectory(x)
+    s = tr.sample(t=[tr.T])
+    np.testing.assert_allclose([s.x[0], s.y[0]], p.scene.goal + tr.T * p.scene.goal_velocity, atol=1e-12)
+
+
+@pytest.mark.parametrize("app", ["app1", "app4"])
+def test_clearance_constraint_holds_between_samples(app):
+    # trajectories that satisfy the sampled clearance constraints (with the inflation of
+    # clearance_margin, which assumes |p''| <= a_max) are collision-free on a grid 100x denser,
+    # static (app1) and moving (app4) obstacles alike
+    from wmr_pymoo.sampling import corridor_sample
+    p = WMRProblem(app, n_samples=40)
+    sc = p.scene
+    X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),
+                        p.xl, p.xu, sc.segments, np.random.default_rng(0))
+    # slow trajectories (durations in the upper half of their range) keep |p''| within a_max
+    X[:, -sc.segments:] = np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments)) * p.xu[-sc.segments:]
+    G = p.evaluate(X, return_values_of=["G"])
+    cols = [i for i, n in enumerate(p.constraint_names) if n.startswith("clearance") or n == "acceleration"]
+    ok = np.all(G[:, cols] <= 0, axis=1)
+    assert ok.sum() >= 5
+    for x in X[ok][:10]:
+        s = p.trajectory(x).sample(n=4000)
+        assert s.clearance.min() >= 0.0
+
+
+def test_bad_sample_count():
+    with pytest.raises(ValueError, match="n_samples"):
+        TrajectoryModel(load_scenario("app1"), n_samples=2)

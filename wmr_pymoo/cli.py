@@ -1,0 +1,128 @@
+"""``wmr-plan``: plan a scenario, list or draw the shipped ones.
+
+Exit codes: 0 success, 2 bad input (one-line message, no traceback), 3 no feasible solution found.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+import sys
+
+EXIT_BAD_INPUT = 2
+EXIT_INFEASIBLE = 3
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's usage errors exit 2 as well
+        self.exit(EXIT_BAD_INPUT, f"wmr-plan: error: {message}\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="wmr-plan", description="Multi-objective trajectory planning of a differential-drive robot.")
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="plan a scenario and write its results")
+    run.add_argument("scenario", help="shipped scenario name (app1 ... app5) or a TOML file")
+    run.add_argument("--algorithm", default="nsga2", choices=["nsga2", "hmode"])
+    run.add_argument("--pop", type=_positive_int, default=100, help="population size (default 100)")
+    run.add_argument("--gen", type=_positive_int, default=100, help="generations (default 100)")
+    run.add_argument("--seed", type=int, default=1)
+    run.add_argument("--out", default=None, help="output folder (default out/SCENARIO-ALGORITHM)")
+    run.add_argument("--export-samples", type=_positive_int, default=2000,
+                     help="samples of the compromise trajectory in best.csv (default 2000)")
+    run.add_argument("--samples", type=_positive_int, default=100,
+                     help="samples per trajectory during optimization (default 100)")
+    run.add_argument("--sampling", default="corridor", choices=["corridor", "uniform"],
+                     help="initial population (default corridor; uniform is the paper's)")
+    run.add_argument("--quiet", action="store_true", help="no per-generation progress")
+    sub.add_parser("list", help="list the shipped scenarios")
+    show = sub.add_parser("show", help="draw a scenario to a PNG")
+    show.add_argument("scenario")
+    show.add_argument("--out", default=None, help="PNG path (default SCENARIO.png)")
+    return p
+
+
+def _progress(n_gen: int):
+    def callback(algorithm):
+        g = algorithm.n_gen
+        if g == 1 or g % max(1, n_gen // 10) == 0 or g == n_gen:
+            F = algorithm.opt.get("F")
+            feas = algorithm.opt.get("feasible")[:, 0]
+            best = f"min T = {F[feas, 0].min():.3f} s, {int(feas.sum())} non-dominated feasible" if feas.any() \
+                else f"no feasible yet (least CV {algorithm.opt.get('CV').min():.3g})"
+            print(f"  gen {g:4d}/{n_gen}  evals {algorithm.evaluator.n_eval:6d}  {best}", flush=True)
+    return callback
+
+
+def cmd_run(args) -> int:
+    from .planner import plan, write_outputs
+    from .scene import load_scenario
+
+    scene = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.algorithm}"
+    print(f"wmr-plan: {scene.name} with {args.algorithm} (pop {args.pop}, {args.gen} generations, seed {args.seed})")
+    result = plan(scene, algorithm=args.algorithm, pop_size=args.pop, n_gen=args.gen, seed=args.seed,
+                  n_samples=args.samples, sampling=args.sampling,
+                  callback=None if args.quiet else _progress(args.gen))
+    files = write_outputs(result, out, export_samples=args.export_samples)
+    s = result.summary
+    print(f"done in {s['exec_time']:.1f} s, {s['n_eval']} evaluations")
+    if result.feasible:
+        F = result.front_F
+        print(f"{len(F)} feasible non-dominated solutions: T in [{F[:, 0].min():.3f}, {F[:, 0].max():.3f}] s, "
+              f"effort in [{F[:, 1].min():.4g}, {F[:, 1].max():.4g}]")
+        print(f"compromise (highest average fuzzy membership): T = {s['best']['T']:.3f} s, "
+              f"effort = {s['best']['effort']:.4g}; dense re-check "
+              f"{'passed' if s['verification']['feasible'] else 'FAILED'}")
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    if not result.feasible:
+        print(f"wmr-plan: no feasible solution found for {scene.name}; the least-violating solution was "
+              f"exported and marked infeasible in {out / 'summary.json'}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return 0
+
+
+def cmd_list(args) -> int:
+    from .scene import list_scenarios, load_scenario
+    for name in list_scenarios():
+        s = load_scenario(name)
+        moving = sum(bool(o.velocity.any()) for o in s.obstacles)
+        print(f"{name:8s} {s.description}  [{len(s.obstacles)} obstacles, {moving} moving"
+              f"{', moving goal' if s.goal_velocity.any() else ''}]")
+    return 0
+
+
+def cmd_show(args) -> int:
+    from .plotting import scene_figure
+    from .scene import load_scenario
+    scene = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else Path(f"{scene.name}.png")
+    if out.parent and not out.parent.exists():
+        raise ValueError(f"--out: folder {out.parent} does not exist")
+    print(f"wrote {scene_figure(scene, out)}")
+    return 0
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return {"run": cmd_run, "list": cmd_list, "show": cmd_show}[args.command](args)
+    except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback
+        print(f"wmr-plan: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"wmr-plan: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,60 @@
+"""Result files, written atomically (temporary file in the same folder, then rename), full precision."""
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+import tempfile
+
+import numpy as np
+
+
+def atomic_write_text(path, text: str) -> Path:
+    """Write ``text`` to ``path`` so that a reader never sees a partial file."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else repr(v)  # JSON has no inf/nan: write "inf" as a string
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def write_json(path, data) -> Path:
+    """JSON with floats at full precision (Python's shortest round-trip repr)."""
+    return atomic_write_text(path, json.dumps(_jsonable(data), indent=2) + "\n")
+
+
+def format_float(x: float) -> str:
+    return repr(float(x))
+
+
+def write_csv(path, header, rows) -> Path:
+    """CSV of numbers written with ``repr`` (round-trips exactly)."""
+    lines = [",".join(header)]
+    for row in np.asarray(rows, dtype=float):
+        lines.append(",".join(format_float(v) for v in row))
+    return atomic_write_text(path, "\n".join(lines) + "\n")
