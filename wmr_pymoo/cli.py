@@ -56,7 +56,7 @@ def _progress(n_gen: int):
         g = algorithm.n_gen
         if g == 1 or g % max(1, n_gen // 10) == 0 or g == n_gen:
             F = algorithm.opt.get("F")
-            feas = algorithm.opt.get("feasible")[:, 0]
+            feas = algorithm.opt.get("CV")[:, 0] <= 0
             best = f"min T = {F[feas, 0].min():.3f} s, {int(feas.sum())} non-dominated feasible" if feas.any() \
                 else f"no feasible yet (least CV {algorithm.opt.get('CV').min():.3g})"
             print(f"  gen {g:4d}/{n_gen}  evals {algorithm.evaluator.n_eval:6d}  {best}", flush=True)

@@ -18,20 +18,8 @@ from __future__ import annotations
 import fcl
 import numpy as np
 
-from .geometry import CircleObstacle
+from .geometry import CircleObstacle, rectangle_frame
 from .meshes import PRISM_HEIGHT, prism
-
-
-def _rectangle_frame(vertices: np.ndarray):
-    """(width, height, centre, angle) if the polygon is a rectangle, else None."""
-    if len(vertices) != 4:
-        return None
-    e = np.roll(vertices, -1, axis=0) - vertices
-    lengths = np.linalg.norm(e, axis=1)
-    dots = np.abs(np.sum(e * np.roll(e, -1, axis=0), axis=1))
-    if np.any(dots > 1e-9 * lengths * np.roll(lengths, -1)):
-        return None
-    return lengths[0], lengths[1], vertices.mean(axis=0), np.arctan2(e[0, 1], e[0, 0])
 
 
 def _fcl_objects(obstacle):
@@ -52,7 +40,7 @@ def _fcl_objects(obstacle):
 
 
 def _polygon_object(obstacle):
-    rect = _rectangle_frame(obstacle.vertices)
+    rect = rectangle_frame(obstacle.vertices)
     if rect is not None:
         w, h, c, a = rect
         rot = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])

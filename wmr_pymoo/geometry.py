@@ -98,17 +98,42 @@ def polygon_signed_distance(vertices: np.ndarray, points: np.ndarray) -> np.ndar
     -------
     ndarray, shape (...)
     """
-    a = vertices
-    e = np.roll(vertices, -1, axis=0) - a  # (n, 2)
-    length = np.linalg.norm(e, axis=1)
-    normal = np.stack([e[:, 1], -e[:, 0]], axis=1) / length[:, None]  # outward for CCW
-    rel = points[..., None, :] - a  # (..., n, 2)
-    side = np.einsum("...nd,nd->...n", rel, normal)  # signed distance to each edge line
+    rect = rectangle_frame(vertices)
+    if rect is not None:
+        return _rectangle_signed_distance(*rect, points)
+    px, py = points[..., 0, None], points[..., 1, None]
+    ax, ay = vertices[:, 0], vertices[:, 1]
+    ex, ey = np.roll(ax, -1) - ax, np.roll(ay, -1) - ay
+    length2 = ex * ex + ey * ey
+    inv = 1.0 / np.sqrt(length2)
+    rx, ry = px - ax, py - ay  # (..., n)
+    side = (rx * ey - ry * ex) * inv  # signed distance to each edge line, outward normal (ey, -ex)
     inside_depth = np.max(side, axis=-1)
-    s = np.clip(np.einsum("...nd,nd->...n", rel, e) / (length * length), 0.0, 1.0)
-    closest = rel - s[..., None] * e
-    outside = np.min(np.linalg.norm(closest, axis=-1), axis=-1)
+    s = np.clip((rx * ex + ry * ey) / length2, 0.0, 1.0)
+    cx, cy = rx - s * ex, ry - s * ey
+    outside = np.sqrt(np.min(cx * cx + cy * cy, axis=-1))
     return np.where(inside_depth <= 0.0, inside_depth, outside)
+
+
+def rectangle_frame(vertices: np.ndarray):
+    """(width, height, centre, angle) if the counter-clockwise polygon is a rectangle, else None."""
+    if len(vertices) != 4:
+        return None
+    e = np.roll(vertices, -1, axis=0) - vertices
+    lengths = np.linalg.norm(e, axis=1)
+    dots = np.abs(np.sum(e * np.roll(e, -1, axis=0), axis=1))
+    if np.any(dots > 1e-9 * lengths * np.roll(lengths, -1)):
+        return None
+    return float(lengths[0]), float(lengths[1]), vertices.mean(axis=0), float(np.arctan2(e[0, 1], e[0, 0]))
+
+
+def _rectangle_signed_distance(width, height, center, angle, points):
+    c, s = np.cos(angle), np.sin(angle)
+    dx, dy = points[..., 0] - center[0], points[..., 1] - center[1]
+    qx = np.abs(c * dx + s * dy) - 0.5 * width  # distances beyond the faces in the box frame
+    qy = np.abs(-s * dx + c * dy) - 0.5 * height
+    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+    return np.where((qx <= 0) & (qy <= 0), np.maximum(qx, qy), outside)
 
 
 def rectangle_vertices(center, size, angle_deg: float = 0.0) -> np.ndarray:

@@ -69,7 +69,7 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     pop = res.pop
     if res.F is not None:
         opt = res.opt
-        feas = opt.get("feasible")[:, 0]
+        feas = opt.get("CV")[:, 0] <= 0
         front_X, front_F = opt.get("X")[feas], opt.get("F")[feas]
         order = np.argsort(front_F[:, 0], kind="stable")
         front_X, front_F = front_X[order], front_F[order]
@@ -82,7 +82,7 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
         front_X, front_F = np.empty((0, problem.n_var)), np.empty((0, 2))
         feasible = False
     best_G = problem.model.evaluate(best_x[None]).G[0]
-    n_feasible_pop = int(np.sum(pop.get("feasible")[:, 0]))
+    n_feasible_pop = int(np.sum(pop.get("CV")[:, 0] <= 0))
     summary = {
         "scenario": problem.scene.name,
         "scenario_file": problem.scene.source,
@@ -114,8 +114,8 @@ def _settings(name, algo, pop_size, n_gen, n_samples, sampling) -> dict:
 
 
 def verify(problem: WMRProblem, x, factor: int = 20) -> dict:
-    """Re-check one solution's constraints on a grid ``factor`` times denser than the optimizer's."""
-    dense = WMRProblem(problem.scene, n_samples=problem.model.m * problem.scene.segments * factor)
+    """Re-check one solution against the limits themselves on a grid ``factor`` times denser."""
+    dense = WMRProblem(problem.scene, n_samples=problem.model.m * problem.scene.segments * factor, limit_margin=0.0)
     G = dense.model.evaluate(np.asarray(x)[None]).G[0]
     return {"n_samples": int(dense.model.m * problem.scene.segments), "feasible": bool(np.all(G <= 0)),
             "constraints": dict(zip(dense.constraint_names, map(float, G)))}

@@ -5,7 +5,7 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from .scene import Scene, load_scenario
-from .trajectory import Trajectory, TrajectoryModel
+from .trajectory import LIMIT_MARGIN, Trajectory, TrajectoryModel
 
 
 class WMRProblem(Problem):
@@ -17,6 +17,9 @@ class WMRProblem(Problem):
         A shipped scenario name (``"app1"`` ... ``"app5"``), a TOML scenario file or a ``Scene``.
     n_samples : int
         Samples per trajectory for the constraints and the effort quadrature (default 100).
+    limit_margin : float
+        Relative margin kept below the speed, acceleration, jerk and torque limits at the samples
+        (default 0.01, so the limits hold between samples too); 0 to check the limits themselves.
 
     Notes
     -----
@@ -25,10 +28,10 @@ class WMRProblem(Problem):
     constraint per obstacle (worst clearance shortfall over the robot radius).  ``G <= 0`` is feasible.
     """
 
-    def __init__(self, scenario, n_samples: int = 100, **kwargs):
+    def __init__(self, scenario, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN, **kwargs):
         scene = scenario if isinstance(scenario, Scene) else load_scenario(scenario)
         self.scene = scene
-        self.model = TrajectoryModel(scene, n_samples)
+        self.model = TrajectoryModel(scene, n_samples, limit_margin)
         super().__init__(n_var=self.model.n_var, n_obj=2, n_ieq_constr=len(self.model.constraint_names),
                          xl=self.model.xl, xu=self.model.xu, vtype=float, **kwargs)
 

@@ -22,6 +22,11 @@ from .timelaw import locate, time_law
 
 CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")
 
+#: The speed, acceleration, jerk and torque limits are enforced at the samples with this relative
+#: margin, so that they also hold between the samples (a smooth profile overshoots its sampled
+#: maximum by about (pi / (m - 1))^2 / 8 of its amplitude: 0.2 % at 25 samples per segment).
+LIMIT_MARGIN = 0.01
+
 
 def simpson_weights(m: int) -> np.ndarray:
     """Composite Simpson weights on m (odd) equally spaced points of [0, 1], shape (m,)."""
@@ -60,9 +65,15 @@ class TrajectoryModel:
     scene : Scene
     n_samples : int
         Samples per trajectory; rounded to an odd number m >= 5 per segment (Simpson's rule).
+    limit_margin : float
+        Relative margin by which the sampled speed, acceleration, jerk and torque must stay below
+        their limits (default ``LIMIT_MARGIN``); 0 checks the limits themselves (verification).
     """
 
-    def __init__(self, scene: Scene, n_samples: int = 100):
+    def __init__(self, scene: Scene, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN):
+        if not (isinstance(limit_margin, (int, float)) and 0.0 <= limit_margin < 1.0):
+            raise ValueError(f"limit_margin must be in [0, 1), got {limit_margin!r}")
+        self.limit_margin = float(limit_margin)
         if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 5:
             raise ValueError(f"n_samples must be an integer >= 5, got {n_samples!r}")
         self.scene = scene
@@ -152,7 +163,7 @@ class TrajectoryModel:
                                   tau.reshape(n, -1).max(axis=1) / robot.tau_max])
         # log of the worst ratio to the limit: <= 0 iff within the limit, graded, and of comparable
         # magnitude for all four even when a wild trajectory exceeds a limit 10^4 times
-        G = list(np.log(np.maximum(ratios, 1e-300)).T)
+        G = list(np.log(np.maximum(ratios * (1.0 + self.limit_margin), 1e-300)).T)
         if self.clearance.n_obstacles:
             margin = self.clearance_margin(b.h, k.v).reshape(n, -1, self.clearance.n_obstacles)
             short = self.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), margin)

@@ -1,0 +1,71 @@
+"""WMRProblem inside pymoo: short NSGA-II and HMODE runs find feasible trajectories on every application."""
+import pickle
+
+import numpy as np
+import pytest
+from pymoo.optimize import minimize
+
+from wmr_pymoo import HMODE, WMRProblem, nsga2_paper
+from wmr_pymoo.algorithms import hmode_paper
+from wmr_pymoo.presets import make_sampling
+
+APPS = ["app1", "app2", "app3", "app4", "app5"]
+
+
+@pytest.mark.parametrize("app", APPS)
+@pytest.mark.parametrize("algorithm", ["nsga2", "hmode"])
+def test_short_run_finds_feasible_trajectories(app, algorithm):
+    # budgets: measured feasible on all five applications for seeds 1-6 (NSGA-II 50 x 50, HMODE
+    # 50 x 100; HMODE's CR = 0.95 DE moves need more generations to enter the torque-feasible region)
+    problem = WMRProblem(app)
+    if algorithm == "nsga2":
+        algo, n_gen = nsga2_paper(pop_size=50), 50
+    else:
+        algo, n_gen = hmode_paper(pop_size=50, sampling=make_sampling()), 100
+    res = minimize(problem, algo, ("n_gen", n_gen), seed=1)
+    assert res.F is not None, f"{algorithm} found nothing feasible on {app}"
+    # every reported solution satisfies the limits themselves (no margin) and the clearance when
+    # re-checked on a 20x denser sample grid
+    dense = WMRProblem(app, n_samples=2000, limit_margin=0.0)
+    G = dense.evaluate(res.X, return_values_of=["G"])
+    assert np.all(G <= 1e-9)
+    # and the objectives are what the problem says they are
+    np.testing.assert_allclose(res.F[:, 0], res.X[:, -problem.scene.segments:].sum(axis=1))
+
+
+def test_problem_works_with_the_design_card_call():
+    # minimize(WMRProblem("app1"), HMODE(), ...) as in any pymoo script, with HMODE's own sampling
+    res = minimize(WMRProblem("app1"), HMODE(pop_size=20), ("n_gen", 3), seed=1)
+    assert res.algorithm.evaluator.n_eval == 20 * 3
+    assert res.pop.get("F").shape == (20, 2)
+
+
+def test_same_seed_same_result():
+    a = minimize(WMRProblem("app4"), nsga2_paper(pop_size=20), ("n_gen", 5), seed=7).pop.get("X")
+    b = minimize(WMRProblem("app4"), nsga2_paper(pop_size=20), ("n_gen", 5), seed=7).pop.get("X")
+    np.testing.assert_array_equal(a, b)
+
+
+def test_problem_pickles_for_checkpoints():
+    p = WMRProblem("app2")
+    q = pickle.loads(pickle.dumps(p))
+    X = np.random.default_rng(0).uniform(p.xl, p.xu, (5, p.n_var))
+    np.testing.assert_array_equal(p.evaluate(X, return_values_of=["G"]), q.evaluate(X, return_values_of=["G"]))
+
+
+def test_constraint_names_and_bounds():
+    p = WMRProblem("app3")
+    assert p.constraint_names[:4] == ("speed", "acceleration", "jerk", "torque")
+    assert len(p.constraint_names) == 4 + 9 == p.n_ieq_constr
+    x0, x1, y0, y1 = p.scene.workspace
+    assert p.xl[0] == x0 and p.xu[1] == y1
+    assert tuple(p.xl[-4:]) == (p.scene.duration_bounds[0],) * 4
+
+
+def test_limit_margin_shifts_kinematic_constraints_by_its_log():
+    # G_kin = ln((1 + margin) * max ratio): the margin adds exactly ln(1.01); clearance unchanged
+    X = np.random.default_rng(3).uniform(WMRProblem("app1").xl, WMRProblem("app1").xu, (6, 14))
+    G0 = WMRProblem("app1", limit_margin=0.0).evaluate(X, return_values_of=["G"])
+    G1 = WMRProblem("app1").evaluate(X, return_values_of=["G"])
+    np.testing.assert_allclose(G1[:, :4] - G0[:, :4], np.log(1.01), rtol=1e-9)
+    np.testing.assert_array_equal(G1[:, 4:], G0[:, 4:])
