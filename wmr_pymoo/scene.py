@@ -289,3 +289,49 @@ class _Parser:
                 if float(ob.signed_distance(scene.goal[None])[0]) < R:
                     self.fail("goal", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}'",
                               (scene.goal / unit).tolist())
+
+
+def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0) -> Scene:
+    """Rebuild a Scene from the ``scene.json`` schema written by ``wmr-plan run``.
+
+    ``scene.json`` has no workspace or timing: the workspace is the bounding box of start, goal and
+    obstacles at t = 0, widened by ``margin`` (m) and the footprint radius; timing is a placeholder.
+    Raises ``ScenarioError`` naming the key on malformed input.
+    """
+    def need(d, key, where=""):
+        if not isinstance(d, dict) or key not in d:
+            raise ScenarioError(f"{source}: {where}{key}: missing required key")
+        return d[key]
+
+    try:
+        robot = RobotParams(**{k: float(need(need(data, "robot"), k, "robot."))
+                               for k in ("mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius")})
+        lim = need(data, "limits")
+        limits = Limits(*(float(need(lim, k, "limits.")) for k in ("v_max", "a_max", "j_max")))
+        start = np.asarray(need(data, "start"), dtype=float).reshape(2)
+        goal = np.asarray(need(data, "goal"), dtype=float).reshape(2)
+        goal_velocity = np.asarray(data.get("goal_velocity", [0.0, 0.0]), dtype=float).reshape(2)
+        obstacles = []
+        for i, ob in enumerate(need(data, "obstacles")):
+            kind = need(ob, "kind", f"obstacles[{i}].")
+            vel = np.asarray(ob.get("velocity", [0.0, 0.0]), dtype=float).reshape(2)
+            if kind == "circle":
+                obstacles.append(CircleObstacle(str(ob.get("name", f"obstacle {i + 1}")),
+                                                np.asarray(need(ob, "center", f"obstacles[{i}]."), float).reshape(2),
+                                                float(need(ob, "radius", f"obstacles[{i}].")), vel))
+            else:
+                obstacles.append(PolygonObstacle(str(ob.get("name", f"obstacle {i + 1}")),
+                                                 np.asarray(need(ob, "vertices", f"obstacles[{i}]."), float).reshape(-1, 2),
+                                                 vel))
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, ScenarioError):
+            raise
+        raise ScenarioError(f"{source}: malformed scene: {exc}") from None
+    pts = [start, goal] + [o.vertices if o.kind == "polygon" else np.array([o.center - o.radius, o.center + o.radius])
+                           for o in obstacles]
+    pts = np.vstack([np.atleast_2d(p) for p in pts])
+    pad = margin + robot.radius
+    lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
+    return Scene(name=str(data.get("name", "scene")), robot=robot, limits=limits,
+                 workspace=(lo[0], hi[0], lo[1], hi[1]), start=start, goal=goal, goal_velocity=goal_velocity,
+                 obstacles=tuple(obstacles), source=source)
