@@ -1,0 +1,94 @@
+"""Benchmark suite: HMODE against pymoo's built-in algorithms on equal evaluation budgets.
+
+* ``suite``  -- problems, algorithms, which pairs apply (and why not), the run grid;
+* ``runner`` -- one run (``run_one``), the resumable grid on Dask (``run_grid``);
+* ``stats``  -- Wilcoxon rank-sum vs HMODE with Holm's correction, average ranks;
+* ``report`` -- metrics (HV, IGD+, SSM, RNI, ...), reference fronts, figures and ``REPORT.md``.
+
+Command line: ``wmr-plan benchmark`` (see :func:`benchmark_command`).
+"""
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+
+from .suite import (ALGORITHMS, DEFAULT_BUDGET, DEFAULT_SEEDS, FULL_SEEDS, POP_SIZE, PROBLEMS, RunSpec,
+                    applicable, build_grid, parse_list)
+
+__all__ = ["ALGORITHMS", "PROBLEMS", "RunSpec", "add_arguments", "applicable", "benchmark_command",
+           "build_grid", "run_benchmark"]
+
+
+def add_arguments(p) -> None:
+    """The options of ``wmr-plan benchmark`` on an argparse (sub)parser."""
+    p.add_argument("--problems", default="all",
+                   help=f"comma-separated problems (default all: {','.join(PROBLEMS)})")
+    p.add_argument("--algorithms", default="all",
+                   help=f"comma-separated algorithms (default all: {','.join(ALGORITHMS)})")
+    p.add_argument("--seeds", type=int, default=None,
+                   help=f"seeds 1..N (default {DEFAULT_SEEDS}; {FULL_SEEDS} with --full)")
+    p.add_argument("--full", action="store_true", help=f"{FULL_SEEDS} seeds")
+    p.add_argument("--budget", type=int, default=DEFAULT_BUDGET,
+                   help=f"evaluations per run (default {DEFAULT_BUDGET}; population {POP_SIZE})")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes of the local Dask cluster (default: number of cores; "
+                        "0 = run serially in this process without Dask)")
+    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--out", default="out/benchmark", help="output folder (default out/benchmark)")
+    p.add_argument("--runs", default=None,
+                   help="folder of the per-run result files (default OUT/runs); the report reads them from there")
+    p.add_argument("--no-report", action="store_true", help="run only; do not write REPORT.md and figures")
+    p.add_argument("--report-only", action="store_true", help="write the report from the existing result files")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budget=DEFAULT_BUDGET, workers=None,
+                  scheduler=None, out="out/benchmark", runs_dir=None, report=True, run=True, progress=True, command=None,
+                  stream=None) -> dict:
+    """Run (or resume) the grid and write the report; return the runner's counts and the report path."""
+    stream = stream or sys.stderr
+    probs = parse_list(problems, tuple(PROBLEMS), "problems")
+    algs = parse_list(algorithms, tuple(ALGORITHMS), "algorithms")
+    n_seeds = seeds if seeds is not None else (FULL_SEEDS if full else DEFAULT_SEEDS)
+    if n_seeds < 1:
+        raise ValueError(f"--seeds must be >= 1, got {n_seeds}")
+    if budget < POP_SIZE:
+        raise ValueError(f"--budget must be >= the population size {POP_SIZE}, got {budget}")
+    if workers is not None and workers < 0:
+        raise ValueError(f"--workers must be >= 0, got {workers}")
+    runs, skipped = build_grid(probs, algs, range(1, n_seeds + 1), budget)
+    for a, p, why in skipped:
+        print(f"not run: {a} on {p}: {why}", file=stream)
+    out = Path(out)
+    runs_dir = Path(runs_dir) if runs_dir else out / "runs"
+    counts = {}
+    if run:
+        from .runner import run_grid
+        counts = run_grid(runs, runs_dir, workers=workers, scheduler=scheduler, progress=progress, stream=stream)
+        for spec, err in counts["failed"]:
+            print(f"FAILED: {spec.key}: {err}", file=stream)
+    if report:
+        from .report import dask_version, machine_meta, write_report
+        meta = dict(machine_meta(), command=command or "wmr-plan benchmark", problems=list(probs),
+                    algorithms=list(algs), seeds=list(range(1, n_seeds + 1)), budget=budget, pop_size=POP_SIZE,
+                    dask=(f"{dask_version()}, " + (f"scheduler {scheduler}" if scheduler else
+                          "serial (no Dask)" if workers == 0 else f"LocalCluster, {workers or 'all'} workers")),
+                    runs_dir=str(runs_dir))
+        counts["report"] = str(write_report(out, runs, skipped, meta, runs_dir=runs_dir))
+    return counts
+
+
+def benchmark_command(args, prog: str = "wmr-plan benchmark", argv=None) -> int:
+    """``wmr-plan benchmark``: exit 0 when every run has a result, 1 if some failed."""
+    if argv is None:
+        argv = sys.argv[2:] if sys.argv[1:2] == ["benchmark"] else sys.argv[1:]
+    cmd = " ".join([prog] + [shlex.quote(a) for a in argv])
+    counts = run_benchmark(problems=args.problems, algorithms=args.algorithms, seeds=args.seeds, full=args.full,
+                           budget=args.budget, workers=args.workers, scheduler=args.scheduler, out=args.out,
+                           runs_dir=args.runs,
+                           report=not args.no_report, run=not args.report_only, progress=not args.quiet,
+                           command=cmd)
+    if counts.get("report"):
+        print(f"wrote {counts['report']}")
+    return 1 if counts.get("failed") else 0
