@@ -145,3 +145,67 @@ def profiles_figure(samples, limits, robot, path, title: str = "") -> Path:
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def compromise_paths_figure(scene, paths: dict, path, times=(0.0,), title: str = "") -> Path:
+    """Scene with several compromise paths (label -> TrajectorySamples), moving items at ``times``.
+
+    Parameters
+    ----------
+    scene : Scene
+    paths : dict
+        Label -> ``TrajectorySamples`` of that algorithm's compromise solution.
+    path : str or Path
+        PNG to write.
+    times : sequence of float
+        Times (s) at which moving obstacles and a moving goal are drawn.
+    title : str
+    """
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    draw_scene(ax, scene, times)
+    for label, s in paths.items():
+        ax.plot(s.x, s.y, lw=2, label=f"{label}: T = {s.t[-1]:.2f} s")
+        for t in times:  # where the robot is when the moving items are drawn
+            k = int(np.argmin(np.abs(s.t - t)))
+            ax.plot(s.x[k], s.y[k], ".", color="k", ms=4)
+    ax.set_title(title or scene.name, fontsize=9)
+    ax.legend(loc="best", fontsize=7)
+    return _save(fig, path)
+
+
+def fronts_comparison_figure(fronts: dict, path, highlight: dict | None = None, best: dict | None = None,
+                             title: str = "") -> Path:
+    """Several runs' fronts per algorithm: all thin, one highlighted run per algorithm bold.
+
+    Parameters
+    ----------
+    fronts : dict
+        Label -> list of fronts, each an (n, 2) array (one per seed).
+    path : str or Path
+        PNG to write.
+    highlight : dict, optional
+        Label -> index into that label's list of the front drawn bold (default: none).
+    best : dict, optional
+        Label -> (F1, F2) of a compromise solution, marked with a star.
+    title : str
+    """
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for c, (label, Fs) in zip(colors, fronts.items()):
+        k = (highlight or {}).get(label)
+        for i, F in enumerate(Fs):
+            F = np.asarray(F).reshape(-1, 2)
+            o = np.argsort(F[:, 0], kind="stable")
+            if i == k:
+                ax.plot(F[o, 0], F[o, 1], "o-", color=c, ms=4, lw=1.0, label=f"{label} highlighted run ({len(F)})")
+            else:
+                ax.plot(F[o, 0], F[o, 1], ".-", color=c, ms=2, lw=0.5, alpha=0.35)
+        if best and label in best:
+            b = np.asarray(best[label])
+            ax.plot(b[0], b[1], "*", ms=15, color=c, mec="k", label=f"{label} compromise")
+    ax.set_xlabel("F1 = travel time T (s)")
+    ax.set_ylabel("F2 = actuator effort")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return _save(fig, path)
