@@ -48,6 +48,13 @@ def build_parser() -> argparse.ArgumentParser:
     show = sub.add_parser("show", help="draw a scenario to a PNG")
     show.add_argument("scenario")
     show.add_argument("--out", default=None, help="PNG path (default SCENARIO.png)")
+    rep = sub.add_parser("reproduce", help="rerun the paper's comparison and write a report with tables and figures")
+    rep.add_argument("--apps", default="app1,app2,app3,app4,app5", help="comma-separated applications (default all)")
+    rep.add_argument("--seeds", type=_positive_int, default=5, help="seeds 1..N per algorithm and app (default 5)")
+    rep.add_argument("--out", default="out/reproduction", help="folder of the figures and results.json")
+    rep.add_argument("--report", default=None, help="markdown report (default OUT/REPORT.md; must be in OUT or above)")
+    rep.add_argument("--param-study", action="store_true", help="also Tables I and II on app1 (3 seeds per cell)")
+    rep.add_argument("--workers", type=_positive_int, default=2, help="worker processes (default 2)")
     return p
 
 
@@ -112,10 +119,22 @@ def cmd_show(args) -> int:
     return 0
 
 
+def cmd_reproduce(args) -> int:
+    import time
+    from .reproduce import Settings, reproduce
+
+    apps = tuple(a.strip() for a in args.apps.split(",") if a.strip())
+    settings = Settings(apps=apps, seeds=args.seeds, workers=args.workers, param_study=args.param_study)
+    t0 = time.perf_counter()
+    out = reproduce(settings, args.out, report_path=args.report)
+    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {out['report']} and {out['results_json']}")
+    return 0
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return {"run": cmd_run, "list": cmd_list, "show": cmd_show}[args.command](args)
+        return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce}[args.command](args)
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
