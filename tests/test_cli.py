@@ -87,3 +87,21 @@ def test_bad_option_exit_code():
     r = subprocess.run([sys.executable, "-m", "wmr_pymoo.cli", "run", "app1", "--pop", "0"],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+def test_animate_a_finished_run(run_dir, tmp_path):
+    from PIL import Image
+
+    from wmr_pymoo.plotting import animation_frames
+    from wmr_pymoo.trajectory import TrajectorySamples
+    out = run_dir[1]
+    gif = tmp_path / "a.gif"
+    assert main(["animate", str(out), "--output", str(gif), "--fps", "0.5", "--max-frames", "15"]) == 0
+    s = TrajectorySamples.from_table(np.loadtxt(out / "best.csv", delimiter=",", skiprows=1))
+    assert Image.open(gif).n_frames == len(animation_frames(s, 0.5, 15))
+
+
+def test_animate_missing_run_is_a_clear_error(tmp_path, capsys):
+    assert main(["animate", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "scene.json" in err and len(err.strip().splitlines()) == 1

@@ -44,6 +44,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--sampling", default="corridor", choices=["corridor", "uniform"],
                      help="initial population (default corridor; uniform is the paper's)")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")
+    run.add_argument("--animate", action="store_true", help="also write animation.gif of the compromise")
+    anim = sub.add_parser("animate", help="animate the compromise trajectory of a finished run")
+    anim.add_argument("out_dir", help="folder written by 'wmr-plan run' (reads scene.json and best.csv)")
+    anim.add_argument("--output", default=None, help="animation file, .gif or .mp4 (default OUT_DIR/animation.gif)")
+    anim.add_argument("--fps", type=float, default=10.0, help="frames per second of trajectory time (default 10)")
+    anim.add_argument("--max-frames", type=_positive_int, default=300)
     sub.add_parser("list", help="list the shipped scenarios")
     show = sub.add_parser("show", help="draw a scenario to a PNG")
     show.add_argument("scenario")
@@ -81,6 +87,8 @@ def cmd_run(args) -> int:
                   n_samples=args.samples, sampling=args.sampling,
                   callback=None if args.quiet else _progress(args.gen))
     files = write_outputs(result, out, export_samples=args.export_samples)
+    if args.animate:
+        files["animation"] = _animate_dir(out, out / "animation.gif")
     s = result.summary
     print(f"done in {s['exec_time']:.1f} s, {s['n_eval']} evaluations")
     if result.feasible:
@@ -95,6 +103,41 @@ def cmd_run(args) -> int:
         print(f"wmr-plan: no feasible solution found for {scene.name}; the least-violating solution was "
               f"exported and marked infeasible in {out / 'summary.json'}", file=sys.stderr)
         return EXIT_INFEASIBLE
+    return 0
+
+
+def _animate_dir(out_dir: Path, output: Path, fps: float = 10.0, max_frames: int = 300) -> Path:
+    import json
+
+    import numpy as np
+
+    from .plotting import animate
+    from .scene import scene_from_json
+    from .trajectory import TrajectorySamples
+
+    scene_path, best_path = out_dir / "scene.json", out_dir / "best.csv"
+    for p in (scene_path, best_path):
+        if not p.exists():
+            raise ValueError(f"{p}: missing (run 'wmr-plan run ... --out {out_dir}' first)")
+    try:
+        scene = scene_from_json(json.loads(scene_path.read_text()), source=str(scene_path))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{scene_path}: not valid JSON: {exc}") from None
+    try:
+        table = np.loadtxt(best_path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise ValueError(f"{best_path}: not a best.csv table: {exc}") from None
+    if table.shape[1] != len(TrajectorySamples.COLUMNS) or len(table) < 2 or not np.all(np.isfinite(table[:, :10])):
+        raise ValueError(f"{best_path}: expected {len(TrajectorySamples.COLUMNS)} finite columns and >= 2 rows")
+    return animate(scene, TrajectorySamples.from_table(table), output, fps=fps, max_frames=max_frames)
+
+
+def cmd_animate(args) -> int:
+    out_dir = Path(args.out_dir)
+    output = Path(args.output) if args.output else out_dir / "animation.gif"
+    if args.fps <= 0:
+        raise ValueError(f"--fps: expected a positive number, got {args.fps!r}")
+    print(f"wrote {_animate_dir(out_dir, output, args.fps, args.max_frames)}")
     return 0
 
 
@@ -134,7 +177,8 @@ def cmd_reproduce(args) -> int:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce}[args.command](args)
+        return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce,
+                "animate": cmd_animate}[args.command](args)
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -54,8 +54,8 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None):
                 ax.add_patch(Circle(ob.at(t), ob.radius, fc=color, ec="k", lw=0.5, alpha=alpha))
             else:
                 ax.add_patch(Polygon(ob.at(t), closed=True, fc=color, ec="k", lw=0.5, alpha=alpha))
-        label_at = ob.centroid
-        ax.annotate(ob.name, label_at, fontsize=7, ha="center", va="center", color="w" if not moving else "k")
+        ax.annotate(ob.name, ob.centroid, fontsize=7, ha="center", va="center", color="k",
+                    bbox=dict(boxstyle="round,pad=0.15", fc="w", ec="none", alpha=0.7))
     ax.plot(*scene.start, "o", color="tab:green", ms=8, label="start")
     if np.any(scene.goal_velocity):
         ts = np.asarray(times if len(times) > 1 else [0.0])
@@ -93,58 +93,18 @@ def scene_figure(scene, path, n_times: int = 5, horizon: float | None = None) ->
 
 
 def path_figure(scene, samples, path, n_times: int = 6, title: str = "") -> Path:
-    """Scene with the path coloured by speed and the footprint at ``n_times`` times."""
-    fig, ax = plt.subplots(figsize=(6.5, 6))
-    times = np.linspace(0.0, samples.t[-1], n_times)
-    draw_scene(ax, scene, times, trajectory=samples)
-    pts = np.column_stack([samples.x, samples.y])
-    segs = np.stack([pts[:-1], pts[1:]], axis=1)
-    lc = LineCollection(segs, cmap="plasma", linewidths=2.5)
-    lc.set_array(0.5 * (samples.v[:-1] + samples.v[1:]))
-    ax.add_collection(lc)
-    fig.colorbar(lc, ax=ax, label="speed (m/s)", shrink=0.8)
-    ax.set_title(title or f"{scene.name}: T = {samples.t[-1]:.2f} s", fontsize=9)
-    ax.legend(loc="best", fontsize=7)
-    return _save(fig, path)
+    """``plot_path`` saved to a PNG."""
+    return _save(plot_path(scene, samples, n_times=n_times, title=title), path)
 
 
 def front_figure(fronts: dict, path, best: dict | None = None, title: str = "") -> Path:
-    """Pareto fronts (label -> F of shape (n, 2)) with the compromise solutions marked."""
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    for label, F in fronts.items():
-        F = np.asarray(F)
-        order = np.argsort(F[:, 0])
-        line, = ax.plot(F[order, 0], F[order, 1], "o-", ms=4, lw=0.8, label=f"{label} ({len(F)})")
-        if best and label in best:
-            b = np.asarray(best[label])
-            ax.plot(b[0], b[1], "*", ms=16, color=line.get_color(), mec="k", label=f"{label} compromise")
-    ax.set_xlabel("F1 = travel time T (s)")
-    ax.set_ylabel("F2 = actuator effort")
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    return _save(fig, path)
+    """``plot_fronts`` saved to a PNG."""
+    return _save(plot_fronts(fronts, best=best, title=title), path)
 
 
 def profiles_figure(samples, limits, robot, path, title: str = "") -> Path:
-    """v, omega, |p''|, |p'''|, tau_r, tau_l over time with their limits as dashed lines."""
-    fig, axes = plt.subplots(3, 2, figsize=(9, 7), sharex=True)
-    rows = [("v (m/s)", samples.v, limits.v_max), ("omega (rad/s)", samples.omega, None),
-            ("|p''| (m/s^2)", samples.acc, limits.a_max), ("|p'''| (m/s^3)", samples.jerk, limits.j_max),
-            ("tau_r (N m)", samples.tau_r, robot.tau_max), ("tau_l (N m)", samples.tau_l, robot.tau_max)]
-    for ax, (label, y, lim) in zip(axes.ravel(), rows):
-        ax.plot(samples.t, y, lw=1.2)
-        if lim is not None:
-            ax.axhline(lim, color="r", ls="--", lw=0.8)
-            if label.startswith("tau"):
-                ax.axhline(-lim, color="r", ls="--", lw=0.8)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("t (s)")
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    return _save(fig, path)
+    """``plot_profiles`` saved to a PNG."""
+    return _save(plot_profiles(samples, limits, robot, title=title), path)
 
 
 def compromise_paths_figure(scene, paths: dict, path, times=(0.0,), title: str = "") -> Path:
@@ -209,3 +169,191 @@ def fronts_comparison_figure(fronts: dict, path, highlight: dict | None = None, 
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return _save(fig, path)
+
+
+# --- figures for notebooks and scripts: each returns its matplotlib Figure, nothing is saved ---
+
+def plot_path(scene, samples, n_times: int = 6, ax=None, title: str = ""):
+    """Scene, path coloured by speed, footprint and moving items at ``n_times`` common times.
+
+    Returns the Figure. The path is the ``LineCollection`` in ``ax.collections`` whose segments join
+    consecutive ``(samples.x, samples.y)``; footprints are the unfilled circles of robot radius.
+    """
+    fig, ax = _fig_ax(ax, (6.5, 6))
+    times = np.linspace(0.0, samples.t[-1], n_times)
+    draw_scene(ax, scene, times, trajectory=samples)
+    pts = np.column_stack([samples.x, samples.y])
+    lc = LineCollection(np.stack([pts[:-1], pts[1:]], axis=1), cmap="plasma", linewidths=2.5)
+    lc.set_array(0.5 * (samples.v[:-1] + samples.v[1:]))
+    lc.set_gid("path")
+    ax.add_collection(lc)
+    fig.colorbar(lc, ax=ax, label="speed (m/s)", shrink=0.8)
+    ax.set_title(title or f"{scene.name}: T = {samples.t[-1]:.2f} s", fontsize=9)
+    ax.legend(loc="best", fontsize=7)
+    return fig
+
+
+def plot_fronts(fronts: dict, best: dict | None = None, ax=None, title: str = ""):
+    """Pareto fronts (label -> F (n, 2)), sorted by T, with compromise solutions as stars."""
+    fig, ax = _fig_ax(ax, (6, 4.5))
+    for label, F in fronts.items():
+        F = np.asarray(F)
+        order = np.argsort(F[:, 0])
+        line, = ax.plot(F[order, 0], F[order, 1], "o-", ms=4, lw=0.8, label=f"{label} ({len(F)})")
+        if best and label in best:
+            b = np.asarray(best[label])
+            ax.plot(b[0], b[1], "*", ms=16, color=line.get_color(), mec="k", label=f"{label} compromise")
+    ax.set_xlabel("F1 = travel time T (s)")
+    ax.set_ylabel("F2 = actuator effort")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def plot_profiles(samples, limits, robot, title: str = ""):
+    """v, omega, |p''|, |p'''|, tau_r, tau_l over time (first line of each axes) with limit lines."""
+    fig, axes = plt.subplots(3, 2, figsize=(9, 7), sharex=True)
+    rows = [("v (m/s)", samples.v, limits.v_max), ("omega (rad/s)", samples.omega, None),
+            ("|p''| (m/s^2)", samples.acc, limits.a_max), ("|p'''| (m/s^3)", samples.jerk, limits.j_max),
+            ("tau_r (N m)", samples.tau_r, robot.tau_max), ("tau_l (N m)", samples.tau_l, robot.tau_max)]
+    for ax, (label, y, lim) in zip(axes.ravel(), rows):
+        ax.plot(samples.t, y, lw=1.2)
+        if lim is not None:
+            ax.axhline(lim, color="r", ls="--", lw=0.8)
+            if label.startswith("tau"):
+                ax.axhline(-lim, color="r", ls="--", lw=0.8)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_front_to_paths(problem, front_X, front_F, n: int = 4, n_samples: int = 400):
+    """A few solutions spread along the front (left) and their paths side by side (right)."""
+    front_F = np.asarray(front_F)
+    order = np.argsort(front_F[:, 0])
+    picks = order[np.unique(np.round(np.linspace(0, len(order) - 1, min(n, len(order)))).astype(int))]
+    fig = plt.figure(figsize=(4 + 3.2 * len(picks), 4))
+    grid = fig.add_gridspec(1, len(picks) + 1)
+    ax = fig.add_subplot(grid[0, 0])
+    ax.plot(front_F[order, 0], front_F[order, 1], "o-", ms=3, lw=0.8, color="0.5")
+    colors = plt.get_cmap("tab10")
+    for j, k in enumerate(picks):
+        ax.plot(*front_F[k], "o", ms=9, color=colors(j))
+        pax = fig.add_subplot(grid[0, j + 1])
+        s = problem.trajectory(front_X[k]).sample(n=n_samples)
+        draw_scene(pax, problem.scene, np.linspace(0, s.t[-1], 4))
+        pax.plot(s.x, s.y, color=colors(j), lw=2)
+        pax.set_title(f"T = {front_F[k, 0]:.1f} s, effort = {front_F[k, 1]:.3g}", fontsize=8)
+    ax.set_xlabel("T (s)")
+    ax.set_ylabel("effort")
+    ax.set_title("front", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_convergence(curves: dict, ax=None, title: str = ""):
+    """Hypervolume against evaluations; ``curves`` maps label -> (n_evals, hv) or a list of such
+    pairs (one per seed; drawn thin, with their median on a common grid drawn thick)."""
+    fig, ax = _fig_ax(ax, (6, 4))
+    for j, (label, runs) in enumerate(curves.items()):
+        runs = [runs] if isinstance(runs, tuple) else list(runs)
+        color = plt.get_cmap("tab10")(j)
+        for n_eval, hv in runs:
+            ax.plot(n_eval, hv, color=color, lw=0.6 if len(runs) > 1 else 1.5, alpha=0.5 if len(runs) > 1 else 1)
+        if len(runs) > 1:
+            grid = np.asarray(runs[0][0], dtype=float)
+            med = np.median([np.interp(grid, r[0], r[1]) for r in runs], axis=0)
+            ax.plot(grid, med, color=color, lw=2, label=f"{label} (median of {len(runs)})")
+        else:
+            ax.lines[-1].set_label(label)
+    ax.set_xlabel("evaluations")
+    ax.set_ylabel("hypervolume (normalized)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def _fig_ax(ax, size):
+    if ax is None:
+        fig, ax = plt.subplots(figsize=size)
+        return fig, ax
+    return ax.figure, ax
+
+
+def animation_frames(samples, fps: float, max_frames: int = 300) -> np.ndarray:
+    """Frame times: ``fps`` frames per second of trajectory time, at most ``max_frames``."""
+    T = float(samples.t[-1])
+    n = int(min(max_frames, max(2, np.ceil(T * fps) + 1)))
+    return np.linspace(0.0, T, n)
+
+
+def animate(scene, samples, path, fps: float = 10.0, max_frames: int = 300, interval_ms: int = 50) -> Path:
+    """Animate the robot driving ``samples`` among the (moving) obstacles to a GIF or an MP4.
+
+    GIF through Pillow; ``.mp4`` needs ffmpeg (``matplotlib.animation.FFMpegWriter.isAvailable()``).
+    The file is written atomically.  Frame i shows the robot and the moving items at time
+    ``animation_frames(samples, fps, max_frames)[i]``.
+    """
+    from matplotlib import animation
+
+    path = Path(path)
+    if path.suffix not in (".gif", ".mp4"):
+        raise ValueError(f"animation file must end in .gif or .mp4, got {path.name!r}")
+    if path.suffix == ".mp4" and not animation.FFMpegWriter.isAvailable():
+        raise ValueError("MP4 needs ffmpeg, which is not installed; write a .gif instead")
+    frames = animation_frames(samples, fps, max_frames)
+    fig, ax = plt.subplots(figsize=(6, 6))
+    draw_scene(ax, scene, [0.0])
+    for p in list(ax.patches)[1:]:  # keep the workspace box; obstacles are redrawn per frame
+        p.remove()
+    for txt in list(ax.texts):
+        txt.remove()
+    ax.plot(samples.x, samples.y, color="0.6", lw=1, ls="--")
+    obstacle_patches = []
+    for ob in scene.obstacles:
+        patch = Circle(ob.at(0.0), ob.radius) if ob.kind == "circle" else Polygon(ob.at(0.0), closed=True)
+        patch.set(fc="0.35", ec="k", lw=0.5, alpha=0.85)
+        ax.add_patch(patch)
+        obstacle_patches.append((ob, patch))
+    robot = Circle((samples.x[0], samples.y[0]), scene.robot.radius, fc="tab:blue", alpha=0.35, ec="tab:blue")
+    ax.add_patch(robot)
+    heading, = ax.plot([], [], color="tab:blue", lw=2)
+    goal, = ax.plot([], [], "*", color="tab:red", ms=14)
+    label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9)
+
+    def update(i):
+        t = frames[i]
+        k = int(np.clip(np.searchsorted(samples.t, t), 0, len(samples.t) - 1))
+        x, y, th = samples.x[k], samples.y[k], samples.theta[k]
+        robot.center = (x, y)
+        r = scene.robot.radius
+        heading.set_data([x, x + r * np.cos(th)], [y, y + r * np.sin(th)])
+        for ob, patch in obstacle_patches:
+            if ob.kind == "circle":
+                patch.center = tuple(ob.at(t))
+            else:
+                patch.set_xy(ob.at(t))
+        g = scene.goal_at(t) if np.any(scene.goal_velocity) else scene.goal
+        goal.set_data([g[0]], [g[1]])
+        label.set_text(f"t = {t:5.1f} s   v = {samples.v[k]:.3f} m/s")
+        return [robot, heading, goal, label] + [p for _, p in obstacle_patches]
+
+    anim = animation.FuncAnimation(fig, update, frames=len(frames), interval=interval_ms, blit=False)
+    writer = animation.PillowWriter(fps=1000.0 / interval_ms) if path.suffix == ".gif" \
+        else animation.FFMpegWriter(fps=1000.0 / interval_ms)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        anim.save(tmp, writer=writer)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path

@@ -1,0 +1,94 @@
+"""Figures: the artists present and the data they plot equal the trajectory (not pixels)."""
+import numpy as np
+import pytest
+from matplotlib.collections import LineCollection
+from matplotlib.patches import Circle
+
+from wmr_pymoo import WMRProblem, plotting
+from wmr_pymoo.sampling import corridor_sample
+
+
+@pytest.fixture(scope="module")
+def app4():
+    p = WMRProblem("app4")
+    sc = p.scene
+    X = corridor_sample(6, sc.start, sc.goal, p.model.n_free, 0.5, p.xl, p.xu, sc.segments, np.random.default_rng(0))
+    F = p.evaluate(X, return_values_of=["F"])
+    return p, X, F, p.trajectory(X[0]).sample(n=300)
+
+
+def test_path_figure_plots_the_trajectory(app4):
+    p, _, _, s = app4
+    fig = plotting.plot_path(p.scene, s, n_times=5)
+    ax = fig.axes[0]
+    lc = [c for c in ax.collections if isinstance(c, LineCollection) and c.get_gid() == "path"][0]
+    segs = np.array(lc.get_segments())
+    np.testing.assert_allclose(segs[:, 0], np.column_stack([s.x, s.y])[:-1])
+    np.testing.assert_allclose(segs[:, 1], np.column_stack([s.x, s.y])[1:])
+    np.testing.assert_allclose(lc.get_array(), 0.5 * (s.v[:-1] + s.v[1:]))  # coloured by speed
+    R = p.scene.robot.radius
+    feet = [c for c in ax.patches if isinstance(c, Circle) and not c.get_fill() and np.isclose(c.radius, R)]
+    assert len(feet) == 5  # the footprint at the five common times
+    times = np.linspace(0, s.t[-1], 5)
+    for c, t in zip(feet, times):
+        k = int(np.argmin(np.abs(s.t - t)))
+        np.testing.assert_allclose(c.center, (s.x[k], s.y[k]))
+    # every app4 obstacle moves: each is drawn at the five times
+    moving = [c for c in ax.patches if c.get_fill() and not np.isclose(getattr(c, "radius", -1), R)]
+    assert len(moving) == 3 * 5
+
+
+def test_front_figure_data(app4):
+    _, _, F, _ = app4
+    fig = plotting.plot_fronts({"A": F}, best={"A": F[2]})
+    line = fig.axes[0].lines[0]
+    order = np.argsort(F[:, 0])
+    np.testing.assert_allclose(line.get_xdata(), F[order, 0])
+    np.testing.assert_allclose(line.get_ydata(), F[order, 1])
+    star = fig.axes[0].lines[1]
+    assert star.get_marker() == "*" and star.get_xdata()[0] == F[2, 0]
+
+
+def test_profiles_plot_each_quantity_and_its_limit(app4):
+    p, _, _, s = app4
+    fig = plotting.plot_profiles(s, p.scene.limits, p.scene.robot)
+    axes = fig.axes
+    assert len(axes) == 6
+    for ax, y in zip(axes, [s.v, s.omega, s.acc, s.jerk, s.tau_r, s.tau_l]):
+        np.testing.assert_allclose(ax.lines[0].get_xdata(), s.t)
+        np.testing.assert_allclose(ax.lines[0].get_ydata(), y)
+    assert axes[0].lines[1].get_ydata()[0] == p.scene.limits.v_max
+    assert sorted(l.get_ydata()[0] for l in axes[4].lines[1:]) == [-1.0, 1.0]  # +-tau_max
+    assert len(axes[1].lines) == 1  # omega has no limit line
+
+
+def test_front_to_paths_draws_the_chosen_solutions(app4):
+    p, X, F, _ = app4
+    fig = plotting.plot_front_to_paths(p, X, F, n=3, n_samples=100)
+    assert len(fig.axes) == 4
+    order = np.argsort(F[:, 0])
+    picks = order[np.unique(np.round(np.linspace(0, 5, 3)).astype(int))]
+    for ax, k in zip(fig.axes[1:], picks):
+        s = p.trajectory(X[k]).sample(n=100)
+        np.testing.assert_allclose(ax.lines[-1].get_xdata(), s.x)
+
+
+def test_convergence_median_line():
+    a = (np.array([10, 20, 30]), np.array([0.1, 0.3, 0.4]))
+    b = (np.array([10, 20, 30]), np.array([0.3, 0.5, 0.6]))
+    fig = plotting.plot_convergence({"X": [a, b]})
+    med = fig.axes[0].lines[-1]
+    np.testing.assert_allclose(med.get_ydata(), [0.2, 0.4, 0.5])
+
+
+def test_animation_frames_and_gif(app4, tmp_path):
+    p, _, _, s = app4
+    frames = plotting.animation_frames(s, fps=2.0, max_frames=300)
+    assert frames[0] == 0 and frames[-1] == s.t[-1]
+    assert np.allclose(np.diff(frames), np.diff(frames)[0]) and np.diff(frames)[0] <= 0.5
+    assert len(plotting.animation_frames(s, fps=1000.0, max_frames=40)) == 40
+    gif = plotting.animate(p.scene, s, tmp_path / "a.gif", fps=0.5, max_frames=12)
+    from PIL import Image
+    assert Image.open(gif).n_frames == len(plotting.animation_frames(s, 0.5, 12))
+    with pytest.raises(ValueError, match="gif"):
+        plotting.animate(p.scene, s, tmp_path / "a.avi")
