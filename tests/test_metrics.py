@@ -395,3 +395,18 @@ def test_igd_plus_edge_cases():
     assert igd_plus(np.zeros((0, 2)), pf, IDEAL, NADIR) == math.inf
     with pytest.raises(ValueError, match="pf"):
         igd_plus([IDEAL], np.zeros((0, 2)), IDEAL, NADIR)
+
+
+def test_convergence_curve_matches_per_generation_hypervolume():
+    # the curve's last point is the hypervolume of the run's final feasible front, and the
+    # evaluation counts are those pymoo reports after each generation (pop 20: 20, 40, 60, ...)
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.optimize import minimize
+    from pymoo.problems import get_problem
+    from wmr_pymoo.metrics import convergence_curve, hypervolume
+    res = minimize(get_problem("zdt1"), NSGA2(pop_size=20), ("n_gen", 6), seed=3, save_history=True)
+    ideal, nadir = np.zeros(2), np.array([1.0, 6.0])
+    n, hv = convergence_curve(res.history, ideal, nadir)
+    np.testing.assert_array_equal(n, 20 * np.arange(1, 7))
+    assert hv[-1] == pytest.approx(hypervolume(res.F, ideal, nadir))
+    assert hv[0] == pytest.approx(hypervolume(res.history[0].opt.get("F"), ideal, nadir))

@@ -584,3 +584,29 @@ def igd_plus(F, pf, ideal, nadir):
     if F.shape[0] == 0:
         return float("inf")
     return float(IGDPlus(norm.forward(P))(norm.forward(F)))
+
+
+def convergence_curve(history, ideal, nadir, ref_factor=1.1):
+    """Hypervolume of the feasible non-dominated set after every generation of a run.
+
+    Parameters
+    ----------
+    history : sequence of pymoo algorithms
+        ``res.history`` of a ``minimize(..., save_history=True)`` run.
+    ideal, nadir : array_like, shape (m,)
+        The fixed normalisation (see :func:`hypervolume`).
+
+    Returns
+    -------
+    n_eval : ndarray of int, shape (n_gen,)
+        Evaluations done after each generation.
+    hv : ndarray, shape (n_gen,)
+        Hypervolume then (0 while nothing is feasible).
+    """
+    n_eval, hv = [], []
+    for algo in history:
+        opt = algo.opt
+        feasible = opt.get("CV")[:, 0] <= 0
+        n_eval.append(int(algo.evaluator.n_eval))
+        hv.append(hypervolume(opt.get("F")[feasible], ideal, nadir, ref_factor) if feasible.any() else 0.0)
+    return np.asarray(n_eval), np.asarray(hv, dtype=float)
