@@ -468,7 +468,7 @@ def table_timing(analyses: list) -> list:
 def table_x(analyses: list) -> list:
     """Markdown of Table X for app1 and app5 (when they were run)."""
     lines = ["| app | FL | ANN | ACO | MGA | NSGA-II paper | HMODE paper | NSGA-II ours: compromise F1 | "
-             "HMODE ours: compromise F1 | NSGA-II ours: min F1 | HMODE ours: min F1 |",
+             "HMODE ours: compromise F1 | NSGA-II ours: min F1, best seed | HMODE ours: min F1, best seed |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for a in analyses:
         if a["app"] not in PAPER_X:
@@ -805,7 +805,8 @@ def build_report(s: Settings, analyses: list, cells: dict, figures: dict, report
     lines += ["## Table IX: performance metrics", "", "HV, IGD+ and the front size are additions.", ""]
     lines += table_ix(analyses) + ["Measured times behind OO and AE:", ""] + table_timing(analyses)
     lines += ["## Table X: travel time against Patle et al.", "",
-              "Patle et al.'s and the paper's numbers are quoted from the paper's Table X.", ""] + table_x(analyses)
+              "Patle et al.'s and the paper's numbers are quoted from the paper's Table X. Ours: the compromise's "
+              "F1 (median (min–max) over seeds, as in Tables IV and VIII) and the lowest F1 on any seed's front.", ""] + table_x(analyses)
     lines += _param_section(s, cells, command) + _figure_section(analyses, figures, rel)
     lines += ["## Discussion", "",
               "Verdicts are mechanical: *supported* if HMODE's median is better in every application where both "
