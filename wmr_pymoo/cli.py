@@ -169,7 +169,7 @@ def cmd_reproduce(args) -> int:
     apps = tuple(a.strip() for a in args.apps.split(",") if a.strip())
     settings = Settings(apps=apps, seeds=args.seeds, workers=args.workers, param_study=args.param_study)
     t0 = time.perf_counter()
-    out = reproduce(settings, args.out, report_path=args.report)
+    out = reproduce(settings, args.out, report_path=args.report, progress=lambda line: print(line, flush=True))
     print(f"done in {time.perf_counter() - t0:.0f} s; wrote {out['report']} and {out['results_json']}")
     return 0
 
