@@ -61,6 +61,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--report", default=None, help="markdown report (default OUT/REPORT.md; must be in OUT or above)")
     rep.add_argument("--param-study", action="store_true", help="also Tables I and II on app1 (3 seeds per cell)")
     rep.add_argument("--workers", type=_positive_int, default=2, help="worker processes (default 2)")
+    from .benchmark import add_arguments as _benchmark_arguments
+    bench = sub.add_parser("benchmark", help="HMODE against pymoo's algorithms on equal budgets, on Dask; "
+                                             "writes OUT/REPORT.md, one result file per run and figures")
+    _benchmark_arguments(bench)
     return p
 
 
@@ -174,11 +178,16 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def cmd_benchmark(args) -> int:
+    from .benchmark import benchmark_command
+    return benchmark_command(args)
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce,
-                "animate": cmd_animate}[args.command](args)
+                "animate": cmd_animate, "benchmark": cmd_benchmark}[args.command](args)
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
