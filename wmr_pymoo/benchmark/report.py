@@ -142,8 +142,18 @@ def analyse(out, runs, skipped, runs_dir=None) -> dict:
     problems = list(dict.fromkeys(r.problem for r in runs))
     algorithms = list(dict.fromkeys(r.algorithm for r in runs))
     by_prob = {p: [r for r in records if r["spec"]["problem"] == p] for p in problems}
+    have = {(r["spec"]["problem"], r["spec"]["algorithm"], r["spec"]["seed"]) for r in records}
+    missing = []
+    for r in runs:
+        if (r.problem, r.algorithm, r.seed) not in have:
+            e = Path(runs_dir or out / "runs") / r.relpath.replace(".json", ".error.json")
+            try:
+                why = json.loads(e.read_text())["error"]
+            except (OSError, ValueError, KeyError):
+                why = "no result file (not run yet or interrupted)"
+            missing.append([r.problem, r.algorithm, r.seed, why])
     result = {"problems": {}, "skipped": [list(s) for s in skipped], "n_runs": len(records),
-              "n_planned": len(runs)}
+              "n_planned": len(runs), "missing": missing}
     refdir = out / "reference_fronts"
     for p in problems:
         recs = by_prob[p]
@@ -283,6 +293,12 @@ def render_markdown(analysis, meta, figures) -> str:
         L += ["", "## Not run", "", "| algorithm | problem | reason |", "|---|---|---|"]
         for a, p, why in analysis["skipped"]:
             L.append(f"| {labels[a]} | {p} | {why} |")
+    if analysis.get("missing"):
+        L += ["", "## Runs without a result", "",
+              "These (problem, algorithm, seed) runs have no result; their medians and tests use the other seeds.",
+              "", "| problem | algorithm | seed | error |", "|---|---|--:|---|"]
+        for p, a, s, why in analysis["missing"]:
+            L.append(f"| {p} | {labels[a]} | {s} | `{why}` |")
     L += ["", "## Per problem", ""]
     for p, d in probs.items():
         ref = d["reference_front"]
@@ -313,6 +329,7 @@ def render_markdown(analysis, meta, figures) -> str:
                              "point attains nothing. Grey: reference front."}
         for k, f in figures.items():
             L += [f"{cap.get(k, k)}", "", f"![{k}]({f})", ""]
+    L += scaling_section(meta.get("scaling"))
     L += ["## Algorithms", "", "| name | algorithm | settings |", "|---|---|---|"]
     for a in meta["algorithms"]:
         s = ALGORITHMS[a]
@@ -322,6 +339,39 @@ def render_markdown(analysis, meta, figures) -> str:
           "`runs_summary.csv`; every computed value (medians, tests, curves, attainment surfaces): `analysis.json`.",
           ""]
     return "\n".join(L)
+
+
+def scaling_section(sc) -> list[str]:
+    """Markdown of ``benchmarks/bench_scaling.py``'s ``scaling.json`` (if it is in the output folder)."""
+    if not sc:
+        return []
+    L = ["## Speed and scale", "", f"From `scaling.json`, made by `{sc.get('command', 'benchmarks/bench_scaling.py')}` "
+         f"({sc.get('cpu_count')} cores, population {sc.get('pop')}; shared machine).", ""]
+    if "eval" in sc:
+        L += ["Evaluations per second of `WMRProblem` (one vectorized evaluation of the population, fcl clearance "
+              "included), one core. Bar of the issue: 10,000/s on app3.", "",
+              "| app | obstacles | evals/s | share in clearance |", "|---|--:|--:|--:|"]
+        for app, r in sc["eval"].items():
+            L.append(f"| {app} | {r['n_obstacles']} | {r['evals_per_s']:.0f} | {r['clearance_share']:.0%} |")
+        L.append("")
+    if "obstacles" in sc:
+        L += ["Generated scenes (app3's robot, limits, start and goal; squares and discs on a jittered grid), one "
+              "core. Bar of the issue: 1,000 obstacles at most 3× the cost of 10 per evaluation.", "",
+              "| obstacles | evals/s | µs per evaluation | cost vs 10 | share in clearance |", "|--:|--:|--:|--:|--:|"]
+        for n, r in sc["obstacles"].items():
+            L.append(f"| {n} | {r['evals_per_s']:.0f} | {r['us_per_eval']:.0f} | {r['cost_vs_10']:.1f}× | "
+                     f"{r['clearance_share']:.0%} |")
+        L.append("")
+    if "dask" in sc:
+        d = sc["dask"]
+        L += [f"Dask: a 24-run grid (zdt1, bnh, app5 × HMODE, NSGA-II × 4 seeds, budget 3,000) took "
+              f"{d['grid_wall_s_1_workers']:.1f} s with 1 worker and {d['grid_wall_s_2_workers']:.1f} s with 2 "
+              f"(speed-up {d['grid_speedup']:.2f}×, cluster start included). One population of the 1,000-obstacle "
+              f"scene: {d['population_serial_s']:.3f} s serial, {d['population_dask2_s']:.3f} s with `DaskProblem` "
+              f"on 2 workers ({d['population_speedup']:.2f}×).", ""]
+    if sc.get("notes"):
+        L += [sc["notes"], ""]
+    return L
 
 
 def write_summary_csv(analysis, path) -> Path:
@@ -347,6 +397,8 @@ def write_report(out, runs, skipped, meta, runs_dir=None) -> Path:
     except ImportError as exc:  # plotting unavailable: the report still has the tables
         meta = dict(meta, note=(meta.get("note") or "") + f" Figures not drawn: {exc}.")
     meta = dict(meta, generated=_dt.datetime.now().astimezone().isoformat(timespec="seconds"))
+    if (out / "scaling.json").exists():
+        meta["scaling"] = json.loads((out / "scaling.json").read_text())
     write_json(out / "analysis.json", {"meta": meta, "analysis": analysis})
     return atomic_write_text(out / "REPORT.md", render_markdown(analysis, meta, figures))
 

@@ -149,10 +149,19 @@ def pending_runs(runs, out: Path):
     return todo, done
 
 
+def error_path(out: Path, spec: RunSpec) -> Path:
+    """Where the error of a failed run is kept (the run is tried again on the next start)."""
+    return Path(out) / spec.relpath.replace(".json", ".error.json")
+
+
 def save_result(out: Path, spec: RunSpec, record: dict) -> Path:
     path = Path(out) / spec.relpath
     path.parent.mkdir(parents=True, exist_ok=True)
-    return write_json(path, record)
+    write_json(path, record)
+    err = error_path(out, spec)
+    if err.exists():
+        err.unlink()
+    return path
 
 
 class ProgressBar:
@@ -204,6 +213,9 @@ def run_grid(runs, out, workers=None, scheduler=None, progress=True, stream=None
         if err is not None:
             failed.append((spec, repr(err)))
             note = f"FAILED {spec.key}: {err!r}"
+            epath = error_path(out, spec)
+            epath.parent.mkdir(parents=True, exist_ok=True)
+            write_json(epath, {"spec": spec.to_dict(), "error": repr(err)})
         else:
             save_result(out, spec, record)
             note = f"{spec.key} {record['wall_s']:.1f} s"

@@ -1,0 +1,182 @@
+"""wmr_pymoo.benchmark: suite, statistics, runs, report, and resume after SIGKILL."""
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from wmr_pymoo.benchmark import run_benchmark
+from wmr_pymoo.benchmark.runner import load_result, pending_runs, run_grid, run_one
+from wmr_pymoo.benchmark.stats import average_ranks, compare_to_reference, holm, median_iqr
+from wmr_pymoo.benchmark.suite import (ALGORITHMS, PROBLEMS, RunSpec, applicable, build_grid, make_algorithm,
+                                       parse_list, termination)
+
+
+def test_suite_contents():
+    assert {"hmode", "mode", "nsga2_paper", "nsga2", "nsga3", "unsga3", "smsemoa", "agemoea", "agemoea2",
+            "spea2", "ctaea", "rvea", "moead", "gde3"} == set(ALGORITHMS)
+    assert {"app1", "app2", "app3", "app4", "app5", "zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz2", "bnh",
+            "srn", "mw1", "c1dtlz1"} == set(PROBLEMS)
+
+
+def test_unconstrained_algorithms_are_listed_with_reason():
+    ok, why = applicable("moead", "bnh")
+    assert not ok and "constraints" in why
+    ok, why = applicable("rvea", "app1")
+    assert not ok and "RVEA" in why
+    assert applicable("moead", "zdt1") == (True, "")
+    runs, skipped = build_grid(["zdt1", "bnh", "app1"], ["hmode", "moead", "rvea"], [1, 2], 500)
+    assert {(a, p) for a, p, _ in skipped} == {("moead", "bnh"), ("rvea", "bnh"), ("moead", "app1"),
+                                               ("rvea", "app1")}
+    assert len(runs) == 2 * (3 + 2)  # hmode on 3 problems, moead and rvea on zdt1
+    assert [r.seed for r in runs] == sorted(r.seed for r in runs)  # seed-major order
+
+
+def test_parse_list():
+    assert parse_list("ZDT1, app2", tuple(PROBLEMS), "problems") == ("zdt1", "app2")
+    assert parse_list("all", ("a", "b"), "x") == ("a", "b")
+    with pytest.raises(ValueError, match="'nope'"):
+        parse_list("zdt1,nope", tuple(PROBLEMS), "problems")
+
+
+def test_every_algorithm_constructs():
+    for a in ALGORITHMS:
+        if applicable(a, "zdt1")[0]:
+            assert make_algorithm(a, "zdt1") is not None
+    assert termination("rvea", 1000) == ("n_gen", 10)
+    assert termination("nsga2", 1000) == ("n_eval", 1000)
+
+
+def test_holm_and_verdicts():
+    adj = holm([0.01, 0.04, 0.03, None])
+    assert adj[:3] == pytest.approx([0.03, 0.06, 0.06]) and adj[3] is None
+    v = {"hmode": [5, 6, 7, 8, 9, 10], "better": [11, 12, 13, 14, 15, 16], "same": [5, 6, 7, 8, 9, 10.5],
+         "worse": [0, 1, 2, 3, 4, 4.5]}
+    c = compare_to_reference(v, "hmode", higher_is_better=True)
+    assert c["better"]["verdict"] == "loss" and c["worse"]["verdict"] == "win" and c["same"]["verdict"] == "tie"
+    assert c["better"]["p_holm"] >= c["better"]["p"]
+    ci = compare_to_reference({"hmode": [0.1] * 6, "x": [float("inf")] * 6}, "hmode", higher_is_better=False)
+    assert ci["x"]["verdict"] == "win"  # an algorithm that never finds a feasible point loses on IGD+
+    r = average_ranks({"p1": {"a": 1.0, "b": 2.0}, "p2": {"a": 3.0, "b": 3.0, "c": 4.0}}, True)
+    assert r["b"]["mean_rank"] == pytest.approx((1 + 2.5) / 2) and r["c"]["n_problems"] == 1
+    assert median_iqr([1, 2, 3, 4, 5]) == (3.0, 2.0, 4.0)
+
+
+def test_run_one_record():
+    rec = run_one(RunSpec("zdt1", "hmode", 1, 300))
+    assert rec["n_eval"] == 300 and len(rec["history"]) == 3
+    assert [h["n_eval"] for h in rec["history"]] == [100, 200, 300]
+    F = np.asarray(rec["front_F"])
+    assert F.shape[1] == 2 and rec["n_front"] == len(F) > 0
+    assert 0 < rec["rni"] <= 1 and rec["feasible_fraction"] == 1.0
+    again = run_one(RunSpec("zdt1", "hmode", 1, 300))
+    assert np.array_equal(again["front_F"], rec["front_F"])  # seeded: reproducible
+    assert run_one(RunSpec("zdt1", "rvea", 1, 300))["n_eval"] == 300  # equal budget for RVEA too
+
+
+def test_serial_grid_and_report(tmp_path):
+    counts = run_benchmark(problems="app2,bnh", algorithms="hmode,nsga2,moead", seeds=2, budget=200, workers=0,
+                           out=tmp_path, progress=False, command="test")
+    assert counts["ran"] == 8 and not counts["failed"]  # moead skipped on both (constrained)
+    text = (tmp_path / "REPORT.md").read_text()
+    for s in ("## HMODE against each algorithm", "## Average rank", "## Not run", "### app2", "### bnh",
+              "MOEA/D | bnh", "convergence_hv.png", "boxplot_hv.png"):
+        assert s in text, s
+    assert (tmp_path / "reference_fronts" / "app2.csv").exists()
+    info = json.loads((tmp_path / "reference_fronts" / "app2.json").read_text())
+    assert info["n_runs"] == 4 and info["seeds"] == [1, 2]
+    lines = (tmp_path / "runs_summary.csv").read_text().splitlines()
+    assert len(lines) == 1 + 8
+    for f in ("convergence_hv.png", "boxplot_hv.png", "boxplot_igd_plus.png"):
+        assert (tmp_path / "figures" / f).stat().st_size > 1000
+    analysis = json.loads((tmp_path / "analysis.json").read_text())["analysis"]
+    hv = analysis["problems"]["bnh"]["algorithms"]["hmode"]["hv"]
+    assert len(hv) == 2 and all(0 < h <= 1.21 for h in hv)
+    # rerun: nothing to do
+    assert run_benchmark(problems="app2,bnh", algorithms="hmode,nsga2,moead", seeds=2, budget=200, workers=0,
+                         out=tmp_path, progress=False, report=False)["ran"] == 0
+
+
+def test_invalid_or_partial_files_are_rerun(tmp_path):
+    runs, _ = build_grid(["zdt1"], ["hmode"], [1, 2], 200)
+    run_grid(runs[:1], tmp_path, workers=0, progress=False)
+    p2 = tmp_path / runs[1].relpath
+    p2.parent.mkdir(parents=True, exist_ok=True)
+    p2.write_text('{"version": 1, "front_F": [[0.1, ')  # a torn write (cannot happen with write_json)
+    stale = p2.parent / ".seed002.json-abc123"
+    stale.write_text("partial")
+    todo, done = pending_runs(runs, tmp_path)
+    assert todo == runs[1:] and done == runs[:1]
+    counts = run_grid(runs, tmp_path, workers=0, progress=False)
+    assert counts["ran"] == 1 and not stale.exists() and load_result(p2) is not None
+
+
+def _result_files(runs_dir: Path):
+    return sorted(runs_dir.rglob("seed*.json"))
+
+
+def test_sigkill_mid_run_then_resume(tmp_path):
+    """Kill a tiny Dask benchmark with SIGKILL while it runs; the rerun completes it, losing nothing."""
+    out = tmp_path / "bench"
+    args = [sys.executable, "-m", "wmr_pymoo.benchmark", "--problems", "zdt1,bnh", "--algorithms", "hmode,nsga2",
+            "--seeds", "6", "--budget", "1500", "--workers", "1", "--out", str(out), "--no-report"]
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                            start_new_session=True)
+    runs_dir = out / "runs"
+    try:
+        deadline = time.monotonic() + 60
+        while len(_result_files(runs_dir)) < 3 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        n_before_kill = len(_result_files(runs_dir))
+        assert proc.poll() is None, "the benchmark finished before it could be killed"
+        os.killpg(proc.pid, signal.SIGKILL)  # the client and its Dask scheduler and worker processes
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    files = _result_files(runs_dir)
+    assert 3 <= n_before_kill <= len(files) < 24
+    before = {f: f.read_bytes() for f in files}
+    for f in files:
+        assert load_result(f) is not None, f"{f} is not a complete result"
+    r = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert f"{len(files)} already done" in r.stderr
+    after = _result_files(runs_dir)
+    assert len(after) == 24
+    for f, data in before.items():
+        assert f.read_bytes() == data  # finished runs were not redone or touched
+    assert all(load_result(f) is not None for f in after)
+    assert not [p for p in runs_dir.rglob(".*") if p.is_file()]  # no temporary files left
+    # a resumed run equals a run made from scratch (seeded)
+    some = load_result(after[-1])
+    spec = RunSpec(**some["spec"])
+    assert np.array_equal(run_one(spec)["front_F"], some["front_F"])
+
+
+def test_failed_run_is_recorded_and_retried(tmp_path):
+    from wmr_pymoo.benchmark.runner import error_path
+
+    bad = RunSpec("zdt1", "no-such-algorithm", 1, 200)
+    counts = run_grid([bad], tmp_path, workers=0, progress=False)
+    assert len(counts["failed"]) == 1 and "no-such-algorithm" in counts["failed"][0][1]
+    assert "no-such-algorithm" in json.loads(error_path(tmp_path, bad).read_text())["error"]
+    assert pending_runs([bad], tmp_path)[0] == [bad]  # tried again next time
+
+
+def test_cli_benchmark(tmp_path, capsys):
+    from wmr_pymoo.cli import main
+
+    rc = main(["benchmark", "--problems", "zdt1", "--algorithms", "hmode,gde3", "--seeds", "1", "--budget", "200",
+               "--workers", "0", "--out", str(tmp_path), "--quiet"])
+    assert rc == 0 and (tmp_path / "REPORT.md").exists()
+    assert len(list((tmp_path / "runs").rglob("seed001.json"))) == 2
+    assert main(["benchmark", "--problems", "zdt1,nope", "--out", str(tmp_path)]) == 2
+    assert "unknown 'nope'" in capsys.readouterr().err
+    assert main(["benchmark", "--budget", "10", "--out", str(tmp_path)]) == 2
