@@ -72,7 +72,28 @@ class ClearanceModel:
         self._robot = fcl.CollisionObject(fcl.Sphere(self.robot_radius), fcl.Transform())
         self._unsigned = fcl.DistanceRequest()
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
-        self._velocities = np.array([ob.velocity for ob in self.obstacles]).reshape(-1, 2)
+        self._velocities = np.array([ob.velocity for ob in self.obstacles], dtype=float).reshape(-1, 2)
+        self._translation = np.zeros(3)
+        # parameters of the exact planar broadphase, grouped by kind (rectangles and discs vectorized)
+        rect, disc, poly, frames = [], [], [], []
+        for k, ob in enumerate(self.obstacles):
+            if isinstance(ob, CircleObstacle):
+                disc.append(k)
+                continue
+            f = rectangle_frame(ob.vertices)
+            if f is None:
+                poly.append(k)
+            else:
+                rect.append(k)
+                frames.append(f)
+        self._rect = np.array(rect, dtype=np.intp)
+        self._rect_half = np.array([[0.5 * f[0], 0.5 * f[1]] for f in frames]).reshape(-1, 2)
+        self._rect_center = np.array([f[2] for f in frames], dtype=float).reshape(-1, 2)
+        self._rect_cs = np.array([[np.cos(f[3]), np.sin(f[3])] for f in frames]).reshape(-1, 2)
+        self._disc = np.array(disc, dtype=np.intp)
+        self._disc_center = np.array([self.obstacles[k].center for k in disc], dtype=float).reshape(-1, 2)
+        self._disc_radius = np.array([self.obstacles[k].radius for k in disc], dtype=float)
+        self._poly = poly
 
     # fcl objects are not picklable: rebuild them after unpickling (pymoo pickles problems for checkpoints)
     def __getstate__(self):
@@ -129,10 +150,31 @@ class ClearanceModel:
 
     def analytic_clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
         """Same as ``clearance`` from the exact planar formulas (no fcl); shape (..., n_obs)."""
+        points = np.asarray(points, dtype=float)
+        times = np.asarray(times, dtype=float)
         out = np.empty(points.shape[:-1] + (self.n_obstacles,))
-        for k, ob in enumerate(self.obstacles):
+        px, py, t = points[..., 0, None], points[..., 1, None], times[..., None]
+        R = self.robot_radius
+        chunk = 64  # obstacles per vectorized block: bounds the temporaries to 64 x the samples
+        for a in range(0, len(self._rect), chunk):
+            idx = self._rect[a:a + chunk]
+            v, c = self._velocities[idx], self._rect_center[a:a + chunk]
+            cs, half = self._rect_cs[a:a + chunk], self._rect_half[a:a + chunk]
+            dx = (px - t * v[:, 0]) - c[:, 0]  # same operations as geometry._rectangle_signed_distance
+            dy = (py - t * v[:, 1]) - c[:, 1]
+            qx = np.abs(cs[:, 0] * dx + cs[:, 1] * dy) - half[:, 0]
+            qy = np.abs(-cs[:, 1] * dx + cs[:, 0] * dy) - half[:, 1]
+            outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+            out[..., idx] = np.where((qx <= 0) & (qy <= 0), np.maximum(qx, qy), outside) - R
+        for a in range(0, len(self._disc), chunk):
+            idx = self._disc[a:a + chunk]
+            v, c = self._velocities[idx], self._disc_center[a:a + chunk]
+            dx = (px - t * v[:, 0]) - c[:, 0]
+            dy = (py - t * v[:, 1]) - c[:, 1]
+            out[..., idx] = np.sqrt(dx * dx + dy * dy) - self._disc_radius[a:a + chunk] - R
+        for k in self._poly:
             rel = points - times[..., None] * self._velocities[k]
-            out[..., k] = ob.signed_distance(rel) - self.robot_radius
+            out[..., k] = self.obstacles[k].signed_distance(rel) - R
         return out
 
     def critical_clearance(self, points: np.ndarray, times: np.ndarray, margin: np.ndarray) -> np.ndarray:
@@ -158,11 +200,23 @@ class ClearanceModel:
         out = np.empty((n_pop, self.n_obstacles))
         if self.n_obstacles == 0:
             return out
+        n_obs = self.n_obstacles
         shortfall = margin - self.analytic_clearance(points, times)
-        idx = np.argmax(shortfall, axis=1)  # (n_pop, n_obs)
-        for i in range(n_pop):
-            for k in range(self.n_obstacles):
-                j = idx[i, k]
-                q = points[i, j] - times[i, j] * self._velocities[k]
-                out[i, k] = margin[i, j, k] - self._query(k, q)
+        idx = np.argmax(shortfall, axis=1)  # (n_pop, n_obs): the deciding sample of each pair
+        rows, cols = np.arange(n_pop)[:, None], np.arange(n_obs)[None, :]
+        q = (points[rows, idx] - times[rows, idx][..., None] * self._velocities[None]).tolist()
+        m = margin[rows, idx, cols]
+        d = np.empty((n_pop, n_obs))
+        robot, buf, req, distance, result = self._robot, self._translation, self._unsigned, fcl.distance, \
+            fcl.DistanceResult
+        for k in range(n_obs):
+            obj = self._objects[k]
+            for i in range(n_pop):
+                buf[0], buf[1] = q[i][k]
+                robot.setTranslation(buf)
+                dist = distance(robot, obj, req, result())
+                if dist < 0.0:  # contact: penetration depth from the signed query (see _query)
+                    dist = distance(robot, self._signed_objects[k], self._signed, result())
+                d[i, k] = dist
+        out[:] = m - d
         return out
