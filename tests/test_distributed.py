@@ -101,3 +101,18 @@ def test_run_unordered_reports_errors_per_task(client):
     got = {item: (res, err) for item, res, err in run_unordered(client, _maybe_fail, [1, 2, 3])}
     assert got[1] == (1, None) and got[3] == (9, None)
     assert got[2][0] is None and "boom" in repr(got[2][1])
+
+
+def test_connect_to_existing_scheduler(client):
+    """--scheduler ADDRESS: a second client on the running cluster's scheduler sees its workers."""
+    with open_client(scheduler=client.scheduler.address) as other:
+        assert n_workers(other) == 2
+        assert other.submit(_maybe_fail, 4).result() == 16
+
+
+def test_benchmark_grid_on_existing_scheduler(client, tmp_path):
+    from wmr_pymoo.benchmark import run_benchmark
+
+    counts = run_benchmark(problems="zdt1", algorithms="hmode,nsga2", seeds=1, budget=200,
+                           scheduler=client.scheduler.address, out=tmp_path, report=False, progress=False)
+    assert counts["ran"] == 2 and len(list((tmp_path / "runs").rglob("seed001.json"))) == 2
