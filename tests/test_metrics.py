@@ -410,3 +410,17 @@ def test_convergence_curve_matches_per_generation_hypervolume():
     np.testing.assert_array_equal(n, 20 * np.arange(1, 7))
     assert hv[-1] == pytest.approx(hypervolume(res.F, ideal, nadir))
     assert hv[0] == pytest.approx(hypervolume(res.history[0].opt.get("F"), ideal, nadir))
+
+
+def test_timed_problem_reads_through_to_the_wrapped_problem():
+    # CorridorSampling reads problem.scene and problem.model: a wrapped WMRProblem must expose them
+    import pickle
+    from pymoo.optimize import minimize
+    from wmr_pymoo import WMRProblem, nsga2_paper
+    from wmr_pymoo.metrics import TimedProblem
+    inner = WMRProblem("app5")
+    timed = TimedProblem(inner)
+    assert timed.scene is inner.scene and timed.model is inner.model
+    res = minimize(timed, nsga2_paper(pop_size=10), ("n_gen", 2), seed=1)
+    assert timed.n_eval == 20 and res.algorithm.evaluator.n_eval == 20
+    assert pickle.loads(pickle.dumps(timed)).scene.name == "app5"

@@ -470,6 +470,14 @@ class TimedProblem(Problem):
     def _calc_pareto_front(self, *args, **kwargs):
         return self.problem.pareto_front(*args, **kwargs)
 
+    def __getattr__(self, name):
+        """Attributes the wrapped problem adds itself (e.g. ``WMRProblem.scene`` and ``.model``,
+        which ``CorridorSampling`` reads) are read through from it."""
+        problem = self.__dict__.get("problem")
+        if problem is None or name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(problem, name)
+
     def _calc_pareto_set(self, *args, **kwargs):
         return self.problem.pareto_set(*args, **kwargs)
 

@@ -164,22 +164,6 @@ def _feasible_front(res, n_var: int):
     return F[order], X[order]
 
 
-class TimedWMRProblem(TimedProblem):
-    """``TimedProblem`` that also exposes the wrapped ``WMRProblem``'s ``scene`` and ``model``.
-
-    ``CorridorSampling`` (both presets' initial population) reads ``problem.scene`` and
-    ``problem.model``; the timing itself is ``TimedProblem``'s.
-    """
-
-    @property
-    def scene(self):
-        return self.problem.scene
-
-    @property
-    def model(self):
-        return self.problem.model
-
-
 def run_main(app: str, algorithm: str, seed: int, pop_size: int, n_gen: int, params: dict | None = None) -> dict:
     """One run at a fixed generation budget with T_PFP measured; returns the front and the metrics.
 
@@ -189,7 +173,7 @@ def run_main(app: str, algorithm: str, seed: int, pop_size: int, n_gen: int, par
         ``t_total`` (wall time of ``minimize``), ``t_pfp``, ``oo``, ``n_eval``, ``rni`` (final
         population), ``n_feasible_pop``, ``front_F``, ``front_X`` and the inputs.
     """
-    problem = TimedWMRProblem(WMRProblem(app))
+    problem = TimedProblem(WMRProblem(app))
     algo = build_algorithm(algorithm, pop_size, params)
     t0 = time.perf_counter()
     res = minimize(problem, algo, ("n_gen", n_gen), seed=seed)
