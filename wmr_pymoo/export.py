@@ -6,24 +6,37 @@ import math
 import os
 from pathlib import Path
 import tempfile
+from contextlib import contextmanager
 
 import numpy as np
 
 
-def atomic_write_text(path, text: str) -> Path:
-    """Write ``text`` to ``path`` so that a reader never sees a partial file."""
+@contextmanager
+def atomic_output(path):
+    """Yield a temporary path beside ``path``; on success rename it to ``path``, else remove it.
+
+    The temporary file keeps ``path``'s suffix, so writers that choose a format by the file name
+    (matplotlib's ``savefig``, animation writers) behave as for ``path`` itself.
+    """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
+        yield Path(tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
-    return path
+
+
+def atomic_write_text(path, text: str) -> Path:
+    """Write ``text`` to ``path`` so that a reader never sees a partial file."""
+    with atomic_output(path) as tmp:
+        with open(tmp, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+    return Path(path)
 
 
 def _jsonable(value):

@@ -1,9 +1,7 @@
 """Figures: the scene and planned path, the Pareto front, the profiles (the only matplotlib import)."""
 from __future__ import annotations
 
-import os
 from pathlib import Path
-import tempfile
 
 import matplotlib
 
@@ -13,20 +11,17 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .export import atomic_output  # noqa: E402
+
 
 def _save(fig, path) -> Path:
     """Save atomically: write a temporary file in the same folder, then rename it."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
-        os.replace(tmp, path)
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, dpi=120, bbox_inches="tight")
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return Path(path)
 
 
 def draw_scene(ax, scene, times=(0.0,), trajectory=None):
@@ -347,15 +342,11 @@ def animate(scene, samples, path, fps: float = 10.0, max_frames: int = 300, inte
     anim = animation.FuncAnimation(fig, update, frames=len(frames), interval=interval_ms, blit=False)
     writer = animation.PillowWriter(fps=1000.0 / interval_ms) if path.suffix == ".gif" \
         else animation.FFMpegWriter(fps=1000.0 / interval_ms)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
     try:
-        anim.save(tmp, writer=writer)
-        os.replace(tmp, path)
+        with atomic_output(path) as tmp:
+            anim.save(tmp, writer=writer)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 
