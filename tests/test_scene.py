@@ -96,6 +96,9 @@ size = [1.0, 1.0]
     ("goal = [4.0, 4.0]", "goal = [6.0, 4.0]", "goal", "[6.0, 4.0]"),
     ('kind = "rectangle"', 'kind = "blob"', "obstacles[0].kind", "'blob'"),
     ("segment_duration = [0.5, 10.0]", "segment_duration = [10.0, 0.5]", "timing.segment_duration", "[10.0, 0.5]"),
+    ('goal = [4.0, 4.0]', 'goal = [4.0, 4.0]\ngoal_velocty = [1.0, 0.0]', "goal_velocty", "[1.0, 0.0]"),
+    ("size = [1.0, 1.0]", "size = [1.0, 1.0]\nradius = 2.0", "obstacles[0].radius", "2.0"),
+    ("j_max = 0.5", "j_max = 0.5\njmax = 0.5", "limits.jmax", "0.5"),
 ])
 def test_bad_input_names_file_key_value(tmp_path, old, new, key, value):
     assert old in BASE

@@ -153,8 +153,25 @@ class _Parser:
             self.fail(key, "expected a table", value)
         return value
 
+    KNOWN = {"": {"name", "description", "length_unit", "start", "goal", "goal_velocity", "robot", "limits",
+                  "workspace", "path", "timing", "obstacles"},
+             "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max"}, "timing.": {"segment_duration"},
+             "path.": {"segments", "weights"}}
+    OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
+                     "polygon": {"vertices"}, "mesh": {"file", "scale", "offset"}}
+
+    def check_keys(self, table: dict, where: str, known: set) -> None:
+        """A misspelt key would otherwise be ignored silently: reject unknown keys."""
+        for key in table:
+            if key not in known:
+                self.fail(f"{where}{key}", f"unknown key (expected one of {', '.join(sorted(known))})", table[key])
+
     def scene(self) -> Scene:
         d = self.data
+        self.check_keys(d, "", self.KNOWN[""])
+        for prefix in ("workspace.", "limits.", "timing.", "path."):
+            if isinstance(d.get(prefix[:-1]), dict):
+                self.check_keys(d[prefix[:-1]], prefix, self.KNOWN[prefix])
         name = self.get(d, "name", "", default=self.path.stem, required=False)
         if not isinstance(name, str) or not name:
             self.fail("name", "expected a non-empty string", name)
@@ -231,6 +248,8 @@ class _Parser:
         if not isinstance(name, str) or not name:
             self.fail(where + "name", "expected a non-empty string", name)
         kind = self.get(ob, "kind", where)
+        if kind in self.OBSTACLE_KEYS:
+            self.check_keys(ob, where, {"name", "kind", "velocity"} | self.OBSTACLE_KEYS[kind])
         velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
         if kind == "circle":
             center = self.vector(self.get(ob, "center", where), where + "center") * unit
