@@ -41,11 +41,12 @@ def add_arguments(p) -> None:
     p.add_argument("--no-report", action="store_true", help="run only; do not write REPORT.md and figures")
     p.add_argument("--report-only", action="store_true", help="write the report from the existing result files")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--note", default=None, help="a paragraph to put at the top of REPORT.md (e.g. how the runs were made)")
 
 
 def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budget=DEFAULT_BUDGET, workers=None,
                   scheduler=None, out="out/benchmark", runs_dir=None, report=True, run=True, progress=True, command=None,
-                  stream=None) -> dict:
+                  stream=None, note=None) -> dict:
     """Run (or resume) the grid and write the report; return the runner's counts and the report path."""
     stream = stream or sys.stderr
     probs = parse_list(problems, tuple(PROBLEMS), "problems")
@@ -72,9 +73,10 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
         from .report import dask_version, machine_meta, write_report
         meta = dict(machine_meta(), command=command or "wmr-plan benchmark", problems=list(probs),
                     algorithms=list(algs), seeds=list(range(1, n_seeds + 1)), budget=budget, pop_size=POP_SIZE,
-                    dask=(f"{dask_version()}, " + (f"scheduler {scheduler}" if scheduler else
+                    dask=(f"{dask_version()}, " + ("report only: runs made earlier" if not run else
+                          f"scheduler {scheduler}" if scheduler else
                           "serial (no Dask)" if workers == 0 else f"LocalCluster, {workers or 'all'} workers")),
-                    runs_dir=str(runs_dir))
+                    runs_dir=str(runs_dir), note=note)
         counts["report"] = str(write_report(out, runs, skipped, meta, runs_dir=runs_dir))
     return counts
 
@@ -88,7 +90,7 @@ def benchmark_command(args, prog: str = "wmr-plan benchmark", argv=None) -> int:
                            budget=args.budget, workers=args.workers, scheduler=args.scheduler, out=args.out,
                            runs_dir=args.runs,
                            report=not args.no_report, run=not args.report_only, progress=not args.quiet,
-                           command=cmd)
+                           command=cmd, note=args.note)
     if counts.get("report"):
         print(f"wrote {counts['report']}")
     return 1 if counts.get("failed") else 0

@@ -243,6 +243,14 @@ def _cell(values, spec=".4g"):
     return f"{stats.fmt(med, spec)} ({stats.fmt(q3 - q1 if np.isfinite(q3 - q1) else float('inf'), '.2g')})"
 
 
+def min_holm_p(n_seeds: int, n_comparisons: int) -> float:
+    """Smallest Holm-adjusted p a comparison can reach: complete separation of n vs n values."""
+    if n_comparisons < 1:
+        return 1.0
+    _, p = stats.ranksum(list(range(n_seeds)), list(range(n_seeds, 2 * n_seeds)))
+    return min(1.0, n_comparisons * p)
+
+
 def render_markdown(analysis, meta, figures) -> str:
     labels = {a: s.label for a, s in ALGORITHMS.items()}
     L = ["# Benchmark: HMODE against pymoo's algorithms", ""]
@@ -276,7 +284,19 @@ def render_markdown(analysis, meta, figures) -> str:
     # summary W/T/L
     L += ["## HMODE against each algorithm (hypervolume)", "",
           "Number of problems on which HMODE wins / ties / loses against the algorithm (HV, Holm-corrected rank-sum "
-          "test).", "", "| algorithm | W | T | L | problems |", "|---|--:|--:|--:|--:|"]
+          "test).", ""]
+    n_seeds = len(meta["seeds"])
+    n_cmp = max(len(d["vs_hmode_hv"]) for d in probs.values()) if probs else 0
+    p_min = min_holm_p(n_seeds, n_cmp)
+    if n_cmp and p_min >= stats.ALPHA:
+        L += [f"**With {n_seeds} seeds per algorithm no difference can be significant here:** the smallest "
+              f"two-sided rank-sum p of {n_seeds} against {n_seeds} values (complete separation) is "
+              f"{min_holm_p(n_seeds, 1):.3g}, and Holm's correction over {n_cmp} comparisons makes it at best "
+              f"{p_min:.3g} ≥ {stats.ALPHA}. Every verdict is therefore T; use 11 seeds (the default) or more.", ""]
+    elif n_cmp:
+        L += [f"With {n_seeds} seeds and {n_cmp} comparisons per problem the smallest attainable Holm-adjusted p "
+              f"is {p_min:.2g}.", ""]
+    L += ["| algorithm | W | T | L | problems |", "|---|--:|--:|--:|--:|"]
     algos = [a for a in meta["algorithms"] if a != REFERENCE]
     for a in algos:
         v = [probs[p]["vs_hmode_hv"][a]["verdict"] for p in probs if a in probs[p]["vs_hmode_hv"]]
@@ -290,9 +310,12 @@ def render_markdown(analysis, meta, figures) -> str:
         L.append(f"| {labels[a]} | {rk_hv[a]['mean_rank']:.2f} | {rk_igd[a]['mean_rank']:.2f} | "
                  f"{rk_hv[a]['n_problems']} |")
     if analysis["skipped"]:
-        L += ["", "## Not run", "", "| algorithm | problem | reason |", "|---|---|---|"]
+        L += ["", "## Not run", "", "| algorithm | problems | reason |", "|---|---|---|"]
+        groups = {}
         for a, p, why in analysis["skipped"]:
-            L.append(f"| {labels[a]} | {p} | {why} |")
+            groups.setdefault((a, why), []).append(p)
+        for (a, why), ps in groups.items():
+            L.append(f"| {labels[a]} | {', '.join(ps)} | {why} |")
     if analysis.get("missing"):
         L += ["", "## Runs without a result", "",
               "These (problem, algorithm, seed) runs have no result; their medians and tests use the other seeds.",

@@ -21,6 +21,7 @@ from pathlib import Path
 import platform
 import sys
 import time
+import traceback
 
 import numpy as np
 
@@ -215,7 +216,10 @@ def run_grid(runs, out, workers=None, scheduler=None, progress=True, stream=None
             note = f"FAILED {spec.key}: {err!r}"
             epath = error_path(out, spec)
             epath.parent.mkdir(parents=True, exist_ok=True)
-            write_json(epath, {"spec": spec.to_dict(), "error": repr(err)})
+            tb = traceback.extract_tb(err.__traceback__) if err.__traceback__ else []
+            where = f" at {Path(tb[-1].filename).name}:{tb[-1].lineno} ({tb[-1].name})" if tb else ""
+            write_json(epath, {"spec": spec.to_dict(), "error": repr(err) + where,
+                               "traceback": "".join(traceback.format_exception(err))[-4000:]})
         else:
             save_result(out, spec, record)
             note = f"{spec.key} {record['wall_s']:.1f} s"
