@@ -85,7 +85,7 @@ def test_serial_grid_and_report(tmp_path):
     assert counts["ran"] == 8 and not counts["failed"]  # moead skipped on both (constrained)
     text = (tmp_path / "REPORT.md").read_text()
     for s in ("## HMODE against each algorithm", "## Average rank", "## Not run", "### app2", "### bnh",
-              "MOEA/D | bnh", "convergence_hv.png", "boxplot_hv.png"):
+              "| MOEA/D | app2, bnh |", "convergence_hv.png", "boxplot_hv.png"):
         assert s in text, s
     assert (tmp_path / "reference_fronts" / "app2.csv").exists()
     info = json.loads((tmp_path / "reference_fronts" / "app2.json").read_text())
