@@ -376,6 +376,9 @@ def scaling_section(sc) -> list[str]:
               "| app | obstacles | evals/s | share in clearance |", "|---|--:|--:|--:|"]
         for app, r in sc["eval"].items():
             L.append(f"| {app} | {r['n_obstacles']} | {r['evals_per_s']:.0f} | {r['clearance_share']:.0%} |")
+        if "app3" in sc["eval"]:
+            r3 = sc["eval"]["app3"]["evals_per_s"]
+            L += ["", f"app3: {r3:.0f} evaluations/s, the 10,000/s bar is **{'met' if r3 >= 10_000 else 'missed'}**."]
         L.append("")
     if "obstacles" in sc:
         L += ["Generated scenes (app3's robot, limits, start and goal; squares and discs on a jittered grid), one "
@@ -384,6 +387,14 @@ def scaling_section(sc) -> list[str]:
         for n, r in sc["obstacles"].items():
             L.append(f"| {n} | {r['evals_per_s']:.0f} | {r['us_per_eval']:.0f} | {r['cost_vs_10']:.1f}× | "
                      f"{r['clearance_share']:.0%} |")
+        big = sc["obstacles"].get("1000")
+        if big:
+            L += ["", f"1,000 obstacles cost {big['cost_vs_10']:.0f}× the 10-obstacle scene: the 3× bar is "
+                      f"**{'met' if big['cost_vs_10'] <= 3 else 'missed'}**. The problem has one clearance constraint "
+                      "per obstacle and the evaluation makes one exact fcl query per (trajectory, obstacle) pair after "
+                      "the NumPy broadphase over every (sample, obstacle) pair, so the cost grows linearly with the "
+                      "number of obstacles; a sub-linear cost needs a different constraint layout (e.g. only the "
+                      "nearest obstacles as constraints, or far obstacles' G bounded without an fcl query)."]
         L.append("")
     if "dask" in sc:
         d = sc["dask"]

@@ -1,0 +1,205 @@
+"""Speed and scale: evaluations/s per application, obstacle-count scaling, Dask 1 vs 2 workers.
+
+Usage::
+
+    python benchmarks/bench_scaling.py                    # all three parts
+    python benchmarks/bench_scaling.py --parts eval,obstacles --repeats 7
+
+Parts (population 100 throughout):
+
+* ``eval``: evaluations per second of ``WMRProblem`` on app1 ... app5 (one vectorized evaluation of
+  the population, fcl clearance included), pinned to one core (``os.sched_setaffinity``), median of
+  ``--repeats``; the issue's bar is 10,000/s on app3.
+* ``obstacles``: app3's robot, limits and start/goal with 10, 100 and 1,000 generated obstacles
+  (seeded: a jittered grid of 0.3-0.6 m squares and discs over the workspace, none within 1 m of
+  start or goal); evaluations per second and the cost per evaluation relative to 10 obstacles (bar:
+  1,000 obstacles at most 3x); one core.
+* ``dask``: (a) wall time of a small benchmark grid (zdt1, bnh, app5 x hmode, nsga2 x 4 seeds,
+  budget 3,000) on a LocalCluster with 1 and with 2 workers; (b) ``DaskProblem`` evaluation of
+  the 1,000-obstacle scene's population serially and in 2 chunks on 2 workers.
+
+The machine is shared: compare figures from one run only.  Writes ``benchmarks/results/scaling.json``
+(atomically) unless ``--out`` says otherwise.
+"""
+from __future__ import annotations
+
+import os
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
+import dataclasses  # noqa: E402
+from pathlib import Path  # noqa: E402
+import statistics  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+
+def population(problem, n, seed=0):
+    """Half corridor samples (what the optimizer works on), half uniform in the bounds."""
+    from wmr_pymoo.sampling import corridor_sample
+
+    sc = problem.scene
+    rng = np.random.default_rng(seed)
+    a = corridor_sample(n - n // 2, sc.start, sc.goal, problem.model.n_free,
+                        0.4 * float(np.linalg.norm(sc.goal - sc.start)), problem.xl, problem.xu, sc.segments, rng)
+    b = rng.uniform(problem.xl, problem.xu, (n // 2, problem.n_var))
+    return np.vstack([a, b])
+
+
+def rate(problem, X, repeats):
+    """Median evaluations/s of problem.evaluate(X) and the median share spent in the clearance."""
+    m = problem.model
+    problem.evaluate(X)  # warm-up
+    rates, shares = [], []
+    n = len(X)
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        problem.evaluate(X, return_values_of=["F", "G"])
+        dt = time.perf_counter() - t0
+        rates.append(n / dt)
+        if m.clearance.n_obstacles:
+            b = m.sample(X)
+            margin = m.clearance_margin(b.h, b.kin.v).reshape(n, -1, m.clearance.n_obstacles)
+            t1 = time.perf_counter()
+            m.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), margin)
+            shares.append((time.perf_counter() - t1) / dt)
+    return statistics.median(rates), (statistics.median(shares) if shares else 0.0)
+
+
+def generated_scene(n_obstacles: int, seed: int = 0):
+    """app3 with ``n_obstacles`` generated obstacles (squares and discs on a jittered grid)."""
+    from wmr_pymoo.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
+    from wmr_pymoo.scene import load_scenario
+
+    base = load_scenario("app3")
+    x0, x1, y0, y1 = (float(v) for v in base.workspace)
+    rng = np.random.default_rng(seed)
+    nx = int(np.ceil(np.sqrt(n_obstacles * (x1 - x0) / (y1 - y0)))) + 1
+    ny = int(np.ceil(n_obstacles / nx)) + 2
+    gx, gy = (x1 - x0) / nx, (y1 - y0) / ny
+    cells = [(i, j) for i in range(nx) for j in range(ny)]
+    rng.shuffle(cells)
+    obs = []
+    for i, j in cells:
+        if len(obs) == n_obstacles:
+            break
+        c = np.array([x0 + (i + 0.5) * gx, y0 + (j + 0.5) * gy]) + rng.uniform(-0.2, 0.2, 2) * [gx, gy]
+        if min(np.linalg.norm(c - base.start), np.linalg.norm(c - base.goal)) < 1.0 + 0.6:
+            continue
+        s = float(min(rng.uniform(0.3, 0.6), 0.4 * min(gx, gy)))
+        if len(obs) % 2:
+            obs.append(CircleObstacle(f"disc {len(obs)}", c, s / 2))
+        else:
+            obs.append(PolygonObstacle(f"block {len(obs)}", rectangle_vertices(c, (s, s), rng.uniform(0, 90))))
+    if len(obs) < n_obstacles:
+        raise RuntimeError(f"could place only {len(obs)} of {n_obstacles} obstacles")
+    return dataclasses.replace(base, name=f"generated-{n_obstacles}", obstacles=tuple(obs))
+
+
+def part_eval(repeats, pop):
+    from wmr_pymoo.problem import WMRProblem
+
+    out = {}
+    for app in ("app1", "app2", "app3", "app4", "app5"):
+        p = WMRProblem(app)
+        r, share = rate(p, population(p, pop), repeats)
+        out[app] = {"n_obstacles": len(p.scene.obstacles), "evals_per_s": r, "clearance_share": share}
+        print(f"  {app}: {len(p.scene.obstacles):4d} obstacles  {r:8.0f} evals/s  clearance {share:4.0%}", flush=True)
+    return out
+
+
+def part_obstacles(repeats, pop, counts=(10, 100, 1000)):
+    from wmr_pymoo.problem import WMRProblem
+
+    out = {}
+    for n in counts:
+        p = WMRProblem(generated_scene(n))
+        r, share = rate(p, population(p, pop), max(3, repeats // (1 + n // 200)))
+        out[n] = {"evals_per_s": r, "us_per_eval": 1e6 / r, "clearance_share": share}
+    base = out[counts[0]]["us_per_eval"]
+    for n in counts:
+        out[n]["cost_vs_10"] = out[n]["us_per_eval"] / base
+        print(f"  {n:5d} obstacles: {out[n]['evals_per_s']:8.0f} evals/s  {out[n]['us_per_eval']:8.1f} us/eval  "
+              f"x{out[n]['cost_vs_10']:.1f} vs {counts[0]}  clearance {out[n]['clearance_share']:4.0%}", flush=True)
+    return {str(k): v for k, v in out.items()}
+
+
+def part_dask(pop):
+    from wmr_pymoo.benchmark import run_benchmark
+    from wmr_pymoo.distributed import DaskProblem, open_client
+    from wmr_pymoo.problem import WMRProblem
+
+    res = {}
+    grid = dict(problems="zdt1,bnh,app5", algorithms="hmode,nsga2", seeds=4, budget=3000, report=False,
+                progress=False)
+    for w in (1, 2):
+        with tempfile.TemporaryDirectory() as d:
+            t0 = time.perf_counter()
+            run_benchmark(workers=w, out=d, **grid)
+            res[f"grid_wall_s_{w}_workers"] = time.perf_counter() - t0
+        print(f"  grid (24 runs) with {w} worker(s): {res[f'grid_wall_s_{w}_workers']:.1f} s (incl. cluster start)",
+              flush=True)
+    res["grid_speedup"] = res["grid_wall_s_1_workers"] / res["grid_wall_s_2_workers"]
+    p = WMRProblem(generated_scene(1000))
+    X = population(p, pop)
+    t = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        p.evaluate(X)
+        t.append(time.perf_counter() - t0)
+    res["population_serial_s"] = min(t)
+    with open_client(workers=2) as client:
+        dp = DaskProblem(p, client)
+        dp.evaluate(X)  # scatter + warm-up
+        t = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            dp.evaluate(X)
+            t.append(time.perf_counter() - t0)
+    res["population_dask2_s"] = min(t)
+    res["population_speedup"] = res["population_serial_s"] / res["population_dask2_s"]
+    print(f"  grid speed-up 2 vs 1 workers: x{res['grid_speedup']:.2f}; 1000-obstacle population of {pop}: serial "
+          f"{res['population_serial_s']:.3f} s, DaskProblem on 2 workers {res['population_dask2_s']:.3f} s "
+          f"(x{res['population_speedup']:.2f})", flush=True)
+    return res
+
+
+def main(argv=None):
+    import sys
+
+    from wmr_pymoo.export import write_json
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--parts", default="eval,obstacles,dask")
+    ap.add_argument("--repeats", type=int, default=9)
+    ap.add_argument("--pop", type=int, default=100)
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "scaling.json"))
+    args = ap.parse_args(argv)
+    parts = args.parts.split(",")
+    result = {"command": "python benchmarks/bench_scaling.py " + " ".join(sys.argv[1:] if argv is None else argv),
+              "cpu_count": os.cpu_count(), "pop": args.pop}
+    cpus = os.sched_getaffinity(0)
+    one = {min(cpus)}
+    if "eval" in parts or "obstacles" in parts:
+        os.sched_setaffinity(0, one)
+        print(f"pinned to core {min(cpus)}", flush=True)
+        if "eval" in parts:
+            print("evaluations per second, population", args.pop, flush=True)
+            result["eval"] = part_eval(args.repeats, args.pop)
+        if "obstacles" in parts:
+            print("obstacle scaling (generated scenes)", flush=True)
+            result["obstacles"] = part_obstacles(args.repeats, args.pop)
+        os.sched_setaffinity(0, cpus)
+    if "dask" in parts:
+        print(f"Dask 1 vs 2 workers ({len(cpus)} cores available)", flush=True)
+        result["dask"] = part_dask(args.pop)
+    write_json(args.out, result)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
