@@ -14,8 +14,8 @@ Parts (population 100 throughout):
   (seeded: a jittered grid of 0.3-0.6 m squares and discs over the workspace, none within 1 m of
   start or goal); evaluations per second and the cost per evaluation relative to 10 obstacles (bar:
   1,000 obstacles at most 3x); one core.
-* ``dask``: (a) wall time of a small benchmark grid (zdt1, bnh, app5 x hmode, nsga2 x 4 seeds,
-  budget 3,000) on a LocalCluster with 1 and with 2 workers; (b) ``DaskProblem`` evaluation of
+* ``dask``: (a) wall time of a small benchmark grid (zdt1, bnh, app5 x hmode, nsga2 x 8 seeds,
+  budget 3,000; 48 runs) on a LocalCluster with 1 and with 2 workers; (b) ``DaskProblem`` evaluation of
   the 1,000-obstacle scene's population serially and in 2 chunks on 2 workers.
 
 The machine is shared: compare figures from one run only.  Writes ``benchmarks/results/scaling.json``
@@ -133,15 +133,15 @@ def part_dask(pop):
     from wmr_pymoo.distributed import DaskProblem, open_client
     from wmr_pymoo.problem import WMRProblem
 
-    res = {}
-    grid = dict(problems="zdt1,bnh,app5", algorithms="hmode,nsga2", seeds=4, budget=3000, report=False,
+    res = {"grid": "zdt1, bnh, app5 × HMODE, NSGA-II × 8 seeds, budget 3,000 (48 runs)"}
+    grid = dict(problems="zdt1,bnh,app5", algorithms="hmode,nsga2", seeds=8, budget=3000, report=False,
                 progress=False)
     for w in (1, 2):
         with tempfile.TemporaryDirectory() as d:
             t0 = time.perf_counter()
             run_benchmark(workers=w, out=d, **grid)
             res[f"grid_wall_s_{w}_workers"] = time.perf_counter() - t0
-        print(f"  grid (24 runs) with {w} worker(s): {res[f'grid_wall_s_{w}_workers']:.1f} s (incl. cluster start)",
+        print(f"  grid (48 runs) with {w} worker(s): {res[f'grid_wall_s_{w}_workers']:.1f} s (incl. cluster start)",
               flush=True)
     res["grid_speedup"] = res["grid_wall_s_1_workers"] / res["grid_wall_s_2_workers"]
     p = WMRProblem(generated_scene(1000))

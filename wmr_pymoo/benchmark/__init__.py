@@ -85,7 +85,18 @@ def benchmark_command(args, prog: str = "wmr-plan benchmark", argv=None) -> int:
     """``wmr-plan benchmark``: exit 0 when every run has a result, 1 if some failed."""
     if argv is None:
         argv = sys.argv[2:] if sys.argv[1:2] == ["benchmark"] else sys.argv[1:]
-    cmd = " ".join([prog] + [shlex.quote(a) for a in argv])
+    shown, skip = [], False
+    for a in argv:  # the note is printed in the report itself
+        if skip:
+            shown.append("TEXT")
+            skip = False
+            continue
+        if a.startswith("--note="):
+            shown.append("--note=TEXT")
+            continue
+        skip = a == "--note"
+        shown.append(shlex.quote(a))
+    cmd = " ".join([prog] + shown)
     counts = run_benchmark(problems=args.problems, algorithms=args.algorithms, seeds=args.seeds, full=args.full,
                            budget=args.budget, workers=args.workers, scheduler=args.scheduler, out=args.out,
                            runs_dir=args.runs,

@@ -398,7 +398,7 @@ def scaling_section(sc) -> list[str]:
         L.append("")
     if "dask" in sc:
         d = sc["dask"]
-        L += [f"Dask: a 24-run grid (zdt1, bnh, app5 × HMODE, NSGA-II × 4 seeds, budget 3,000) took "
+        L += [f"Dask: a benchmark grid ({d.get('grid', 'see bench_scaling.py')}) took "
               f"{d['grid_wall_s_1_workers']:.1f} s with 1 worker and {d['grid_wall_s_2_workers']:.1f} s with 2 "
               f"(speed-up {d['grid_speedup']:.2f}×, cluster start included). One population of the 1,000-obstacle "
               f"scene: {d['population_serial_s']:.3f} s serial, {d['population_dask2_s']:.3f} s with `DaskProblem` "
