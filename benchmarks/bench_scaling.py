@@ -37,17 +37,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-
-def population(problem, n, seed=0):
-    """Half corridor samples (what the optimizer works on), half uniform in the bounds."""
-    from wmr_pymoo.sampling import corridor_sample
-
-    sc = problem.scene
-    rng = np.random.default_rng(seed)
-    a = corridor_sample(n - n // 2, sc.start, sc.goal, problem.model.n_free,
-                        0.4 * float(np.linalg.norm(sc.goal - sc.start)), problem.xl, problem.xu, sc.segments, rng)
-    b = rng.uniform(problem.xl, problem.xu, (n // 2, problem.n_var))
-    return np.vstack([a, b])
+from bench_eval import population  # noqa: E402  (same population as bench_eval.py)
 
 
 def rate(problem, X, repeats):
