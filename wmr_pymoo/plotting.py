@@ -24,7 +24,7 @@ def _save(fig, path) -> Path:
     return Path(path)
 
 
-def draw_scene(ax, scene, times=(0.0,), trajectory=None):
+def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True):
     """Workspace, obstacles (moving ones at each of ``times``, fading), start and goal(s).
 
     Parameters
@@ -35,12 +35,14 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None):
         Times (s) at which moving obstacles and a moving goal are drawn.
     trajectory : TrajectorySamples, optional
         If given, the robot footprint is drawn at the same times.
+    obstacles : bool
+        Draw the obstacles (``animate`` draws its own, moved frame by frame).
     """
     x0, x1, y0, y1 = scene.workspace
     ax.add_patch(Polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], fill=False, ls="--", lw=0.8, ec="0.5"))
     cmap = plt.get_cmap("viridis")
     times = list(times)
-    for ob in scene.obstacles:
+    for ob in scene.obstacles if obstacles else ():
         moving = bool(np.any(ob.velocity))
         for i, t in enumerate(times if moving else [0.0]):
             color = cmap(i / max(1, len(times) - 1)) if moving else "0.35"
@@ -304,11 +306,7 @@ def animate(scene, samples, path, fps: float = 10.0, max_frames: int = 300, inte
         raise ValueError("MP4 needs ffmpeg, which is not installed; write a .gif instead")
     frames = animation_frames(samples, fps, max_frames)
     fig, ax = plt.subplots(figsize=(6, 6))
-    draw_scene(ax, scene, [0.0])
-    for p in list(ax.patches)[1:]:  # keep the workspace box; obstacles are redrawn per frame
-        p.remove()
-    for txt in list(ax.texts):
-        txt.remove()
+    draw_scene(ax, scene, [0.0], obstacles=False)
     ax.plot(samples.x, samples.y, color="0.6", lw=1, ls="--")
     obstacle_patches = []
     for ob in scene.obstacles:
