@@ -118,6 +118,16 @@ def part_obstacles(repeats, pop, counts=(10, 100, 1000)):
     return {str(k): v for k, v in out.items()}
 
 
+def best_time(fn, repeats: int = 3) -> float:
+    """Shortest wall time of ``repeats`` calls of ``fn``, s."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
 def part_dask(pop):
     from wmr_pymoo.benchmark import run_benchmark
     from wmr_pymoo.distributed import DaskProblem, open_client
@@ -136,21 +146,11 @@ def part_dask(pop):
     res["grid_speedup"] = res["grid_wall_s_1_workers"] / res["grid_wall_s_2_workers"]
     p = WMRProblem(generated_scene(1000))
     X = population(p, pop)
-    t = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        p.evaluate(X)
-        t.append(time.perf_counter() - t0)
-    res["population_serial_s"] = min(t)
+    res["population_serial_s"] = best_time(lambda: p.evaluate(X))
     with open_client(workers=2) as client:
         dp = DaskProblem(p, client)
         dp.evaluate(X)  # scatter + warm-up
-        t = []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            dp.evaluate(X)
-            t.append(time.perf_counter() - t0)
-    res["population_dask2_s"] = min(t)
+        res["population_dask2_s"] = best_time(lambda: dp.evaluate(X))
     res["population_speedup"] = res["population_serial_s"] / res["population_dask2_s"]
     print(f"  grid speed-up 2 vs 1 workers: x{res['grid_speedup']:.2f}; 1000-obstacle population of {pop}: serial "
           f"{res['population_serial_s']:.3f} s, DaskProblem on 2 workers {res['population_dask2_s']:.3f} s "
