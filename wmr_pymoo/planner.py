@@ -13,6 +13,7 @@ from .metrics import afmf
 from .presets import PAPER_N_GEN, PAPER_POP_SIZE, nsga2_paper
 from .problem import WMRProblem
 from .trajectory import TrajectorySamples
+from .validation import require_int
 
 ALGORITHMS = ("nsga2", "hmode")
 
@@ -57,9 +58,8 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     n_samples : int
         Samples per trajectory during optimization.
     """
-    for key, value, low in (("pop_size", pop_size, 5), ("n_gen", n_gen, 1)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-            raise ValueError(f"{key}: expected an integer >= {low}, got {value!r}")
+    require_int("pop_size", pop_size, 5)
+    require_int("n_gen", n_gen, 1)
     problem = WMRProblem(scenario, n_samples=n_samples)
     algo = make_algorithm(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
@@ -125,8 +125,7 @@ def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000) -> di
     """Write scene.json, front.csv, best.csv, summary.json and the three figures into ``out_dir``."""
     from . import plotting  # matplotlib only when figures are wanted
 
-    if isinstance(export_samples, bool) or not isinstance(export_samples, (int, np.integer)) or export_samples < 2:
-        raise ValueError(f"export_samples: expected an integer >= 2, got {export_samples!r}")
+    require_int("export_samples", export_samples, 2)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     problem = result.problem

@@ -41,6 +41,7 @@ from .planner import make_algorithm
 from .presets import make_sampling
 from .problem import WMRProblem
 from .reference import normalization
+from .validation import require_int
 
 APPS = ("app1", "app2", "app3", "app4", "app5")
 ALGOS = ("nsga2", "hmode")
@@ -699,9 +700,7 @@ def validate(s: Settings) -> None:
     if not s.apps or bad:
         raise ValueError(f"apps: expected a non-empty subset of {', '.join(REFERENCE)}, got {', '.join(s.apps)}")
     for key in ("seeds", "pop_size", "n_gen", "workers", "param_seeds"):
-        v = getattr(s, key)
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{key}: expected a positive integer, got {v!r}")
+        require_int(key, getattr(s, key), 1)
     if not s.t_run > 0:
         raise ValueError(f"t_run: expected a positive number of seconds, got {s.t_run!r}")
 

@@ -19,6 +19,7 @@ from .nurbs import NurbsCurveFamily
 from .robot import PathKinematics, path_kinematics, wheel_torques
 from .scene import Scene
 from .timelaw import locate, time_law
+from .validation import require_int
 
 CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")
 
@@ -74,8 +75,7 @@ class TrajectoryModel:
         if not (isinstance(limit_margin, (int, float)) and 0.0 <= limit_margin < 1.0):
             raise ValueError(f"limit_margin must be in [0, 1), got {limit_margin!r}")
         self.limit_margin = float(limit_margin)
-        if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 5:
-            raise ValueError(f"n_samples must be an integer >= 5, got {n_samples!r}")
+        require_int("n_samples", n_samples, 5)
         self.scene = scene
         self.curve = NurbsCurveFamily(scene.segments, tuple(scene.weights))
         m = max(5, int(round(n_samples / scene.segments)))
