@@ -103,18 +103,25 @@ class NurbsCurveFamily:
         list of ndarray, each shape (n_pop, n_spans, m, 2)
             [C, C', C'', C'''][:order + 1], derivatives with respect to u (m per unit u).
         """
-        num = np.einsum("spi,i,nid->nspd", self._M, self._w, ctrl)  # (n_pop, S, 4, 2)
-        den = self._den_coeffs  # (S, 4)
-        xi = np.clip(xi, 0.0, 1.0)
-        # power and derivative monomials: P[q][..., p] = d^q/dxi^q xi^p
-        one, zero = np.ones_like(xi), np.zeros_like(xi)
-        x2 = xi * xi
-        P = [np.stack([one, xi, x2, x2 * xi], axis=-1),
-             np.stack([zero, one, 2 * xi, 3 * x2], axis=-1),
-             np.stack([zero, zero, 2 * one, 6 * xi], axis=-1),
-             np.stack([zero, zero, zero, 6 * one], axis=-1)]
-        A = [np.einsum("nsmp,nspd->nsmd", P[q], num) for q in range(order + 1)]
-        W = [np.einsum("nsmp,sp->nsm", P[q], den)[..., None] for q in range(order + 1)]
+        num = np.einsum("spi,i,nid->nspd", self._M, self._w, ctrl)[:, :, None]  # (n_pop, S, 1, 4, 2)
+        den = self._den_coeffs[None, :, None, :]  # (1, S, 1, 4)
+        x = np.clip(xi, 0.0, 1.0)
+        xd = x[..., None]
+        # Horner's scheme for the cubic A = sum a_p xi^p (per coordinate) and W, and their derivatives
+        a0, a1, a2, a3 = num[..., 0, :], num[..., 1, :], num[..., 2, :], num[..., 3, :]
+        w0, w1, w2, w3 = den[..., 0], den[..., 1], den[..., 2], den[..., 3]
+        A = [a0 + xd * (a1 + xd * (a2 + xd * a3))]
+        W = [w0 + x * (w1 + x * (w2 + x * w3))]
+        if order >= 1:
+            A.append(a1 + xd * (2.0 * a2 + xd * (3.0 * a3)))
+            W.append(w1 + x * (2.0 * w2 + x * (3.0 * w3)))
+        if order >= 2:
+            A.append(2.0 * a2 + xd * (6.0 * a3))
+            W.append(2.0 * w2 + x * (6.0 * w3))
+        if order >= 3:
+            A.append(np.broadcast_to(6.0 * a3, A[0].shape))
+            W.append(np.broadcast_to(6.0 * w3, W[0].shape))
+        W = [w[..., None] for w in W]
         C = [A[0] / W[0]]
         if order >= 1:
             C.append((A[1] - W[1] * C[0]) / W[0])
