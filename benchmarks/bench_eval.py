@@ -42,9 +42,8 @@ def measure(app: str, pop: int, repeats: int) -> dict:
         rates.append(pop / dt)
         b = m.sample(X)
         n = len(X)
-        margin = m.clearance_margin(b.h, b.kin.v).reshape(n, -1, m.clearance.n_obstacles)
         t1 = time.perf_counter()
-        m.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), margin)
+        m.clearance_G(b)
         clear_share.append((time.perf_counter() - t1) / dt)
     return {"app": app, "n_obstacles": len(p.scene.obstacles), "evals_per_s": statistics.median(rates),
             "min": min(rates), "max": max(rates), "clearance_share": statistics.median(clear_share)}

@@ -13,7 +13,9 @@ Parts (population 100 throughout):
 * ``obstacles``: app3's robot, limits and start/goal with 10, 100 and 1,000 generated obstacles
   (seeded: a jittered grid of 0.3-0.6 m squares and discs over the workspace, none within 1 m of
   start or goal); evaluations per second and the cost per evaluation relative to 10 obstacles (bar:
-  1,000 obstacles at most 3x); one core.
+  1,000 obstacles at most 3x), for both clearance layouts (``worst``: one constraint, what
+  ``clearance="auto"`` gives above 32 obstacles; ``per_obstacle``: one per obstacle), the six
+  scenes timed in turn; one core.
 * ``dask``: (a) wall time of a small benchmark grid (zdt1, bnh, app5 x hmode, nsga2 x 8 seeds,
   budget 3,000; 48 runs) on a LocalCluster with 1 and with 2 workers; (b) ``DaskProblem`` evaluation of
   the 1,000-obstacle scene's population serially and in 2 chunks on 2 workers.
@@ -53,9 +55,8 @@ def rate(problem, X, repeats):
         rates.append(n / dt)
         if m.clearance.n_obstacles:
             b = m.sample(X)
-            margin = m.clearance_margin(b.h, b.kin.v).reshape(n, -1, m.clearance.n_obstacles)
             t1 = time.perf_counter()
-            m.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), margin)
+            m.clearance_G(b)
             shares.append((time.perf_counter() - t1) / dt)
     return statistics.median(rates), (statistics.median(shares) if shares else 0.0)
 
@@ -102,20 +103,35 @@ def part_eval(repeats, pop):
     return out
 
 
-def part_obstacles(repeats, pop, counts=(10, 100, 1000)):
+def part_obstacles(repeats, pop, counts=(10, 100, 1000), layouts=("worst", "per_obstacle")):
+    """Cost per evaluation against the obstacle count, for each clearance layout; the scenes of one
+    count are timed in turn (interleaved) so that the ratios compare figures from the same moments."""
     from wmr_pymoo.problem import WMRProblem
 
+    cases = {}
+    for layout in layouts:
+        for n in counts:
+            p = WMRProblem(generated_scene(n), clearance=layout)
+            cases[layout, n] = (p, population(p, pop))
+            p.evaluate(cases[layout, n][1])  # warm-up
+    times = {k: [] for k in cases}
+    for _ in range(repeats):
+        for k, (p, X) in cases.items():
+            t0 = time.perf_counter()
+            p.evaluate(X, return_values_of=["F", "G"])
+            times[k].append((time.perf_counter() - t0) / len(X))
     out = {}
-    for n in counts:
-        p = WMRProblem(generated_scene(n))
-        r, share = rate(p, population(p, pop), max(3, repeats // (1 + n // 200)))
-        out[n] = {"evals_per_s": r, "us_per_eval": 1e6 / r, "clearance_share": share}
-    base = out[counts[0]]["us_per_eval"]
-    for n in counts:
-        out[n]["cost_vs_10"] = out[n]["us_per_eval"] / base
-        print(f"  {n:5d} obstacles: {out[n]['evals_per_s']:8.0f} evals/s  {out[n]['us_per_eval']:8.1f} us/eval  "
-              f"x{out[n]['cost_vs_10']:.1f} vs {counts[0]}  clearance {out[n]['clearance_share']:4.0%}", flush=True)
-    return {str(k): v for k, v in out.items()}
+    for layout in layouts:
+        res = {}
+        for n in counts:
+            us = 1e6 * statistics.median(times[layout, n])
+            res[str(n)] = {"evals_per_s": 1e6 / us, "us_per_eval": us}
+        for n in counts:
+            res[str(n)]["cost_vs_10"] = res[str(n)]["us_per_eval"] / res[str(counts[0])]["us_per_eval"]
+            print(f"  {layout:12s} {n:5d} obstacles: {res[str(n)]['evals_per_s']:8.0f} evals/s  "
+                  f"{res[str(n)]['us_per_eval']:8.1f} us/eval  x{res[str(n)]['cost_vs_10']:.2f} vs {counts[0]}", flush=True)
+        out[layout] = res
+    return out
 
 
 def best_time(fn, repeats: int = 3) -> float:

@@ -180,30 +180,3 @@ def test_cli_benchmark(tmp_path, capsys):
     assert main(["benchmark", "--problems", "zdt1,nope", "--out", str(tmp_path)]) == 2
     assert "unknown 'nope'" in capsys.readouterr().err
     assert main(["benchmark", "--budget", "10", "--out", str(tmp_path)]) == 2
-
-
-def test_many_obstacle_clearance_equals_brute_force_fcl():
-    """The vectorized broadphase behind the speed figures keeps G exact: equal to per-sample fcl."""
-    from wmr_pymoo.collision import ClearanceModel
-    from wmr_pymoo.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
-
-    rng = np.random.default_rng(7)
-    obs = []
-    for k in range(70):  # more than one block of 64 rectangles / discs, moving and fixed, plus polygons
-        c, v = rng.uniform(0, 3, 2), (rng.uniform(-0.05, 0.05, 2) if k % 3 == 0 else np.zeros(2))
-        if k % 5 == 4:
-            obs.append(PolygonObstacle(f"tri{k}", c + np.array([[0.0, 0.0], [0.2, 0.0], [0.0, 0.15]]), v))
-        elif k % 2:
-            obs.append(CircleObstacle(f"d{k}", c, rng.uniform(0.05, 0.2), v))
-        else:
-            obs.append(PolygonObstacle(f"r{k}", rectangle_vertices(c, rng.uniform(0.1, 0.4, 2), rng.uniform(0, 90)), v))
-    for n_extra in (0, 70):  # also > 64 of each kind
-        if n_extra:
-            obs += [CircleObstacle(f"e{k}", rng.uniform(0, 3, 2), 0.05) for k in range(n_extra)]
-        m = ClearanceModel(obs, 0.1)
-        pts = rng.uniform(0, 3, (5, 30, 2))
-        t = np.tile(np.linspace(0, 5, 30), (5, 1))
-        margin = rng.uniform(0, 0.02, (5, 30, len(obs)))
-        fast = m.critical_clearance(pts, t, margin)
-        brute = np.array([np.max(margin[i] - m.clearance(pts[i], t[i]), axis=0) for i in range(5)])
-        assert np.array_equal(fast, brute)

@@ -62,17 +62,60 @@ def test_general_convex_polygon_through_trimesh_prism():
     assert d[2] < -R  # inside: penetration deeper than the footprint
 
 
-def test_critical_clearance_equals_brute_force():
+def brute_force(m, pts, t, base, rate, floor=None, worst=False):
+    """max over samples of (required - fcl clearance) per (trajectory, obstacle), one fcl query per
+    sample and obstacle (``ClearanceModel.clearance``), then the floor and the worst obstacle."""
+    speed = m.obstacle_speeds
+    out = np.array([np.max(base[i][:, None] + rate[i][:, None] * speed - m.clearance(pts[i], t[i]), axis=0)
+                    for i in range(len(pts))])
+    if worst:
+        out = out.max(axis=1, keepdims=True)
+    return out if floor is None else np.maximum(out, -floor)
+
+
+def mixed_obstacles():
+    return [PolygonObstacle("b", rectangle_vertices([0.5, 0.5], [0.3, 0.2], 20.0), np.array([0.05, 0.0])),
+            CircleObstacle("c", np.array([1.2, 0.3]), 0.15, np.array([0.0, -0.02])),
+            PolygonObstacle("fixed box", rectangle_vertices([1.0, 1.1], [0.4, 0.3], -35.0)),
+            CircleObstacle("fixed disc", np.array([0.3, 1.2]), 0.2)]
+
+
+@pytest.mark.parametrize("floor", [None, 0.05, 0.0])
+@pytest.mark.parametrize("worst", [False, True])
+def test_critical_clearance_equals_brute_force(floor, worst):
     rng = np.random.default_rng(0)
-    obs = [PolygonObstacle("b", rectangle_vertices([0.5, 0.5], [0.3, 0.2], 20.0), np.array([0.05, 0.0])),
-           CircleObstacle("c", np.array([1.2, 0.3]), 0.15, np.array([0.0, -0.02]))]
-    m = ClearanceModel(obs, R)
+    m = ClearanceModel(mixed_obstacles(), R)
     pts = rng.uniform(0, 1.5, (6, 40, 2))
+    pts[3:] = rng.uniform(1.6, 1.7, (3, 40, 2))  # three trajectories clear of every obstacle
     t = np.tile(np.linspace(0, 10, 40), (6, 1))
-    margin = rng.uniform(0, 0.01, (6, 40, 2))
-    fast = m.critical_clearance(pts, t, margin)
-    brute = np.array([np.max(margin[i] - m.clearance(pts[i], t[i]), axis=0) for i in range(6)])
-    np.testing.assert_allclose(fast, brute, atol=1e-9)
+    base, rate = rng.uniform(0, 0.01, (6, 40)), rng.uniform(0, 0.5, (6, 40))
+    fast = m.critical_clearance(pts, t, base, rate, floor, worst=worst)
+    brute = brute_force(m, pts, t, base, rate, floor, worst)
+    assert fast.shape == (6, 1 if worst else 4)
+    # contacts: the planar depth, where fcl's EPA agrees to ~1e-6 m; elsewhere fcl's own value
+    np.testing.assert_allclose(fast, brute, atol=2e-6, rtol=0)
+    assert np.any(fast > 0) and np.any(fast <= 0)  # violated and satisfied pairs both exercised
+    if floor is not None:
+        assert fast.min() >= -floor and np.any(fast == -floor)
+
+
+def test_contact_depth_is_the_exact_planar_depth():
+    # robot centre 0.05 inside the right face of the 0.4 x 0.2 box: clearance -(0.05 + R)
+    m = box_model()
+    pts = np.array([[[0.15, 0.0], [0.5, 0.0]]])
+    short = m.critical_clearance(pts, np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2)), 0.1)
+    assert short[0, 0] == pytest.approx(0.05 + R, abs=1e-12)
+
+
+def test_separated_pairs_take_fcl_distance():
+    # an fcl-specific value: a general convex polygon (fcl.Convex, GJK) differs from the planar
+    # distance by ~1e-4 m, and critical_clearance must return fcl's, not the planar one
+    tri = PolygonObstacle("tri", np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
+    m = ClearanceModel([tri], R)
+    p = np.array([[[0.9, 0.6]]])
+    fcl_d = m.clearance(p[0], np.zeros(1))[0, 0]
+    short = m.critical_clearance(p, np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), None)
+    assert short[0, 0] == -fcl_d
 
 
 def test_pickling_rebuilds_fcl_objects():
@@ -81,3 +124,36 @@ def test_pickling_rebuilds_fcl_objects():
     m2 = pickle.loads(pickle.dumps(m))
     p = np.array([[0.5, 0.0]])
     assert m2.clearance(p, np.zeros(1))[0, 0] == pytest.approx(0.5 - 0.2 - R)
+
+
+@pytest.mark.parametrize("floor", [None, 0.05])
+@pytest.mark.parametrize("worst", [False, True])
+def test_many_obstacle_clearance_equals_brute_force_fcl(floor, worst):
+    """The grid broadphase behind the speed figures keeps G exact: equal to per-sample fcl."""
+    from wmr_pymoo.collision import GRID_MIN_OBSTACLES
+
+    rng = np.random.default_rng(7)
+    obs = []
+    for k in range(120):  # fixed (> GRID_MIN_OBSTACLES: the grid index) and moving; boxes, discs, triangles
+        c, v = rng.uniform(0, 3, 2), (rng.uniform(-0.05, 0.05, 2) if k % 3 == 0 else np.zeros(2))
+        if k % 5 == 4:
+            obs.append(PolygonObstacle(f"tri{k}", c + np.array([[0.0, 0.0], [0.2, 0.0], [0.0, 0.15]]), v))
+        elif k % 2:
+            obs.append(CircleObstacle(f"d{k}", c, rng.uniform(0.05, 0.2), v))
+        else:
+            obs.append(PolygonObstacle(f"r{k}", rectangle_vertices(c, rng.uniform(0.1, 0.4, 2), rng.uniform(0, 90)), v))
+    m = ClearanceModel(obs, 0.1)
+    assert m._grid is not None and len(m._static) >= GRID_MIN_OBSTACLES
+    pts = rng.uniform(-0.5, 3.5, (5, 30, 2))
+    t = np.tile(np.linspace(0, 5, 30), (5, 1))
+    # required clearances spread over several grid levels, one far beyond the last (dense fallback)
+    base = rng.uniform(0, 0.02, (5, 30)) * 10.0 ** rng.integers(0, 3, (5, 30))
+    base[0, 0] = 50.0
+    rate = rng.uniform(0, 0.2, (5, 30))
+    fast = m.critical_clearance(pts, t, base, rate, floor, worst=worst)
+    brute = brute_force(m, pts, t, base, rate, floor, worst)
+    # triangles are fcl.Convex (GJK, ~2e-4 m): the deciding sample is chosen by the planar distance
+    np.testing.assert_allclose(fast, brute, atol=5e-4, rtol=0)
+    boxes_discs = [k for k, o in enumerate(obs) if not o.name.startswith("tri")]
+    if not worst:
+        np.testing.assert_allclose(fast[:, boxes_discs], brute[:, boxes_discs], atol=2e-6, rtol=0)

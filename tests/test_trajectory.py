@@ -114,3 +114,66 @@ def test_clearance_constraint_holds_between_samples(app):
 def test_bad_sample_count():
     with pytest.raises(ValueError, match="n_samples"):
         TrajectoryModel(load_scenario("app1"), n_samples=2)
+
+
+def _generated_field(n_obs, seed=0):
+    """app3 with a field of n_obs small fixed squares and discs (as benchmarks/bench_scaling.py)."""
+    import dataclasses
+    from wmr_pymoo.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
+    base = load_scenario("app3")
+    rng = np.random.default_rng(seed)
+    obs = []
+    while len(obs) < n_obs:
+        c = rng.uniform([3.0, 3.0], [32.0, 27.0])
+        if min(np.linalg.norm(c - base.start), np.linalg.norm(c - base.goal)) < 1.6:
+            continue
+        s = rng.uniform(0.3, 0.6)
+        obs.append(CircleObstacle(f"d{len(obs)}", c, s / 2) if len(obs) % 2 else
+                   PolygonObstacle(f"b{len(obs)}", rectangle_vertices(c, (s, s), rng.uniform(0, 90))))
+    return dataclasses.replace(base, obstacles=tuple(obs))
+
+
+@pytest.mark.parametrize("scene", ["app2", "app4", "field"])
+def test_clearance_floor_only_saturates_satisfied_constraints(scene):
+    # the floor changes no violated constraint and no feasibility: G = max(G without floor, -floor)
+    sc = _generated_field(40) if scene == "field" else load_scenario(scene)
+    exact = TrajectoryModel(sc, clearance_floor=None, clearance="per_obstacle")
+    floored = TrajectoryModel(sc, clearance_floor=0.5, clearance="per_obstacle")
+    p = WMRProblem(sc)
+    X = _random_X(p, 60, seed=4)
+    Ge, Gf = exact.evaluate(X).G, floored.evaluate(X).G
+    np.testing.assert_array_equal(Gf[:, :4], Ge[:, :4])
+    np.testing.assert_allclose(Gf[:, 4:], np.maximum(Ge[:, 4:], -0.5), atol=1e-6, rtol=0)
+    assert np.any(Gf[:, 4:] == -0.5) and np.any(Ge[:, 4:] < -0.5)
+    assert np.array_equal(np.all(Gf <= 0, axis=1), np.all(Ge <= 0, axis=1))
+
+
+@pytest.mark.parametrize("scene", ["app2", "field"])
+def test_worst_layout_is_the_max_over_obstacles(scene):
+    sc = _generated_field(40) if scene == "field" else load_scenario(scene)
+    per = TrajectoryModel(sc, clearance="per_obstacle")
+    worst = TrajectoryModel(sc, clearance="worst")
+    assert worst.constraint_names == ("speed", "acceleration", "jerk", "torque", "clearance")
+    assert len(per.constraint_names) == 4 + len(sc.obstacles)
+    X = _random_X(WMRProblem(sc), 60, seed=5)
+    Gp, Gw = per.evaluate(X).G, worst.evaluate(X).G
+    assert Gw.shape == (60, 5)
+    np.testing.assert_array_equal(Gw[:, :4], Gp[:, :4])
+    np.testing.assert_allclose(Gw[:, 4], Gp[:, 4:].max(axis=1), atol=1e-6, rtol=0)
+
+
+def test_auto_layout_switches_above_the_threshold():
+    from wmr_pymoo.trajectory import AUTO_PER_OBSTACLE_MAX
+    small, large = _generated_field(AUTO_PER_OBSTACLE_MAX), _generated_field(AUTO_PER_OBSTACLE_MAX + 1)
+    assert TrajectoryModel(small).clearance_layout == "per_obstacle"
+    assert TrajectoryModel(large).clearance_layout == "worst"
+    assert WMRProblem(large).n_ieq_constr == 5
+    assert WMRProblem("app3").n_ieq_constr == 4 + 9  # every shipped scene: one per obstacle
+
+
+@pytest.mark.parametrize("kwargs,match", [({"clearance": "nearest"}, "clearance must be one of"),
+                                          ({"clearance_floor": -1.0}, "clearance_floor"),
+                                          ({"clearance_floor": float("nan")}, "clearance_floor")])
+def test_bad_clearance_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        TrajectoryModel(load_scenario("app1"), **kwargs)

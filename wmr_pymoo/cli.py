@@ -43,6 +43,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="samples per trajectory during optimization (default 100)")
     run.add_argument("--sampling", default="corridor", choices=["corridor", "uniform"],
                      help="initial population (default corridor; uniform is the paper's)")
+    run.add_argument("--clearance", default="auto", choices=["auto", "per_obstacle", "worst"],
+                     help="clearance constraints: one per obstacle or one for the worst obstacle "
+                          "(default auto: per obstacle up to 32 obstacles)")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")
     run.add_argument("--animate", action="store_true", help="also write animation.gif of the compromise")
     anim = sub.add_parser("animate", help="animate the compromise trajectory of a finished run")
@@ -88,7 +91,7 @@ def cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.algorithm}"
     print(f"wmr-plan: {scene.name} with {args.algorithm} (pop {args.pop}, {args.gen} generations, seed {args.seed})")
     result = plan(scene, algorithm=args.algorithm, pop_size=args.pop, n_gen=args.gen, seed=args.seed,
-                  n_samples=args.samples, sampling=args.sampling,
+                  n_samples=args.samples, sampling=args.sampling, clearance=args.clearance,
                   callback=None if args.quiet else _progress(args.gen))
     files = write_outputs(result, out, export_samples=args.export_samples)
     if args.animate:

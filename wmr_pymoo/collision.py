@@ -18,8 +18,15 @@ from __future__ import annotations
 import fcl
 import numpy as np
 
+from .broadphase import GridIndex
 from .geometry import CircleObstacle, rectangle_frame
 from .meshes import PRISM_HEIGHT, prism
+
+_RECT, _DISC, _POLY = 0, 1, 2
+
+#: From this many fixed obstacles on, the broadphase looks pairs up in a grid index instead of
+#: testing every (sample, obstacle) pair.
+GRID_MIN_OBSTACLES = 32
 
 
 def _fcl_objects(obstacle):
@@ -74,26 +81,30 @@ class ClearanceModel:
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
         self._velocities = np.array([ob.velocity for ob in self.obstacles], dtype=float).reshape(-1, 2)
         self._translation = np.zeros(3)
-        # parameters of the exact planar broadphase, grouped by kind (rectangles and discs vectorized)
-        rect, disc, poly, frames = [], [], [], []
+        # parameters of the exact planar distances and of the broadphase, per obstacle
+        n = len(self.obstacles)
+        self._kind = np.full(n, _POLY, dtype=np.intp)
+        self._center = np.array([ob.centroid for ob in self.obstacles], dtype=float).reshape(n, 2)
+        self._rho = np.array([ob.bounding_radius for ob in self.obstacles], dtype=float)
+        self._cs = np.zeros((n, 2))
+        self._half = np.zeros((n, 2))
         for k, ob in enumerate(self.obstacles):
             if isinstance(ob, CircleObstacle):
-                disc.append(k)
+                self._kind[k] = _DISC
                 continue
             f = rectangle_frame(ob.vertices)
-            if f is None:
-                poly.append(k)
-            else:
-                rect.append(k)
-                frames.append(f)
-        self._rect = np.array(rect, dtype=np.intp)
-        self._rect_half = np.array([[0.5 * f[0], 0.5 * f[1]] for f in frames]).reshape(-1, 2)
-        self._rect_center = np.array([f[2] for f in frames], dtype=float).reshape(-1, 2)
-        self._rect_cs = np.array([[np.cos(f[3]), np.sin(f[3])] for f in frames]).reshape(-1, 2)
-        self._disc = np.array(disc, dtype=np.intp)
-        self._disc_center = np.array([self.obstacles[k].center for k in disc], dtype=float).reshape(-1, 2)
-        self._disc_radius = np.array([self.obstacles[k].radius for k in disc], dtype=float)
-        self._poly = poly
+            if f is not None:
+                self._kind[k] = _RECT
+                self._half[k] = 0.5 * f[0], 0.5 * f[1]
+                self._center[k] = f[2]
+                self._cs[k] = np.cos(f[3]), np.sin(f[3])
+                self._rho[k] = 0.5 * float(np.hypot(f[0], f[1]))
+        self._speed = np.linalg.norm(self._velocities, axis=1)
+        self._static = np.flatnonzero(self._speed == 0.0)
+        self._moving = np.flatnonzero(self._speed > 0.0)
+        self._grid = None
+        if self._static.size >= GRID_MIN_OBSTACLES:
+            self._grid = GridIndex(self._center[self._static], self._rho[self._static], 2.0 * self.robot_radius)
 
     # fcl objects are not picklable: rebuild them after unpickling (pymoo pickles problems for checkpoints)
     def __getstate__(self):
@@ -110,7 +121,7 @@ class ClearanceModel:
     @property
     def obstacle_speeds(self) -> np.ndarray:
         """|v| of each obstacle, shape (n_obs,), m/s."""
-        return np.linalg.norm(self._velocities, axis=1)
+        return self._speed
 
     def _query(self, k: int, q: np.ndarray) -> float:
         """Signed distance robot-obstacle k with the robot centre at q (obstacle frame at t = 0).
@@ -148,75 +159,135 @@ class ClearanceModel:
                 out[i, k] = self._query(k, q)
         return out
 
-    def analytic_clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
-        """Same as ``clearance`` from the exact planar formulas (no fcl); shape (..., n_obs)."""
-        points = np.asarray(points, dtype=float)
-        times = np.asarray(times, dtype=float)
-        out = np.empty(points.shape[:-1] + (self.n_obstacles,))
-        px, py, t = points[..., 0, None], points[..., 1, None], times[..., None]
-        R = self.robot_radius
-        chunk = 64  # obstacles per vectorized block: bounds the temporaries to 64 x the samples
-        for a in range(0, len(self._rect), chunk):
-            idx = self._rect[a:a + chunk]
-            v, c = self._velocities[idx], self._rect_center[a:a + chunk]
-            cs, half = self._rect_cs[a:a + chunk], self._rect_half[a:a + chunk]
-            dx = (px - t * v[:, 0]) - c[:, 0]  # same operations as geometry._rectangle_signed_distance
-            dy = (py - t * v[:, 1]) - c[:, 1]
-            qx = np.abs(cs[:, 0] * dx + cs[:, 1] * dy) - half[:, 0]
-            qy = np.abs(-cs[:, 1] * dx + cs[:, 0] * dy) - half[:, 1]
+    def _pair_distance(self, q: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """Exact planar signed distance from the robot centres q (K, 2) to obstacles ``obs`` (K,)
+        (positions relative to each obstacle's frame at t = 0), minus the robot radius; shape (K,)."""
+        d = np.empty(len(obs))
+        kind = self._kind[obs]
+        r = np.flatnonzero(kind == _RECT)
+        if r.size:
+            o = obs[r]
+            dx, dy = q[r, 0] - self._center[o, 0], q[r, 1] - self._center[o, 1]
+            c, s = self._cs[o, 0], self._cs[o, 1]
+            qx = np.abs(c * dx + s * dy) - self._half[o, 0]
+            qy = np.abs(-s * dx + c * dy) - self._half[o, 1]
             outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-            out[..., idx] = np.where((qx <= 0) & (qy <= 0), np.maximum(qx, qy), outside) - R
-        for a in range(0, len(self._disc), chunk):
-            idx = self._disc[a:a + chunk]
-            v, c = self._velocities[idx], self._disc_center[a:a + chunk]
-            dx = (px - t * v[:, 0]) - c[:, 0]
-            dy = (py - t * v[:, 1]) - c[:, 1]
-            out[..., idx] = np.sqrt(dx * dx + dy * dy) - self._disc_radius[a:a + chunk] - R
-        for k in self._poly:
-            rel = points - times[..., None] * self._velocities[k]
-            out[..., k] = self.obstacles[k].signed_distance(rel) - R
-        return out
+            d[r] = np.where((qx <= 0) & (qy <= 0), np.maximum(qx, qy), outside)
+        c = np.flatnonzero(kind == _DISC)
+        if c.size:
+            o = obs[c]
+            d[c] = np.hypot(q[c, 0] - self._center[o, 0], q[c, 1] - self._center[o, 1]) - self._rho[o]
+        p = np.flatnonzero(kind == _POLY)
+        if p.size:
+            for k in np.unique(obs[p]):
+                sel = p[obs[p] == k]
+                d[sel] = self.obstacles[k].signed_distance(q[sel])
+        return d - self.robot_radius
 
-    def critical_clearance(self, points: np.ndarray, times: np.ndarray, margin: np.ndarray) -> np.ndarray:
+    def _static_candidates(self, P: np.ndarray, B: np.ndarray, extra: float):
+        """Pairs (point, fixed obstacle) whose bounding circles come within B + extra of each other.
+
+        Any other pair keeps a clearance of at least B + extra - R and cannot fall short by more
+        than -floor (extra = R + floor), so it is skipped.  Few fixed obstacles: one dense test;
+        many: the multi-level grid of ``broadphase.GridIndex`` (one cell lookup per point).
+        """
+        st = self._static
+        if st.size == 0:
+            return np.empty(0, np.intp), np.empty(0, np.intp)
+        if self._grid is None:
+            dx, dy = P[:, None, 0] - self._center[st, 0], P[:, None, 1] - self._center[st, 1]
+            reach = B[:, None] + (extra + self._rho[st])
+            pt, j = np.nonzero(dx * dx + dy * dy < reach * reach)
+            return pt, st[j]
+        pt, j = self._grid.query(P, B + extra)
+        return pt, st[j]
+
+    def _moving_candidates(self, P, T, B, rate, extra):
+        """Pairs (point, moving obstacle) as in ``_static_candidates``, by one dense test."""
+        mv = self._moving
+        if mv.size == 0:
+            return np.empty(0, np.intp), np.empty(0, np.intp)
+        qx = P[:, None, 0] - T[:, None] * self._velocities[mv, 0] - self._center[mv, 0]
+        qy = P[:, None, 1] - T[:, None] * self._velocities[mv, 1] - self._center[mv, 1]
+        reach = B[:, None] + rate[:, None] * self._speed[mv] + (extra + self._rho[mv])
+        pt, j = np.nonzero(qx * qx + qy * qy < reach * reach)
+        return pt, mv[j]
+
+    def critical_clearance(self, points: np.ndarray, times: np.ndarray, base: np.ndarray,
+                           rate: np.ndarray, floor: float | None = None, worst: bool = False) -> np.ndarray:
         """Worst clearance shortfall of each trajectory against each obstacle.
 
-        Computes ``max_k (margin[k, j] - clearance(points[k], times[k])[j])`` for every trajectory,
-        the clearance at the maximizing sample coming from fcl.
+        Computes ``max(max_k (delta_kj - d_kj), -floor)`` for every trajectory and obstacle j, where
+        d_kj is the clearance at sample k and delta_kj = base_k + rate_k |v_j| the clearance the
+        sample must keep; the clearance at the maximizing sample comes from fcl.
+
+        Only the pairs that can exceed ``-floor`` are examined: a broadphase on bounding circles
+        (dense for few obstacles, k-d trees for many) keeps the (sample, obstacle) pairs that come
+        close enough, the exact planar distance (``geometry.py``) picks each (trajectory, obstacle)'s
+        deciding sample among them, and fcl is queried there: one query per (trajectory, obstacle)
+        within reach, none for the others.  The result equals ``max(brute-force fcl maximum,
+        -floor)`` (tested).
 
         Parameters
         ----------
         points : ndarray, shape (n_pop, n, 2)
         times : ndarray, shape (n_pop, n)
-        margin : ndarray, shape (n_pop, n, n_obs)
-            Clearance each sample must keep (the inflation that makes the check hold in
-            continuous time), m.
+        base, rate : ndarray, shape (n_pop, n)
+            Clearance each sample must keep from a fixed obstacle (m), and its growth with the
+            obstacle's speed (s): the inflation that makes the check hold in continuous time.
+        floor : float or None
+            Shortfalls below ``-floor`` (m) are reported as ``-floor``; None: no floor (every pair
+            examined and queried).
 
         Returns
         -------
         ndarray, shape (n_pop, n_obs)
             Positive where the constraint is violated, m.
         """
-        n_pop = points.shape[0]
-        out = np.empty((n_pop, self.n_obstacles))
-        if self.n_obstacles == 0:
-            return out
+        n_pop, n = points.shape[:2]
         n_obs = self.n_obstacles
-        shortfall = margin - self.analytic_clearance(points, times)
-        idx = np.argmax(shortfall, axis=1)  # (n_pop, n_obs): the deciding sample of each pair
-        rows, cols = np.arange(n_pop)[:, None], np.arange(n_obs)[None, :]
-        q = (points[rows, idx] - times[rows, idx][..., None] * self._velocities[None]).tolist()
-        m = margin[rows, idx, cols]
-        d = np.empty((n_pop, n_obs))
+        if n_obs == 0:
+            return np.empty((n_pop, 0))
+        if floor is not None and not (floor >= 0.0 and np.isfinite(floor)):
+            raise ValueError(f"floor must be a finite number >= 0 or None, got {floor!r}")
+        N = n_pop * n
+        P, T = points.reshape(N, 2), times.reshape(N)
+        B, Rt = base.reshape(N), rate.reshape(N)
+        if floor is None:  # every pair
+            pt, ob = np.repeat(np.arange(N), n_obs), np.tile(np.arange(n_obs), N)
+        else:
+            extra = self.robot_radius + floor
+            ps, os_ = self._static_candidates(P, B, extra)
+            pm, om = self._moving_candidates(P, T, B, Rt, extra)
+            pt, ob = np.concatenate([ps, pm]), np.concatenate([os_, om])
+        rel = P[pt] - T[pt, None] * self._velocities[ob]
+        need = B[pt] + Rt[pt] * self._speed[ob]
+        short = need - self._pair_distance(rel, ob)
+        if floor is not None:
+            keep = short > -floor
+            pt, ob, rel, need, short = pt[keep], ob[keep], rel[keep], need[keep], short[keep]
+        n_key = n_pop if worst else n_pop * n_obs
+        key = pt // n if worst else (pt // n) * n_obs + ob
+        best = np.full(n_key, -np.inf)
+        np.maximum.at(best, key, short)
+        pair = np.full(n_key, -1, dtype=np.intp)
+        hit = np.flatnonzero(short == best[key])
+        pair[key[hit]] = hit  # the deciding (sample, obstacle) pair of each key within reach
+        out = np.full(n_key, -np.inf if floor is None else -floor)
+        keys = np.flatnonzero(pair >= 0)
+        sel = pair[keys]
+        vals = short[sel]  # exact planar shortfall at the deciding sample
+        sep = np.flatnonzero(vals < need[sel])  # separated there (d > 0): fcl gives the clearance
+        q, objs = rel[sel[sep]].tolist(), ob[sel[sep]].tolist()
         robot, buf, req, distance, result = self._robot, self._translation, self._unsigned, fcl.distance, \
             fcl.DistanceResult
-        for k in range(n_obs):
-            obj = self._objects[k]
-            for i in range(n_pop):
-                buf[0], buf[1] = q[i][k]
-                robot.setTranslation(buf)
-                dist = distance(robot, obj, req, result())
-                if dist < 0.0:  # contact: penetration depth from the signed query (see _query)
-                    dist = distance(robot, self._signed_objects[k], self._signed, result())
-                d[i, k] = dist
-        out[:] = m - d
-        return out
+        d = np.empty(len(sep))
+        for i, k in enumerate(objs):
+            buf[0], buf[1] = q[i]
+            robot.setTranslation(buf)
+            d[i] = distance(robot, self._objects[k], req, result())
+        # fcl answers -1 on contact, which the planar distance did not see (a GJK tolerance on a
+        # touching pair): keep the planar value there
+        vals[sep] = np.where(d >= 0.0, need[sel[sep]] - d, vals[sep])
+        out[keys] = vals if floor is None else np.maximum(vals, -floor)
+        return out.reshape(n_pop, -1)

@@ -46,7 +46,7 @@ class PlanResult:
 
 def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_gen: int = PAPER_N_GEN,
          seed: int = 1, n_samples: int = 100, sampling="corridor", verbose: bool = False,
-         callback=None) -> PlanResult:
+         callback=None, clearance: str = "auto") -> PlanResult:
     """Optimize a scenario and select the best compromise (highest average fuzzy membership).
 
     Parameters
@@ -57,10 +57,12 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     pop_size, n_gen, seed : int
     n_samples : int
         Samples per trajectory during optimization.
+    clearance : {"auto", "per_obstacle", "worst"}
+        Layout of the clearance constraints (see ``WMRProblem``).
     """
     require_int("pop_size", pop_size, 5)
     require_int("n_gen", n_gen, 1)
-    problem = WMRProblem(scenario, n_samples=n_samples)
+    problem = WMRProblem(scenario, n_samples=n_samples, clearance=clearance)
     algo = make_algorithm(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
     extra = {"callback": callback} if callback is not None else {}
@@ -87,7 +89,8 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
         "scenario": problem.scene.name,
         "scenario_file": problem.scene.source,
         "algorithm": algorithm,
-        "settings": _settings(algorithm, algo, pop_size, n_gen, n_samples, sampling),
+        "settings": {**_settings(algorithm, algo, pop_size, n_gen, n_samples, sampling),
+                     "clearance": problem.model.clearance_layout, "clearance_floor": problem.model.clearance_floor},
         "seed": seed,
         "n_eval": int(res.algorithm.evaluator.n_eval),
         "exec_time": exec_time,
@@ -115,7 +118,8 @@ def _settings(name, algo, pop_size, n_gen, n_samples, sampling) -> dict:
 
 def verify(problem: WMRProblem, x, factor: int = 20) -> dict:
     """Re-check one solution against the limits themselves on a grid ``factor`` times denser."""
-    dense = WMRProblem(problem.scene, n_samples=problem.model.m * problem.scene.segments * factor, limit_margin=0.0)
+    dense = WMRProblem(problem.scene, n_samples=problem.model.m * problem.scene.segments * factor, limit_margin=0.0,
+                       clearance=problem.model.clearance_layout)
     G = dense.model.evaluate(np.asarray(x)[None]).G[0]
     return {"n_samples": int(dense.model.m * problem.scene.segments), "feasible": bool(np.all(G <= 0)),
             "constraints": dict(zip(dense.constraint_names, map(float, G)))}

@@ -5,7 +5,7 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from .scene import Scene, load_scenario
-from .trajectory import LIMIT_MARGIN, Trajectory, TrajectoryModel
+from .trajectory import CLEARANCE_FLOOR, LIMIT_MARGIN, Trajectory, TrajectoryModel
 
 
 class WMRProblem(Problem):
@@ -20,18 +20,26 @@ class WMRProblem(Problem):
     limit_margin : float
         Relative margin kept below the speed, acceleration, jerk and torque limits at the samples
         (default 0.01, so the limits hold between samples too); 0 to check the limits themselves.
+    clearance : {"auto", "per_obstacle", "worst"}
+        One clearance constraint per obstacle, or one for the worst obstacle; "auto" (default):
+        per obstacle for scenes of at most 32 obstacles, the worst beyond.
+    clearance_floor : float or None
+        The clearance constraints saturate at ``-clearance_floor`` (default 1.0; None: no floor).
 
     Notes
     -----
     ``F = [T, effort]``; ``G`` holds, in ``constraint_names`` order, the graded speed,
-    acceleration, jerk and torque constraints (max ratio to the limit minus one) and one clearance
-    constraint per obstacle (worst clearance shortfall over the robot radius).  ``G <= 0`` is feasible.
+    acceleration, jerk and torque constraints (log of the max ratio to the limit) and the
+    clearance constraints (worst clearance shortfall over the robot radius, at least
+    ``-clearance_floor``).  ``G <= 0`` is feasible.
     """
 
-    def __init__(self, scenario, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN, **kwargs):
+    def __init__(self, scenario, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN,
+                 clearance: str = "auto", clearance_floor: float | None = CLEARANCE_FLOOR, **kwargs):
         scene = scenario if isinstance(scenario, Scene) else load_scenario(scenario)
         self.scene = scene
-        self.model = TrajectoryModel(scene, n_samples, limit_margin)
+        self.model = TrajectoryModel(scene, n_samples, limit_margin, clearance_floor=clearance_floor,
+                                     clearance=clearance)
         super().__init__(n_var=self.model.n_var, n_obj=2, n_ieq_constr=len(self.model.constraint_names),
                          xl=self.model.xl, xu=self.model.xu, vtype=float, **kwargs)
 

@@ -28,6 +28,18 @@ CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")
 #: maximum by about (pi / (m - 1))^2 / 8 of its amplitude: 0.2 % at 25 samples per segment).
 LIMIT_MARGIN = 0.01
 
+#: Clearance constraints saturate at -CLEARANCE_FLOOR: a trajectory that keeps more than its required
+#: clearance plus CLEARANCE_FLOOR robot radii from an obstacle gets G = -CLEARANCE_FLOOR for it, and
+#: that pair is never queried.  Feasibility and pymoo's constraint violation (which sums only the
+#: positive G) are unchanged; what is saved is the work on far obstacles (docs/formulation.md).
+CLEARANCE_FLOOR = 1.0
+
+#: Layouts of the clearance constraints (see ``TrajectoryModel``).
+CLEARANCE_LAYOUTS = ("auto", "per_obstacle", "worst")
+
+#: ``clearance="auto"`` gives one constraint per obstacle up to this many obstacles, one beyond.
+AUTO_PER_OBSTACLE_MAX = 32
+
 
 def simpson_weights(m: int) -> np.ndarray:
     """Composite Simpson weights on m (odd) equally spaced points of [0, 1], shape (m,)."""
@@ -69,12 +81,29 @@ class TrajectoryModel:
     limit_margin : float
         Relative margin by which the sampled speed, acceleration, jerk and torque must stay below
         their limits (default ``LIMIT_MARGIN``); 0 checks the limits themselves (verification).
+    clearance : {"auto", "per_obstacle", "worst"}
+        Layout of the clearance constraints: one per obstacle, or one for the worst obstacle;
+        "auto" (default) takes one per obstacle for scenes of at most ``AUTO_PER_OBSTACLE_MAX``
+        obstacles and the worst beyond.
+    clearance_floor : float or None
+        Lower bound of the clearance constraints, in robot radii (default ``CLEARANCE_FLOOR``);
+        None: no bound (every trajectory-obstacle pair is queried, the cost grows with the obstacles).
     """
 
-    def __init__(self, scene: Scene, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN):
+    def __init__(self, scene: Scene, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN,
+                 clearance_floor: float | None = CLEARANCE_FLOOR, clearance: str = "auto"):
         if not (isinstance(limit_margin, (int, float)) and 0.0 <= limit_margin < 1.0):
             raise ValueError(f"limit_margin must be in [0, 1), got {limit_margin!r}")
         self.limit_margin = float(limit_margin)
+        if clearance_floor is not None and not (isinstance(clearance_floor, (int, float))
+                                                and np.isfinite(clearance_floor) and clearance_floor >= 0):
+            raise ValueError(f"clearance_floor must be a finite number >= 0 or None, got {clearance_floor!r}")
+        self.clearance_floor = None if clearance_floor is None else float(clearance_floor)
+        if clearance not in CLEARANCE_LAYOUTS:
+            raise ValueError(f"clearance must be one of {', '.join(CLEARANCE_LAYOUTS)}, got {clearance!r}")
+        if clearance == "auto":
+            clearance = "per_obstacle" if len(scene.obstacles) <= AUTO_PER_OBSTACLE_MAX else "worst"
+        self.clearance_layout = clearance
         require_int("n_samples", n_samples, 5)
         self.scene = scene
         self.curve = NurbsCurveFamily(scene.segments, tuple(scene.weights))
@@ -96,6 +125,10 @@ class TrajectoryModel:
 
     @property
     def constraint_names(self) -> tuple:
+        if not self.scene.obstacles:
+            return CONSTRAINT_NAMES_KINEMATIC
+        if self.clearance_layout == "worst":
+            return CONSTRAINT_NAMES_KINEMATIC + ("clearance",)
         return CONSTRAINT_NAMES_KINEMATIC + tuple(f"clearance:{o.name}" for o in self.scene.obstacles)
 
     def decode(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -124,11 +157,13 @@ class TrajectoryModel:
         law, pos, kin, tau_r, tau_l = self._kinematics(ctrl, h, self.x)
         return BatchSamples(h=h, t=law.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l)
 
-    def clearance_margin(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def clearance_margin(self, h: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Clearance each sample must keep so that the trajectory is collision-free between samples.
 
         Between two samples dt apart, any instant is within dt/2 of one of them; over dt/2 the robot
-        moves at most (dt/2) max(v_j, v_j+1) + a_max dt^2 / 8 and the obstacle |v_obs| dt/2.
+        moves at most (dt/2) max(v_j, v_j+1) + a_max dt^2 / 8 and the obstacle |v_obs| dt/2.  Sample
+        j must keep ``base_j + rate_j |v_obs|`` from an obstacle moving at |v_obs|, the larger of
+        its two intervals (the samples of a segment share dt).
 
         Parameters
         ----------
@@ -137,15 +172,17 @@ class TrajectoryModel:
 
         Returns
         -------
-        ndarray, shape (n_pop, S, m, n_obs), m
+        base : ndarray, shape (n_pop, S, m), m
+        rate : ndarray, shape (n_pop, S, m), s (dt / 2)
         """
-        dt = (h / (self.m - 1))[..., None, None]  # (n_pop, S, 1, 1)
-        vmax = np.maximum(v[..., :-1], v[..., 1:])[..., None]  # (n_pop, S, m-1, 1)
-        interval = 0.5 * dt * (vmax + self.clearance.obstacle_speeds) + self.scene.limits.a_max * dt * dt / 8.0
-        margin = np.zeros(v.shape + (self.clearance.n_obstacles,))
-        margin[..., :-1, :] = interval
-        margin[..., 1:, :] = np.maximum(margin[..., 1:, :], interval)
-        return margin
+        dt = (h / (self.m - 1))[..., None]  # (n_pop, S, 1)
+        vmax = np.maximum(v[..., :-1], v[..., 1:])  # (n_pop, S, m-1)
+        interval = 0.5 * dt * vmax + self.scene.limits.a_max * dt * dt / 8.0
+        base = np.empty(v.shape)
+        base[..., :-1] = interval
+        base[..., -1] = interval[..., -1]
+        base[..., 1:-1] = np.maximum(interval[..., :-1], interval[..., 1:])
+        return base, np.broadcast_to(0.5 * dt, v.shape)
 
     def evaluate(self, X: np.ndarray) -> Evaluation:
         """Objectives and graded constraints of a population, shape (n_pop, n_var) -> Evaluation."""
@@ -165,10 +202,18 @@ class TrajectoryModel:
         # magnitude for all four even when a wild trajectory exceeds a limit 10^4 times
         G = list(np.log(np.maximum(ratios * (1.0 + self.limit_margin), 1e-300)).T)
         if self.clearance.n_obstacles:
-            margin = self.clearance_margin(b.h, k.v).reshape(n, -1, self.clearance.n_obstacles)
-            short = self.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), margin)
-            G.extend((short / robot.radius).T)
+            G.extend(self.clearance_G(b).T)
         return Evaluation(F=np.column_stack([T, effort]), G=np.column_stack(G))
+
+    def clearance_G(self, b: BatchSamples) -> np.ndarray:
+        """Clearance constraints of sampled trajectories, shape (n_pop, n_clearance_constraints)."""
+        n = b.h.shape[0]
+        R = self.scene.robot.radius
+        base, rate = self.clearance_margin(b.h, b.kin.v)
+        floor = None if self.clearance_floor is None else self.clearance_floor * R
+        short = self.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), base.reshape(n, -1),
+                                                  rate.reshape(n, -1), floor, worst=self.clearance_layout == "worst")
+        return short / R
 
     def trajectory(self, x: np.ndarray) -> "Trajectory":
         return Trajectory(self, x)
