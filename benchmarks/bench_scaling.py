@@ -17,8 +17,9 @@ Parts (population 100 throughout):
   ``clearance="auto"`` gives above 32 obstacles; ``per_obstacle``: one per obstacle), the six
   scenes timed in turn; one core.
 * ``dask``: (a) wall time of a small benchmark grid (zdt1, bnh, app5 x hmode, nsga2 x 8 seeds,
-  budget 3,000; 48 runs) on a LocalCluster with 1 and with 2 workers; (b) ``DaskProblem`` evaluation of
-  the 1,000-obstacle scene's population serially and in 2 chunks on 2 workers.
+  budget 3,000; 48 runs) on a LocalCluster with 1 and with 2 workers, alternated twice (medians);
+  (b) ``DaskProblem`` evaluation of populations of the 1,000-obstacle scene serially and in 2
+  chunks on 2 workers: a cheap one (population 100, ~0.01 s) and two more expensive ones.
 
 The machine is shared: compare figures from one run only.  Writes ``benchmarks/results/scaling.json``
 (atomically) unless ``--out`` says otherwise.
@@ -144,7 +145,7 @@ def best_time(fn, repeats: int = 3) -> float:
     return min(times)
 
 
-def part_dask(pop):
+def part_dask(pop, repeats=2):
     from wmr_pymoo.benchmark import run_benchmark
     from wmr_pymoo.distributed import DaskProblem, open_client
     from wmr_pymoo.problem import WMRProblem
@@ -152,25 +153,34 @@ def part_dask(pop):
     res = {"grid": "zdt1, bnh, app5 × HMODE, NSGA-II × 8 seeds, budget 3,000 (48 runs)"}
     grid = dict(problems="zdt1,bnh,app5", algorithms="hmode,nsga2", seeds=8, budget=3000, report=False,
                 progress=False)
+    walls = {1: [], 2: []}
+    for _ in range(repeats):  # alternate 1 and 2 workers so that both see the same machine load
+        for w in (1, 2):
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
+                run_benchmark(workers=w, out=d, **grid)
+                walls[w].append(time.perf_counter() - t0)
+            print(f"  grid (48 runs) with {w} worker(s): {walls[w][-1]:.1f} s (incl. cluster start)", flush=True)
     for w in (1, 2):
-        with tempfile.TemporaryDirectory() as d:
-            t0 = time.perf_counter()
-            run_benchmark(workers=w, out=d, **grid)
-            res[f"grid_wall_s_{w}_workers"] = time.perf_counter() - t0
-        print(f"  grid (48 runs) with {w} worker(s): {res[f'grid_wall_s_{w}_workers']:.1f} s (incl. cluster start)",
-              flush=True)
+        res[f"grid_wall_s_{w}_workers"] = statistics.median(walls[w])
+        res[f"grid_walls_s_{w}_workers"] = walls[w]
     res["grid_speedup"] = res["grid_wall_s_1_workers"] / res["grid_wall_s_2_workers"]
-    p = WMRProblem(generated_scene(1000))
-    X = population(p, pop)
-    res["population_serial_s"] = best_time(lambda: p.evaluate(X))
+    print(f"  grid speed-up 2 vs 1 workers (medians): x{res['grid_speedup']:.2f}", flush=True)
+    # DaskProblem on the 1,000-obstacle scene: a cheap population and two expensive ones
+    cases = [("worst", 100, pop), ("per_obstacle", 100, pop), ("worst", 1000, 4 * pop)]
+    rows = []
     with open_client(workers=2) as client:
-        dp = DaskProblem(p, client)
-        dp.evaluate(X)  # scatter + warm-up
-        res["population_dask2_s"] = best_time(lambda: dp.evaluate(X))
-    res["population_speedup"] = res["population_serial_s"] / res["population_dask2_s"]
-    print(f"  grid speed-up 2 vs 1 workers: x{res['grid_speedup']:.2f}; 1000-obstacle population of {pop}: serial "
-          f"{res['population_serial_s']:.3f} s, DaskProblem on 2 workers {res['population_dask2_s']:.3f} s "
-          f"(x{res['population_speedup']:.2f})", flush=True)
+        for layout, n_samples, n in cases:
+            p = WMRProblem(generated_scene(1000), n_samples=n_samples, clearance=layout)
+            X = population(p, n)
+            dp = DaskProblem(p, client)
+            dp.evaluate(X)  # scatter + warm-up
+            serial, dask2 = best_time(lambda: p.evaluate(X), 5), best_time(lambda: dp.evaluate(X), 5)
+            rows.append({"clearance": layout, "n_samples": n_samples, "pop": n, "serial_s": serial,
+                         "dask2_s": dask2, "speedup": serial / dask2})
+            print(f"  DaskProblem, 1000 obstacles, {layout}, {n_samples} samples, population {n}: serial "
+                  f"{serial:.3f} s, 2 workers {dask2:.3f} s (x{serial / dask2:.2f})", flush=True)
+    res["population"] = rows
     return res
 
 

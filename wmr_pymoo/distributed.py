@@ -70,15 +70,23 @@ def open_client(workers: int | None = None, scheduler: str | None = None, thread
                   host="127.0.0.1", dashboard_address=":8787" if dashboard else "127.0.0.1:0")
     if silence_logs:
         kwargs["silence_logs"] = logging.ERROR
-    cluster = LocalCluster(**kwargs)
-    try:
-        client = Client(cluster)
+    import dask
+
+    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, so glibc hands every large
+    # NumPy temporary back to the OS and faults it in again: a population evaluation ran 1.6x
+    # slower that way (benchmarks/bench_scaling.py).  Local workers keep glibc's default.
+    environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
+               if k != "MALLOC_TRIM_THRESHOLD_"}
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        cluster = LocalCluster(**kwargs)
         try:
-            yield client
+            client = Client(cluster)
+            try:
+                yield client
+            finally:
+                client.close()
         finally:
-            client.close()
-    finally:
-        cluster.close()
+            cluster.close()
 
 
 def n_workers(client) -> int:
@@ -205,8 +213,13 @@ class DaskProblem(Problem):
             if self._remote is None:
                 self._remote = self.client.scatter(self.problem, broadcast=True, hash=False)
             bounds = chunk_bounds(len(x), k)
-            futures = [self.client.submit(_evaluate_chunk, self._remote, x[a:b], keys, pure=False)
-                       for a, b in bounds]
+            # one chunk per worker in turn: left to itself the scheduler may queue two chunks on one
+            # worker (seen on 2 workers: the population then took as long as serially)
+            addresses = sorted(self.client.scheduler_info().get("workers", {})) or [None]
+            futures = [self.client.submit(_evaluate_chunk, self._remote, x[a:b], keys, pure=False,
+                                          workers=None if addresses[0] is None else [addresses[i % len(addresses)]],
+                                          allow_other_workers=True)
+                       for i, (a, b) in enumerate(bounds)]
             res = self.client.gather(futures)
             self.n_tasks += len(futures)
         for key in keys:
