@@ -157,3 +157,17 @@ def test_many_obstacle_clearance_equals_brute_force_fcl(floor, worst):
     boxes_discs = [k for k, o in enumerate(obs) if not o.name.startswith("tri")]
     if not worst:
         np.testing.assert_allclose(fast[:, boxes_discs], brute[:, boxes_discs], atol=2e-6, rtol=0)
+
+
+@pytest.mark.parametrize("n_extra", [0, 60])
+def test_min_clearance_equals_the_minimum_over_fcl(n_extra):
+    rng = np.random.default_rng(3)
+    obs = mixed_obstacles() + [CircleObstacle(f"e{k}", rng.uniform(0, 3, 2), 0.05) for k in range(n_extra)]
+    m = ClearanceModel(obs, R)
+    pts = np.vstack([rng.uniform(-0.5, 2.0, (200, 2)), [[40.0, -30.0]]])  # one point far from everything
+    t = rng.uniform(0, 10, len(pts))
+    fast = m.min_clearance(pts, t, reach=0.05)  # small first reach: most points need several rounds
+    ref = m.clearance(pts, t).min(axis=1)
+    np.testing.assert_allclose(fast, ref, atol=2e-6, rtol=0)
+    assert np.any(fast < 0) and fast[-1] > 30.0
+    assert np.all(np.isinf(ClearanceModel([], R).min_clearance(pts, t)))

@@ -8,10 +8,12 @@ the footprint (negative: penetration depth).
 Moving obstacles translate at constant velocity; instead of moving the obstacle, the robot is
 placed at its position relative to the obstacle's frame at t = 0: q = p(t) - v_obs t.
 
-For the population evaluation (``critical_clearance``) an exact NumPy broadphase
-(``geometry.py``) finds, for each trajectory and obstacle, the sample that decides the
-constraint, and fcl computes the clearance there: one fcl query per (trajectory, obstacle) pair
-instead of one per sample.
+For the population evaluation (``critical_clearance``) a broadphase on bounding circles (a dense
+test for few obstacles, ``broadphase.GridIndex`` for many) and the exact planar distances of
+``geometry.py`` find, for each trajectory and obstacle within reach, the sample that decides the
+constraint; fcl computes the clearance there when the two are apart, and the exact planar depth is
+kept where they overlap (fcl's EPA is slow, approximate and may not terminate; see
+docs/formulation.md).  Pairs farther than the floor are never queried.
 """
 from __future__ import annotations
 
@@ -159,6 +161,34 @@ class ClearanceModel:
                 out[i, k] = self._query(k, q)
         return out
 
+    def min_clearance(self, points: np.ndarray, times: np.ndarray, reach: float = 1.0) -> np.ndarray:
+        """Signed clearance from every point to its nearest obstacle, shape (n,); inf without obstacles.
+
+        ``critical_clearance`` with each point as a one-sample trajectory, nothing to keep and the
+        worst obstacle: fcl's distance where the nearest obstacle is apart, the planar depth on
+        overlap.  Points with nothing within ``reach`` (m) are asked again with a reach four times
+        larger, until every point has its nearest obstacle; the work per point does not grow with
+        the far obstacles.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        times = np.asarray(times, dtype=float).reshape(-1)
+        out = np.full(len(points), np.inf)
+        if self.n_obstacles == 0 or len(points) == 0:
+            return out
+        todo, f = np.arange(len(points)), float(reach)
+        while todo.size:
+            zero = np.zeros((todo.size, 1))
+            last = f > 1e7  # no floor at all (every pair) for whatever is still left
+            short = self.critical_clearance(points[todo, None], times[todo, None], zero, zero, None if last else f,
+                                            worst=True)[:, 0]
+            if last:
+                out[todo] = -short
+                break
+            done = short > -f  # strictly above the floor: the nearest obstacle was within reach
+            out[todo[done]] = -short[done]
+            todo, f = todo[~done], 4.0 * f
+        return out
+
     def _pair_distance(self, q: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """Exact planar signed distance from the robot centres q (K, 2) to obstacles ``obs`` (K,)
         (positions relative to each obstacle's frame at t = 0), minus the robot radius; shape (K,)."""
@@ -217,16 +247,17 @@ class ClearanceModel:
                            rate: np.ndarray, floor: float | None = None, worst: bool = False) -> np.ndarray:
         """Worst clearance shortfall of each trajectory against each obstacle.
 
-        Computes ``max(max_k (delta_kj - d_kj), -floor)`` for every trajectory and obstacle j, where
-        d_kj is the clearance at sample k and delta_kj = base_k + rate_k |v_j| the clearance the
-        sample must keep; the clearance at the maximizing sample comes from fcl.
+        Computes ``max(max_k (delta_kj - d_kj), -floor)`` for every trajectory and obstacle j (or,
+        with ``worst``, its maximum over the obstacles), where d_kj is the clearance at sample k and
+        delta_kj = base_k + rate_k |v_j| the clearance the sample must keep.
 
         Only the pairs that can exceed ``-floor`` are examined: a broadphase on bounding circles
-        (dense for few obstacles, k-d trees for many) keeps the (sample, obstacle) pairs that come
-        close enough, the exact planar distance (``geometry.py``) picks each (trajectory, obstacle)'s
-        deciding sample among them, and fcl is queried there: one query per (trajectory, obstacle)
-        within reach, none for the others.  The result equals ``max(brute-force fcl maximum,
-        -floor)`` (tested).
+        (a dense test below ``GRID_MIN_OBSTACLES`` fixed obstacles, ``GridIndex`` from there on)
+        keeps the (sample, obstacle) pairs that come close enough, the exact planar distance
+        (``geometry.py``) picks the deciding sample among them, and fcl's unsigned distance is
+        queried there if the robot and the obstacle are apart (on overlap the planar depth is
+        kept): at most one query per (trajectory, obstacle) within reach, none for the others.  The
+        result equals ``max(brute-force fcl maximum, -floor)`` (tested; to EPA's ~1e-6 m on overlaps).
 
         Parameters
         ----------
@@ -239,9 +270,12 @@ class ClearanceModel:
             Shortfalls below ``-floor`` (m) are reported as ``-floor``; None: no floor (every pair
             examined and queried).
 
+        worst : bool
+            One column, the worst obstacle, instead of one per obstacle.
+
         Returns
         -------
-        ndarray, shape (n_pop, n_obs)
+        ndarray, shape (n_pop, n_obs), or (n_pop, 1) with ``worst``
             Positive where the constraint is violated, m.
         """
         n_pop, n = points.shape[:2]

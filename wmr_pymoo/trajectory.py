@@ -286,7 +286,7 @@ class Trajectory:
         tt = pick(law.t)
         pts = pick(pos)
         cm = self.model.clearance
-        clear = cm.clearance(pts, tt).min(axis=1) if cm.n_obstacles else np.full(t.size, np.inf)
+        clear = cm.min_clearance(pts, tt)
         return TrajectorySamples(t=tt, x=pts[:, 0], y=pts[:, 1], theta=np.unwrap(pick(kin.theta)),
                                  v=pick(kin.v), omega=pick(kin.omega), vdot=pick(kin.vdot),
                                  omegadot=pick(kin.omegadot), acc=pick(kin.acc), jerk=pick(kin.jerk),
