@@ -17,9 +17,11 @@ Parts (population 100 throughout):
   ``clearance="auto"`` gives above 32 obstacles; ``per_obstacle``: one per obstacle), the six
   scenes timed in turn; one core.
 * ``dask``: (a) wall time of a small benchmark grid (zdt1, bnh, app5 x hmode, nsga2 x 8 seeds,
-  budget 3,000; 48 runs) on a LocalCluster with 1 and with 2 workers, alternated twice (medians);
+  budget 3,000; 48 runs) on a running LocalCluster of 1 and one of 2 workers (``--scheduler``, so
+  the clusters' start is not timed), alternated three times (medians);
   (b) ``DaskProblem`` evaluation of populations of the 1,000-obstacle scene serially and in 2
-  chunks on 2 workers: a cheap one (population 100, ~0.01 s) and two more expensive ones.
+  chunks on 2 workers, alternated 7 times (medians): a cheap one (population 100, ~0.01 s) and two
+  more expensive ones.
 
 The machine is shared: compare figures from one run only.  Writes ``benchmarks/results/scaling.json``
 (atomically) unless ``--out`` says otherwise.
@@ -145,7 +147,7 @@ def best_time(fn, repeats: int = 3) -> float:
     return min(times)
 
 
-def part_dask(pop, repeats=2):
+def part_dask(pop, repeats=3):
     from wmr_pymoo.benchmark import run_benchmark
     from wmr_pymoo.distributed import DaskProblem, open_client
     from wmr_pymoo.problem import WMRProblem
@@ -154,18 +156,22 @@ def part_dask(pop, repeats=2):
     grid = dict(problems="zdt1,bnh,app5", algorithms="hmode,nsga2", seeds=8, budget=3000, report=False,
                 progress=False)
     walls = {1: [], 2: []}
-    for _ in range(repeats):  # alternate 1 and 2 workers so that both see the same machine load
-        for w in (1, 2):
-            with tempfile.TemporaryDirectory() as d:
-                t0 = time.perf_counter()
-                run_benchmark(workers=w, out=d, **grid)
-                walls[w].append(time.perf_counter() - t0)
-            print(f"  grid (48 runs) with {w} worker(s): {walls[w][-1]:.1f} s (incl. cluster start)", flush=True)
+    t0 = time.perf_counter()
+    with open_client(workers=1) as c1, open_client(workers=2) as c2:
+        res["clusters_start_s"] = time.perf_counter() - t0
+        clients = {1: c1, 2: c2}
+        for _ in range(repeats):  # alternate 1 and 2 workers so that both see the same machine load
+            for w in (1, 2):
+                with tempfile.TemporaryDirectory() as d:
+                    t0 = time.perf_counter()
+                    run_benchmark(scheduler=clients[w].scheduler.address, out=d, **grid)
+                    walls[w].append(time.perf_counter() - t0)
+                print(f"  grid (48 runs) on {w} worker(s): {walls[w][-1]:.1f} s", flush=True)
     for w in (1, 2):
         res[f"grid_wall_s_{w}_workers"] = statistics.median(walls[w])
         res[f"grid_walls_s_{w}_workers"] = walls[w]
     res["grid_speedup"] = res["grid_wall_s_1_workers"] / res["grid_wall_s_2_workers"]
-    print(f"  grid speed-up 2 vs 1 workers (medians): x{res['grid_speedup']:.2f}", flush=True)
+    print(f"  grid speed-up 2 vs 1 workers (medians of {repeats}): x{res['grid_speedup']:.2f}", flush=True)
     # DaskProblem on the 1,000-obstacle scene: a cheap population and two expensive ones
     cases = [("worst", 100, pop), ("per_obstacle", 100, pop), ("worst", 1000, 4 * pop)]
     rows = []
@@ -175,7 +181,11 @@ def part_dask(pop, repeats=2):
             X = population(p, n)
             dp = DaskProblem(p, client)
             dp.evaluate(X)  # scatter + warm-up
-            serial, dask2 = best_time(lambda: p.evaluate(X), 5), best_time(lambda: dp.evaluate(X), 5)
+            ts, td = [], []
+            for _ in range(7):  # alternated, medians: the two see the same machine load
+                ts.append(best_time(lambda: p.evaluate(X), 1))
+                td.append(best_time(lambda: dp.evaluate(X), 1))
+            serial, dask2 = statistics.median(ts), statistics.median(td)
             rows.append({"clearance": layout, "n_samples": n_samples, "pop": n, "serial_s": serial,
                          "dask2_s": dask2, "speedup": serial / dask2})
             print(f"  DaskProblem, 1000 obstacles, {layout}, {n_samples} samples, population {n}: serial "
@@ -215,6 +225,26 @@ def main(argv=None):
         result["dask"] = part_dask(args.pop)
     write_json(args.out, result)
     print(f"wrote {args.out}")
+    report = Path(args.out).with_name("REPORT.md")
+    if report.exists() and {"eval", "obstacles", "dask"} <= result.keys():
+        refresh_report(report, result)
+        print(f"refreshed the speed section of {report}")
+
+
+def refresh_report(report: Path, scaling: dict) -> None:
+    """Replace the "## Speed and scale" section of a benchmark report with one made from ``scaling``
+    (the rest of the report comes from the benchmark runs and is left as it is)."""
+    from wmr_pymoo.benchmark.report import scaling_section
+    from wmr_pymoo.export import atomic_write_text
+
+    text = report.read_text()
+    head = "## Speed and scale"
+    start = text.find(head)
+    if start < 0:
+        raise SystemExit(f"{report}: no '{head}' section to refresh")
+    end = text.find("\n## ", start + len(head))
+    section = "\n".join(scaling_section(scaling)).rstrip("\n") + "\n"
+    atomic_write_text(report, text[:start] + section + (text[end:] if end >= 0 else ""))
 
 
 if __name__ == "__main__":

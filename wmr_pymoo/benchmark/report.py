@@ -381,28 +381,37 @@ def scaling_section(sc) -> list[str]:
             L += ["", f"app3: {r3:.0f} evaluations/s, the 10,000/s bar is **{'met' if r3 >= 10_000 else 'missed'}**."]
         L.append("")
     if "obstacles" in sc:
-        L += ["Generated scenes (app3's robot, limits, start and goal; squares and discs on a jittered grid), one "
-              "core. Bar of the issue: 1,000 obstacles at most 3× the cost of 10 per evaluation.", "",
-              "| obstacles | evals/s | µs per evaluation | cost vs 10 | share in clearance |", "|--:|--:|--:|--:|--:|"]
-        for n, r in sc["obstacles"].items():
-            L.append(f"| {n} | {r['evals_per_s']:.0f} | {r['us_per_eval']:.0f} | {r['cost_vs_10']:.1f}× | "
-                     f"{r['clearance_share']:.0%} |")
-        big = sc["obstacles"].get("1000")
-        if big:
-            L += ["", f"1,000 obstacles cost {big['cost_vs_10']:.0f}× the 10-obstacle scene: the 3× bar is "
-                      f"**{'met' if big['cost_vs_10'] <= 3 else 'missed'}**. The problem has one clearance constraint "
-                      "per obstacle and the evaluation makes one exact fcl query per (trajectory, obstacle) pair after "
-                      "the NumPy broadphase over every (sample, obstacle) pair, so the cost grows linearly with the "
-                      "number of obstacles; a sub-linear cost needs a different constraint layout (e.g. only the "
-                      "nearest obstacles as constraints, or far obstacles' G bounded without an fcl query)."]
+        L += ["Generated scenes (app3's robot, limits, start and goal; 0.3-0.6 m squares and discs on a jittered "
+              "grid), one core, the scenes timed in turn. Bar of the issue: 1,000 obstacles at most 3× the cost of "
+              "10 per evaluation.", "",
+              "| clearance layout | obstacles | evals/s | µs per evaluation | cost vs 10 |", "|---|--:|--:|--:|--:|"]
+        layouts = sc["obstacles"]
+        for layout, rows in layouts.items():
+            for n, r in rows.items():
+                L.append(f"| `{layout}` | {n} | {r['evals_per_s']:.0f} | {r['us_per_eval']:.0f} | "
+                         f"{r['cost_vs_10']:.2f}× |")
+        for layout, rows in layouts.items():
+            big = rows.get("1000")
+            if big:
+                L += ["", f"`{layout}`: 1,000 obstacles cost {big['cost_vs_10']:.2f}× the 10-obstacle scene: the 3× "
+                          f"bar is **{'met' if big['cost_vs_10'] <= 3 else 'missed'}**."]
+        L += ["", "`worst` (one clearance constraint, what `clearance=\"auto\"` gives above 32 obstacles) makes one fcl "
+                  "query per trajectory; `per_obstacle` one per (trajectory, obstacle) within reach, and a trajectory "
+                  "through the 1,000-obstacle field comes near tens of obstacles, so its cost grows with the obstacles "
+                  "near the paths (docs/formulation.md)."]
         L.append("")
     if "dask" in sc:
         d = sc["dask"]
         L += [f"Dask: a benchmark grid ({d.get('grid', 'see bench_scaling.py')}) took "
               f"{d['grid_wall_s_1_workers']:.1f} s with 1 worker and {d['grid_wall_s_2_workers']:.1f} s with 2 "
-              f"(speed-up {d['grid_speedup']:.2f}×, cluster start included). One population of the 1,000-obstacle "
-              f"scene: {d['population_serial_s']:.3f} s serial, {d['population_dask2_s']:.3f} s with `DaskProblem` "
-              f"on 2 workers ({d['population_speedup']:.2f}×).", ""]
+              f"(speed-up {d['grid_speedup']:.2f}×, medians, cluster start included)."]
+        if "population" in d:
+            L += ["", "`DaskProblem`, one population of the 1,000-obstacle scene, serial against 2 chunks on 2 workers:",
+                  "", "| clearance | samples | population | serial s | 2 workers s | speed-up |", "|---|--:|--:|--:|--:|--:|"]
+            for r in d["population"]:
+                L.append(f"| `{r['clearance']}` | {r['n_samples']} | {r['pop']} | {r['serial_s']:.3f} | "
+                         f"{r['dask2_s']:.3f} | {r['speedup']:.2f}× |")
+        L.append("")
     if sc.get("notes"):
         L += [sc["notes"], ""]
     return L

@@ -26,7 +26,7 @@ import traceback
 import numpy as np
 
 from ..export import write_json
-from .suite import RunSpec
+from .suite import APPS, RunSpec
 
 RESULT_VERSION = 1
 
@@ -235,6 +235,10 @@ def run_grid(runs, out, workers=None, scheduler=None, progress=True, stream=None
     elif todo:
         from ..distributed import open_client, run_unordered
 
+        # the WMR applications are the long runs: submitted first (Dask starts tasks roughly in
+        # submission order), the short ones fill the workers at the end instead of a long run
+        # starting last on one worker while the others idle
+        todo = sorted(todo, key=lambda r: r.problem not in APPS)
         with open_client(workers=workers, scheduler=scheduler) as client:
             for spec, record, err in run_unordered(client, run_one, todo, keys=[f"run-{r.key}" for r in todo]):
                 finish(spec, record, err)

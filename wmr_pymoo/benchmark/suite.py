@@ -90,10 +90,10 @@ DEFAULT_ALGORITHMS = tuple(ALGORITHMS)
 
 #: algorithms that need an optional package: name -> (module, reason if it is missing)
 REQUIRES = {
-    "agemoea": ("numba", "pymoo's AGE-MOEA needs numba ('pip install numba'), which is not installed "
-                         "(it is not a dependency of wmr_pymoo)"),
-    "agemoea2": ("numba", "pymoo's AGE-MOEA2 needs numba ('pip install numba'), which is not installed "
-                          "(it is not a dependency of wmr_pymoo)"),
+    "agemoea": ("numba", "pymoo's AGE-MOEA needs numba, which is not installed "
+                         "(pip install 'wmr_pymoo[benchmark]' or pip install numba)"),
+    "agemoea2": ("numba", "pymoo's AGE-MOEA2 needs numba, which is not installed "
+                          "(pip install 'wmr_pymoo[benchmark]' or pip install numba)"),
 }
 
 
