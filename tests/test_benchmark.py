@@ -180,3 +180,22 @@ def test_cli_benchmark(tmp_path, capsys):
     assert main(["benchmark", "--problems", "zdt1,nope", "--out", str(tmp_path)]) == 2
     assert "unknown 'nope'" in capsys.readouterr().err
     assert main(["benchmark", "--budget", "10", "--out", str(tmp_path)]) == 2
+
+
+def test_scaling_section_states_each_bar_from_the_figures():
+    from wmr_pymoo.benchmark.report import scaling_section
+
+    rows = lambda c1000: {"10": {"evals_per_s": 1e4, "us_per_eval": 100.0, "cost_vs_10": 1.0},  # noqa: E731
+                          "1000": {"evals_per_s": 1e6 / (100.0 * c1000), "us_per_eval": 100.0 * c1000,
+                                   "cost_vs_10": c1000}}
+    sc = {"command": "x", "cpu_count": 2, "pop": 100,
+          "eval": {"app3": {"n_obstacles": 9, "evals_per_s": 9999.0, "clearance_share": 0.4}},
+          "obstacles": {"worst": rows(2.99), "per_obstacle": rows(3.01)},
+          "dask": {"grid_wall_s_1_workers": 10.0, "grid_wall_s_2_workers": 5.5, "grid_speedup": 10.0 / 5.5,
+                   "population": [{"clearance": "worst", "n_samples": 100, "pop": 100, "serial_s": 0.3,
+                                   "dask2_s": 0.2, "speedup": 1.5}]}}
+    text = "\n".join(scaling_section(sc))
+    assert "the 10,000/s bar is **missed**" in text  # 9,999 < 10,000
+    assert "`worst`: 1,000 obstacles cost 2.99× the 10-obstacle scene: the 3× bar is **met**" in text
+    assert "`per_obstacle`: 1,000 obstacles cost 3.01× the 10-obstacle scene: the 3× bar is **missed**" in text
+    assert "speed-up 1.82×" in text and "| `worst` | 100 | 100 | 0.300 | 0.200 | 1.50× |" in text

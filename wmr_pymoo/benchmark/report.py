@@ -404,7 +404,7 @@ def scaling_section(sc) -> list[str]:
         d = sc["dask"]
         L += [f"Dask: a benchmark grid ({d.get('grid', 'see bench_scaling.py')}) took "
               f"{d['grid_wall_s_1_workers']:.1f} s with 1 worker and {d['grid_wall_s_2_workers']:.1f} s with 2 "
-              f"(speed-up {d['grid_speedup']:.2f}×, medians, cluster start included)."]
+              f"(speed-up {d['grid_speedup']:.2f}×, medians of alternated runs on running clusters, their start not timed)."]
         if "population" in d:
             L += ["", "`DaskProblem`, one population of the 1,000-obstacle scene, serial against 2 chunks on 2 workers:",
                   "", "| clearance | samples | population | serial s | 2 workers s | speed-up |", "|---|--:|--:|--:|--:|--:|"]
