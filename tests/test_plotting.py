@@ -92,3 +92,23 @@ def test_animation_frames_and_gif(app4, tmp_path):
     assert Image.open(gif).n_frames == len(plotting.animation_frames(s, 0.5, 12))
     with pytest.raises(ValueError, match="gif"):
         plotting.animate(p.scene, s, tmp_path / "a.avi")
+
+
+def test_large_field_is_one_collection_without_labels():
+    import dataclasses
+    from matplotlib.collections import PatchCollection
+    from wmr_pymoo.geometry import CircleObstacle
+    from wmr_pymoo.scene import load_scenario
+    base = load_scenario("app3")
+    n = plotting.MAX_DRAWN_ONE_BY_ONE + 8
+    obs = tuple(CircleObstacle(f"d{k}", np.array([1.0 + 0.8 * k, 2.0]), 0.2) for k in range(n))
+    sc = dataclasses.replace(base, obstacles=obs)
+    fig, ax = plotting.plt.subplots()
+    plotting.draw_scene(ax, sc)
+    coll = [c for c in ax.collections if isinstance(c, PatchCollection)]
+    assert len(coll) == 1 and len(coll[0].get_paths()) == n
+    assert not ax.texts  # no name labels
+    few = dataclasses.replace(base, obstacles=obs[:3])
+    fig, ax = plotting.plt.subplots()
+    plotting.draw_scene(ax, few)
+    assert [t.get_text() for t in ax.texts] == ["d0", "d1", "d2"]

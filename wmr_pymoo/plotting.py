@@ -7,11 +7,15 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .export import atomic_output  # noqa: E402
+
+
+#: Scenes with more obstacles draw their fixed obstacles as one collection and without name labels.
+MAX_DRAWN_ONE_BY_ONE = 32
 
 
 def _save(fig, path) -> Path:
@@ -42,17 +46,26 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
     ax.add_patch(Polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], fill=False, ls="--", lw=0.8, ec="0.5"))
     cmap = plt.get_cmap("viridis")
     times = list(times)
+    many = len(scene.obstacles) > MAX_DRAWN_ONE_BY_ONE
+    fixed = []
     for ob in scene.obstacles if obstacles else ():
         moving = bool(np.any(ob.velocity))
         for i, t in enumerate(times if moving else [0.0]):
             color = cmap(i / max(1, len(times) - 1)) if moving else "0.35"
             alpha = 0.85 if not moving else 0.35 + 0.5 * (i + 1) / len(times)
             if ob.kind == "circle":
-                ax.add_patch(Circle(ob.at(t), ob.radius, fc=color, ec="k", lw=0.5, alpha=alpha))
+                patch = Circle(ob.at(t), ob.radius, fc=color, ec="k", lw=0.5, alpha=alpha)
             else:
-                ax.add_patch(Polygon(ob.at(t), closed=True, fc=color, ec="k", lw=0.5, alpha=alpha))
-        ax.annotate(ob.name, ob.centroid, fontsize=7, ha="center", va="center", color="k",
-                    bbox=dict(boxstyle="round,pad=0.15", fc="w", ec="none", alpha=0.7))
+                patch = Polygon(ob.at(t), closed=True, fc=color, ec="k", lw=0.5, alpha=alpha)
+            if many and not moving:
+                fixed.append(patch)
+            else:
+                ax.add_patch(patch)
+        if not many:
+            ax.annotate(ob.name, ob.centroid, fontsize=7, ha="center", va="center", color="k",
+                        bbox=dict(boxstyle="round,pad=0.15", fc="w", ec="none", alpha=0.7))
+    if fixed:  # one artist for a large field of fixed obstacles, unlabelled (drawing stays fast)
+        ax.add_collection(PatchCollection(fixed, match_original=True))
     ax.plot(*scene.start, "o", color="tab:green", ms=8, label="start")
     if np.any(scene.goal_velocity):
         ts = np.asarray(times if len(times) > 1 else [0.0])
