@@ -82,7 +82,10 @@ class ClearanceModel:
         self._unsigned = fcl.DistanceRequest()
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
         self._velocities = np.array([ob.velocity for ob in self.obstacles], dtype=float).reshape(-1, 2)
-        self._translation = np.zeros(3)
+        # fcl.distance returns the distance and also lowers result.min_distance, converting the
+        # nearest points and geometries to Python objects when it does; a result already at -inf is
+        # never lowered, which skips that work (0.70 instead of 1.79 us per sphere-box query)
+        self._sink = fcl.DistanceResult(-np.inf)
         # parameters of the exact planar distances and of the broadphase, per obstacle
         n = len(self.obstacles)
         self._kind = np.full(n, _POLY, dtype=np.intp)
@@ -132,9 +135,9 @@ class ClearanceModel:
         and only then the signed (EPA) query gives the penetration depth.
         """
         self._robot.setTranslation(np.array([q[0], q[1], 0.0]))
-        d = fcl.distance(self._robot, self._objects[k], self._unsigned, fcl.DistanceResult())
+        d = fcl.distance(self._robot, self._objects[k], self._unsigned, self._sink)
         if d < 0.0:
-            d = fcl.distance(self._robot, self._signed_objects[k], self._signed, fcl.DistanceResult())
+            d = fcl.distance(self._robot, self._signed_objects[k], self._signed, self._sink)
         return float(d)
 
     def clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -312,14 +315,13 @@ class ClearanceModel:
         sel = pair[keys]
         vals = short[sel]  # exact planar shortfall at the deciding sample
         sep = np.flatnonzero(vals < need[sel])  # separated there (d > 0): fcl gives the clearance
-        q, objs = rel[sel[sep]].tolist(), ob[sel[sep]].tolist()
-        robot, buf, req, distance, result = self._robot, self._translation, self._unsigned, fcl.distance, \
-            fcl.DistanceResult
+        q = np.zeros((len(sep), 3))
+        q[:, :2] = rel[sel[sep]]
+        robot, req, distance, sink, objects = self._robot, self._unsigned, fcl.distance, self._sink, self._objects
         d = np.empty(len(sep))
-        for i, k in enumerate(objs):
-            buf[0], buf[1] = q[i]
-            robot.setTranslation(buf)
-            d[i] = distance(robot, self._objects[k], req, result())
+        for i, (qi, k) in enumerate(zip(q, ob[sel[sep]].tolist())):
+            robot.setTranslation(qi)
+            d[i] = distance(robot, objects[k], req, sink)
         # fcl answers -1 on contact, which the planar distance did not see (a GJK tolerance on a
         # touching pair): keep the planar value there
         vals[sep] = np.where(d >= 0.0, need[sel[sep]] - d, vals[sep])
