@@ -88,6 +88,7 @@ def run_one(app: str, algo: str, seed: int, pop_size: int, n_gen: int) -> dict:
 
 def normalization_for(runs: list[dict]):
     """ideal/nadir from the non-dominated set of the union of all feasible fronts of one app."""
+    from wmr_pymoo.benchmark.report import normalization_of  # the benchmark report's rule
     from wmr_pymoo.metrics import non_dominated_mask
 
     fronts = [np.asarray(r["front_F"], dtype=float) for r in runs if r["feasible"]]
@@ -95,13 +96,10 @@ def normalization_for(runs: list[dict]):
         return None
     U = np.vstack(fronts)
     ND = U[non_dominated_mask(U)]
-    ideal, nadir = ND.min(axis=0), ND.max(axis=0)
-    note = ""
-    degenerate = nadir <= ideal
-    if np.any(degenerate):
-        # a single joint non-dominated point (or a flat objective): unit span in that objective
-        nadir = np.where(degenerate, ideal + 1.0, nadir)
-        note = f"degenerate objective(s) {np.flatnonzero(degenerate).tolist()}: nadir = ideal + 1"
+    norm = normalization_of(ND)  # a flat objective (a single joint point) gets nadir = ideal + 1
+    ideal, nadir = norm.ideal, norm.nadir
+    degenerate = ND.max(axis=0) <= ND.min(axis=0)
+    note = f"degenerate objective(s) {np.flatnonzero(degenerate).tolist()}: nadir = ideal + 1" if np.any(degenerate) else ""
     return {"ideal": ideal.tolist(), "nadir": nadir.tolist(), "n_union": int(len(U)),
             "n_union_nondominated": int(len(ND)), "note": note}
 
