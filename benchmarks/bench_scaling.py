@@ -17,8 +17,8 @@ Parts (population 100 throughout):
   ``clearance="auto"`` gives above 32 obstacles; ``per_obstacle``: one per obstacle), the six
   scenes timed in turn; one core.
 * ``dask``: (a) wall time of a small benchmark grid (zdt1, bnh, app5 x hmode, nsga2 x 8 seeds,
-  budget 3,000; 48 runs) on a running LocalCluster of 1 and one of 2 workers (``--scheduler``, so
-  the clusters' start is not timed), alternated three times (medians);
+  budget 3,000; 48 runs) on a running LocalCluster of 1 and then one of 2 workers (``--scheduler``,
+  so the clusters' start is not timed), alternated three times (medians);
   (b) ``DaskProblem`` evaluation of populations of the 1,000-obstacle scene serially and in 2
   chunks on 2 workers, alternated 7 times (medians): a cheap one (population 100, ~0.01 s) and two
   more expensive ones.
@@ -156,17 +156,15 @@ def part_dask(pop, repeats=3):
     grid = dict(problems="zdt1,bnh,app5", algorithms="hmode,nsga2", seeds=8, budget=3000, report=False,
                 progress=False)
     walls = {1: [], 2: []}
-    t0 = time.perf_counter()
-    with open_client(workers=1) as c1, open_client(workers=2) as c2:
-        res["clusters_start_s"] = time.perf_counter() - t0
-        clients = {1: c1, 2: c2}
-        for _ in range(repeats):  # alternate 1 and 2 workers so that both see the same machine load
-            for w in (1, 2):
-                with tempfile.TemporaryDirectory() as d:
-                    t0 = time.perf_counter()
-                    run_benchmark(scheduler=clients[w].scheduler.address, out=d, **grid)
-                    walls[w].append(time.perf_counter() - t0)
-                print(f"  grid (48 runs) on {w} worker(s): {walls[w][-1]:.1f} s", flush=True)
+    for _ in range(repeats):  # alternate 1 and 2 workers so that both see the same machine load
+        for w in (1, 2):
+            # one cluster at a time (an idle second cluster's heartbeats and profilers cost CPU too);
+            # its start is not timed
+            with open_client(workers=w) as client, tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
+                run_benchmark(scheduler=client.scheduler.address, out=d, **grid)
+                walls[w].append(time.perf_counter() - t0)
+            print(f"  grid (48 runs) on {w} worker(s): {walls[w][-1]:.1f} s", flush=True)
     for w in (1, 2):
         res[f"grid_wall_s_{w}_workers"] = statistics.median(walls[w])
         res[f"grid_walls_s_{w}_workers"] = walls[w]

@@ -56,9 +56,15 @@ def _jsonable(value):
     return value
 
 
-def write_json(path, data) -> Path:
-    """JSON with floats at full precision (Python's shortest round-trip repr)."""
-    return atomic_write_text(path, json.dumps(_jsonable(data), indent=2) + "\n")
+def json_text(data, indent: int | None = 2) -> str:
+    """JSON text with floats at full precision (Python's shortest round-trip repr); ``indent=None``
+    writes it compact, through the json module's C encoder (about 10x faster than indented)."""
+    return json.dumps(_jsonable(data), indent=indent) + "\n"
+
+
+def write_json(path, data, indent: int | None = 2) -> Path:
+    """JSON with floats at full precision (Python's shortest round-trip repr), written atomically."""
+    return atomic_write_text(path, json_text(data, indent))
 
 
 def format_float(x: float) -> str:

@@ -25,7 +25,7 @@ import traceback
 
 import numpy as np
 
-from ..export import write_json
+from ..export import atomic_write_text, json_text, write_json
 from .suite import APPS, RunSpec
 
 RESULT_VERSION = 1
@@ -155,10 +155,22 @@ def error_path(out: Path, spec: RunSpec) -> Path:
     return Path(out) / spec.relpath.replace(".json", ".error.json")
 
 
-def save_result(out: Path, spec: RunSpec, record: dict) -> Path:
+def run_encoded(spec: RunSpec) -> tuple[str, float]:
+    """``run_one`` and its record as compact JSON text: (text, wall time s).  The grid's workers
+    call this, so that encoding the record (per-generation fronts included) is spread over them
+    instead of falling on the client, which shares the cores with them."""
+    record = run_one(spec)
+    return json_text(record, indent=None), record["wall_s"]
+
+
+def save_result(out: Path, spec: RunSpec, record) -> Path:
+    """Write a run's result file atomically; ``record`` is the dict or its JSON text."""
     path = Path(out) / spec.relpath
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_json(path, record)
+    if isinstance(record, str):
+        atomic_write_text(path, record)
+    else:
+        write_json(path, record)
     err = error_path(out, spec)
     if err.exists():
         err.unlink()
@@ -221,15 +233,16 @@ def run_grid(runs, out, workers=None, scheduler=None, progress=True, stream=None
             write_json(epath, {"spec": spec.to_dict(), "error": repr(err) + where,
                                "traceback": "".join(traceback.format_exception(err))[-4000:]})
         else:
-            save_result(out, spec, record)
-            note = f"{spec.key} {record['wall_s']:.1f} s"
+            text, wall = record
+            save_result(out, spec, text)
+            note = f"{spec.key} {wall:.1f} s"
         if bar:
             bar.update(1, note)
 
     if todo and workers == 0 and not scheduler:
         for spec in todo:
             try:
-                finish(spec, run_one(spec), None)
+                finish(spec, run_encoded(spec), None)
             except Exception as exc:  # noqa: BLE001
                 finish(spec, None, exc)
     elif todo:
@@ -240,7 +253,7 @@ def run_grid(runs, out, workers=None, scheduler=None, progress=True, stream=None
         # starting last on one worker while the others idle
         todo = sorted(todo, key=lambda r: r.problem not in APPS)
         with open_client(workers=workers, scheduler=scheduler) as client:
-            for spec, record, err in run_unordered(client, run_one, todo, keys=[f"run-{r.key}" for r in todo]):
+            for spec, record, err in run_unordered(client, run_encoded, todo, keys=[f"run-{r.key}" for r in todo]):
                 finish(spec, record, err)
     return {"total": len(runs), "skipped_done": len(done), "ran": len(todo) - len(failed),
             "failed": failed, "wall_s": time.perf_counter() - t0}
