@@ -217,34 +217,25 @@ class ClearanceModel:
                 d[sel] = self.obstacles[k].signed_distance(q[sel])
         return d - self.robot_radius
 
-    def _static_candidates(self, P: np.ndarray, B: np.ndarray, extra: float):
-        """Pairs (point, fixed obstacle) whose bounding circles come within B + extra of each other.
+    def _candidates(self, idx, P, T, B, rate, extra, grid=None):
+        """Pairs (point, obstacle of ``idx``) whose bounding circles come within B + rate |v| + extra
+        of each other, the obstacles taken at the points' times.
 
-        Any other pair keeps a clearance of at least B + extra - R and cannot fall short by more
-        than -floor (extra = R + floor), so it is skipped.  Few fixed obstacles: one dense test;
-        many: the multi-level grid of ``broadphase.GridIndex`` (one cell lookup per point).
+        Any other pair keeps a clearance of at least its requirement + floor (extra = R + floor), so
+        it cannot fall short by more than -floor and is skipped.  With ``grid`` (the
+        ``broadphase.GridIndex`` of the fixed obstacles ``idx``, built from ``GRID_MIN_OBSTACLES`` of
+        them on) the pairs are looked up there, one cell per point; otherwise every pair is tested.
         """
-        st = self._static
-        if st.size == 0:
+        if idx.size == 0:
             return np.empty(0, np.intp), np.empty(0, np.intp)
-        if self._grid is None:
-            dx, dy = P[:, None, 0] - self._center[st, 0], P[:, None, 1] - self._center[st, 1]
-            reach = B[:, None] + (extra + self._rho[st])
-            pt, j = np.nonzero(dx * dx + dy * dy < reach * reach)
-            return pt, st[j]
-        pt, j = self._grid.query(P, B + extra)
-        return pt, st[j]
-
-    def _moving_candidates(self, P, T, B, rate, extra):
-        """Pairs (point, moving obstacle) as in ``_static_candidates``, by one dense test."""
-        mv = self._moving
-        if mv.size == 0:
-            return np.empty(0, np.intp), np.empty(0, np.intp)
-        qx = P[:, None, 0] - T[:, None] * self._velocities[mv, 0] - self._center[mv, 0]
-        qy = P[:, None, 1] - T[:, None] * self._velocities[mv, 1] - self._center[mv, 1]
-        reach = B[:, None] + rate[:, None] * self._speed[mv] + (extra + self._rho[mv])
+        if grid is not None:
+            pt, j = grid.query(P, B + extra)
+            return pt, idx[j]
+        qx = P[:, None, 0] - T[:, None] * self._velocities[idx, 0] - self._center[idx, 0]
+        qy = P[:, None, 1] - T[:, None] * self._velocities[idx, 1] - self._center[idx, 1]
+        reach = B[:, None] + rate[:, None] * self._speed[idx] + (extra + self._rho[idx])
         pt, j = np.nonzero(qx * qx + qy * qy < reach * reach)
-        return pt, mv[j]
+        return pt, idx[j]
 
     def critical_clearance(self, points: np.ndarray, times: np.ndarray, base: np.ndarray,
                            rate: np.ndarray, floor: float | None = None, worst: bool = False) -> np.ndarray:
@@ -272,7 +263,6 @@ class ClearanceModel:
         floor : float or None
             Shortfalls below ``-floor`` (m) are reported as ``-floor``; None: no floor (every pair
             examined and queried).
-
         worst : bool
             One column, the worst obstacle, instead of one per obstacle.
 
@@ -294,8 +284,8 @@ class ClearanceModel:
             pt, ob = np.repeat(np.arange(N), n_obs), np.tile(np.arange(n_obs), N)
         else:
             extra = self.robot_radius + floor
-            ps, os_ = self._static_candidates(P, B, extra)
-            pm, om = self._moving_candidates(P, T, B, Rt, extra)
+            ps, os_ = self._candidates(self._static, P, T, B, Rt, extra, grid=self._grid)
+            pm, om = self._candidates(self._moving, P, T, B, Rt, extra)
             pt, ob = np.concatenate([ps, pm]), np.concatenate([os_, om])
         rel = P[pt] - T[pt, None] * self._velocities[ob]
         need = B[pt] + Rt[pt] * self._speed[ob]
