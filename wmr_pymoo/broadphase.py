@@ -8,8 +8,9 @@ The index is a stack of uniform grids, one per *level* l with reach D_l = D_0 2^
 level l holds every obstacle whose bounding circle comes within D_l of some point of the cell
 (|cell centre - c_j| <= D_l + half cell diagonal + rho_j), in CSR form.  A point whose reach is at
 most D_l looks up the single cell it falls in at the smallest such level, so a query costs one
-lookup per point plus the candidates it returns, whatever the number of obstacles.  Points beyond
-the grids (or with a reach above the last level) are tested against every obstacle.
+lookup per point plus the candidates it returns, whatever the number of obstacles.  A level's grid
+covers the obstacles' extent widened by D_l + max rho, so a point outside it has no candidate;
+points whose reach exceeds the last level are tested against every obstacle.
 """
 from __future__ import annotations
 

@@ -163,14 +163,11 @@ def run_encoded(spec: RunSpec) -> tuple[str, float]:
     return json_text(record, indent=None), record["wall_s"]
 
 
-def save_result(out: Path, spec: RunSpec, record) -> Path:
-    """Write a run's result file atomically; ``record`` is the dict or its JSON text."""
+def save_result(out: Path, spec: RunSpec, text: str) -> Path:
+    """Write a run's result file (the JSON text of ``run_encoded``) atomically."""
     path = Path(out) / spec.relpath
     path.parent.mkdir(parents=True, exist_ok=True)
-    if isinstance(record, str):
-        atomic_write_text(path, record)
-    else:
-        write_json(path, record)
+    atomic_write_text(path, text)
     err = error_path(out, spec)
     if err.exists():
         err.unlink()
