@@ -105,3 +105,19 @@ def test_animate_missing_run_is_a_clear_error(tmp_path, capsys):
     assert main(["animate", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "scene.json" in err and len(err.strip().splitlines()) == 1
+
+
+def test_clearance_layout_option(tmp_path):
+    # --clearance worst: one clearance constraint, recorded in the summary, equal to the worst of
+    # the per-obstacle ones for the chosen solution
+    from wmr_pymoo.planner import plan
+    from wmr_pymoo.problem import WMRProblem
+    out = tmp_path / "worst"
+    assert main(["run", "app2", "--pop", "20", "--gen", "3", "--out", str(out), "--export-samples", "50",
+                 "--quiet", "--clearance", "worst"]) in (0, 3)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["settings"]["clearance"] == "worst" and summary["settings"]["clearance_floor"] == 1.0
+    assert list(summary["best"]["constraints"]) == ["speed", "acceleration", "jerk", "torque", "clearance"]
+    r = plan("app2", pop_size=20, n_gen=3, clearance="worst")
+    per = WMRProblem("app2", clearance="per_obstacle").model.evaluate(r.best_x[None]).G[0, 4:]
+    assert len(per) == 6 and r.best_G[4] == pytest.approx(per.max(), abs=1e-9)
