@@ -11,12 +11,18 @@ def dense_pairs(points, reach, centers, radii):
     return set(zip(i.tolist(), j.tolist()))
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_query_equals_dense_pairs(seed):
+@pytest.mark.parametrize("seed,max_entries", [(0, None), (1, None), (2, None), (3, 3000)])
+def test_query_equals_dense_pairs(seed, max_entries, monkeypatch):
+    if max_entries:  # a memory budget that stops the levels early: the rest goes to the dense test
+        monkeypatch.setattr("wmr_pymoo.broadphase.MAX_ENTRIES", max_entries)
     rng = np.random.default_rng(seed)
     centers = rng.uniform(0, 20, (400, 2))
     radii = rng.uniform(0.05, 0.6, 400)
     index = GridIndex(centers, radii, base_reach=0.3, n_levels=4)
+    if max_entries is None:
+        assert len(index.levels) == 4
+    else:
+        assert 1 <= len(index.levels) < 4
     points = rng.uniform(-8, 28, (3000, 2))  # many outside the grids of the finer levels
     # reaches on every level, zero, and beyond the last level (0.3 * 2^3 = 2.4 m): the dense fallback
     reach = np.concatenate([rng.uniform(0, 0.3, 1000), rng.uniform(0.3, 2.4, 1500), rng.uniform(2.4, 9.0, 500)])

@@ -20,6 +20,10 @@ from scipy.spatial import cKDTree
 #: Upper bound on the cells of one grid level (memory: a few MB per level at most).
 MAX_CELLS = 250_000
 
+#: No further (coarser) level is built once the next one would list more (cell, obstacle) entries
+#: than this (about 4x the last); reaches beyond the last level built fall back to the dense test.
+MAX_ENTRIES = 20_000_000
+
 
 class GridIndex:
     """Multi-level uniform-grid index of bounding circles.
@@ -33,7 +37,7 @@ class GridIndex:
     base_reach : float
         Reach D_0 of the finest level, m (> 0); level l serves reaches up to D_0 2^l.
     n_levels : int
-        Number of levels.
+        Number of levels (fewer if the coarse ones would exceed ``MAX_ENTRIES``).
     """
 
     def __init__(self, centers: np.ndarray, radii: np.ndarray, base_reach: float, n_levels: int = 6):
@@ -50,6 +54,8 @@ class GridIndex:
         rho_max = float(self.radii.max())
         lo, hi = self.centers.min(axis=0), self.centers.max(axis=0)
         for lv in range(n_levels):
+            if self.levels and 4 * len(self.levels[-1][-1]) > MAX_ENTRIES:
+                break  # memory: the coarser levels would hold too many entries
             D = self.base_reach * 2.0 ** lv
             glo, ghi = lo - (D + rho_max), hi + (D + rho_max)  # beyond this, no obstacle within D
             ext = ghi - glo
