@@ -171,3 +171,15 @@ def test_min_clearance_equals_the_minimum_over_fcl(n_extra):
     np.testing.assert_allclose(fast, ref, atol=2e-6, rtol=0)
     assert np.any(fast < 0) and fast[-1] > 30.0
     assert np.all(np.isinf(ClearanceModel([], R).min_clearance(pts, t)))
+
+
+def test_unfloored_evaluation_in_chunks_equals_one_piece(monkeypatch):
+    rng = np.random.default_rng(5)
+    m = ClearanceModel(mixed_obstacles(), R)
+    pts, t = rng.uniform(0, 1.5, (7, 20, 2)), np.tile(np.linspace(0, 10, 20), (7, 1))
+    base, rate = rng.uniform(0, 0.01, (7, 20)), rng.uniform(0, 0.5, (7, 20))
+    whole = m.critical_clearance(pts, t, base, rate, None)
+    monkeypatch.setattr("wmr_pymoo.collision.MAX_PAIRS", 2 * 20 * 4)  # chunks of two trajectories
+    np.testing.assert_array_equal(m.critical_clearance(pts, t, base, rate, None), whole)
+    np.testing.assert_array_equal(m.critical_clearance(pts, t, base, rate, None, worst=True),
+                                  whole.max(axis=1, keepdims=True))

@@ -30,6 +30,10 @@ _RECT, _DISC, _POLY = 0, 1, 2
 #: testing every (sample, obstacle) pair.
 GRID_MIN_OBSTACLES = 32
 
+#: Without a floor every (sample, obstacle) pair is examined; populations whose pairs exceed this
+#: are evaluated in chunks of trajectories (about 40 bytes per pair and array in flight).
+MAX_PAIRS = 2_000_000
+
 
 def _fcl_objects(obstacle):
     """fcl collision objects of an obstacle at t = 0: (for the unsigned query, for the signed one).
@@ -277,6 +281,11 @@ class ClearanceModel:
             return np.empty((n_pop, 0))
         if floor is not None and not (floor >= 0.0 and np.isfinite(floor)):
             raise ValueError(f"floor must be a finite number >= 0 or None, got {floor!r}")
+        if floor is None and n_pop > 1 and n_pop * n * n_obs > MAX_PAIRS:  # bound the pair arrays' memory
+            step = max(1, MAX_PAIRS // (n * n_obs))
+            return np.concatenate([self.critical_clearance(points[a:a + step], times[a:a + step], base[a:a + step],
+                                                           rate[a:a + step], None, worst)
+                                   for a in range(0, n_pop, step)])
         N = n_pop * n
         P, T = points.reshape(N, 2), times.reshape(N)
         B, Rt = base.reshape(N), rate.reshape(N)
