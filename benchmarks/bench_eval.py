@@ -41,7 +41,6 @@ def measure(app: str, pop: int, repeats: int) -> dict:
         dt = time.perf_counter() - t0
         rates.append(pop / dt)
         b = m.sample(X)
-        n = len(X)
         t1 = time.perf_counter()
         m.clearance_G(b)
         clear_share.append((time.perf_counter() - t1) / dt)

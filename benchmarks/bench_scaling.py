@@ -42,26 +42,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from bench_eval import population  # noqa: E402  (same population as bench_eval.py)
-
-
-def rate(problem, X, repeats):
-    """Median evaluations/s of problem.evaluate(X) and the median share spent in the clearance."""
-    m = problem.model
-    problem.evaluate(X)  # warm-up
-    rates, shares = [], []
-    n = len(X)
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        problem.evaluate(X, return_values_of=["F", "G"])
-        dt = time.perf_counter() - t0
-        rates.append(n / dt)
-        if m.clearance.n_obstacles:
-            b = m.sample(X)
-            t1 = time.perf_counter()
-            m.clearance_G(b)
-            shares.append((time.perf_counter() - t1) / dt)
-    return statistics.median(rates), (statistics.median(shares) if shares else 0.0)
+from bench_eval import measure, population  # noqa: E402  (same population and timing as bench_eval.py)
 
 
 def generated_scene(n_obstacles: int, seed: int = 0):
@@ -95,14 +76,12 @@ def generated_scene(n_obstacles: int, seed: int = 0):
 
 
 def part_eval(repeats, pop):
-    from wmr_pymoo.problem import WMRProblem
-
     out = {}
     for app in ("app1", "app2", "app3", "app4", "app5"):
-        p = WMRProblem(app)
-        r, share = rate(p, population(p, pop), repeats)
-        out[app] = {"n_obstacles": len(p.scene.obstacles), "evals_per_s": r, "clearance_share": share}
-        print(f"  {app}: {len(p.scene.obstacles):4d} obstacles  {r:8.0f} evals/s  clearance {share:4.0%}", flush=True)
+        r = measure(app, pop, repeats)  # bench_eval.py's measurement
+        out[app] = {k: r[k] for k in ("n_obstacles", "evals_per_s", "clearance_share")}
+        print(f"  {app}: {r['n_obstacles']:4d} obstacles  {r['evals_per_s']:8.0f} evals/s  "
+              f"clearance {r['clearance_share']:4.0%}", flush=True)
     return out
 
 
