@@ -7,7 +7,7 @@
 from .algorithms import HMODE, hmode_paper
 from .presets import nsga2_paper
 from .problem import WMRProblem
-from .robot import Limits, RobotParams
+from wmr_pymoo.model.robot import Limits, RobotParams
 from .sampling import CorridorSampling
 from .scene import Scene, ScenarioError, list_scenarios, load_scenario
 

@@ -17,8 +17,8 @@ import numpy as np
 
 from .geometry import (CircleObstacle, PolygonObstacle, is_convex_ccw, polygon_area,
                        rectangle_vertices)
-from .nurbs import repeat_segment_weights
-from .robot import Limits, RobotParams
+from wmr_pymoo.model.nurbs import repeat_segment_weights
+from wmr_pymoo.model.robot import Limits, RobotParams
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}

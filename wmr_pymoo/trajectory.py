@@ -15,10 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import ClearanceModel
-from .nurbs import NurbsCurveFamily
-from .robot import PathKinematics, path_kinematics, wheel_torques
+from wmr_pymoo.model.nurbs import NurbsCurveFamily
+from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
 from .scene import Scene
-from .timelaw import locate, time_law
+from wmr_pymoo.model.timelaw import locate, time_law
 from .validation import require_int
 
 CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from wmr_pymoo.timelaw import locate, time_law
+from wmr_pymoo.model.timelaw import locate, time_law
 
 
 def _at(h, t):

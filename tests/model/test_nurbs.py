@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import BSpline
 
-from wmr_pymoo.nurbs import NurbsCurveFamily, clamped_uniform_knots, repeat_segment_weights
+from wmr_pymoo.model.nurbs import NurbsCurveFamily, clamped_uniform_knots, repeat_segment_weights
 
 
 @pytest.mark.parametrize("n_spans", [1, 4, 6])

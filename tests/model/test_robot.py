@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from wmr_pymoo.robot import Limits, RobotParams, path_kinematics, wheel_torques
+from wmr_pymoo.model.robot import Limits, RobotParams, path_kinematics, wheel_torques
 
 
 def test_torques_by_hand():
