@@ -34,45 +34,21 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
 import argparse  # noqa: E402
-import dataclasses  # noqa: E402
 from pathlib import Path  # noqa: E402
 import statistics  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 
-import numpy as np  # noqa: E402
 
 from bench_eval import measure, population  # noqa: E402  (same population and timing as bench_eval.py)
 
 
 def generated_scene(n_obstacles: int, seed: int = 0):
     """app3 with ``n_obstacles`` generated obstacles (squares and discs on a jittered grid)."""
-    from wmr_pymoo.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
-    from wmr_pymoo.scene import load_scenario
+    from wmr_pymoo.world.generate import obstacle_field
+    from wmr_pymoo.world.scenario import load_scenario
 
-    base = load_scenario("app3")
-    x0, x1, y0, y1 = (float(v) for v in base.workspace)
-    rng = np.random.default_rng(seed)
-    nx = int(np.ceil(np.sqrt(n_obstacles * (x1 - x0) / (y1 - y0)))) + 1
-    ny = int(np.ceil(n_obstacles / nx)) + 2
-    gx, gy = (x1 - x0) / nx, (y1 - y0) / ny
-    cells = [(i, j) for i in range(nx) for j in range(ny)]
-    rng.shuffle(cells)
-    obs = []
-    for i, j in cells:
-        if len(obs) == n_obstacles:
-            break
-        c = np.array([x0 + (i + 0.5) * gx, y0 + (j + 0.5) * gy]) + rng.uniform(-0.2, 0.2, 2) * [gx, gy]
-        if min(np.linalg.norm(c - base.start), np.linalg.norm(c - base.goal)) < 1.0 + 0.6:
-            continue
-        s = float(min(rng.uniform(0.3, 0.6), 0.4 * min(gx, gy)))
-        if len(obs) % 2:
-            obs.append(CircleObstacle(f"disc {len(obs)}", c, s / 2))
-        else:
-            obs.append(PolygonObstacle(f"block {len(obs)}", rectangle_vertices(c, (s, s), rng.uniform(0, 90))))
-    if len(obs) < n_obstacles:
-        raise RuntimeError(f"could place only {len(obs)} of {n_obstacles} obstacles")
-    return dataclasses.replace(base, name=f"generated-{n_obstacles}", obstacles=tuple(obs))
+    return obstacle_field(load_scenario("app3"), n_obstacles, seed)
 
 
 def part_eval(repeats, pop):

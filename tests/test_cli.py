@@ -60,7 +60,7 @@ def test_best_csv_is_the_compromise_at_full_precision(run_dir):
 
 
 def test_infeasible_run_exits_3_and_exports_least_violating(tmp_path):
-    from wmr_pymoo.scene import SCENARIO_DIR
+    from wmr_pymoo.world.scenario import SCENARIO_DIR
     text = (SCENARIO_DIR / "app1.toml").read_text()
     import re
     text = re.sub(r"v_max = [0-9.]+", "v_max = 1e-6", text)  # no path of 1 m is possible at 1 um/s

@@ -97,8 +97,8 @@ def test_animation_frames_and_gif(app4, tmp_path):
 def test_large_field_is_one_collection_without_labels():
     import dataclasses
     from matplotlib.collections import PatchCollection
-    from wmr_pymoo.geometry import CircleObstacle
-    from wmr_pymoo.scene import load_scenario
+    from wmr_pymoo.world.geometry import CircleObstacle
+    from wmr_pymoo.world.scenario import load_scenario
     base = load_scenario("app3")
     n = plotting.MAX_DRAWN_ONE_BY_ONE + 8
     obs = tuple(CircleObstacle(f"d{k}", np.array([1.0 + 0.8 * k, 2.0]), 0.2) for k in range(n))

@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import trapezoid
 
 from wmr_pymoo.problem import WMRProblem
-from wmr_pymoo.scene import load_scenario
+from wmr_pymoo.world.scenario import load_scenario
 from wmr_pymoo.trajectory import TrajectoryModel, simpson_weights
 
 
@@ -117,20 +117,9 @@ def test_bad_sample_count():
 
 
 def _generated_field(n_obs, seed=0):
-    """app3 with a field of n_obs small fixed squares and discs (as benchmarks/bench_scaling.py)."""
-    import dataclasses
-    from wmr_pymoo.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
-    base = load_scenario("app3")
-    rng = np.random.default_rng(seed)
-    obs = []
-    while len(obs) < n_obs:
-        c = rng.uniform([3.0, 3.0], [32.0, 27.0])
-        if min(np.linalg.norm(c - base.start), np.linalg.norm(c - base.goal)) < 1.6:
-            continue
-        s = rng.uniform(0.3, 0.6)
-        obs.append(CircleObstacle(f"d{len(obs)}", c, s / 2) if len(obs) % 2 else
-                   PolygonObstacle(f"b{len(obs)}", rectangle_vertices(c, (s, s), rng.uniform(0, 90))))
-    return dataclasses.replace(base, obstacles=tuple(obs))
+    """app3 with a field of n_obs small fixed squares and discs (the scenes of benchmarks/bench_scaling.py)."""
+    from wmr_pymoo.world.generate import obstacle_field
+    return obstacle_field(load_scenario("app3"), n_obs, seed)
 
 
 @pytest.mark.parametrize("scene", ["app2", "app4", "field"])

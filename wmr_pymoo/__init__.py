@@ -9,7 +9,8 @@ from .presets import nsga2_paper
 from .problem import WMRProblem
 from wmr_pymoo.model.robot import Limits, RobotParams
 from .sampling import CorridorSampling
-from .scene import Scene, ScenarioError, list_scenarios, load_scenario
+from wmr_pymoo.world.scenario import ScenarioError, list_scenarios, load_scenario
+from wmr_pymoo.world.scene import Scene
 
 __all__ = ["WMRProblem", "HMODE", "hmode_paper", "nsga2_paper", "CorridorSampling", "RobotParams", "Limits",
            "Scene", "ScenarioError", "load_scenario", "list_scenarios"]

@@ -85,7 +85,7 @@ def _progress(n_gen: int):
 
 def cmd_run(args) -> int:
     from .planner import plan, write_outputs
-    from .scene import load_scenario
+    from .world.scenario import load_scenario
 
     scene = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.algorithm}"
@@ -119,7 +119,7 @@ def _animate_dir(out_dir: Path, output: Path, fps: float = 10.0, max_frames: int
     import numpy as np
 
     from .plotting import animate
-    from .scene import scene_from_json
+    from .world.scenario import scene_from_json
     from .trajectory import TrajectorySamples
 
     scene_path, best_path = out_dir / "scene.json", out_dir / "best.csv"
@@ -149,7 +149,7 @@ def cmd_animate(args) -> int:
 
 
 def cmd_list(args) -> int:
-    from .scene import list_scenarios, load_scenario
+    from .world.scenario import list_scenarios, load_scenario
     for name in list_scenarios():
         s = load_scenario(name)
         moving = sum(bool(o.velocity.any()) for o in s.obstacles)
@@ -160,7 +160,7 @@ def cmd_list(args) -> int:
 
 def cmd_show(args) -> int:
     from .plotting import scene_figure
-    from .scene import load_scenario
+    from .world.scenario import load_scenario
     scene = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path(f"{scene.name}.png")
     if out.parent and not out.parent.exists():

@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
-from .scene import Scene, load_scenario
+from wmr_pymoo.world.scenario import load_scenario
+from wmr_pymoo.world.scene import Scene
 from .trajectory import CLEARANCE_FLOOR, LIMIT_MARGIN, Trajectory, TrajectoryModel
 
 

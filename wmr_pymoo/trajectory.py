@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .collision import ClearanceModel
+from wmr_pymoo.world.clearance import ClearanceModel
 from wmr_pymoo.model.nurbs import NurbsCurveFamily
 from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
-from .scene import Scene
+from wmr_pymoo.world.scene import Scene
 from wmr_pymoo.model.timelaw import locate, time_law
 from .validation import require_int
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from wmr_pymoo.broadphase import GridIndex
+from wmr_pymoo.world.broadphase import GridIndex
 
 
 def dense_pairs(points, reach, centers, radii):
@@ -14,7 +14,7 @@ def dense_pairs(points, reach, centers, radii):
 @pytest.mark.parametrize("seed,max_entries", [(0, None), (1, None), (2, None), (3, 3000)])
 def test_query_equals_dense_pairs(seed, max_entries, monkeypatch):
     if max_entries:  # a memory budget that stops the levels early: the rest goes to the dense test
-        monkeypatch.setattr("wmr_pymoo.broadphase.MAX_ENTRIES", max_entries)
+        monkeypatch.setattr("wmr_pymoo.world.broadphase.MAX_ENTRIES", max_entries)
     rng = np.random.default_rng(seed)
     centers = rng.uniform(0, 20, (400, 2))
     radii = rng.uniform(0.05, 0.6, 400)

@@ -1,4 +1,4 @@
-"""Scenes: robot, limits, workspace, start, (moving) goal and obstacles; TOML scenario files.
+"""Scenario files: TOML loading and validation (``ScenarioError``), and ``scene.json`` read back.
 
 A scenario file gives the workspace, start, goal, obstacles and their velocities in its
 ``length_unit`` ("m", "cm" or "mm"; velocities in length_unit per second), and the robot, the
@@ -8,81 +8,25 @@ and the value.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import math
 from pathlib import Path
 import tomllib
 
 import numpy as np
 
-from .geometry import (CircleObstacle, PolygonObstacle, is_convex_ccw, polygon_area,
-                       rectangle_vertices)
 from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.world.geometry import (CircleObstacle, PolygonObstacle, is_convex_ccw, polygon_area,
+                                      rectangle_vertices)
+from wmr_pymoo.world.scene import Scene
 
-SCENARIO_DIR = Path(__file__).parent / "scenarios"
+#: The shipped scenario files (package data).
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 
 class ScenarioError(ValueError):
     """A scenario that cannot be planned: the message names the file, the key and the value."""
-
-
-@dataclass(frozen=True, eq=False)
-class Scene:
-    """Everything the planner needs to know about one application, in SI units.
-
-    Attributes
-    ----------
-    workspace : tuple (x_min, x_max, y_min, y_max)
-        Box that bounds the path's control points (so, by the convex-hull property, the path), m.
-    start, goal : ndarray, shape (2,)
-        Start position and goal position at t = 0, m.
-    goal_velocity : ndarray, shape (2,)
-        The goal moves at this velocity; the robot must reach goal + goal_velocity * T, m/s.
-    segments : int
-        Number of NURBS segments; each has one duration variable.
-    weights : tuple of float
-        Control-point weights, ``segments + 3`` of them.
-    duration_bounds : tuple (h_min, h_max)
-        Bounds of each segment's duration, s.
-    """
-
-    name: str
-    robot: RobotParams
-    limits: Limits
-    workspace: tuple
-    start: np.ndarray
-    goal: np.ndarray
-    goal_velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    obstacles: tuple = ()
-    segments: int = 4
-    weights: tuple = repeat_segment_weights(4)
-    duration_bounds: tuple = (0.5, 50.0)
-    description: str = ""
-    source: str = ""
-
-    def goal_at(self, T):
-        """Goal position at time(s) T, shape (..., 2)."""
-        return self.goal + np.asarray(T, dtype=float)[..., None] * self.goal_velocity
-
-    def to_json(self) -> dict:
-        """The ``scene.json`` schema (SI units)."""
-        obstacles = []
-        for ob in self.obstacles:
-            if ob.kind == "circle":
-                obstacles.append({"name": ob.name, "kind": "circle", "center": ob.center.tolist(),
-                                  "radius": float(ob.radius), "velocity": ob.velocity.tolist()})
-            else:
-                obstacles.append({"name": ob.name, "kind": "polygon", "vertices": ob.vertices.tolist(),
-                                  "velocity": ob.velocity.tolist()})
-        r = self.robot
-        return {"name": self.name,
-                "robot": {"mass": r.mass, "wheel_radius": r.wheel_radius, "half_track": r.half_track,
-                          "inertia": r.inertia, "tau_max": r.tau_max, "radius": r.radius},
-                "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max},
-                "start": self.start.tolist(), "goal": self.goal.tolist(),
-                "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles}
 
 
 def list_scenarios() -> list[str]:
@@ -110,10 +54,12 @@ def load_scenario(name_or_path) -> Scene:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read: {exc}") from None
-    return _Parser(path, data).scene()
+    return _ScenarioReader(path, data).scene()
 
 
-class _Parser:
+class _ScenarioReader:
+    """Reads one parsed TOML file into a ``Scene``; every check fails with a ``ScenarioError``."""
+
     def __init__(self, path: Path, data: dict):
         self.path, self.data = path, data
 
@@ -269,7 +215,7 @@ class _Parser:
             v = np.array([self.vector(p, f"{where}vertices[{j}]") for j, p in enumerate(raw)]) * unit
             return [self.convex_polygon(name, v, velocity, where + "vertices", raw)]
         if kind == "mesh":
-            from .meshes import mesh_footprint  # trimesh is imported there only
+            from wmr_pymoo.world.meshes import mesh_footprint  # trimesh is imported there only
             file = self.get(ob, "file", where)
             if not isinstance(file, str):
                 self.fail(where + "file", "expected a path string", file)

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from wmr_pymoo.collision import ClearanceModel
-from wmr_pymoo.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
+from wmr_pymoo.world.clearance import ClearanceModel
+from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
 
 R = 0.1  # robot radius
 
@@ -130,7 +130,7 @@ def test_pickling_rebuilds_fcl_objects():
 @pytest.mark.parametrize("worst", [False, True])
 def test_many_obstacle_clearance_equals_brute_force_fcl(floor, worst):
     """The grid broadphase behind the speed figures keeps G exact: equal to per-sample fcl."""
-    from wmr_pymoo.collision import GRID_MIN_OBSTACLES
+    from wmr_pymoo.world.clearance import GRID_MIN_OBSTACLES
 
     rng = np.random.default_rng(7)
     obs = []
@@ -179,7 +179,7 @@ def test_unfloored_evaluation_in_chunks_equals_one_piece(monkeypatch):
     pts, t = rng.uniform(0, 1.5, (7, 20, 2)), np.tile(np.linspace(0, 10, 20), (7, 1))
     base, rate = rng.uniform(0, 0.01, (7, 20)), rng.uniform(0, 0.5, (7, 20))
     whole = m.critical_clearance(pts, t, base, rate, None)
-    monkeypatch.setattr("wmr_pymoo.collision.MAX_PAIRS", 2 * 20 * 4)  # chunks of two trajectories
+    monkeypatch.setattr("wmr_pymoo.world.clearance.MAX_PAIRS", 2 * 20 * 4)  # chunks of two trajectories
     np.testing.assert_array_equal(m.critical_clearance(pts, t, base, rate, None), whole)
     np.testing.assert_array_equal(m.critical_clearance(pts, t, base, rate, None, worst=True),
                                   whole.max(axis=1, keepdims=True))

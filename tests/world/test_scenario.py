@@ -5,8 +5,8 @@ import sys
 import numpy as np
 import pytest
 
-from wmr_pymoo.geometry import polygon_signed_distance
-from wmr_pymoo.scene import ScenarioError, list_scenarios, load_scenario
+from wmr_pymoo.world.geometry import polygon_signed_distance
+from wmr_pymoo.world.scenario import ScenarioError, list_scenarios, load_scenario
 
 APPS = ["app1", "app2", "app3", "app4", "app5"]
 

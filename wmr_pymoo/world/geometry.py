@@ -1,7 +1,7 @@
 """Planar geometry in plain NumPy: obstacle shapes and their exact signed distances.
 
 These closed forms serve three purposes: validating scenario files, the broadphase that picks
-which samples python-fcl must query (``collision.py``), and the analytic oracle in the tests.
+which samples python-fcl must query (``clearance.py``), and the analytic oracle in the tests.
 """
 from __future__ import annotations
 
@@ -127,13 +127,32 @@ def rectangle_frame(vertices: np.ndarray):
     return float(lengths[0]), float(lengths[1]), vertices.mean(axis=0), float(np.arctan2(e[0, 1], e[0, 0]))
 
 
-def _rectangle_signed_distance(width, height, center, angle, points):
-    c, s = np.cos(angle), np.sin(angle)
-    dx, dy = points[..., 0] - center[0], points[..., 1] - center[1]
-    qx = np.abs(c * dx + s * dy) - 0.5 * width  # distances beyond the faces in the box frame
-    qy = np.abs(-s * dx + c * dy) - 0.5 * height
+def box_signed_distance(dx, dy, cos_a, sin_a, half_w, half_h):
+    """Exact signed distance from points to rectangles, in the rectangles' frames.
+
+    Parameters
+    ----------
+    dx, dy : ndarray
+        Offsets of the points from the rectangle centres, m.
+    cos_a, sin_a : ndarray or float
+        Cosine and sine of each rectangle's angle (its first edge against the x axis).
+    half_w, half_h : ndarray or float
+        Half width and half height, m.  All inputs broadcast together.
+
+    Returns
+    -------
+    ndarray
+        Negative inside (minus the depth to the nearest face), positive outside, m.
+    """
+    qx = np.abs(cos_a * dx + sin_a * dy) - half_w  # distances beyond the faces in the box frame
+    qy = np.abs(-sin_a * dx + cos_a * dy) - half_h
     outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
     return np.where((qx <= 0) & (qy <= 0), np.maximum(qx, qy), outside)
+
+
+def _rectangle_signed_distance(width, height, center, angle, points):
+    return box_signed_distance(points[..., 0] - center[0], points[..., 1] - center[1], np.cos(angle),
+                               np.sin(angle), 0.5 * width, 0.5 * height)
 
 
 def rectangle_vertices(center, size, angle_deg: float = 0.0) -> np.ndarray:

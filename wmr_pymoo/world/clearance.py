@@ -20,9 +20,9 @@ from __future__ import annotations
 import fcl
 import numpy as np
 
-from .broadphase import GridIndex
-from .geometry import CircleObstacle, rectangle_frame
-from .meshes import PRISM_HEIGHT, prism
+from wmr_pymoo.world.broadphase import GridIndex
+from wmr_pymoo.world.geometry import CircleObstacle, box_signed_distance, rectangle_frame
+from wmr_pymoo.world.meshes import PRISM_HEIGHT, prism
 
 _RECT, _DISC, _POLY = 0, 1, 2
 
@@ -204,12 +204,8 @@ class ClearanceModel:
         r = np.flatnonzero(kind == _RECT)
         if r.size:
             o = obs[r]
-            dx, dy = q[r, 0] - self._center[o, 0], q[r, 1] - self._center[o, 1]
-            c, s = self._cs[o, 0], self._cs[o, 1]
-            qx = np.abs(c * dx + s * dy) - self._half[o, 0]
-            qy = np.abs(-s * dx + c * dy) - self._half[o, 1]
-            outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-            d[r] = np.where((qx <= 0) & (qy <= 0), np.maximum(qx, qy), outside)
+            d[r] = box_signed_distance(q[r, 0] - self._center[o, 0], q[r, 1] - self._center[o, 1],
+                                       self._cs[o, 0], self._cs[o, 1], self._half[o, 0], self._half[o, 1])
         c = np.flatnonzero(kind == _DISC)
         if c.size:
             o = obs[c]
