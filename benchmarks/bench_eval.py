@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from wmr_pymoo.problem import WMRProblem
+from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.sampling import corridor_sample
 
 

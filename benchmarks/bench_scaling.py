@@ -64,7 +64,7 @@ def part_eval(repeats, pop):
 def part_obstacles(repeats, pop, counts=(10, 100, 1000), layouts=("worst", "per_obstacle")):
     """Cost per evaluation against the obstacle count, for each clearance layout; the scenes of one
     count are timed in turn (interleaved) so that the ratios compare figures from the same moments."""
-    from wmr_pymoo.problem import WMRProblem
+    from wmr_pymoo.problems.wmr import WMRProblem
 
     cases = {}
     for layout in layouts:
@@ -104,8 +104,9 @@ def best_time(fn, repeats: int = 3) -> float:
 
 def part_dask(pop, repeats=3):
     from wmr_pymoo.benchmark import run_benchmark
-    from wmr_pymoo.distributed import DaskProblem, open_client
-    from wmr_pymoo.problem import WMRProblem
+    from wmr_pymoo.experiments.executor import open_client
+    from wmr_pymoo.problems.distributed import DaskProblem
+    from wmr_pymoo.problems.wmr import WMRProblem
 
     res = {"grid": "zdt1, bnh, app5 × HMODE, NSGA-II × 8 seeds, budget 3,000 (48 runs)"}
     grid = dict(problems="zdt1,bnh,app5", algorithms="hmode,nsga2", seeds=8, budget=3000, report=False,

@@ -65,7 +65,7 @@ def run_one(app: str, algo: str, seed: int, pop_size: int, n_gen: int) -> dict:
     from pymoo.optimize import minimize
 
     from wmr_pymoo.planner import make_algorithm
-    from wmr_pymoo.problem import WMRProblem
+    from wmr_pymoo.problems.wmr import WMRProblem
 
     problem = WMRProblem(app)
     algorithm = make_algorithm(algo, pop_size=pop_size)

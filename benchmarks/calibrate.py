@@ -7,7 +7,7 @@ import sys
 from multiprocessing import Pool
 import numpy as np
 from pymoo.optimize import minimize
-from wmr_pymoo.problem import WMRProblem
+from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.presets import nsga2_paper
 
 PAPER = {"app1": 20.7, "app2": 121.2, "app3": 126.5, "app4": 36.4, "app5": 20.2}

@@ -93,7 +93,7 @@ def test_animate_a_finished_run(run_dir, tmp_path):
     from PIL import Image
 
     from wmr_pymoo.plotting import animation_frames
-    from wmr_pymoo.trajectory import TrajectorySamples
+    from wmr_pymoo.problems.trajectory import TrajectorySamples
     out = run_dir[1]
     gif = tmp_path / "a.gif"
     assert main(["animate", str(out), "--output", str(gif), "--fps", "0.5", "--max-frames", "15"]) == 0
@@ -111,7 +111,7 @@ def test_clearance_layout_option(tmp_path):
     # --clearance worst: one clearance constraint, recorded in the summary, equal to the worst of
     # the per-obstacle ones for the chosen solution
     from wmr_pymoo.planner import plan
-    from wmr_pymoo.problem import WMRProblem
+    from wmr_pymoo.problems.wmr import WMRProblem
     out = tmp_path / "worst"
     assert main(["run", "app2", "--pop", "20", "--gen", "3", "--out", str(out), "--export-samples", "50",
                  "--quiet", "--clearance", "worst"]) in (0, 3)

@@ -2,7 +2,6 @@
 
 import dataclasses
 import math
-import pickle
 
 import numpy as np
 import pytest
@@ -10,7 +9,6 @@ import pytest
 from wmr_pymoo.metrics import (
     Compromise,
     Normalization,
-    TimedProblem,
     afmf,
     algorithm_effort,
     fuzzy_membership,
@@ -253,79 +251,6 @@ def test_algorithm_effort_bad_input():
 
 
 # --------------------------------------------------------------------------
-# TimedProblem
-# --------------------------------------------------------------------------
-
-
-def test_timed_problem_identical_results_and_counts():
-    from pymoo.problems import get_problem
-
-    zdt = get_problem("zdt1", n_var=5)
-    tp = TimedProblem(zdt)
-    assert (tp.n_var, tp.n_obj, tp.n_ieq_constr) == (5, 2, 0)
-    np.testing.assert_array_equal(tp.xl, zdt.xl)
-    np.testing.assert_array_equal(tp.xu, zdt.xu)
-    X = np.random.default_rng(0).random((7, 5))
-    np.testing.assert_array_equal(tp.evaluate(X), zdt.evaluate(X))
-    assert tp.n_eval == 7  # one batch of 7 individuals
-    assert tp.eval_time > 0.0
-    tp.reset()
-    assert tp.n_eval == 0 and tp.eval_time == 0.0
-
-
-def test_timed_problem_counts_match_evaluator_nsga2():
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.optimize import minimize
-    from pymoo.problems import get_problem
-
-    tp = TimedProblem(get_problem("zdt1", n_var=5))
-    res = minimize(tp, NSGA2(pop_size=20), ("n_gen", 4), seed=1, verbose=False)
-    # the wrapper counts individuals reaching _evaluate; the evaluator counts
-    # individuals it sent to the problem: both must agree
-    assert tp.n_eval == res.algorithm.evaluator.n_eval
-    assert tp.n_eval > 20  # initial population plus some offspring
-    assert 0.0 < tp.eval_time < res.exec_time
-
-
-def test_timed_problem_constrained_and_elementwise():
-    from pymoo.core.problem import ElementwiseProblem
-
-    class Circle(ElementwiseProblem):
-        def __init__(self):
-            super().__init__(n_var=2, n_obj=2, n_ieq_constr=1, xl=-1.0, xu=1.0)
-
-        def _evaluate(self, x, out, *args, **kwargs):
-            out["F"] = [x[0], x[1]]
-            out["G"] = [x[0] ** 2 + x[1] ** 2 - 0.25]
-
-    tp = TimedProblem(Circle())
-    assert tp.n_ieq_constr == 1
-    X = np.array([[0.0, 0.0], [1.0, 0.0], [0.3, 0.4]])
-    F, G = tp.evaluate(X)
-    np.testing.assert_allclose(F, X)
-    # G = r^2 - 0.25 -> -0.25, 0.75, 0.0
-    np.testing.assert_allclose(G[:, 0], [-0.25, 0.75, 0.0], atol=1e-12)
-    assert tp.n_eval == 3
-
-
-def test_timed_problem_pickle():
-    from pymoo.problems import get_problem
-
-    tp = TimedProblem(get_problem("zdt1", n_var=4))
-    X = np.random.default_rng(1).random((3, 4))
-    F = tp.evaluate(X)
-    tp2 = pickle.loads(pickle.dumps(tp))
-    assert tp2.n_eval == 3 and tp2.eval_time == tp.eval_time
-    np.testing.assert_array_equal(tp2.evaluate(X), F)
-    assert tp2.n_eval == 6
-
-
-def test_timed_problem_rejects_non_problem():
-    with pytest.raises(ValueError, match="problem"):
-        TimedProblem(object())
-
-
-# --------------------------------------------------------------------------
 # Normalization, HV, IGD+
 # --------------------------------------------------------------------------
 
@@ -410,17 +335,3 @@ def test_convergence_curve_matches_per_generation_hypervolume():
     np.testing.assert_array_equal(n, 20 * np.arange(1, 7))
     assert hv[-1] == pytest.approx(hypervolume(res.F, ideal, nadir))
     assert hv[0] == pytest.approx(hypervolume(res.history[0].opt.get("F"), ideal, nadir))
-
-
-def test_timed_problem_reads_through_to_the_wrapped_problem():
-    # CorridorSampling reads problem.scene and problem.model: a wrapped WMRProblem must expose them
-    import pickle
-    from pymoo.optimize import minimize
-    from wmr_pymoo import WMRProblem, nsga2_paper
-    from wmr_pymoo.metrics import TimedProblem
-    inner = WMRProblem("app5")
-    timed = TimedProblem(inner)
-    assert timed.scene is inner.scene and timed.model is inner.model
-    res = minimize(timed, nsga2_paper(pop_size=10), ("n_gen", 2), seed=1)
-    assert timed.n_eval == 20 and res.algorithm.evaluator.n_eval == 20
-    assert pickle.loads(pickle.dumps(timed)).scene.name == "app5"

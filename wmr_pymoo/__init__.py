@@ -6,7 +6,7 @@
 """
 from .algorithms import HMODE, hmode_paper
 from .presets import nsga2_paper
-from .problem import WMRProblem
+from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.model.robot import Limits, RobotParams
 from .sampling import CorridorSampling
 from wmr_pymoo.world.scenario import ScenarioError, list_scenarios, load_scenario

@@ -120,7 +120,7 @@ def _animate_dir(out_dir: Path, output: Path, fps: float = 10.0, max_frames: int
 
     from .plotting import animate
     from .world.scenario import scene_from_json
-    from .trajectory import TrajectorySamples
+    from .problems.trajectory import TrajectorySamples
 
     scene_path, best_path = out_dir / "scene.json", out_dir / "best.csv"
     for p in (scene_path, best_path):

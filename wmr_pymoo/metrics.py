@@ -12,7 +12,6 @@ Implemented:
 * :func:`ssm` -- solution spread measure (Deb's Delta), eq. 25.
 * :func:`optimizer_overhead` -- OO, eq. 26.
 * :func:`algorithm_effort` -- AE, eq. 27.
-* :class:`TimedProblem` -- wraps a pymoo ``Problem`` and measures T_PFP.
 * :func:`hypervolume`, :func:`igd_plus` with a fixed :class:`Normalization`
   (not in the paper; standard indicators for a reproducible comparison).
 
@@ -21,16 +20,13 @@ See ``docs/metrics.md`` for the choices made where the paper is silent.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
-from pymoo.core.problem import Problem
 
 __all__ = [
     "Compromise",
     "Normalization",
-    "TimedProblem",
     "afmf",
     "algorithm_effort",
     "fuzzy_membership",
@@ -402,87 +398,6 @@ def algorithm_effort(t_run, n_eval, t_first_gen=None):
         if t_run <= t1:
             raise ValueError(f"t_run must be > t_first_gen={t1}, got t_run={t_run}")
     return t_run / n
-
-
-# --------------------------------------------------------------------------
-# T_PFP measurement
-# --------------------------------------------------------------------------
-
-
-class TimedProblem(Problem):
-    """Wrap a pymoo ``Problem`` and time its pure function evaluations.
-
-    The wrapper is a vectorised ``Problem`` with the wrapped problem's
-    ``n_var``, ``n_obj``, ``n_ieq_constr``, ``n_eq_constr``, ``xl`` and ``xu``.
-    Its ``_evaluate`` calls the wrapped problem's ``_evaluate`` on the whole
-    batch (for an elementwise wrapped problem, its ``evaluate``, which loops
-    with its own runner) and accumulates the elapsed ``time.perf_counter``
-    time in :attr:`eval_time` and the number of individuals in :attr:`n_eval`.
-    Picklable if the wrapped problem is.
-
-    Parameters
-    ----------
-    problem : pymoo.core.problem.Problem
-
-    Attributes
-    ----------
-    problem : Problem
-        The wrapped problem.
-    eval_time : float
-        Accumulated evaluation time T_PFP (s).
-    n_eval : int
-        Number of individuals evaluated.
-    """
-
-    def __init__(self, problem):
-        if not isinstance(problem, Problem):
-            raise ValueError(f"problem must be a pymoo Problem, got problem={problem!r}")
-        super().__init__(
-            n_var=problem.n_var,
-            n_obj=problem.n_obj,
-            n_ieq_constr=problem.n_ieq_constr,
-            n_eq_constr=problem.n_eq_constr,
-            xl=problem.xl,
-            xu=problem.xu,
-            vtype=problem.vtype,
-            requires_kwargs=problem.requires_kwargs,
-        )
-        self.problem = problem
-        self.eval_time = 0.0
-        self.n_eval = 0
-
-    def reset(self):
-        """Set :attr:`eval_time` and :attr:`n_eval` back to zero."""
-        self.eval_time = 0.0
-        self.n_eval = 0
-
-    def _evaluate(self, x, out, *args, **kwargs):
-        t0 = time.perf_counter()
-        if self.problem.elementwise:
-            res = self.problem.evaluate(x, *args, return_values_of=list(out.keys()),
-                                        return_as_dictionary=True, **kwargs)
-            out.update(res)
-        else:
-            self.problem._evaluate(x, out, *args, **kwargs)
-        self.eval_time += time.perf_counter() - t0
-        self.n_eval += len(x)
-
-    def _calc_pareto_front(self, *args, **kwargs):
-        return self.problem.pareto_front(*args, **kwargs)
-
-    def __getattr__(self, name):
-        """Attributes the wrapped problem adds itself (e.g. ``WMRProblem.scene`` and ``.model``,
-        which ``CorridorSampling`` reads) are read through from it."""
-        problem = self.__dict__.get("problem")
-        if problem is None or name.startswith("__"):
-            raise AttributeError(name)
-        return getattr(problem, name)
-
-    def _calc_pareto_set(self, *args, **kwargs):
-        return self.problem.pareto_set(*args, **kwargs)
-
-    def __repr__(self):
-        return f"TimedProblem({self.problem!r}, n_eval={self.n_eval}, eval_time={self.eval_time:.6g})"
 
 
 # --------------------------------------------------------------------------

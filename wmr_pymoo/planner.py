@@ -11,8 +11,8 @@ from pymoo.optimize import minimize
 from .export import write_csv, write_json
 from .metrics import afmf
 from .presets import PAPER_N_GEN, PAPER_POP_SIZE, nsga2_paper
-from .problem import WMRProblem
-from .trajectory import TrajectorySamples
+from wmr_pymoo.problems.wmr import WMRProblem
+from wmr_pymoo.problems.trajectory import TrajectorySamples
 from .validation import require_int
 
 ALGORITHMS = ("nsga2", "hmode")

@@ -35,11 +35,12 @@ import numpy as np
 from pymoo.optimize import minimize
 
 from .export import atomic_write_text, write_json
-from .metrics import (TimedProblem, afmf, algorithm_effort, hypervolume, igd_plus, non_dominated_mask,
+from .problems.wrapper import TimedProblem
+from .metrics import (afmf, algorithm_effort, hypervolume, igd_plus, non_dominated_mask,
                       optimizer_overhead, rni, ssm, union_bounds)
 from .planner import make_algorithm
 from .presets import make_sampling
-from .problem import WMRProblem
+from .problems.wmr import WMRProblem
 from .reference import normalization
 from .validation import require_int
 

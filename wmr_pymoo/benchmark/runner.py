@@ -66,20 +66,16 @@ class _History:
 
 def run_one(spec) -> dict:
     """Run one (problem, algorithm, seed, budget) and return its result record."""
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
     from pymoo.optimize import minimize
 
-    from ..metrics import TimedProblem, rni
+    from ..metrics import rni
+    from ..problems.wrapper import TimedProblem
     from .suite import make_algorithm, make_problem, termination
 
     if isinstance(spec, dict):
         spec = RunSpec(**spec)
     problem = make_problem(spec.problem)
-    timed = TimedProblem(problem)
-    for attr in ("scene", "model"):  # CorridorSampling reads them
-        if hasattr(problem, attr):
-            setattr(timed, attr, getattr(problem, attr))
+    timed = TimedProblem(problem)  # reads scene and model (CorridorSampling's) through from problem
     algorithm = make_algorithm(spec.algorithm, spec.problem)
     hist = _History()
     t0 = time.perf_counter()
@@ -243,7 +239,7 @@ def run_grid(runs, out, workers=None, scheduler=None, progress=True, stream=None
             except Exception as exc:  # noqa: BLE001
                 finish(spec, None, exc)
     elif todo:
-        from ..distributed import open_client, run_unordered
+        from ..experiments.executor import open_client, run_unordered
 
         # the WMR applications are the long runs: submitted first (Dask starts tasks roughly in
         # submission order), the short ones fill the workers at the end instead of a long run

@@ -185,7 +185,7 @@ def build_grid(problems, algorithms, seeds, budget):
 def make_problem(name: str):
     spec = PROBLEMS[name]
     if spec.is_app:
-        from ..problem import WMRProblem
+        from ..problems.wmr import WMRProblem
         return WMRProblem(dict(spec.kwargs)["scenario"])
     from pymoo.problems import get_problem
     return get_problem(spec.factory, **dict(spec.kwargs))

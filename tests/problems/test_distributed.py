@@ -1,4 +1,4 @@
-"""wmr_pymoo.distributed: chunked population evaluation on a 2-worker LocalCluster equals serial."""
+"""DaskProblem: chunked population evaluation on a 2-worker LocalCluster equals serial."""
 import pickle
 
 import numpy as np
@@ -9,14 +9,8 @@ pytest.importorskip("distributed")
 from pymoo.optimize import minimize  # noqa: E402
 from pymoo.problems import get_problem  # noqa: E402
 
-from wmr_pymoo.distributed import DaskProblem, chunk_bounds, n_workers, open_client, run_unordered  # noqa: E402
-from wmr_pymoo.problem import WMRProblem  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def client():
-    with open_client(workers=2) as c:
-        yield c
+from wmr_pymoo.problems.distributed import DaskProblem, chunk_bounds, n_workers  # noqa: E402
+from wmr_pymoo.problems.wmr import WMRProblem  # noqa: E402
 
 
 def test_chunk_bounds():
@@ -91,28 +85,8 @@ def test_rejects_elementwise_and_bad_chunks(client):
         DaskProblem(get_problem("zdt1"), client, n_chunks=0)
 
 
-def _maybe_fail(x):
-    if x == 2:
-        raise RuntimeError("boom")
-    return x * x
-
-
-def test_run_unordered_reports_errors_per_task(client):
-    got = {item: (res, err) for item, res, err in run_unordered(client, _maybe_fail, [1, 2, 3])}
-    assert got[1] == (1, None) and got[3] == (9, None)
-    assert got[2][0] is None and "boom" in repr(got[2][1])
-
-
-def test_connect_to_existing_scheduler(client):
-    """--scheduler ADDRESS: a second client on the running cluster's scheduler sees its workers."""
-    with open_client(scheduler=client.scheduler.address) as other:
-        assert n_workers(other) == 2
-        assert other.submit(_maybe_fail, 4).result() == 16
-
-
-def test_benchmark_grid_on_existing_scheduler(client, tmp_path):
-    from wmr_pymoo.benchmark import run_benchmark
-
-    counts = run_benchmark(problems="zdt1", algorithms="hmode,nsga2", seeds=1, budget=200,
-                           scheduler=client.scheduler.address, out=tmp_path, report=False, progress=False)
-    assert counts["ran"] == 2 and len(list((tmp_path / "runs").rglob("seed001.json"))) == 2
+def test_reads_through_to_the_wrapped_problem(client):
+    # a ProblemWrapper like TimedProblem: CorridorSampling can read scene and model through it
+    p = WMRProblem("app5")
+    dp = DaskProblem(p, client)
+    assert dp.scene is p.scene and dp.model is p.model and dp.constraint_names == p.constraint_names

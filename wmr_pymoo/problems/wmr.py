@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
+from wmr_pymoo.problems.trajectory import CLEARANCE_FLOOR, LIMIT_MARGIN, Trajectory, TrajectoryModel
 from wmr_pymoo.world.scenario import load_scenario
 from wmr_pymoo.world.scene import Scene
-from .trajectory import CLEARANCE_FLOOR, LIMIT_MARGIN, Trajectory, TrajectoryModel
 
 
 class WMRProblem(Problem):

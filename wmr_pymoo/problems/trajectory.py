@@ -1,5 +1,9 @@
 """Decision vector -> sampled trajectory, objectives and constraints, for a whole population.
 
+This module joins the two floors below it: the path physics of ``wmr_pymoo.model`` and the
+obstacles and clearance of ``wmr_pymoo.world`` (it sits in ``problems/`` so that model and world
+never import each other).
+
 Decision vector (length 2 (S + 1) + S for S segments, S + 3 control points):
 
     x = [x_1, y_1, ..., x_{S+1}, y_{S+1}, h_1, ..., h_S]
@@ -14,12 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wmr_pymoo.world.clearance import ClearanceModel
 from wmr_pymoo.model.nurbs import NurbsCurveFamily
 from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
-from wmr_pymoo.world.scene import Scene
 from wmr_pymoo.model.timelaw import locate, time_law
-from .validation import require_int
+from wmr_pymoo.validation import require_int
+from wmr_pymoo.world.clearance import ClearanceModel
+from wmr_pymoo.world.scene import Scene
 
 CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")
 

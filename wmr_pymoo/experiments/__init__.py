@@ -1,0 +1,1 @@
+"""Experiments made of many runs: the executor, the benchmark suite and the paper's reproduction."""
