@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from wmr_pymoo.problems.wmr import WMRProblem
-from wmr_pymoo.sampling import corridor_sample
+from wmr_pymoo.operators.sampling import corridor_sample
 
 
 def population(problem, n, seed=0):

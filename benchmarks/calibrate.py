@@ -8,7 +8,7 @@ from multiprocessing import Pool
 import numpy as np
 from pymoo.optimize import minimize
 from wmr_pymoo.problems.wmr import WMRProblem
-from wmr_pymoo.presets import nsga2_paper
+from wmr_pymoo.algorithms.presets import nsga2_paper
 
 PAPER = {"app1": 20.7, "app2": 121.2, "app3": 126.5, "app4": 36.4, "app5": 20.2}
 

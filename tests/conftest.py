@@ -1,4 +1,6 @@
-"""Shared fixtures: a 2-worker local Dask cluster for the modules that need one."""
+"""Shared fixtures: a 2-worker local Dask cluster, and a hand-made population with the paper's DE
+formulas for the operator and HMODE tests."""
+import numpy as np
 import pytest
 
 
@@ -10,3 +12,40 @@ def client():
 
     with open_client(workers=2) as c:
         yield c
+
+
+@pytest.fixture
+def hand_population():
+    """12 individuals, 4 variables in [0, 1]; bi-objective values with a known first
+    front {0, 3, 7} (points on f1 + f2 = 1, everything else strictly behind)."""
+    rng = np.random.default_rng(12345)
+    X = rng.random((12, 4))
+    F = np.column_stack([np.linspace(0, 1, 12), np.linspace(1, 0, 12) + 0.5])
+    F[0] = [0.0, 1.0]
+    F[3] = [0.4, 0.6]
+    F[7] = [0.9, 0.1]
+    CV = np.zeros(12)
+    return X, F, CV
+
+
+def _paper_mutant(variant, X, s, K, F):
+    """The paper's node formulas, written out independently of the implementation."""
+    i, r1, r2, r3, r4, r5, b1, b2 = s
+    if variant == "rand/1":
+        return X[r1] + F * (X[r2] - X[r3])
+    if variant == "rand/2":
+        return X[r1] + K * (X[r2] - X[r3]) + F * (X[r4] - X[r5])
+    if variant == "current-to-best/1":
+        return X[i] + K * (X[b1] - X[r1]) + F * (X[r2] - X[r3])
+    if variant == "rand-to-best/1":
+        return X[r1] + K * (X[b1] - X[i]) + F * (X[r2] - X[r3])
+    if variant == "tsde":
+        return X[r1] + K * (X[b1] - X[r2]) + F * (X[b2] - X[r3])
+    raise AssertionError(variant)
+
+
+@pytest.fixture
+def expected_mutant():
+    """``expected_mutant(variant, X, s, K, F)``: the paper's node formula of one mutant (Appendix,
+    step 4c) for the source indices ``s = (i, r1, ..., r5, best1, best2)``."""
+    return _paper_mutant

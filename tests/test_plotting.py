@@ -5,7 +5,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.patches import Circle
 
 from wmr_pymoo import WMRProblem, plotting
-from wmr_pymoo.sampling import corridor_sample
+from wmr_pymoo.operators.sampling import corridor_sample
 
 
 @pytest.fixture(scope="module")

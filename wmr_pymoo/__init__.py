@@ -4,11 +4,11 @@
 >>> from wmr_pymoo import WMRProblem, HMODE
 >>> res = minimize(WMRProblem("app1"), HMODE(), ("n_gen", 100), seed=1)   # doctest: +SKIP
 """
-from .algorithms import HMODE, hmode_paper
-from .presets import nsga2_paper
+from wmr_pymoo.algorithms.hmode import HMODE
+from wmr_pymoo.algorithms.presets import hmode_paper, nsga2_paper
 from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.model.robot import Limits, RobotParams
-from .sampling import CorridorSampling
+from wmr_pymoo.operators.sampling import CorridorSampling
 from wmr_pymoo.world.scenario import ScenarioError, list_scenarios, load_scenario
 from wmr_pymoo.world.scene import Scene
 

@@ -10,24 +10,11 @@ from pymoo.optimize import minimize
 
 from .export import write_csv, write_json
 from .metrics import afmf
-from .presets import PAPER_N_GEN, PAPER_POP_SIZE, nsga2_paper
+from wmr_pymoo.algorithms.presets import NSGA2_PAPER, PAPER_N_GEN, PAPER_POP_SIZE
+from wmr_pymoo.algorithms.registry import make_preset
 from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.problems.trajectory import TrajectorySamples
 from .validation import require_int
-
-ALGORITHMS = ("nsga2", "hmode")
-
-
-def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling="corridor"):
-    """The paper preset of an algorithm by name ("nsga2" or "hmode")."""
-    if name == "nsga2":
-        return nsga2_paper(pop_size=pop_size, sampling=sampling)
-    if name == "hmode":
-        from .algorithms import hmode_paper
-        from .presets import make_sampling
-        return hmode_paper(pop_size=pop_size, sampling=make_sampling(sampling))
-    raise ValueError(f"algorithm: expected one of {', '.join(ALGORITHMS)}, got {name!r}")
-
 
 @dataclass
 class PlanResult:
@@ -53,7 +40,7 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     ----------
     scenario : str, path or Scene
     algorithm : {"nsga2", "hmode"}
-        The paper preset of that algorithm.
+        The paper preset of that algorithm (``wmr_pymoo.algorithms.registry.PRESETS``).
     pop_size, n_gen, seed : int
     n_samples : int
         Samples per trajectory during optimization.
@@ -63,7 +50,7 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     require_int("pop_size", pop_size, 5)
     require_int("n_gen", n_gen, 1)
     problem = WMRProblem(scenario, n_samples=n_samples, clearance=clearance)
-    algo = make_algorithm(algorithm, pop_size, sampling)
+    algo = make_preset(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
     extra = {"callback": callback} if callback is not None else {}
     res = minimize(problem, algo, ("n_gen", n_gen), seed=seed, verbose=verbose, **extra)
@@ -107,8 +94,7 @@ def _settings(name, algo, pop_size, n_gen, n_samples, sampling) -> dict:
     s = {"pop_size": pop_size, "n_gen": n_gen, "n_samples": n_samples,
          "sampling": sampling if isinstance(sampling, str) else type(sampling).__name__}
     if name == "nsga2":
-        s.update({"crossover": "SBX", "crossover_prob": 0.7, "crossover_eta": 10,
-                  "mutation": "PM", "mutation_prob_var": 0.01, "mutation_eta": 100})
+        s.update(NSGA2_PAPER)
     else:
         for key in ("CR", "variants", "node_assignment", "F_range", "max_retries"):
             if hasattr(algo, key):

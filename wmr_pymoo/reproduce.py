@@ -38,8 +38,9 @@ from .export import atomic_write_text, write_json
 from .problems.wrapper import TimedProblem
 from .metrics import (afmf, algorithm_effort, hypervolume, igd_plus, non_dominated_mask,
                       optimizer_overhead, rni, ssm, union_bounds)
-from .planner import make_algorithm
-from .presets import make_sampling
+from .algorithms.presets import hmode_paper, nsga2_paper
+from .algorithms.registry import make_preset
+from .operators.sampling import make_sampling
 from .problems.wmr import WMRProblem
 from .reference import normalization
 from .validation import require_int
@@ -144,14 +145,9 @@ def build_algorithm(algorithm: str, pop_size: int, params: dict | None = None):
         ``{"cp": .., "mp": ..}`` (SBX probability, PM probability per variable) or ``{"CR": ..}``.
     """
     if not params:
-        return make_algorithm(algorithm, pop_size)
+        return make_preset(algorithm, pop_size)
     if algorithm == "nsga2":
-        from pymoo.algorithms.moo.nsga2 import NSGA2
-        from pymoo.operators.crossover.sbx import SBX
-        from pymoo.operators.mutation.pm import PM
-        return NSGA2(pop_size=pop_size, sampling=make_sampling("corridor"),
-                     crossover=SBX(prob=params["cp"], eta=10), mutation=PM(prob_var=params["mp"], eta=100))
-    from .algorithms import hmode_paper
+        return nsga2_paper(pop_size=pop_size, crossover_prob=params["cp"], mutation_prob_var=params["mp"])
     return hmode_paper(pop_size=pop_size, CR=params["CR"], sampling=make_sampling("corridor"))
 
 
@@ -617,7 +613,7 @@ def run_facts(s: Settings, command: str, walls: dict, git: str) -> list:
             f"the rest is analysis and figures) on {s.workers} worker process(es); machine: {platform.platform()}, "
             f"Python {platform.python_version()}, pymoo {_pymoo_version()}; code {git}.",
             f"* Budget: pop {s.pop_size}, {s.n_gen} generations, seeds 1–{s.seeds}, both paper presets "
-            "(`make_algorithm('nsga2' | 'hmode')`, corridor initial sampling); effort runs with "
+            "(`make_preset('nsga2' | 'hmode')`, corridor initial sampling); effort runs with "
             f"`(\"time\", {s.t_run})`.",
             "* Timings were taken with the worker processes running side by side (one per core), so OO and AE "
             "include that load; they are comparable between the two algorithms, which ran interleaved. "

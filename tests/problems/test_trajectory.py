@@ -48,7 +48,7 @@ def test_vectorized_equals_one_at_a_time(app1):
 def test_effort_quadrature_within_one_percent_of_dense():
     # smooth corridor paths (what the optimizer works on): Simpson at the default 100 samples
     # against a dense trapezoid on 20,001 samples of the same trajectory
-    from wmr_pymoo.sampling import corridor_sample
+    from wmr_pymoo.operators.sampling import corridor_sample
     p = WMRProblem("app1")
     sc = p.scene
     X = corridor_sample(8, sc.start, sc.goal, p.model.n_free, 0.2, p.xl, p.xu, sc.segments,
@@ -95,7 +95,7 @@ def test_clearance_constraint_holds_between_samples(app):
     # trajectories that satisfy the sampled clearance constraints (with the inflation of
     # clearance_margin, which assumes |p''| <= a_max) are collision-free on a grid 100x denser,
     # static (app1) and moving (app4) obstacles alike
-    from wmr_pymoo.sampling import corridor_sample
+    from wmr_pymoo.operators.sampling import corridor_sample
     p = WMRProblem(app, n_samples=40)
     sc = p.scene
     X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),

@@ -7,7 +7,7 @@ from pymoo.optimize import minimize
 
 from wmr_pymoo import HMODE, WMRProblem, nsga2_paper
 from wmr_pymoo.algorithms import hmode_paper
-from wmr_pymoo.presets import make_sampling
+from wmr_pymoo.operators.sampling import make_sampling
 
 APPS = ["app1", "app2", "app3", "app4", "app5"]
 

@@ -1,38 +1,14 @@
-"""Optimization algorithms that plug into pymoo.
+"""Optimization algorithms that plug into pymoo, the paper's presets and the one registry of names.
 
-``HMODE`` is the heterogeneous multi-objective differential evolution of the paper
-(Section 3.2 and Appendix); :func:`hmode_paper` returns it with the paper's settings.
+* ``hmode``    -- ``HMODE``, the heterogeneous multi-objective differential evolution of the paper
+  (Section 3.2 and Appendix), assembled from ``wmr_pymoo.operators``;
+* ``presets``  -- the paper's settings: ``nsga2_paper``, ``hmode_paper``, ``PAPER_N_GEN``;
+* ``registry`` -- every algorithm by name (``wmr-plan run``, ``plan()``, the benchmark suite and
+  the reproduction build theirs there).
 """
 
-from wmr_pymoo.algorithms.hmode import DEFAULT_VARIANTS, HMODE, VARIANTS
+from wmr_pymoo.algorithms.hmode import HMODE
+from wmr_pymoo.algorithms.presets import PAPER_N_GEN, PAPER_POP_SIZE, hmode_paper, nsga2_paper
+from wmr_pymoo.operators.mutation import DEFAULT_VARIANTS, VARIANTS
 
-#: Number of generations the paper runs HMODE for (Section 3.2.1: "the CC of 0.95,
-#: number of population (NP) of 100 and the maximum generations of 100").
-PAPER_N_GEN = 100
-
-
-def hmode_paper(**kwargs):
-    """HMODE with the paper's settings: ``HMODE(pop_size=100, CR=0.95)``.
-
-    The paper's budget is 100 generations (NP = 100, i.e. 10,000 trial evaluations
-    plus the initial 100); the termination is not part of the algorithm object, pass
-    it to ``minimize``::
-
-        minimize(problem, hmode_paper(), ("n_gen", PAPER_N_GEN), seed=1)
-
-    Parameters
-    ----------
-    **kwargs
-        Further :class:`HMODE` arguments (e.g. ``node_assignment``); ``pop_size`` and
-        ``CR`` may be overridden too.
-
-    Returns
-    -------
-    HMODE
-    """
-    params = dict(pop_size=100, CR=0.95)
-    params.update(kwargs)
-    return HMODE(**params)
-
-
-__all__ = ["HMODE", "VARIANTS", "DEFAULT_VARIANTS", "PAPER_N_GEN", "hmode_paper"]
+__all__ = ["HMODE", "VARIANTS", "DEFAULT_VARIANTS", "PAPER_N_GEN", "PAPER_POP_SIZE", "hmode_paper", "nsga2_paper"]

@@ -2,7 +2,7 @@
 
 Every algorithm is given population size ``POP_SIZE`` (100) and ``budget`` evaluations; all of them
 create ``POP_SIZE`` offspring per generation, so a budget of 10,000 is 100 generations each.  On the
-WMR applications every algorithm starts from the same corridor sampling (``sampling.py``: uniform
+WMR applications every algorithm starts from the same corridor sampling (``operators/sampling.py``: uniform
 sampling in the bounds almost never finds a feasible trajectory); on the standard problems every
 algorithm uses pymoo's uniform ``FloatRandomSampling``.
 """
@@ -11,6 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..algorithms.registry import ALGORITHMS, missing_requirement
+from ..algorithms.registry import make_algorithm as registry_make_algorithm
 
 POP_SIZE = 100
 DEFAULT_BUDGET = 10_000
@@ -51,55 +54,6 @@ PROBLEMS["c1dtlz1"] = ProblemSpec("c1dtlz1", "c1dtlz1", (("n_var", 6), ("n_obj",
 PF_POINTS = 500
 
 
-@dataclass(frozen=True)
-class AlgorithmSpec:
-    name: str
-    label: str
-    handles_constraints: bool = True
-    reason: str = ""  # why it cannot handle constraints
-    description: str = ""
-
-
-ALGORITHMS: dict[str, AlgorithmSpec] = {a.name: a for a in (
-    AlgorithmSpec("hmode", "HMODE", description="paper preset: HMODE(pop 100, CR=0.95), five DE variants"),
-    AlgorithmSpec("mode", "MODE", description="HMODE(pop 100, CR=0.95, variants=('rand/1',)): DE/rand/1/bin"),
-    AlgorithmSpec("nsga2_paper", "NSGA-II (paper)",
-                  description="paper preset: SBX p=0.7 eta=10, PM p_var=0.01 eta=100"),
-    AlgorithmSpec("nsga2", "NSGA-II", description="pymoo defaults (SBX eta=15, PM eta=20)"),
-    AlgorithmSpec("nsga3", "NSGA-III", description="100 Das-Dennis directions"),
-    AlgorithmSpec("unsga3", "U-NSGA-III", description="100 Das-Dennis directions, pop 100"),
-    AlgorithmSpec("smsemoa", "SMS-EMOA", description="pymoo defaults, 100 offspring per generation"),
-    AlgorithmSpec("agemoea", "AGE-MOEA"),
-    AlgorithmSpec("agemoea2", "AGE-MOEA2"),
-    AlgorithmSpec("spea2", "SPEA2"),
-    AlgorithmSpec("ctaea", "C-TAEA", description="100 Das-Dennis directions"),
-    AlgorithmSpec("rvea", "RVEA", handles_constraints=False,
-                  reason="pymoo's RVEA is an unconstrained algorithm: its angle-penalised selection and "
-                         "reference-vector adaptation ignore constraint violation (only the generic "
-                         "feasible-first split of pymoo's Survival applies)",
-                  description="100 Das-Dennis directions"),
-    AlgorithmSpec("moead", "MOEA/D", handles_constraints=False,
-                  reason="pymoo's MOEAD asserts 'This implementation of MOEAD does not support any constraints.'",
-                  description="100 Das-Dennis directions, 15 neighbours, PBI decomposition (pymoo default)"),
-    AlgorithmSpec("gde3", "GDE3", description="pymoo.experimental GDE3: DE/rand/1/bin F=0.1 CR=0.9, constrained domination"),
-)}
-
-DEFAULT_PROBLEMS = tuple(PROBLEMS)
-DEFAULT_ALGORITHMS = tuple(ALGORITHMS)
-
-
-#: algorithms that need an optional package: name -> (module, reason if it is missing)
-REQUIRES = {
-    "agemoea": ("numba", "pymoo's AGE-MOEA needs numba, which is not installed "
-                         "(pip install 'wmr_pymoo[benchmark]' or pip install numba)"),
-    "agemoea2": ("numba", "pymoo's AGE-MOEA2 needs numba, which is not installed "
-                          "(pip install 'wmr_pymoo[benchmark]' or pip install numba)"),
-}
-
-
-def _module_available(module: str) -> bool:
-    import importlib.util
-    return importlib.util.find_spec(module) is not None
 
 
 def applicable(algorithm: str, problem: str) -> tuple[bool, str]:
@@ -107,8 +61,9 @@ def applicable(algorithm: str, problem: str) -> tuple[bool, str]:
     a, p = ALGORITHMS[algorithm], PROBLEMS[problem]
     if p.constrained and not a.handles_constraints:
         return False, a.reason
-    if algorithm in REQUIRES and not _module_available(REQUIRES[algorithm][0]):
-        return False, REQUIRES[algorithm][1]
+    missing = missing_requirement(algorithm)
+    if missing:
+        return False, missing
     return True, ""
 
 
@@ -204,63 +159,10 @@ def true_front(name: str):
     return None if pf is None else np.asarray(pf, dtype=float)
 
 
-def _ref_dirs(n_obj: int, n: int = POP_SIZE):
-    from pymoo.util.ref_dirs import get_reference_directions
-    if n_obj != 2:
-        raise ValueError(f"the suite's reference directions are for 2 objectives, got n_obj={n_obj}")
-    return get_reference_directions("das-dennis", 2, n_partitions=n - 1)
-
-
 def make_algorithm(name: str, problem_name: str, pop_size: int = POP_SIZE):
-    """A fresh pymoo algorithm by suite name, with the sampling the suite uses for ``problem_name``."""
+    """A fresh algorithm of the registry with the sampling the suite uses for ``problem_name``: the
+    corridor sampling on the WMR applications, pymoo's uniform ``FloatRandomSampling`` elsewhere."""
     from pymoo.operators.sampling.rnd import FloatRandomSampling
 
-    from ..presets import make_sampling
-
-    spec = PROBLEMS[problem_name]
-    sampling = make_sampling("corridor") if spec.is_app else FloatRandomSampling()
-    n_obj = 2
-    if name == "hmode":
-        from ..algorithms.hmode import HMODE
-        return HMODE(pop_size=pop_size, CR=0.95, sampling=sampling)
-    if name == "mode":
-        from ..algorithms.hmode import HMODE
-        return HMODE(pop_size=pop_size, CR=0.95, variants=("rand/1",), sampling=sampling)
-    if name == "nsga2_paper":
-        from ..presets import nsga2_paper
-        return nsga2_paper(pop_size=pop_size, sampling=sampling)
-    if name == "nsga2":
-        from pymoo.algorithms.moo.nsga2 import NSGA2
-        return NSGA2(pop_size=pop_size, sampling=sampling)
-    if name == "nsga3":
-        from pymoo.algorithms.moo.nsga3 import NSGA3
-        return NSGA3(ref_dirs=_ref_dirs(n_obj, pop_size), pop_size=pop_size, sampling=sampling)
-    if name == "unsga3":
-        from pymoo.algorithms.moo.unsga3 import UNSGA3
-        return UNSGA3(ref_dirs=_ref_dirs(n_obj, pop_size), pop_size=pop_size, sampling=sampling)
-    if name == "smsemoa":
-        from pymoo.algorithms.moo.sms import SMSEMOA
-        return SMSEMOA(pop_size=pop_size, sampling=sampling)
-    if name == "agemoea":
-        from pymoo.algorithms.moo.age import AGEMOEA
-        return AGEMOEA(pop_size=pop_size, sampling=sampling)
-    if name == "agemoea2":
-        from pymoo.algorithms.moo.age2 import AGEMOEA2
-        return AGEMOEA2(pop_size=pop_size, sampling=sampling)
-    if name == "spea2":
-        from pymoo.algorithms.moo.spea2 import SPEA2
-        return SPEA2(pop_size=pop_size, sampling=sampling)
-    if name == "ctaea":
-        from pymoo.algorithms.moo.ctaea import CTAEA
-        return CTAEA(ref_dirs=_ref_dirs(n_obj, pop_size), sampling=sampling)
-    if name == "rvea":
-        from pymoo.algorithms.moo.rvea import RVEA
-        return RVEA(ref_dirs=_ref_dirs(n_obj, pop_size), sampling=sampling)
-    if name == "moead":
-        from pymoo.algorithms.moo.moead import MOEAD
-        return MOEAD(ref_dirs=_ref_dirs(n_obj, pop_size), n_neighbors=15, prob_neighbor_mating=0.7,
-                     sampling=sampling)
-    if name == "gde3":
-        from pymoo.experimental.algorithms.gde3 import GDE3
-        return GDE3(pop_size=pop_size, sampling=sampling)
-    raise ValueError(f"unknown algorithm {name!r}; valid names are {', '.join(ALGORITHMS)}")
+    sampling = "corridor" if PROBLEMS[problem_name].is_app else FloatRandomSampling()
+    return registry_make_algorithm(name, pop_size, sampling)

@@ -1,4 +1,4 @@
-"""Initial populations for ``WMRProblem``.
+"""Initial populations for ``WMRProblem``, and a pymoo Sampling from a name.
 
 The paper samples the decision vector uniformly in its bounds.  Most such paths loop and turn
 sharply, and with the paper's robot (I = 26 kg m^2, tau_max = 1 N m: angular acceleration at most
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from pymoo.core.sampling import Sampling
+from pymoo.operators.sampling.rnd import FloatRandomSampling
 
 
 def corridor_sample(n: int, start, goal, n_free: int, lateral: float, xl, xu, n_dur: int,
@@ -75,3 +76,14 @@ class CorridorSampling(Sampling):
         dist = float(np.linalg.norm(scene.goal - scene.start))
         return corridor_sample(n_samples, scene.start, scene.goal, problem.model.n_free,
                                self.lateral * dist, problem.xl, problem.xu, scene.segments, random_state)
+
+
+def make_sampling(sampling="corridor"):
+    """A pymoo Sampling from a name ("corridor" or "uniform") or a Sampling instance (returned as is)."""
+    if sampling == "corridor":
+        return CorridorSampling()
+    if sampling == "uniform":
+        return FloatRandomSampling()
+    if isinstance(sampling, str):
+        raise ValueError(f"sampling: expected 'corridor' or 'uniform', got {sampling!r}")
+    return sampling

@@ -1,0 +1,40 @@
+"""The registry of algorithm names: presets equal the paper's settings, GDE3 is seeded, names checked."""
+import numpy as np
+import pytest
+from pymoo.optimize import minimize
+from pymoo.problems import get_problem
+
+from wmr_pymoo.algorithms import HMODE
+from wmr_pymoo.algorithms.presets import NSGA2_PAPER
+from wmr_pymoo.algorithms.registry import ALGORITHMS, PRESETS, make_algorithm, make_preset
+from wmr_pymoo.operators.sampling import CorridorSampling
+
+
+def test_presets_are_the_paper_settings():
+    assert PRESETS == {"nsga2": "nsga2_paper", "hmode": "hmode"} and set(PRESETS.values()) <= set(ALGORITHMS)
+    nsga = make_preset("nsga2", 40)
+    assert nsga.pop_size == 40 and isinstance(nsga.initialization.sampling, CorridorSampling)
+    assert nsga.mating.crossover.prob.value == NSGA2_PAPER["crossover_prob"] == 0.7
+    assert nsga.mating.crossover.eta.value == NSGA2_PAPER["crossover_eta"] == 10
+    assert nsga.mating.mutation.prob_var.value == NSGA2_PAPER["mutation_prob_var"] == 0.01
+    assert nsga.mating.mutation.eta.value == NSGA2_PAPER["mutation_eta"] == 100
+    h = make_preset("hmode", 50, sampling="uniform")
+    assert isinstance(h, HMODE) and h.pop_size == 50 and h.CR == 0.95
+    assert make_algorithm("mode").variants == ("rand/1",)
+
+
+def test_unknown_names():
+    with pytest.raises(ValueError, match="expected one of nsga2, hmode, got 'gde3'"):
+        make_preset("gde3")
+    with pytest.raises(ValueError, match="unknown algorithm 'nope'"):
+        make_algorithm("nope")
+
+
+def test_gde3_is_pymoos_seeded_gde3():
+    from pymoo.algorithms.moo.gde3 import GDE3
+
+    assert isinstance(make_algorithm("gde3", sampling="uniform"), GDE3)
+    runs = [minimize(get_problem("zdt1"), make_algorithm("gde3", 20, "uniform"), ("n_eval", 200), seed=3)
+            for _ in range(2)]
+    assert runs[0].algorithm.evaluator.n_eval == 200
+    assert np.array_equal(runs[0].pop.get("X"), runs[1].pop.get("X"))  # a seed reproduces the run

@@ -1,0 +1,185 @@
+"""Every algorithm by name: the one registry behind ``wmr-plan run``, ``plan()``, the benchmark suite
+and the reproduction.
+
+``ALGORITHMS`` maps a name to an ``AlgorithmSpec``: a label, a factory ``(pop_size, sampling) ->``
+pymoo ``Algorithm``, whether the algorithm handles constraints (and why not), and an optional
+module it needs.  ``make_algorithm(name, pop_size, sampling)`` builds a fresh one.  The benchmark
+suite runs every name; ``wmr-plan run``, ``plan()`` and the reproduction run the paper's two
+presets, which they call ``"nsga2"`` and ``"hmode"`` (``PRESETS`` says which registry entries those
+are: the suite's ``"nsga2"`` is pymoo's NSGA-II with its own defaults, the paper's is
+``"nsga2_paper"``).  pymoo's algorithm modules are imported when an algorithm is built.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import importlib.util
+from typing import Callable
+
+from wmr_pymoo.algorithms.presets import (HMODE_PAPER_CR, NSGA2_PAPER, PAPER_POP_SIZE, hmode_paper,
+                                          nsga2_paper)
+from wmr_pymoo.operators.sampling import make_sampling
+
+__all__ = ["ALGORITHMS", "PRESETS", "AlgorithmSpec", "make_algorithm", "make_preset", "missing_requirement"]
+
+
+@dataclass(frozen=True)
+class AlgorithmSpec:
+    """One algorithm of the registry.
+
+    Attributes
+    ----------
+    name, label : str
+        Registry name (command lines, result files) and the label of reports and figures.
+    factory : callable
+        ``factory(pop_size, sampling)`` -> a fresh pymoo ``Algorithm``; ``sampling`` is a pymoo
+        ``Sampling`` instance.
+    handles_constraints : bool
+        False for algorithms that ignore constraint violation; ``reason`` says why.
+    description : str
+        Its settings, one line (the benchmark report's algorithm table).
+    requires : (module, reason) or None
+        An optional package the algorithm needs, and what to say when it is missing.
+    """
+
+    name: str
+    label: str
+    factory: Callable
+    handles_constraints: bool = True
+    reason: str = ""
+    description: str = ""
+    requires: tuple | None = None
+
+
+def _ref_dirs(pop_size: int):
+    """``pop_size`` Das-Dennis directions for two objectives (the suite's problems all have two)."""
+    from pymoo.util.ref_dirs import get_reference_directions
+    return get_reference_directions("das-dennis", 2, n_partitions=pop_size - 1)
+
+
+def _nsga2(pop_size, sampling):
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    return NSGA2(pop_size=pop_size, sampling=sampling)
+
+
+def _nsga3(pop_size, sampling):
+    from pymoo.algorithms.moo.nsga3 import NSGA3
+    return NSGA3(ref_dirs=_ref_dirs(pop_size), pop_size=pop_size, sampling=sampling)
+
+
+def _unsga3(pop_size, sampling):
+    from pymoo.algorithms.moo.unsga3 import UNSGA3
+    return UNSGA3(ref_dirs=_ref_dirs(pop_size), pop_size=pop_size, sampling=sampling)
+
+
+def _smsemoa(pop_size, sampling):
+    from pymoo.algorithms.moo.sms import SMSEMOA
+    return SMSEMOA(pop_size=pop_size, sampling=sampling)
+
+
+def _agemoea(pop_size, sampling):
+    from pymoo.algorithms.moo.age import AGEMOEA
+    return AGEMOEA(pop_size=pop_size, sampling=sampling)
+
+
+def _agemoea2(pop_size, sampling):
+    from pymoo.algorithms.moo.age2 import AGEMOEA2
+    return AGEMOEA2(pop_size=pop_size, sampling=sampling)
+
+
+def _spea2(pop_size, sampling):
+    from pymoo.algorithms.moo.spea2 import SPEA2
+    return SPEA2(pop_size=pop_size, sampling=sampling)
+
+
+def _ctaea(pop_size, sampling):
+    from pymoo.algorithms.moo.ctaea import CTAEA
+    return CTAEA(ref_dirs=_ref_dirs(pop_size), sampling=sampling)
+
+
+def _rvea(pop_size, sampling):
+    from pymoo.algorithms.moo.rvea import RVEA
+    return RVEA(ref_dirs=_ref_dirs(pop_size), sampling=sampling)
+
+
+def _moead(pop_size, sampling):
+    from pymoo.algorithms.moo.moead import MOEAD
+    return MOEAD(ref_dirs=_ref_dirs(pop_size), n_neighbors=15, prob_neighbor_mating=0.7, sampling=sampling)
+
+
+#: GDE3's setting as proposed by Kukkonen and Lampinen (and pymoo.experimental's GDE3 default).
+GDE3_F, GDE3_CR = 0.1, 0.9
+
+
+def _gde3(pop_size, sampling):
+    # pymoo.algorithms.moo.gde3, not pymoo.experimental's GDE3: that one draws from NumPy's global
+    # random state, so a seed did not reproduce its runs
+    from pymoo.algorithms.moo.gde3 import GDE3
+    return GDE3(pop_size=pop_size, variant="DE/rand/1/bin", CR=GDE3_CR, F=GDE3_F, sampling=sampling)
+
+
+_NUMBA = ("numba", "pymoo's {} needs numba, which is not installed "
+                   "(pip install 'wmr_pymoo[benchmark]' or pip install numba)")
+
+ALGORITHMS: dict[str, AlgorithmSpec] = {a.name: a for a in (
+    AlgorithmSpec("hmode", "HMODE", lambda n, s: hmode_paper(pop_size=n, sampling=s),
+                  description=f"paper preset: HMODE(pop 100, CR={HMODE_PAPER_CR}), five DE variants"),
+    AlgorithmSpec("mode", "MODE", lambda n, s: hmode_paper(pop_size=n, variants=("rand/1",), sampling=s),
+                  description=f"HMODE(pop 100, CR={HMODE_PAPER_CR}, variants=('rand/1',)): DE/rand/1/bin"),
+    AlgorithmSpec("nsga2_paper", "NSGA-II (paper)", lambda n, s: nsga2_paper(pop_size=n, sampling=s),
+                  description=(f"paper preset: SBX p={NSGA2_PAPER['crossover_prob']} "
+                               f"eta={NSGA2_PAPER['crossover_eta']}, PM p_var={NSGA2_PAPER['mutation_prob_var']} "
+                               f"eta={NSGA2_PAPER['mutation_eta']}")),
+    AlgorithmSpec("nsga2", "NSGA-II", _nsga2, description="pymoo defaults (SBX eta=15, PM eta=20)"),
+    AlgorithmSpec("nsga3", "NSGA-III", _nsga3, description="100 Das-Dennis directions"),
+    AlgorithmSpec("unsga3", "U-NSGA-III", _unsga3, description="100 Das-Dennis directions, pop 100"),
+    AlgorithmSpec("smsemoa", "SMS-EMOA", _smsemoa, description="pymoo defaults, 100 offspring per generation"),
+    AlgorithmSpec("agemoea", "AGE-MOEA", _agemoea, requires=(_NUMBA[0], _NUMBA[1].format("AGE-MOEA"))),
+    AlgorithmSpec("agemoea2", "AGE-MOEA2", _agemoea2, requires=(_NUMBA[0], _NUMBA[1].format("AGE-MOEA2"))),
+    AlgorithmSpec("spea2", "SPEA2", _spea2),
+    AlgorithmSpec("ctaea", "C-TAEA", _ctaea, description="100 Das-Dennis directions"),
+    AlgorithmSpec("rvea", "RVEA", _rvea, handles_constraints=False,
+                  reason="pymoo's RVEA is an unconstrained algorithm: its angle-penalised selection and "
+                         "reference-vector adaptation ignore constraint violation (only the generic "
+                         "feasible-first split of pymoo's Survival applies)",
+                  description="100 Das-Dennis directions"),
+    AlgorithmSpec("moead", "MOEA/D", _moead, handles_constraints=False,
+                  reason="pymoo's MOEAD asserts 'This implementation of MOEAD does not support any constraints.'",
+                  description="100 Das-Dennis directions, 15 neighbours, PBI decomposition (pymoo default)"),
+    AlgorithmSpec("gde3", "GDE3", _gde3,
+                  description=f"pymoo.algorithms.moo.gde3: DE/rand/1/bin F={GDE3_F} CR={GDE3_CR}, bounce-back "
+                              "repair, one-to-one replacement by constrained domination"),
+)}
+
+#: The paper's two presets under the names of ``wmr-plan run``, ``plan()`` and the reproduction.
+PRESETS = {"nsga2": "nsga2_paper", "hmode": "hmode"}
+
+
+def missing_requirement(name: str) -> str:
+    """Why algorithm ``name`` cannot be built here (an optional package is missing), or ``""``."""
+    req = ALGORITHMS[name].requires
+    if req and importlib.util.find_spec(req[0]) is None:
+        return req[1]
+    return ""
+
+
+def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling="corridor"):
+    """A fresh pymoo algorithm by registry name.
+
+    Parameters
+    ----------
+    name : str
+        A key of ``ALGORITHMS``.
+    pop_size : int
+    sampling : {"corridor", "uniform"} or pymoo Sampling
+        Initial population (``make_sampling``).
+    """
+    if name not in ALGORITHMS:
+        raise ValueError(f"unknown algorithm {name!r}; valid names are {', '.join(ALGORITHMS)}")
+    return ALGORITHMS[name].factory(pop_size, make_sampling(sampling))
+
+
+def make_preset(name: str, pop_size: int = PAPER_POP_SIZE, sampling="corridor"):
+    """The paper preset ``"nsga2"`` or ``"hmode"`` (``PRESETS``), as ``wmr-plan run`` builds it."""
+    if name not in PRESETS:
+        raise ValueError(f"algorithm: expected one of {', '.join(PRESETS)}, got {name!r}")
+    return make_algorithm(PRESETS[name], pop_size, sampling)

@@ -1,0 +1,9 @@
+"""pymoo operators by role: the initial population, and the DE pieces HMODE is made of.
+
+* ``sampling``  -- ``CorridorSampling`` (initial paths near the start-goal segment), ``make_sampling``;
+* ``selection`` -- which members a DE mutation combines: random indices, the best of the first front;
+* ``mutation``  -- the paper's five DE mutation variants, scaling factors, re-draws, bounce-back;
+* ``crossover`` -- binomial crossover.
+
+The DE kernels are plain NumPy functions that take an explicit ``random_state``.
+"""

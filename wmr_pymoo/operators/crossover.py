@@ -1,0 +1,35 @@
+"""DE crossover: the binomial (``bin``) crossover of the paper's Appendix, step 4e."""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["binomial_crossover"]
+
+
+def binomial_crossover(target, mutant, CR, random_state):
+    """Binomial (``bin``) crossover of the paper's Appendix step 4e.
+
+    For each dimension a uniform number ``u`` is drawn: "if random no. > CR, trial
+    value = target value, else trial value = noisy vector value"; in addition one
+    dimension ``j_rand`` per trial is always taken from the mutant, so that no trial
+    equals its target.  Draw order: ``u = random((m, n_var))`` then
+    ``j_rand = integers(0, n_var, m)``.
+
+    Parameters
+    ----------
+    target, mutant : ndarray, shape (m, n_var)
+    CR : float in [0, 1]
+    random_state : numpy.random.Generator
+
+    Returns
+    -------
+    trial : ndarray, shape (m, n_var)
+    mask : ndarray of bool, shape (m, n_var)
+        ``True`` where the gene comes from the mutant.
+    """
+    m, n = target.shape
+    u = random_state.random((m, n))
+    j_rand = random_state.integers(0, n, size=m)
+    mask = u <= CR
+    mask[np.arange(m), j_rand] = True
+    return np.where(mask, mutant, target), mask
