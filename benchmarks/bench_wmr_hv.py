@@ -6,7 +6,7 @@ For every application (app1 ... app5), algorithm ("hmode", "nsga2") and seed (1 
 
 ``res.F`` is the feasible non-dominated front (``None`` if nothing feasible: HV 0, no min-T).
 
-Hypervolume is ``wmr_pymoo.metrics.hypervolume(F, ideal, nadir)``: objectives normalised to
+Hypervolume is ``wmr_pymoo.indicators.hypervolume(F, ideal, nadir)``: objectives normalised to
 ``(F - ideal) / (nadir - ideal)``, reference point 1.1 in every coordinate.  The normalisation is
 fixed per application: the union of the feasible non-dominated points of ALL runs of that
 application in this benchmark (both algorithms, all seeds) is reduced to its non-dominated set,
@@ -89,7 +89,7 @@ def run_one(app: str, algo: str, seed: int, pop_size: int, n_gen: int) -> dict:
 def normalization_for(runs: list[dict]):
     """ideal/nadir from the non-dominated set of the union of all feasible fronts of one app."""
     from wmr_pymoo.benchmark.report import normalization_of  # the benchmark report's rule
-    from wmr_pymoo.metrics import non_dominated_mask
+    from wmr_pymoo.indicators import non_dominated_mask
 
     fronts = [np.asarray(r["front_F"], dtype=float) for r in runs if r["feasible"]]
     if not fronts:
@@ -171,7 +171,7 @@ def main(argv=None):
     from scipy import stats as _stats  # noqa: F401  (fail early if scipy is missing)
 
     from wmr_pymoo.export import atomic_write_text, write_json
-    from wmr_pymoo.metrics import hypervolume
+    from wmr_pymoo.indicators import hypervolume
 
     # interleave the algorithms so that machine load affects both alike
     grid = [(app, algo, s) for app in apps for s in seeds for algo in ALGOS]
@@ -294,7 +294,7 @@ def render_markdown(meta, per_app, apps, seeds, p_min):
              f"`minimize(WMRProblem(app), make_algorithm(algo), (\"n_gen\", {meta['n_gen']}), seed=s)`. "
              "The front of a run is `res.F`, its feasible non-dominated set (None if nothing feasible: HV 0).")
     L.append("")
-    L.append("**Hypervolume** (`wmr_pymoo.metrics.hypervolume`, objectives F = [T (s), effort]): "
+    L.append("**Hypervolume** (`wmr_pymoo.indicators.hypervolume`, objectives F = [T (s), effort]): "
              "F is normalised to (F − ideal)/(nadir − ideal) and the reference point is 1.1 in both "
              "coordinates (max HV 1.21). The normalisation is fixed per application: ideal and nadir are "
              "the column min and max of the non-dominated set of the union of the feasible non-dominated "

@@ -7,7 +7,7 @@ import pytest
 
 from wmr_pymoo import reproduce as rp
 from wmr_pymoo.cli import main
-from wmr_pymoo.reference import REFERENCE, normalization
+from wmr_pymoo.indicators.reference import REFERENCE, normalization
 
 SETTINGS = rp.Settings(apps=("app1",), seeds=2, pop_size=50, n_gen=50, t_run=0.5, workers=2)
 

@@ -9,7 +9,7 @@ import numpy as np
 from pymoo.optimize import minimize
 
 from .export import write_csv, write_json
-from .metrics import afmf
+from wmr_pymoo.indicators import afmf
 from wmr_pymoo.algorithms.presets import NSGA2_PAPER, PAPER_N_GEN, PAPER_POP_SIZE
 from wmr_pymoo.algorithms.registry import make_preset
 from wmr_pymoo.problems.wmr import WMRProblem

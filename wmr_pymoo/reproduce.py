@@ -36,13 +36,13 @@ from pymoo.optimize import minimize
 
 from .export import atomic_write_text, write_json
 from .problems.wrapper import TimedProblem
-from .metrics import (afmf, algorithm_effort, hypervolume, igd_plus, non_dominated_mask,
+from .indicators import (afmf, algorithm_effort, hypervolume, igd_plus, non_dominated_mask,
                       optimizer_overhead, rni, ssm, union_bounds)
 from .algorithms.presets import hmode_paper, nsga2_paper
 from .algorithms.registry import make_preset
 from .operators.sampling import make_sampling
 from .problems.wmr import WMRProblem
-from .reference import normalization
+from .indicators.reference import normalization
 from .validation import require_int
 
 APPS = ("app1", "app2", "app3", "app4", "app5")
@@ -692,7 +692,7 @@ def make_figures(a: dict, mains: list, out_dir: Path) -> dict:
 
 def validate(s: Settings) -> None:
     """Raise ValueError for settings that cannot be run."""
-    from .reference import REFERENCE
+    from .indicators.reference import REFERENCE
     bad = [a for a in s.apps if a not in REFERENCE]
     if not s.apps or bad:
         raise ValueError(f"apps: expected a non-empty subset of {', '.join(REFERENCE)}, got {', '.join(s.apps)}")
@@ -713,7 +713,7 @@ def default_command(s: Settings, out_dir, report_path) -> str:
 
 
 def _method_section(s: Settings, analyses: list) -> list:
-    from .reference import SOURCE
+    from .indicators.reference import SOURCE
     lines = ["## How the numbers are obtained", "",
              "* Each cell is **our median over the seeds, with (min–max)**, next to the paper's value.",
              "* **Front** of a run: the feasible members of pymoo's `res.opt`. **F_min, F_max** (Tables IV–VIII): "

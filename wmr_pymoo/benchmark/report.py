@@ -25,7 +25,7 @@ import platform
 import numpy as np
 
 from ..export import atomic_write_text, write_csv, write_json
-from ..metrics import Normalization, hypervolume, igd_plus, non_dominated_mask, ssm
+from ..indicators import Normalization, hypervolume, igd_plus, non_dominated_mask, ssm
 from . import stats
 from .runner import load_result
 from .suite import ALGORITHMS, PROBLEMS, true_front

@@ -33,7 +33,7 @@ RESULT_VERSION = 1
 
 def _nd_feasible(F, CV):
     """Feasible non-dominated rows of F (duplicates removed), sorted by f1."""
-    from ..metrics import non_dominated_mask
+    from ..indicators import non_dominated_mask
 
     if F is None or len(F) == 0:
         return np.empty((0, 2))
@@ -68,7 +68,7 @@ def run_one(spec) -> dict:
     """Run one (problem, algorithm, seed, budget) and return its result record."""
     from pymoo.optimize import minimize
 
-    from ..metrics import rni
+    from ..indicators import rni
     from ..problems.wrapper import TimedProblem
     from .suite import make_algorithm, make_problem, termination
 

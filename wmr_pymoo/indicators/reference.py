@@ -1,6 +1,6 @@
 """Fixed per-application objective normalisation for hypervolume and IGD+.
 
-HV and IGD+ (``wmr_pymoo.metrics.hypervolume``, ``igd_plus``) map the objectives by
+HV and IGD+ (``wmr_pymoo.indicators.hypervolume``, ``igd_plus``) map the objectives by
 ``(F - ideal) / (nadir - ideal)``.  To make the numbers comparable across runs, algorithms and
 future reproductions, ``ideal`` and ``nadir`` are fixed here once, not re-derived from each run.
 
@@ -20,7 +20,7 @@ is below 1.1 x the nadir's offset from the ideal in both objectives.
 """
 from __future__ import annotations
 
-from .metrics import Normalization
+from wmr_pymoo.indicators.normalization import Normalization
 
 REFERENCE = {
     "app1": {"ideal": (30.0, 0.0), "nadir": (46.0, 9.4)},
