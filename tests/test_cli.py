@@ -92,7 +92,7 @@ def test_bad_option_exit_code():
 def test_animate_a_finished_run(run_dir, tmp_path):
     from PIL import Image
 
-    from wmr_pymoo.plotting import animation_frames
+    from wmr_pymoo.viz.animation import animation_frames
     from wmr_pymoo.problems.trajectory import TrajectorySamples
     out = run_dir[1]
     gif = tmp_path / "a.gif"

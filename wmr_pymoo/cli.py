@@ -118,7 +118,7 @@ def _animate_dir(out_dir: Path, output: Path, fps: float = 10.0, max_frames: int
 
     import numpy as np
 
-    from .plotting import animate
+    from .viz.animation import animate
     from .world.scenario import scene_from_json
     from .problems.trajectory import TrajectorySamples
 
@@ -159,7 +159,7 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
-    from .plotting import scene_figure
+    from .viz.files import scene_figure
     from .world.scenario import load_scenario
     scene = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path(f"{scene.name}.png")

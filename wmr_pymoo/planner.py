@@ -113,7 +113,7 @@ def verify(problem: WMRProblem, x, factor: int = 20) -> dict:
 
 def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000) -> dict:
     """Write scene.json, front.csv, best.csv, summary.json and the three figures into ``out_dir``."""
-    from . import plotting  # matplotlib only when figures are wanted
+    from wmr_pymoo.viz import files as figures  # matplotlib only when figures are wanted
 
     require_int("export_samples", export_samples, 2)
     out = Path(out_dir)
@@ -133,12 +133,12 @@ def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000) -> di
     }
     label = result.summary["algorithm"].upper()
     status = "" if result.feasible else " (INFEASIBLE: least-violating solution)"
-    files["path_png"] = plotting.path_figure(scene, samples, out / "path.png",
+    files["path_png"] = figures.path_figure(scene, samples, out / "path.png",
                                              title=f"{scene.name}, {label}: T = {traj.T:.2f} s, "
                                                    f"effort = {result.best_F[1]:.3g}{status}")
     fronts = {label: result.front_F} if len(result.front_F) else {label: result.best_F[None]}
-    files["front_png"] = plotting.front_figure(fronts, out / "front.png", best={label: result.best_F},
+    files["front_png"] = figures.front_figure(fronts, out / "front.png", best={label: result.best_F},
                                                title=f"{scene.name}: feasible non-dominated solutions")
-    files["profiles_png"] = plotting.profiles_figure(samples, scene.limits, scene.robot, out / "profiles.png",
+    files["profiles_png"] = figures.profiles_figure(samples, scene.limits, scene.robot, out / "profiles.png",
                                                      title=f"{scene.name}, {label}: compromise solution")
     return files

@@ -667,7 +667,7 @@ def _figure_inputs(a: dict, mains: list, problem) -> tuple:
 
 def make_figures(a: dict, mains: list, out_dir: Path) -> dict:
     """Figure 7-11 (scene with both compromise paths) and 12-16 (fronts) of one application."""
-    from . import plotting
+    from .viz import files as plotting
 
     app = a["app"]
     problem = WMRProblem(app)

@@ -209,7 +209,7 @@ def analyse(out, runs, skipped, runs_dir=None) -> dict:
 
 
 def make_figures(analysis, out) -> dict:
-    from ..plotting import benchmark_attainment_figure, benchmark_boxplot_figure, benchmark_convergence_figure
+    from ..viz.benchmark import benchmark_attainment_figure, benchmark_boxplot_figure, benchmark_convergence_figure
 
     out = Path(out)
     figdir = out / "figures"

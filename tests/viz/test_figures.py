@@ -2,9 +2,10 @@
 import numpy as np
 import pytest
 from matplotlib.collections import LineCollection
+import matplotlib.pyplot as plt
 from matplotlib.patches import Circle
 
-from wmr_pymoo import WMRProblem, plotting
+from wmr_pymoo import WMRProblem, viz
 from wmr_pymoo.operators.sampling import corridor_sample
 
 
@@ -19,7 +20,7 @@ def app4():
 
 def test_path_figure_plots_the_trajectory(app4):
     p, _, _, s = app4
-    fig = plotting.plot_path(p.scene, s, n_times=5)
+    fig = viz.plot_path(p.scene, s, n_times=5)
     ax = fig.axes[0]
     lc = [c for c in ax.collections if isinstance(c, LineCollection) and c.get_gid() == "path"][0]
     segs = np.array(lc.get_segments())
@@ -40,7 +41,7 @@ def test_path_figure_plots_the_trajectory(app4):
 
 def test_front_figure_data(app4):
     _, _, F, _ = app4
-    fig = plotting.plot_fronts({"A": F}, best={"A": F[2]})
+    fig = viz.plot_fronts({"A": F}, best={"A": F[2]})
     line = fig.axes[0].lines[0]
     order = np.argsort(F[:, 0])
     np.testing.assert_allclose(line.get_xdata(), F[order, 0])
@@ -51,7 +52,7 @@ def test_front_figure_data(app4):
 
 def test_profiles_plot_each_quantity_and_its_limit(app4):
     p, _, _, s = app4
-    fig = plotting.plot_profiles(s, p.scene.limits, p.scene.robot)
+    fig = viz.plot_profiles(s, p.scene.limits, p.scene.robot)
     axes = fig.axes
     assert len(axes) == 6
     for ax, y in zip(axes, [s.v, s.omega, s.acc, s.jerk, s.tau_r, s.tau_l]):
@@ -62,9 +63,30 @@ def test_profiles_plot_each_quantity_and_its_limit(app4):
     assert len(axes[1].lines) == 1  # omega has no limit line
 
 
+def test_profiles_into_given_axes(app4):
+    p, _, _, s = app4
+    fig, axes = plt.subplots(2, 3)
+    assert viz.plot_profiles(s, p.scene.limits, p.scene.robot, ax=axes) is fig
+    for ax, y in zip(axes.flat, [s.v, s.omega, s.acc, s.jerk, s.tau_r, s.tau_l]):  # row order
+        np.testing.assert_allclose(ax.lines[0].get_ydata(), y)
+    with pytest.raises(ValueError, match="six Axes"):
+        viz.plot_profiles(s, p.scene.limits, p.scene.robot, ax=axes[0])
+
+
+def test_compromise_paths_and_fronts_comparison_into_given_axes(app4):
+    p, X, F, s = app4
+    fig, (a, b) = plt.subplots(1, 2)
+    assert viz.plot_compromise_paths(p.scene, {"A": s}, times=[0.0, s.t[-1]], ax=a) is fig
+    line = next(l for l in a.lines if l.get_label().startswith("A: T = "))
+    np.testing.assert_allclose(line.get_xdata(), s.x)
+    assert viz.plot_fronts_comparison({"A": [F, F[:3]]}, highlight={"A": 0}, ax=b) is fig
+    bold = next(l for l in b.lines if "highlighted" in l.get_label())
+    np.testing.assert_allclose(bold.get_xdata(), np.sort(F[:, 0]))
+
+
 def test_front_to_paths_draws_the_chosen_solutions(app4):
     p, X, F, _ = app4
-    fig = plotting.plot_front_to_paths(p, X, F, n=3, n_samples=100)
+    fig = viz.plot_front_to_paths(p, X, F, n=3, n_samples=100)
     assert len(fig.axes) == 4
     order = np.argsort(F[:, 0])
     picks = order[np.unique(np.round(np.linspace(0, 5, 3)).astype(int))]
@@ -76,22 +98,22 @@ def test_front_to_paths_draws_the_chosen_solutions(app4):
 def test_convergence_median_line():
     a = (np.array([10, 20, 30]), np.array([0.1, 0.3, 0.4]))
     b = (np.array([10, 20, 30]), np.array([0.3, 0.5, 0.6]))
-    fig = plotting.plot_convergence({"X": [a, b]})
+    fig = viz.plot_convergence({"X": [a, b]})
     med = fig.axes[0].lines[-1]
     np.testing.assert_allclose(med.get_ydata(), [0.2, 0.4, 0.5])
 
 
 def test_animation_frames_and_gif(app4, tmp_path):
     p, _, _, s = app4
-    frames = plotting.animation_frames(s, fps=2.0, max_frames=300)
+    frames = viz.animation_frames(s, fps=2.0, max_frames=300)
     assert frames[0] == 0 and frames[-1] == s.t[-1]
     assert np.allclose(np.diff(frames), np.diff(frames)[0]) and np.diff(frames)[0] <= 0.5
-    assert len(plotting.animation_frames(s, fps=1000.0, max_frames=40)) == 40
-    gif = plotting.animate(p.scene, s, tmp_path / "a.gif", fps=0.5, max_frames=12)
+    assert len(viz.animation_frames(s, fps=1000.0, max_frames=40)) == 40
+    gif = viz.animate(p.scene, s, tmp_path / "a.gif", fps=0.5, max_frames=12)
     from PIL import Image
-    assert Image.open(gif).n_frames == len(plotting.animation_frames(s, 0.5, 12))
+    assert Image.open(gif).n_frames == len(viz.animation_frames(s, 0.5, 12))
     with pytest.raises(ValueError, match="gif"):
-        plotting.animate(p.scene, s, tmp_path / "a.avi")
+        viz.animate(p.scene, s, tmp_path / "a.avi")
 
 
 def test_large_field_is_one_collection_without_labels():
@@ -100,15 +122,15 @@ def test_large_field_is_one_collection_without_labels():
     from wmr_pymoo.world.geometry import CircleObstacle
     from wmr_pymoo.world.scenario import load_scenario
     base = load_scenario("app3")
-    n = plotting.MAX_DRAWN_ONE_BY_ONE + 8
+    n = viz.MAX_DRAWN_ONE_BY_ONE + 8
     obs = tuple(CircleObstacle(f"d{k}", np.array([1.0 + 0.8 * k, 2.0]), 0.2) for k in range(n))
     sc = dataclasses.replace(base, obstacles=obs)
-    fig, ax = plotting.plt.subplots()
-    plotting.draw_scene(ax, sc)
+    fig, ax = plt.subplots()
+    viz.draw_scene(ax, sc)
     coll = [c for c in ax.collections if isinstance(c, PatchCollection)]
     assert len(coll) == 1 and len(coll[0].get_paths()) == n
     assert not ax.texts  # no name labels
     few = dataclasses.replace(base, obstacles=obs[:3])
-    fig, ax = plotting.plt.subplots()
-    plotting.draw_scene(ax, few)
+    fig, ax = plt.subplots()
+    viz.draw_scene(ax, few)
     assert [t.get_text() for t in ax.texts] == ["d0", "d1", "d2"]
