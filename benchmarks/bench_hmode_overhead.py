@@ -29,27 +29,11 @@ from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
 from wmr_pymoo.algorithms import HMODE
-
-
-def timed_problem(name, **kwargs):
-    """``get_problem(name)`` whose ``_evaluate`` accumulates its wall time in ``.eval_time``."""
-    problem = get_problem(name, **kwargs)
-    inner = problem._evaluate
-    problem.eval_time = 0.0
-
-    def _evaluate(*args, **kw):
-        t0 = time.perf_counter()
-        try:
-            return inner(*args, **kw)
-        finally:
-            problem.eval_time += time.perf_counter() - t0
-
-    problem._evaluate = _evaluate
-    return problem
+from wmr_pymoo.problems.wrapper import TimedProblem
 
 
 def measure(make_algorithm, problem_name, n_gen, seed, problem_kwargs):
-    problem = timed_problem(problem_name, **problem_kwargs)
+    problem = TimedProblem(get_problem(problem_name, **problem_kwargs))  # times the wrapped _evaluate
     t0 = time.perf_counter()
     minimize(problem, make_algorithm(), ("n_gen", n_gen), seed=seed)
     total = time.perf_counter() - t0

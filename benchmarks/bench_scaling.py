@@ -9,10 +9,10 @@ Parts (population 100 throughout):
 
 * ``eval``: evaluations per second of ``WMRProblem`` on app1 ... app5 (one vectorized evaluation of
   the population, fcl clearance included), pinned to one core (``os.sched_setaffinity``), median of
-  ``--repeats``; the issue's bar is 10,000/s on app3.
+  ``--repeats``; the target is 10,000/s on app3.
 * ``obstacles``: app3's robot, limits and start/goal with 10, 100 and 1,000 generated obstacles
   (seeded: a jittered grid of 0.3-0.6 m squares and discs over the workspace, none within 1 m of
-  start or goal); evaluations per second and the cost per evaluation relative to 10 obstacles (bar:
+  start or goal); evaluations per second and the cost per evaluation relative to 10 obstacles (target:
   1,000 obstacles at most 3x), for both clearance layouts (``worst``: one constraint, what
   ``clearance="auto"`` gives above 32 obstacles; ``per_obstacle``: one per obstacle), the six
   scenes timed in turn; one core.
@@ -28,19 +28,14 @@ The machine is shared: compare figures from one run only.  Writes ``benchmarks/r
 """
 from __future__ import annotations
 
+import argparse
 import os
+from pathlib import Path
+import statistics
+import tempfile
+import time
 
-for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_v, "1")
-
-import argparse  # noqa: E402
-from pathlib import Path  # noqa: E402
-import statistics  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-
-
-from bench_eval import measure, population  # noqa: E402  (same population and timing as bench_eval.py)
+from bench_eval import measure, population  # same population and timing as bench_eval.py
 
 
 def generated_scene(n_obstacles: int, seed: int = 0):
@@ -103,7 +98,7 @@ def best_time(fn, repeats: int = 3) -> float:
 
 
 def part_dask(pop, repeats=3):
-    from wmr_pymoo.benchmark import run_benchmark
+    from wmr_pymoo.experiments.benchmark.command import run_benchmark
     from wmr_pymoo.experiments.executor import open_client
     from wmr_pymoo.problems.distributed import DaskProblem
     from wmr_pymoo.problems.wmr import WMRProblem
@@ -151,8 +146,10 @@ def part_dask(pop, repeats=3):
 def main(argv=None):
     import sys
 
+    from wmr_pymoo.experiments.executor import limit_threads
     from wmr_pymoo.export import write_json
 
+    limit_threads()  # one BLAS/OpenMP thread in each Dask worker this script starts
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--parts", default="eval,obstacles,dask")
     ap.add_argument("--repeats", type=int, default=9)
@@ -188,7 +185,7 @@ def main(argv=None):
 def refresh_report(report: Path, scaling: dict) -> None:
     """Replace the "## Speed and scale" section of a benchmark report with one made from ``scaling``
     (the rest of the report comes from the benchmark runs and is left as it is)."""
-    from wmr_pymoo.benchmark.report import scaling_section
+    from wmr_pymoo.experiments.benchmark.report import scaling_section
     from wmr_pymoo.export import atomic_write_text
 
     text = report.read_text()

@@ -2,28 +2,29 @@
 
 For every application (app1 ... app5), algorithm ("hmode", "nsga2") and seed (1 ... N)::
 
-    res = minimize(WMRProblem(app), make_algorithm(algo), ("n_gen", 100), seed=s)
+    res = minimize(WMRProblem(app), make_preset(algo), ("n_gen", 100), seed=s)
 
 ``res.F`` is the feasible non-dominated front (``None`` if nothing feasible: HV 0, no min-T).
 
 Hypervolume is ``wmr_pymoo.indicators.hypervolume(F, ideal, nadir)``: objectives normalised to
 ``(F - ideal) / (nadir - ideal)``, reference point 1.1 in every coordinate.  The normalisation is
-fixed per application: the union of the feasible non-dominated points of ALL runs of that
-application in this benchmark (both algorithms, all seeds) is reduced to its non-dominated set,
-``ideal`` = its column minimum and ``nadir`` = its column maximum.  So the best joint front spans
-[0, 1] in both objectives and the HV values of one application are comparable across algorithms
-and seeds (not across applications).
+fixed per application by the benchmark suite's rule (``wmr_pymoo.experiments.fronts``): the
+non-dominated union of the feasible fronts of ALL runs of that application in this benchmark (both
+algorithms, all seeds), ``ideal`` = its column minimum and ``nadir`` = its column maximum
+(``normalization_of``).  So the best joint front spans [0, 1] in both objectives and the HV values
+of one application are comparable across algorithms and seeds (not across applications).
 
-The grid runs in ``--workers`` processes (default 2); each run's wall time is measured inside its
-worker (``time.perf_counter`` around ``minimize``), so it includes any slowdown from a loaded machine.
-BLAS/OpenMP thread pools are limited to one thread per worker unless already set in the environment.
+The grid runs on the package's executor (``wmr_pymoo.experiments.executor.run_tasks``: a local Dask
+cluster of ``--workers`` processes, default 2, each with one BLAS/OpenMP thread unless set
+otherwise in the environment); each run's wall time is measured inside its worker
+(``time.perf_counter`` around ``minimize``), so it includes any slowdown from a loaded machine.
 
 Per application and algorithm the report gives: median HV (min-max over seeds), median min-T over
 the seeds with a feasible result, median number of feasible non-dominated solutions (``len(res.F)``,
 0 when infeasible), the number of seeds with any feasible solution, and the median and total wall
-time; plus a two-sided Mann-Whitney U (Wilcoxon rank-sum) p-value of the HV values of the two
-algorithms (``scipy.stats.mannwhitneyu``).  With 5 vs 5 seeds the smallest attainable two-sided p is
-2 / C(10, 5) = 0.0079.
+time; plus the two-sided Wilcoxon rank-sum p-value of the HV values of the two algorithms, the
+benchmark suite's test (``wmr_pymoo.experiments.statistics.ranksum``: ``scipy.stats.ranksums``,
+normal approximation).  With 5 vs 5 seeds the smallest attainable two-sided p is 0.0090.
 
 Usage::
 
@@ -36,39 +37,33 @@ every package file, written atomically) unless ``--out-dir`` says otherwise.
 """
 from __future__ import annotations
 
+import argparse
+import datetime as _dt
 import os
+from pathlib import Path
+import platform
+import shlex
+import statistics
+import sys
+import time
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import argparse  # noqa: E402
-import concurrent.futures as cf  # noqa: E402
-import datetime as _dt  # noqa: E402
-import math  # noqa: E402
-import platform  # noqa: E402
-import shlex  # noqa: E402
-import statistics  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
+import numpy as np
 
 APPS = ("app1", "app2", "app3", "app4", "app5")
 ALGOS = ("hmode", "nsga2")
 LABEL = {"hmode": "HMODE", "nsga2": "NSGA-II"}
-REF_FACTOR = 1.1
 
 
-def run_one(app: str, algo: str, seed: int, pop_size: int, n_gen: int) -> dict:
-    """One run in a worker process; returns plain Python data (picklable)."""
+def run_one(job: tuple, pop_size: int, n_gen: int) -> dict:
+    """One run ``job = (app, algo, seed)`` in a worker process; returns plain Python data (picklable)."""
     from pymoo.optimize import minimize
 
-    from wmr_pymoo.planner import make_algorithm
+    from wmr_pymoo.algorithms.registry import make_preset
     from wmr_pymoo.problems.wmr import WMRProblem
 
+    app, algo, seed = job
     problem = WMRProblem(app)
-    algorithm = make_algorithm(algo, pop_size=pop_size)
+    algorithm = make_preset(algo, pop_size=pop_size)
     t0 = time.perf_counter()
     res = minimize(problem, algorithm, ("n_gen", n_gen), seed=seed)
     wall = time.perf_counter() - t0
@@ -87,15 +82,14 @@ def run_one(app: str, algo: str, seed: int, pop_size: int, n_gen: int) -> dict:
 
 
 def normalization_for(runs: list[dict]):
-    """ideal/nadir from the non-dominated set of the union of all feasible fronts of one app."""
-    from wmr_pymoo.benchmark.report import normalization_of  # the benchmark report's rule
-    from wmr_pymoo.indicators import non_dominated_mask
+    """ideal/nadir of the non-dominated union of all feasible fronts of one app (the suite's rule)."""
+    from wmr_pymoo.experiments.fronts import nondominated_union, normalization_of
 
     fronts = [np.asarray(r["front_F"], dtype=float) for r in runs if r["feasible"]]
     if not fronts:
         return None
     U = np.vstack(fronts)
-    ND = U[non_dominated_mask(U)]
+    ND = nondominated_union(fronts)
     norm = normalization_of(ND)  # a flat objective (a single joint point) gets nadir = ideal + 1
     ideal, nadir = norm.ideal, norm.nadir
     degenerate = ND.max(axis=0) <= ND.min(axis=0)
@@ -139,17 +133,17 @@ def source_hashes() -> dict:
             for f in sorted(root.rglob("*")) if f.is_file() and f.suffix in (".py", ".toml")}
 
 
-def mann_whitney(a, b):
-    from scipy.stats import mannwhitneyu
+def rank_sum(a, b):
+    """The benchmark suite's two-sided Wilcoxon rank-sum test of HMODE's against NSGA-II's HV values:
+    (statistic z, p, how p was obtained)."""
+    from wmr_pymoo.experiments.statistics import ranksum
 
     if len(a) == 0 or len(b) == 0:
         return None, None, "no data"
+    z, p = ranksum(a, b)
     if len(set(a) | set(b)) == 1:
-        return None, 1.0, "all HV values identical: p = 1 by convention"
-    r = mannwhitneyu(a, b, alternative="two-sided")
-    ties = len(set(a) | set(b)) < len(a) + len(b)
-    method = "asymptotic (ties)" if ties else "exact"
-    return float(r.statistic), float(r.pvalue), method
+        return z, p, "all HV values identical: p = 1 by convention"
+    return z, p, "normal approximation"
 
 
 def main(argv=None):
@@ -168,10 +162,13 @@ def main(argv=None):
     command = "python benchmarks/bench_wmr_hv.py" + "".join(" " + shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
     started = _dt.datetime.now().astimezone()
 
-    from scipy import stats as _stats  # noqa: F401  (fail early if scipy is missing)
-
+    from wmr_pymoo.experiments.executor import limit_threads, run_tasks
+    from wmr_pymoo.experiments.fronts import REF_FACTOR
+    from wmr_pymoo.experiments.statistics import min_holm_p
     from wmr_pymoo.export import atomic_write_text, write_json
     from wmr_pymoo.indicators import hypervolume
+
+    limit_threads()  # one BLAS/OpenMP thread per worker process
 
     # interleave the algorithms so that machine load affects both alike
     grid = [(app, algo, s) for app in apps for s in seeds for algo in ALGOS]
@@ -180,20 +177,19 @@ def main(argv=None):
     hashes_start, git_start = source_hashes(), git_state()
     runs = []
     t_all = time.perf_counter()
-    with cf.ProcessPoolExecutor(max_workers=args.workers) as ex:
-        futs = {ex.submit(run_one, app, algo, s, args.pop_size, args.n_gen): (app, algo, s)
-                for app, algo, s in grid}
-        for k, fut in enumerate(cf.as_completed(futs), 1):
-            r = fut.result()
-            runs.append(r)
-            print(f"[{k:>3}/{len(grid)}] {r['app']} {LABEL[r['algorithm']]:<7} seed {r['seed']}: "
-                  f"{'feasible' if r['feasible'] else 'INFEASIBLE'}, front {r['n_front']}, "
-                  f"min T {fmt(r['min_T'], '.3f')} s, {r['wall_s']:.1f} s "
-                  f"(elapsed {time.perf_counter() - t_all:.0f} s)", flush=True)
+    tasks = run_tasks(run_one, grid, workers=args.workers, pop_size=args.pop_size, n_gen=args.n_gen)
+    for k, (job, r, err) in enumerate(tasks, 1):
+        if err is not None:
+            raise RuntimeError(f"run {job} failed") from err
+        runs.append(r)
+        print(f"[{k:>3}/{len(grid)}] {r['app']} {LABEL[r['algorithm']]:<7} seed {r['seed']}: "
+              f"{'feasible' if r['feasible'] else 'INFEASIBLE'}, front {r['n_front']}, "
+              f"min T {fmt(r['min_T'], '.3f')} s, {r['wall_s']:.1f} s "
+              f"(elapsed {time.perf_counter() - t_all:.0f} s)", flush=True)
     total_wall = time.perf_counter() - t_all
     runs.sort(key=lambda r: (apps.index(r["app"]), ALGOS.index(r["algorithm"]), r["seed"]))
 
-    p_min = 2.0 / math.comb(2 * len(seeds), len(seeds))
+    p_min = min_holm_p(len(seeds), 1)
     per_app = {}
     for app in apps:
         app_runs = [r for r in runs if r["app"] == app]
@@ -219,15 +215,15 @@ def main(argv=None):
                 "wall_median_s": statistics.median([r["wall_s"] for r in rs]),
                 "wall_total_s": sum(r["wall_s"] for r in rs),
             }
-        U, p, method = mann_whitney(summary["hmode"]["hv"], summary["nsga2"]["hv"])
+        z, p, method = rank_sum(summary["hmode"]["hv"], summary["nsga2"]["hv"])
         mh, mn = summary["hmode"]["hv_median"], summary["nsga2"]["hv_median"]
         winner = "hmode" if mh > mn else "nsga2" if mn > mh else "tie"
         per_app[app] = {"normalization": norm, "summary": summary,
-                        "mannwhitney": {"U_hmode": U, "p_two_sided": p, "method": method},
+                        "ranksum": {"statistic_hmode": z, "p_two_sided": p, "method": method},
                         "higher_median_hv": winner}
         n = norm
         print(f"{app}: ideal={None if n is None else n['ideal']} nadir={None if n is None else n['nadir']}"
-              f" | median HV HMODE {mh:.4f} NSGA-II {mn:.4f} | MWU p={fmt(p)} -> {winner}", flush=True)
+              f" | median HV HMODE {mh:.4f} NSGA-II {mn:.4f} | rank-sum p={fmt(p)} -> {winner}", flush=True)
 
     finished = _dt.datetime.now().astimezone()
     hashes_end = source_hashes()
@@ -248,7 +244,7 @@ def main(argv=None):
                                "non-dominated points (res.F) of all runs of the application (both "
                                "algorithms, all seeds); ideal = its column min, nadir = its column max; "
                                "HV of (F - ideal)/(nadir - ideal) w.r.t. reference point 1.1"),
-        "mannwhitney_min_p_two_sided": p_min,
+        "ranksum_min_p_two_sided": p_min,
         "python": platform.python_version(), "machine": platform.machine(),
         "cpu_count": os.cpu_count(),
         "git": git_start,
@@ -288,17 +284,18 @@ def render_markdown(meta, per_app, apps, seeds, p_min):
                  "once, at its first run, and loads the scenario TOML at every run), so runs may mix versions: "
                  + ", ".join(f"`{f}`" for f in meta["package_files_changed_during_run"]) + ".")
     L.append("")
-    L.append(f"Both algorithms use their paper preset (`wmr_pymoo.planner.make_algorithm(\"hmode\"|\"nsga2\")`, "
+    L.append(f"Both algorithms use their paper preset (`wmr_pymoo.algorithms.registry.make_preset(\"hmode\"|\"nsga2\")`, "
              f"corridor sampling), pop {meta['pop_size']}, {meta['n_gen']} generations, seeds "
              f"{seeds[0]}..{seeds[-1]}, no tuning: "
-             f"`minimize(WMRProblem(app), make_algorithm(algo), (\"n_gen\", {meta['n_gen']}), seed=s)`. "
+             f"`minimize(WMRProblem(app), make_preset(algo), (\"n_gen\", {meta['n_gen']}), seed=s)`. "
              "The front of a run is `res.F`, its feasible non-dominated set (None if nothing feasible: HV 0).")
     L.append("")
     L.append("**Hypervolume** (`wmr_pymoo.indicators.hypervolume`, objectives F = [T (s), effort]): "
              "F is normalised to (F − ideal)/(nadir − ideal) and the reference point is 1.1 in both "
-             "coordinates (max HV 1.21). The normalisation is fixed per application: ideal and nadir are "
-             "the column min and max of the non-dominated set of the union of the feasible non-dominated "
-             "points of all runs of that application in this benchmark (both algorithms, all seeds). "
+             "coordinates (max HV 1.21). The normalisation is fixed per application by the benchmark suite's "
+             "rule (`wmr_pymoo.experiments.fronts`): ideal and nadir are the column min and max of the "
+             "non-dominated union of the feasible fronts of all runs of that application in this benchmark "
+             "(both algorithms, all seeds). "
              "HV values are comparable within an application, not across applications.")
     L.append("")
     L.append("## Normalisation per application")
@@ -326,7 +323,7 @@ def render_markdown(meta, per_app, apps, seeds, p_min):
              "front: number of feasible non-dominated solutions (`len(res.F)`, 0 if infeasible). "
              "Wall: per run, measured inside the worker, on a shared machine.")
     L.append("")
-    L.append("| app | algorithm | median HV | HV min–max | median min T (s) | median front size | feasible seeds | median wall (s) | total wall (s) | MWU p (two-sided) |")
+    L.append("| app | algorithm | median HV | HV min–max | median min T (s) | median front size | feasible seeds | median wall (s) | total wall (s) | rank-sum p (two-sided) |")
     L.append("|-----|-----------|----------:|-----------:|-----------------:|------------------:|:--------------:|----------------:|---------------:|------------------:|")
     for app in apps:
         pa = per_app[app]
@@ -335,39 +332,38 @@ def render_markdown(meta, per_app, apps, seeds, p_min):
             hv_med = f"{s['hv_median']:.4f}"
             if pa["higher_median_hv"] == algo:
                 hv_med = f"**{hv_med}**"
-            p = pa["mannwhitney"]["p_two_sided"]
+            p = pa["ranksum"]["p_two_sided"]
             pcell = (fmt(p) if i == 0 else "")
             L.append(f"| {app if i == 0 else ''} | {LABEL[algo]} | {hv_med} | {s['hv_min']:.4f}–{s['hv_max']:.4f} | "
                      f"{fmt(s['min_T_median'], '.2f')} | {s['n_front_median']:g} | "
                      f"{s['n_feasible_seeds']}/{s['n_seeds']} | {s['wall_median_s']:.1f} | {s['wall_total_s']:.1f} | {pcell} |")
     L.append("")
-    L.append(f"MWU p: `scipy.stats.mannwhitneyu(hv_hmode, hv_nsga2, alternative=\"two-sided\")` on the "
-             f"{len(seeds)} vs {len(seeds)} HV values (Mann–Whitney U / Wilcoxon rank-sum; exact unless there are ties). "
-             f"With {len(seeds)} seeds per algorithm the smallest attainable two-sided p is "
-             f"2/C({2 * len(seeds)},{len(seeds)}) = {p_min:.4f}, reached only when every run of one algorithm "
-             "beats every run of the other.")
+    L.append(f"Rank-sum p: `wmr_pymoo.experiments.statistics.ranksum(hv_hmode, hv_nsga2)`, the benchmark suite's "
+             f"test (`scipy.stats.ranksums`: two-sided Wilcoxon rank-sum, normal approximation) on the "
+             f"{len(seeds)} vs {len(seeds)} HV values. With {len(seeds)} seeds per algorithm the smallest attainable "
+             f"two-sided p is {p_min:.4f}, reached only when every run of one algorithm beats every run of the other.")
     zero = [f"{app} {LABEL[r['algorithm']]} seed {r['seed']}" for app in apps for r in per_app[app]["runs"]
             if r["feasible"] and r["hv"] == 0.0]
     if zero:
         L.append("")
         L.append("Feasible runs with HV 0 (every point of the front is outside the reference box, i.e. worse "
                  "than 1.1 in some normalised objective): " + "; ".join(zero) + ".")
-    methods = {pa["mannwhitney"]["method"] for pa in per_app.values()}
-    if methods - {"exact"}:
+    methods = {pa["ranksum"]["method"] for pa in per_app.values()}
+    if methods - {"normal approximation"}:
         L.append("")
-        L.extend(f"- {app}: {per_app[app]['mannwhitney']['method']}" for app in apps
-                 if per_app[app]["mannwhitney"]["method"] != "exact")
+        L.extend(f"- {app}: {per_app[app]['ranksum']['method']}" for app in apps
+                 if per_app[app]["ranksum"]["method"] != "normal approximation")
     L.append("")
     L.append("## Verdict (higher median HV)")
     L.append("")
     for app in apps:
         pa = per_app[app]
         s = pa["summary"]
-        p = pa["mannwhitney"]["p_two_sided"]
+        p = pa["ranksum"]["p_two_sided"]
         w = pa["higher_median_hv"]
         head = "tie" if w == "tie" else LABEL[w]
         L.append(f"- {app}: **{head}** (median HV HMODE {s['hmode']['hv_median']:.4f} vs NSGA-II "
-                 f"{s['nsga2']['hv_median']:.4f}; MWU p = {fmt(p)}"
+                 f"{s['nsga2']['hv_median']:.4f}; rank-sum p = {fmt(p)}"
                  f"{'' if p is None or p >= 0.05 else ', < 0.05'})")
     L.append("")
     return "\n".join(L)

@@ -2,32 +2,42 @@
 (seeds 1-3) against the paper's F_min, and feasibility of the short test run (50 x 50).
 
 Usage: python benchmarks/calibrate.py [app1 app2 ...]
+
+The 30 runs go to the package's executor (a local Dask cluster of two worker processes).
 """
 import sys
-from multiprocessing import Pool
+
 import numpy as np
 from pymoo.optimize import minimize
-from wmr_pymoo.problems.wmr import WMRProblem
+
 from wmr_pymoo.algorithms.presets import nsga2_paper
+from wmr_pymoo.experiments.executor import run_tasks
+from wmr_pymoo.problems.wmr import WMRProblem
 
 PAPER = {"app1": 20.7, "app2": 121.2, "app3": 126.5, "app4": 36.4, "app5": 20.2}
+
 
 def min_T(job):
     app, seed, pop, n_gen = job
     problem = WMRProblem(app)
     res = minimize(problem, nsga2_paper(pop_size=pop), ("n_gen", n_gen), seed=seed)
     if res.F is None:
-        return job, None, ""
+        return None, ""
     F, G = np.atleast_2d(res.F), np.atleast_2d(res.G)
     i = int(np.argmin(F[:, 0]))
     active = ", ".join(f"{n} {g:+.3f}" for n, g in zip(problem.constraint_names, G[i]) if g > -0.05)
-    return job, float(F[i, 0]), active
+    return float(F[i, 0]), active
+
 
 if __name__ == "__main__":
     apps = sys.argv[1:] or list(PAPER)
     jobs = [(a, s, 100, 100) for a in apps for s in (1, 2, 3)] + [(a, s, 50, 50) for a in apps for s in (1, 2, 3)]
-    with Pool(2) as pool:
-        out = pool.map(min_T, jobs)
+    done = {}
+    for job, result, err in run_tasks(min_T, jobs, workers=2):
+        if err is not None:
+            raise RuntimeError(f"run {job} failed") from err
+        done[job] = result
+    out = [(job, *done[job]) for job in jobs]  # in job order
     for a in apps:
         full = [(j[1], T, act) for j, T, act in out if j[0] == a and j[2] == 100]
         short = [T for j, T, act in out if j[0] == a and j[2] == 50]

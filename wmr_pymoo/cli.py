@@ -12,7 +12,9 @@ EXIT_BAD_INPUT = 2
 EXIT_INFEASIBLE = 3
 
 
-class _Parser(argparse.ArgumentParser):
+class _ArgumentParser(argparse.ArgumentParser):
+    """argparse with usage errors exiting 2 (``EXIT_BAD_INPUT``), like every bad input."""
+
     def error(self, message):  # argparse's usage errors exit 2 as well
         self.exit(EXIT_BAD_INPUT, f"wmr-plan: error: {message}\n")
 
@@ -28,7 +30,7 @@ def _positive_int(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="wmr-plan", description="Multi-objective trajectory planning of a differential-drive robot.")
+    p = _ArgumentParser(prog="wmr-plan", description="Multi-objective trajectory planning of a differential-drive robot.")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="plan a scenario and write its results")
     run.add_argument("scenario", help="shipped scenario name (app1 ... app5) or a TOML file")
@@ -64,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--report", default=None, help="markdown report (default OUT/REPORT.md; must be in OUT or above)")
     rep.add_argument("--param-study", action="store_true", help="also Tables I and II on app1 (3 seeds per cell)")
     rep.add_argument("--workers", type=_positive_int, default=2, help="worker processes (default 2)")
-    from .benchmark import add_arguments as _benchmark_arguments
+    from wmr_pymoo.experiments.benchmark.command import add_arguments as _benchmark_arguments
     bench = sub.add_parser("benchmark", help="HMODE against pymoo's algorithms on equal budgets, on Dask; "
                                              "writes OUT/REPORT.md, one result file per run and figures")
     _benchmark_arguments(bench)
@@ -84,8 +86,8 @@ def _progress(n_gen: int):
 
 
 def cmd_run(args) -> int:
-    from .planner import plan, write_outputs
-    from .world.scenario import load_scenario
+    from wmr_pymoo.planner import plan, write_outputs
+    from wmr_pymoo.world.scenario import load_scenario
 
     scene = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.algorithm}"
@@ -118,9 +120,9 @@ def _animate_dir(out_dir: Path, output: Path, fps: float = 10.0, max_frames: int
 
     import numpy as np
 
-    from .viz.animation import animate
-    from .world.scenario import scene_from_json
-    from .problems.trajectory import TrajectorySamples
+    from wmr_pymoo.problems.trajectory import TrajectorySamples
+    from wmr_pymoo.viz.animation import animate
+    from wmr_pymoo.world.scenario import scene_from_json
 
     scene_path, best_path = out_dir / "scene.json", out_dir / "best.csv"
     for p in (scene_path, best_path):
@@ -149,7 +151,7 @@ def cmd_animate(args) -> int:
 
 
 def cmd_list(args) -> int:
-    from .world.scenario import list_scenarios, load_scenario
+    from wmr_pymoo.world.scenario import list_scenarios, load_scenario
     for name in list_scenarios():
         s = load_scenario(name)
         moving = sum(bool(o.velocity.any()) for o in s.obstacles)
@@ -159,8 +161,8 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
-    from .viz.files import scene_figure
-    from .world.scenario import load_scenario
+    from wmr_pymoo.viz.files import scene_figure
+    from wmr_pymoo.world.scenario import load_scenario
     scene = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path(f"{scene.name}.png")
     if out.parent and not out.parent.exists():
@@ -171,7 +173,8 @@ def cmd_show(args) -> int:
 
 def cmd_reproduce(args) -> int:
     import time
-    from .reproduce import Settings, reproduce
+    from wmr_pymoo.experiments.reproduction.reproduce import reproduce
+    from wmr_pymoo.experiments.reproduction.runs import Settings
 
     apps = tuple(a.strip() for a in args.apps.split(",") if a.strip())
     settings = Settings(apps=apps, seeds=args.seeds, workers=args.workers, param_study=args.param_study)
@@ -182,7 +185,7 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_benchmark(args) -> int:
-    from .benchmark import benchmark_command
+    from wmr_pymoo.experiments.benchmark.command import benchmark_command
     return benchmark_command(args)
 
 

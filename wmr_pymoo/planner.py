@@ -8,13 +8,14 @@ import time
 import numpy as np
 from pymoo.optimize import minimize
 
-from .export import write_csv, write_json
-from wmr_pymoo.indicators import afmf
 from wmr_pymoo.algorithms.presets import NSGA2_PAPER, PAPER_N_GEN, PAPER_POP_SIZE
 from wmr_pymoo.algorithms.registry import make_preset
-from wmr_pymoo.problems.wmr import WMRProblem
+from wmr_pymoo.export import write_csv, write_json
+from wmr_pymoo.indicators import afmf
 from wmr_pymoo.problems.trajectory import TrajectorySamples
-from .validation import require_int
+from wmr_pymoo.problems.wmr import WMRProblem
+from wmr_pymoo.validation import require_int
+
 
 @dataclass
 class PlanResult:

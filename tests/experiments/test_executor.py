@@ -27,7 +27,7 @@ def test_connect_to_existing_scheduler(client):
 
 
 def test_benchmark_grid_on_existing_scheduler(client, tmp_path):
-    from wmr_pymoo.benchmark import run_benchmark
+    from wmr_pymoo.experiments.benchmark.command import run_benchmark
 
     counts = run_benchmark(problems="zdt1", algorithms="hmode,nsga2", seeds=1, budget=200,
                            scheduler=client.scheduler.address, out=tmp_path, report=False, progress=False)

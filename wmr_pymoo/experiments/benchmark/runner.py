@@ -8,8 +8,9 @@ from which the report computes hypervolume against evaluations.  Hypervolume and
 by the report, not here, because the WMR applications' normalisation comes from the union of all
 runs.
 
-``run_grid`` skips every run whose result file already exists and parses, sends the others to Dask
-and writes each result atomically (``export.write_json``) to its own file as soon as it arrives, so a
+``run_grid`` skips every run whose result file already exists and parses, sends the others to the
+executor (``wmr_pymoo.experiments.executor.run_tasks``: Dask, or this process with ``workers=0``) and
+writes each result atomically (``export.write_json``) to its own file as soon as it arrives, so a
 benchmark killed at any point (even with SIGKILL) loses at most the runs in flight and never leaves
 a partial result file.
 """
@@ -25,25 +26,21 @@ import traceback
 
 import numpy as np
 
-from ..export import atomic_write_text, json_text, write_json
-from .suite import APPS, RunSpec
+from wmr_pymoo.experiments.benchmark.suite import APPS, RunSpec
+from wmr_pymoo.experiments.executor import run_tasks
+from wmr_pymoo.experiments.fronts import nondominated_union
+from wmr_pymoo.export import atomic_write_text, json_text, write_json
 
 RESULT_VERSION = 1
 
 
 def _nd_feasible(F, CV):
     """Feasible non-dominated rows of F (duplicates removed), sorted by f1."""
-    from ..indicators import non_dominated_mask
-
     if F is None or len(F) == 0:
         return np.empty((0, 2))
     F = np.asarray(F, dtype=float)
     feas = np.asarray(CV, dtype=float).reshape(len(F), -1)[:, 0] <= 0.0
-    F = F[feas & np.all(np.isfinite(F), axis=1)]
-    if len(F) == 0:
-        return np.empty((0, F.shape[1]))
-    F = np.unique(F[non_dominated_mask(F)], axis=0)
-    return F[np.lexsort(F.T[::-1])]
+    return nondominated_union([F[feas & np.all(np.isfinite(F), axis=1)]], n_obj=F.shape[1])
 
 
 def _round(F, digits=8):
@@ -68,9 +65,9 @@ def run_one(spec) -> dict:
     """Run one (problem, algorithm, seed, budget) and return its result record."""
     from pymoo.optimize import minimize
 
-    from ..indicators import rni
-    from ..problems.wrapper import TimedProblem
-    from .suite import make_algorithm, make_problem, termination
+    from wmr_pymoo.experiments.benchmark.suite import make_algorithm, make_problem, termination
+    from wmr_pymoo.indicators import rni
+    from wmr_pymoo.problems.wrapper import TimedProblem
 
     if isinstance(spec, dict):
         spec = RunSpec(**spec)
@@ -232,21 +229,12 @@ def run_grid(runs, out, workers=None, scheduler=None, progress=True, stream=None
         if bar:
             bar.update(1, note)
 
-    if todo and workers == 0 and not scheduler:
-        for spec in todo:
-            try:
-                finish(spec, run_encoded(spec), None)
-            except Exception as exc:  # noqa: BLE001
-                finish(spec, None, exc)
-    elif todo:
-        from ..experiments.executor import open_client, run_unordered
-
-        # the WMR applications are the long runs: submitted first (Dask starts tasks roughly in
-        # submission order), the short ones fill the workers at the end instead of a long run
-        # starting last on one worker while the others idle
-        todo = sorted(todo, key=lambda r: r.problem not in APPS)
-        with open_client(workers=workers, scheduler=scheduler) as client:
-            for spec, record, err in run_unordered(client, run_encoded, todo, keys=[f"run-{r.key}" for r in todo]):
-                finish(spec, record, err)
+    # the WMR applications are the long runs: submitted first (Dask starts tasks roughly in
+    # submission order), the short ones fill the workers at the end instead of a long run
+    # starting last on one worker while the others idle
+    todo = sorted(todo, key=lambda r: r.problem not in APPS)
+    for spec, record, err in run_tasks(run_encoded, todo, workers=workers, scheduler=scheduler,
+                                       keys=[f"run-{r.key}" for r in todo]):
+        finish(spec, record, err)
     return {"total": len(runs), "skipped_done": len(done), "ran": len(todo) - len(failed),
             "failed": failed, "wall_s": time.perf_counter() - t0}

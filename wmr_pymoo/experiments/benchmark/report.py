@@ -1,215 +1,29 @@
-"""From the per-run result files to metrics, statistics, figures and ``REPORT.md``.
-
-Metrics of a run (its final feasible non-dominated front ``front_F``):
-
-* **HV**: ``metrics.hypervolume`` after normalising with the problem's ``ideal``/``nadir`` (column
-  min/max of the reference front), reference point 1.1 in every coordinate (max 1.21).
-* **IGD+**: ``metrics.igd_plus`` to the reference front, same normalisation (inf: no feasible point).
-* **SSM**: ``metrics.ssm`` (Deb's Delta, eq. 25 of the paper) on the normalised front, extremes = the
-  reference front's end points; lower is better; undefined without a feasible point.
-* **RNI**, **feasible fraction** of the final population, **evaluations**, **wall time** (from the run).
-
-Reference front: pymoo's true front for the standard problems (``suite.PF_POINTS`` points); for the
-WMR applications the non-dominated union of the final fronts of *all* runs of that application in
-the output folder (every algorithm and seed), written to ``reference_fronts/<app>.csv`` with a JSON
-sidecar saying how it was made.
-"""
+"""The benchmark report: figures, ``REPORT.md``, ``analysis.json`` and ``runs_summary.csv`` from
+``analysis.analyse``; the speed section from ``benchmarks/bench_scaling.py``'s ``scaling.json``."""
 from __future__ import annotations
 
 import datetime as _dt
 import json
+import math
 import os
 from pathlib import Path
 import platform
 
 import numpy as np
 
-from ..export import atomic_write_text, write_csv, write_json
-from ..indicators import Normalization, hypervolume, igd_plus, non_dominated_mask, ssm
-from . import stats
-from .runner import load_result
-from .suite import ALGORITHMS, PROBLEMS, true_front
+from wmr_pymoo.algorithms.registry import ALGORITHMS
+from wmr_pymoo.experiments import statistics as stats
+from wmr_pymoo.experiments.statistics import min_holm_p
+from wmr_pymoo.experiments.benchmark.analysis import REFERENCE, analyse
+from wmr_pymoo.export import atomic_write_text, write_json
 
-REFERENCE = "hmode"
-REF_FACTOR = 1.1
-
-
-def load_results(runs_dir, runs=None) -> list[dict]:
-    """Every valid result in the runs folder (or only those of ``runs``)."""
-    runs_dir = Path(runs_dir)
-    if runs is not None:
-        recs = [load_result(runs_dir / r.relpath) for r in runs]
-    else:
-        recs = [load_result(p) for p in sorted(runs_dir.glob("*/*/seed*.json"))]
-    return [r for r in recs if r is not None]
-
-
-def _F(x):
-    a = np.asarray(x, dtype=float)
-    return a.reshape(-1, 2) if a.size else np.empty((0, 2))
-
-
-def reference_front(problem: str, records: list[dict]):
-    """(front, info): pymoo's true front, or the non-dominated union of the runs' final fronts."""
-    spec = PROBLEMS[problem]
-    if not spec.is_app:
-        pf = true_front(problem)
-        return pf, {"source": f"pymoo {spec.factory} pareto_front(), {len(pf)} points"}
-    U = np.vstack([_F(r["front_F"]) for r in records] + [np.empty((0, 2))])
-    if len(U) == 0:
-        return None, {"source": "no feasible point in any run"}
-    ND = np.unique(U[non_dominated_mask(U)], axis=0)
-    ND = ND[np.argsort(ND[:, 0])]
-    algos = sorted({r["spec"]["algorithm"] for r in records})
-    seeds = sorted({r["spec"]["seed"] for r in records})
-    budgets = sorted({r["spec"]["budget"] for r in records})
-    return ND, {"source": "non-dominated union of the final feasible fronts of all runs of this problem",
-                "n_runs": len(records), "algorithms": algos, "seeds": seeds, "budgets": budgets,
-                "n_union_points": int(len(U)), "n_points": int(len(ND))}
-
-
-def normalization_of(pf):
-    ideal, nadir = pf.min(axis=0), pf.max(axis=0)
-    nadir = np.where(nadir > ideal, nadir, ideal + 1.0)  # degenerate objective
-    return Normalization(ideal, nadir)
-
-
-def run_metrics(rec, pf, norm) -> dict:
-    F = _F(rec["front_F"])
-    if pf is None:
-        return {"hv": 0.0, "igd_plus": float("inf"), "ssm": None}
-    ends = pf[[np.argmin(pf[:, 0]), np.argmax(pf[:, 0])]]
-    return {
-        "hv": hypervolume(F, norm.ideal, norm.nadir, REF_FACTOR),
-        "igd_plus": igd_plus(F, pf, norm.ideal, norm.nadir),
-        "ssm": ssm(F, extremes=ends, normalization=norm) if len(F) else None,
-    }
-
-
-def convergence(rec, norm):
-    """(n_eval, HV) after every generation of a run."""
-    if norm is None:
-        return [h["n_eval"] for h in rec["history"]], [0.0] * len(rec["history"])
-    return ([h["n_eval"] for h in rec["history"]],
-            [hypervolume(_F(h["F"]), norm.ideal, norm.nadir, REF_FACTOR) for h in rec["history"]])
-
-
-def _median_curve(curves):
-    """Median HV over seeds on the evaluations grid of the first run (all runs share it)."""
-    if not curves:
-        return [], []
-    grid = np.unique(np.concatenate([np.asarray(c[0], dtype=float) for c in curves]))
-    vals = []
-    for x, y in curves:
-        x, y = np.asarray(x, float), np.asarray(y, float)
-        idx = np.searchsorted(x, grid, side="right") - 1  # HV of the last generation done at <= grid
-        vals.append(np.where(idx >= 0, y[np.clip(idx, 0, None)], np.nan))
-    with np.errstate(all="ignore"):
-        med = np.nanmedian(np.vstack(vals), axis=0)
-    return grid.tolist(), med.tolist()
-
-
-def attainment(recs, level=50.0):
-    """The ``level``% empirical attainment surface of a set of runs (moocore), or None."""
-    try:
-        import moocore
-    except ImportError:  # optional
-        return None
-    pts, sets = [], []
-    for k, r in enumerate(recs):
-        F = _F(r["front_F"])
-        if len(F):
-            pts.append(F)
-            sets.append(np.full(len(F), k + 1))
-    if not pts:
-        return None
-    # runs without a feasible point attain nothing: they count in the denominator
-    n_runs = len(recs)
-    n_with = len(pts)
-    need = level / 100.0 * n_runs  # runs that must attain a point
-    if n_with < need:
-        return np.empty((0, 2))
-    pct = min(100.0, level * n_runs / n_with)
-    E = moocore.eaf(np.vstack(pts), np.concatenate(sets), percentiles=[pct])
-    S = E[:, :2]
-    return S[np.argsort(S[:, 0])]
-
-
-def analyse(out, runs, skipped, runs_dir=None) -> dict:
-    """Metrics, statistics and curves of every problem present in ``runs``."""
-    out = Path(out)
-    records = load_results(runs_dir or out / "runs", runs)
-    problems = list(dict.fromkeys(r.problem for r in runs))
-    algorithms = list(dict.fromkeys(r.algorithm for r in runs))
-    by_prob = {p: [r for r in records if r["spec"]["problem"] == p] for p in problems}
-    have = {(r["spec"]["problem"], r["spec"]["algorithm"], r["spec"]["seed"]) for r in records}
-    missing = []
-    for r in runs:
-        if (r.problem, r.algorithm, r.seed) not in have:
-            e = Path(runs_dir or out / "runs") / r.relpath.replace(".json", ".error.json")
-            try:
-                why = json.loads(e.read_text())["error"]
-            except (OSError, ValueError, KeyError):
-                why = "no result file (not run yet or interrupted)"
-            missing.append([r.problem, r.algorithm, r.seed, why])
-    result = {"problems": {}, "skipped": [list(s) for s in skipped], "n_runs": len(records),
-              "n_planned": len(runs), "missing": missing}
-    refdir = out / "reference_fronts"
-    for p in problems:
-        recs = by_prob[p]
-        pf, info = reference_front(p, recs)
-        if PROBLEMS[p].is_app and pf is not None:
-            refdir.mkdir(parents=True, exist_ok=True)
-            write_csv(refdir / f"{p}.csv", ["T_s", "effort"], pf)
-            write_json(refdir / f"{p}.json", info)
-        norm = normalization_of(pf) if pf is not None else None
-        per_alg = {}
-        for a in algorithms:
-            ra = sorted((r for r in recs if r["spec"]["algorithm"] == a), key=lambda r: r["spec"]["seed"])
-            if not ra:
-                continue
-            ms = [run_metrics(r, pf, norm) for r in ra]
-            curves = [convergence(r, norm) for r in ra]
-            per_alg[a] = {
-                "seeds": [r["spec"]["seed"] for r in ra],
-                "hv": [m["hv"] for m in ms],
-                "igd_plus": [m["igd_plus"] for m in ms],
-                "ssm": [m["ssm"] for m in ms],
-                "rni": [r["rni"] for r in ra],
-                "feasible_fraction": [r["feasible_fraction"] for r in ra],
-                "n_front": [r["n_front"] for r in ra],
-                "n_eval": [r["n_eval"] for r in ra],
-                "wall_s": [r["wall_s"] for r in ra],
-                "eval_s": [r["eval_s"] for r in ra],
-                "convergence_median": _median_curve(curves),
-                "attainment_50": attainment(ra),
-            }
-        cmp_hv = stats.compare_to_reference({a: v["hv"] for a, v in per_alg.items()}, REFERENCE, True)
-        cmp_igd = stats.compare_to_reference({a: v["igd_plus"] for a, v in per_alg.items()}, REFERENCE, False)
-        result["problems"][p] = {
-            "reference_front": info,
-            "normalization": None if norm is None else {"ideal": norm.ideal.tolist(), "nadir": norm.nadir.tolist()},
-            "reference_front_points": None if pf is None else pf,
-            "algorithms": per_alg,
-            "vs_hmode_hv": cmp_hv,
-            "vs_hmode_igd_plus": cmp_igd,
-        }
-    med_hv = {p: {a: stats.median_iqr(v["hv"])[0] for a, v in d["algorithms"].items()}
-              for p, d in result["problems"].items()}
-    med_igd = {p: {a: stats.median_iqr(v["igd_plus"])[0] for a, v in d["algorithms"].items()}
-               for p, d in result["problems"].items()}
-    result["average_rank_hv"] = stats.average_ranks(med_hv, True)
-    result["average_rank_igd_plus"] = stats.average_ranks(med_igd, False)
-    return result
-
-
-# ---------------------------------------------------------------------------------------------
-# figures and markdown
-# ---------------------------------------------------------------------------------------------
+__all__ = ["dask_version", "machine_meta", "make_figures", "render_markdown", "scaling_section", "write_report",
+           "write_summary_csv"]
 
 
 def make_figures(analysis, out) -> dict:
-    from ..viz.benchmark import benchmark_attainment_figure, benchmark_boxplot_figure, benchmark_convergence_figure
+    from wmr_pymoo.viz.benchmark import (benchmark_attainment_figure, benchmark_boxplot_figure,
+                                         benchmark_convergence_figure)
 
     out = Path(out)
     figdir = out / "figures"
@@ -240,15 +54,7 @@ def _cell(values, spec=".4g"):
     med, q1, q3 = stats.median_iqr(values)
     if med is None:
         return "—"
-    return f"{stats.fmt(med, spec)} ({stats.fmt(q3 - q1 if np.isfinite(q3 - q1) else float('inf'), '.2g')})"
-
-
-def min_holm_p(n_seeds: int, n_comparisons: int) -> float:
-    """Smallest Holm-adjusted p a comparison can reach: complete separation of n vs n values."""
-    if n_comparisons < 1:
-        return 1.0
-    _, p = stats.ranksum(list(range(n_seeds)), list(range(n_seeds, 2 * n_seeds)))
-    return min(1.0, n_comparisons * p)
+    return f"{fmt(med, spec)} ({fmt(q3 - q1 if np.isfinite(q3 - q1) else float('inf'), '.2g')})"
 
 
 def render_markdown(analysis, meta, figures) -> str:
@@ -336,11 +142,11 @@ def render_markdown(analysis, meta, figures) -> str:
                 c = cmp.get(a)
                 if c is None:
                     return "—"
-                return f"{ {'win': 'W', 'tie': 'T', 'loss': 'L'}[c['verdict']]} ({stats.fmt(c['p_holm'], '.2g')})"
+                return f"{ {'win': 'W', 'tie': 'T', 'loss': 'L'}[c['verdict']]} ({fmt(c['p_holm'], '.2g')})"
             L.append(f"| {labels[a]} | {_cell(v['hv'])} | {vs(d['vs_hmode_hv'])} | {_cell(v['igd_plus'])} | "
                      f"{vs(d['vs_hmode_igd_plus'])} | {_cell([s for s in v['ssm'] if s is not None], '.3f')} | "
                      f"{_cell(v['rni'], '.2f')} | {_cell(v['feasible_fraction'], '.2f')} | "
-                     f"{int(np.median(v['n_eval']))} | {stats.fmt(float(np.median(v['wall_s'])), '.2f')} |")
+                     f"{int(np.median(v['n_eval']))} | {fmt(float(np.median(v['wall_s'])), '.2f')} |")
         L.append("")
     if figures:
         L += ["## Figures", ""]
@@ -372,7 +178,7 @@ def scaling_section(sc) -> list[str]:
          f"({sc.get('cpu_count')} cores, population {sc.get('pop')}; shared machine).", ""]
     if "eval" in sc:
         L += ["Evaluations per second of `WMRProblem` (one vectorized evaluation of the population, fcl clearance "
-              "included), one core. Bar of the issue: 10,000/s on app3.", "",
+              "included), one core. Target: 10,000/s on app3.", "",
               "| app | obstacles | evals/s | share in clearance |", "|---|--:|--:|--:|"]
         for app, r in sc["eval"].items():
             L.append(f"| {app} | {r['n_obstacles']} | {r['evals_per_s']:.0f} | {r['clearance_share']:.0%} |")
@@ -382,7 +188,7 @@ def scaling_section(sc) -> list[str]:
         L.append("")
     if "obstacles" in sc:
         L += ["Generated scenes (app3's robot, limits, start and goal; 0.3-0.6 m squares and discs on a jittered "
-              "grid), one core, the scenes timed in turn. Bar of the issue: 1,000 obstacles at most 3× the cost of "
+              "grid), one core, the scenes timed in turn. Target: 1,000 obstacles at most 3× the cost of "
               "10 per evaluation.", "",
               "| clearance layout | obstacles | evals/s | µs per evaluation | cost vs 10 |", "|---|--:|--:|--:|--:|"]
         layouts = sc["obstacles"]
@@ -458,5 +264,10 @@ def dask_version() -> str:
         return "not installed"
 
 
-__all__ = ["analyse", "load_results", "make_figures", "reference_front", "render_markdown", "write_report",
-           ]
+def fmt(x, spec=".4g"):
+    """A number for a markdown cell: "—" for None, "inf" for infinity, else ``format(x, spec)``."""
+    if x is None:
+        return "—"
+    if isinstance(x, float) and math.isinf(x):
+        return "inf"
+    return format(x, spec)

@@ -1,10 +1,14 @@
-"""Statistics of the benchmark: Wilcoxon rank-sum against a reference algorithm with Holm's
-correction (win/tie/loss), and average ranks over problems."""
+"""Statistics over seeds: summaries, the Wilcoxon rank-sum test against a reference algorithm with
+Holm's correction (win/tie/loss), and average ranks over problems.
+
+The benchmark suite, the reproduction and ``benchmarks/bench_wmr_hv.py`` use them.
+"""
 from __future__ import annotations
 
-import math
-
 import numpy as np
+
+__all__ = ["ALPHA", "average_ranks", "compare_to_reference", "holm", "median_iqr", "min_holm_p", "ranks_on_problem",
+           "ranksum", "summary"]
 
 ALPHA = 0.05
 
@@ -44,6 +48,15 @@ def ranksum(a, b):
         return 0.0, 1.0
     r = ranksums(a, b, alternative="two-sided")
     return float(r.statistic), float(r.pvalue)
+
+
+def min_holm_p(n_seeds: int, n_comparisons: int) -> float:
+    """Smallest Holm-adjusted p a comparison can reach: ``ranksum`` of n against n completely separated
+    values, times the number of comparisons (at most 1).  ``n_comparisons=1``: the smallest p at all."""
+    if n_comparisons < 1:
+        return 1.0
+    _, p = ranksum(list(range(n_seeds)), list(range(n_seeds, 2 * n_seeds)))
+    return min(1.0, n_comparisons * p)
 
 
 def compare_to_reference(values: dict, reference: str, higher_is_better: bool, alpha: float = ALPHA) -> dict:
@@ -120,9 +133,10 @@ def median_iqr(values):
     return float(med), float(q1), float(q3)
 
 
-def fmt(x, spec=".4g"):
-    if x is None:
-        return "—"
-    if isinstance(x, float) and math.isinf(x):
-        return "inf"
-    return format(x, spec)
+def summary(values) -> dict:
+    """Median, min, max and count of the finite values (``None`` and non-finite ones left out; NaN
+    statistics and n = 0 if none is left)."""
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], dtype=float)
+    if v.size == 0:
+        return {"median": float("nan"), "min": float("nan"), "max": float("nan"), "n": 0}
+    return {"median": float(np.median(v)), "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}

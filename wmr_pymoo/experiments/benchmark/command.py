@@ -1,23 +1,15 @@
-"""Benchmark suite: HMODE against pymoo's built-in algorithms on equal evaluation budgets.
-
-* ``suite``  -- problems, algorithms, which pairs apply (and why not), the run grid;
-* ``runner`` -- one run (``run_one``), the resumable grid on Dask (``run_grid``);
-* ``stats``  -- Wilcoxon rank-sum vs HMODE with Holm's correction, average ranks;
-* ``report`` -- metrics (HV, IGD+, SSM, RNI, ...), reference fronts, figures and ``REPORT.md``.
-
-Command line: ``wmr-plan benchmark`` (see :func:`benchmark_command`).
-"""
+"""``wmr-plan benchmark`` (and ``python -m wmr_pymoo.experiments.benchmark``): its options, and
+``run_benchmark``, which runs (or resumes) the grid and writes the report."""
 from __future__ import annotations
 
+from pathlib import Path
 import shlex
 import sys
-from pathlib import Path
 
-from .suite import (ALGORITHMS, DEFAULT_BUDGET, DEFAULT_SEEDS, FULL_SEEDS, POP_SIZE, PROBLEMS, RunSpec,
-                    applicable, build_grid, parse_list)
+from wmr_pymoo.experiments.benchmark.suite import (ALGORITHMS, DEFAULT_BUDGET, DEFAULT_SEEDS, FULL_SEEDS, POP_SIZE,
+                                                   PROBLEMS, build_grid, parse_list)
 
-__all__ = ["ALGORITHMS", "PROBLEMS", "RunSpec", "add_arguments", "applicable", "benchmark_command",
-           "build_grid", "run_benchmark"]
+__all__ = ["add_arguments", "benchmark_command", "run_benchmark"]
 
 
 def add_arguments(p) -> None:
@@ -65,12 +57,12 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
     runs_dir = Path(runs_dir) if runs_dir else out / "runs"
     counts = {}
     if run:
-        from .runner import run_grid
+        from wmr_pymoo.experiments.benchmark.runner import run_grid
         counts = run_grid(runs, runs_dir, workers=workers, scheduler=scheduler, progress=progress, stream=stream)
         for spec, err in counts["failed"]:
             print(f"FAILED: {spec.key}: {err}", file=stream)
     if report:
-        from .report import dask_version, machine_meta, write_report
+        from wmr_pymoo.experiments.benchmark.report import dask_version, machine_meta, write_report
         meta = dict(machine_meta(), command=command or "wmr-plan benchmark", problems=list(probs),
                     algorithms=list(algs), seeds=list(range(1, n_seeds + 1)), budget=budget, pop_size=POP_SIZE,
                     dask=(f"{dask_version()}, " + ("report only: runs made earlier" if not run else

@@ -1,4 +1,4 @@
-"""wmr_pymoo.benchmark: suite, statistics, runs, report, and resume after SIGKILL."""
+"""The benchmark suite: suite, statistics, runs, report, and resume after SIGKILL."""
 import json
 import os
 from pathlib import Path
@@ -10,10 +10,10 @@ import time
 import numpy as np
 import pytest
 
-from wmr_pymoo.benchmark import run_benchmark
-from wmr_pymoo.benchmark.runner import load_result, pending_runs, run_grid, run_one
-from wmr_pymoo.benchmark.stats import average_ranks, compare_to_reference, holm, median_iqr
-from wmr_pymoo.benchmark.suite import (ALGORITHMS, PROBLEMS, RunSpec, applicable, build_grid, make_algorithm,
+from wmr_pymoo.experiments.benchmark.command import run_benchmark
+from wmr_pymoo.experiments.benchmark.runner import load_result, pending_runs, run_grid, run_one
+from wmr_pymoo.experiments.statistics import average_ranks, compare_to_reference, holm, median_iqr
+from wmr_pymoo.experiments.benchmark.suite import (ALGORITHMS, PROBLEMS, RunSpec, applicable, build_grid, make_algorithm,
                                        parse_list, termination)
 
 
@@ -123,7 +123,7 @@ def _result_files(runs_dir: Path):
 def test_sigkill_mid_run_then_resume(tmp_path):
     """Kill a tiny Dask benchmark with SIGKILL while it runs; the rerun completes it, losing nothing."""
     out = tmp_path / "bench"
-    args = [sys.executable, "-m", "wmr_pymoo.benchmark", "--problems", "zdt1,bnh", "--algorithms", "hmode,nsga2",
+    args = [sys.executable, "-m", "wmr_pymoo.experiments.benchmark", "--problems", "zdt1,bnh", "--algorithms", "hmode,nsga2",
             "--seeds", "6", "--budget", "1500", "--workers", "1", "--out", str(out), "--no-report"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
@@ -161,7 +161,7 @@ def test_sigkill_mid_run_then_resume(tmp_path):
 
 
 def test_failed_run_is_recorded_and_retried(tmp_path):
-    from wmr_pymoo.benchmark.runner import error_path
+    from wmr_pymoo.experiments.benchmark.runner import error_path
 
     bad = RunSpec("zdt1", "no-such-algorithm", 1, 200)
     counts = run_grid([bad], tmp_path, workers=0, progress=False)
@@ -183,7 +183,7 @@ def test_cli_benchmark(tmp_path, capsys):
 
 
 def test_scaling_section_states_each_bar_from_the_figures():
-    from wmr_pymoo.benchmark.report import scaling_section
+    from wmr_pymoo.experiments.benchmark.report import scaling_section
 
     rows = lambda c1000: {"10": {"evals_per_s": 1e4, "us_per_eval": 100.0, "cost_vs_10": 1.0},  # noqa: E731
                           "1000": {"evals_per_s": 1e6 / (100.0 * c1000), "us_per_eval": 100.0 * c1000,

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algorithms.registry import ALGORITHMS, missing_requirement
-from ..algorithms.registry import make_algorithm as registry_make_algorithm
+from wmr_pymoo.algorithms.registry import ALGORITHMS, missing_requirement
+from wmr_pymoo.algorithms.registry import make_algorithm as registry_make_algorithm
 
 POP_SIZE = 100
 DEFAULT_BUDGET = 10_000
@@ -140,7 +140,7 @@ def build_grid(problems, algorithms, seeds, budget):
 def make_problem(name: str):
     spec = PROBLEMS[name]
     if spec.is_app:
-        from ..problems.wmr import WMRProblem
+        from wmr_pymoo.problems.wmr import WMRProblem
         return WMRProblem(dict(spec.kwargs)["scenario"])
     from pymoo.problems import get_problem
     return get_problem(spec.factory, **dict(spec.kwargs))

@@ -5,18 +5,18 @@ import re
 import numpy as np
 import pytest
 
-from wmr_pymoo import reproduce as rp
+from wmr_pymoo.experiments.reproduction import analysis, paper, report, reproduce, runs
 from wmr_pymoo.cli import main
 from wmr_pymoo.indicators.reference import REFERENCE, normalization
 
-SETTINGS = rp.Settings(apps=("app1",), seeds=2, pop_size=50, n_gen=50, t_run=0.5, workers=2)
+SETTINGS = runs.Settings(apps=("app1",), seeds=2, pop_size=50, n_gen=50, t_run=0.5, workers=2)
 
 
 @pytest.fixture(scope="module")
 def repro(tmp_path_factory):
     out = tmp_path_factory.mktemp("repro")
     lines = []
-    result = rp.reproduce(SETTINGS, out, progress=lines.append)
+    result = reproduce.reproduce(SETTINGS, out, progress=lines.append)
     return result, out, lines
 
 
@@ -57,13 +57,13 @@ def test_afmf_table_equals_hand_recomputation(repro):
             mu = (np.clip((hi[0] - F[:, 0]) / (hi[0] - lo[0]), 0, 1) + np.clip((hi[1] - F[:, 1]) / (hi[1] - lo[1]), 0, 1)) / 2
             mu_by_alg[alg].append(mu.max())
             F1_by_alg[alg].append(F[np.argmax(mu), 0])
-    rows = rp.afmf_rows(a)
+    rows = analysis.afmf_rows(a)
     text = (out / "REPORT.md").read_text()
     for alg in ("nsga2", "hmode"):
         assert rows[alg][2]["median"] == pytest.approx(np.median(mu_by_alg[alg]), abs=1e-12)
         assert rows[alg][0]["median"] == pytest.approx(np.median(F1_by_alg[alg]), abs=1e-12)
-        line = next(s for s in text.splitlines() if s.startswith(f"| {rp.LABEL[alg]} | "))
-        assert rp._cell(rows[alg][2]) in line and rp._cell(rows[alg][0]) in line
+        line = next(s for s in text.splitlines() if s.startswith(f"| {runs.LABEL[alg]} | "))
+        assert report._cell(rows[alg][2]) in line and report._cell(rows[alg][0]) in line
 
 
 def test_ix_metrics_equal_hand_recomputation(repro):
@@ -84,7 +84,7 @@ def test_ix_metrics_equal_hand_recomputation(repro):
             igd = np.mean([np.min(np.linalg.norm(np.maximum(Fn - z, 0), axis=1)) for z in Rn])
             assert m["igd_plus"] == pytest.approx(igd, rel=1e-12)
             assert m["n_front"] == len(F) and 0 < m["rni"] <= 1
-        s = rp.ix_stats(a, alg)
+        s = analysis.ix_stats(a, alg)
         assert s["SSM"]["median"] == pytest.approx(np.median([m["ssm"] for m in a["metrics"][alg]]))
 
 
@@ -114,29 +114,29 @@ def test_results_json_full_precision(repro):
 
 
 def test_param_study_algorithms_and_tables():
-    nsga = rp.build_algorithm("nsga2", 20, {"cp": 0.5, "mp": 0.1})
+    nsga = runs.build_algorithm("nsga2", 20, {"cp": 0.5, "mp": 0.1})
     assert nsga.mating.crossover.prob.value == 0.5 and nsga.mating.mutation.prob_var.value == 0.1
-    assert rp.build_algorithm("hmode", 20, {"CR": 0.3}).CR == 0.3
-    jobs = rp.make_jobs(rp.Settings(apps=("app1",), seeds=1, param_study=True, param_seeds=2))
-    assert sum(k == "param" for k, _ in rp.param_jobs(rp.Settings(apps=("app1",), seeds=1, param_study=True, param_seeds=2))) == 2 * (50 + 18)
+    assert runs.build_algorithm("hmode", 20, {"CR": 0.3}).CR == 0.3
+    jobs = runs.make_jobs(runs.Settings(apps=("app1",), seeds=1, param_study=True, param_seeds=2))
+    assert sum(k == "param" for k, _ in runs.param_jobs(runs.Settings(apps=("app1",), seeds=1, param_study=True, param_seeds=2))) == 2 * (50 + 18)
     cells = {("nsga2", ("cp", 0.7), ("mp", 0.01)): [{"seed": 1, "min_F1": 30.5, "F1_compromise": 33.0}],
              ("hmode", ("CR", 0.95)): [{"seed": 1, "min_F1": 31.25, "F1_compromise": 34.0}]}
-    assert "30.5 / 22.4" in "\n".join(rp.table_i(cells))
-    assert "| 0.95 | 31.25 | 34 | 21.2 |" in "\n".join(rp.table_ii(cells))
+    assert "30.5 / 22.4" in "\n".join(report.table_i(cells))
+    assert "| 0.95 | 31.25 | 34 | 21.2 |" in "\n".join(report.table_ii(cells))
 
 
 def test_claim_check_counts_apps_and_pairs():
     def app(h, n):
         return {"metrics": {"hmode": [{"seed": k, "rni": v} for k, v in enumerate(h, 1)],
                             "nsga2": [{"seed": k, "rni": v} for k, v in enumerate(n, 1)]}}
-    c = rp.claim_check([app([0.3, 0.6], [0.2, 0.5]), app([0.1, 0.1], [0.2, 0.2])], "rni", True)
+    c = analysis.claim_check([app([0.3, 0.6], [0.2, 0.5]), app([0.1, 0.1], [0.2, 0.2])], "rni", True)
     assert (c["apps_better"], c["n_apps"], c["pairs_better"], c["pairs"], c["verdict"]) == (1, 2, 2, 4, "mixed")
 
 
 def test_paper_eq23_check_and_reference_bounds():
-    assert rp.eq23(rp.PAPER_AFMF["app1"], "nsga2") == pytest.approx(0.4875, abs=1e-4)
-    assert rp.eq23(rp.PAPER_AFMF["app2"], "hmode") == pytest.approx(0.77225, abs=2e-4)
-    assert set(REFERENCE) == set(rp.APPS)
+    assert paper.eq23(paper.PAPER_AFMF["app1"], "nsga2") == pytest.approx(0.4875, abs=1e-4)
+    assert paper.eq23(paper.PAPER_AFMF["app2"], "hmode") == pytest.approx(0.77225, abs=2e-4)
+    assert set(REFERENCE) == set(runs.APPS)
 
 
 def test_cli_rejects_unknown_app(tmp_path, capsys):
@@ -146,6 +146,6 @@ def test_cli_rejects_unknown_app(tmp_path, capsys):
 
 def test_param_run_is_kept_apart_from_main_runs():
     kwargs = dict(app="app1", algorithm="hmode", seed=1, pop_size=10, n_gen=2, params={"CR": 0.5})
-    r = rp._run_job(("param", kwargs))
+    r = runs._run_job(("param", kwargs))
     assert r["kind"] == "param" and r["params"] == {"CR": 0.5}
-    assert rp.analyse_params([r])[("hmode", ("CR", 0.5))][0]["seed"] == 1
+    assert analysis.analyse_params([r])[("hmode", ("CR", 0.5))][0]["seed"] == 1
