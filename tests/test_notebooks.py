@@ -1,5 +1,4 @@
 """The example notebooks run top to bottom (with WMR_FAST=1 budgets); each ends with assertions."""
-import os
 from pathlib import Path
 
 import nbformat
@@ -14,6 +13,7 @@ def test_there_are_four_notebooks():
     assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_notebook_runs(path, monkeypatch, tmp_path):
     nb = nbformat.read(path, as_version=4)

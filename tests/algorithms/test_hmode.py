@@ -230,6 +230,7 @@ def hv_ratio(F, pf):
     return hv((F - ideal) / (nadir - ideal)) / hv((pf - ideal) / (nadir - ideal))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["zdt1", "zdt2", "zdt3"])
 def test_zdt_hypervolume_ratio_cr03(name):
     """30 variables, 25,000 evaluations (pop 100 x 250 generations), CR = 0.3, median
@@ -252,6 +253,7 @@ def test_zdt_hypervolume_ratio_cr03(name):
 CONSTRAINED = {"bnh": 0.28, "srn": 1.44, "mw1": 0.0038}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CONSTRAINED))
 def test_constrained_problems_feasible_and_igd_plus(name):
     p = get_problem(name)

@@ -120,6 +120,7 @@ def _result_files(runs_dir: Path):
     return sorted(runs_dir.rglob("seed*.json"))
 
 
+@pytest.mark.slow
 def test_sigkill_mid_run_then_resume(tmp_path):
     """Kill a tiny Dask benchmark with SIGKILL while it runs; the rerun completes it, losing nothing."""
     out = tmp_path / "bench"
