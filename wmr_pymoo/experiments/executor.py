@@ -25,7 +25,7 @@ from __future__ import annotations
 import contextlib
 import os
 
-__all__ = ["THREAD_VARS", "limit_threads", "open_client", "run_tasks", "run_unordered"]
+__all__ = ["THREAD_VARS", "dask_version", "limit_threads", "open_client", "run_tasks", "run_unordered"]
 
 #: Thread-pool sizes of the numerical libraries, set to 1 for every worker process.
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -39,6 +39,15 @@ def limit_threads() -> None:
     """
     for var in THREAD_VARS:
         os.environ.setdefault(var, "1")
+
+
+def dask_version() -> str:
+    """``"distributed <version>"``, or ``"not installed"``."""
+    try:
+        import distributed
+    except ImportError:
+        return "not installed"
+    return f"distributed {distributed.__version__}"
 
 
 @contextlib.contextmanager

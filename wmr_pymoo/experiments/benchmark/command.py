@@ -62,7 +62,8 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
         for spec, err in counts["failed"]:
             print(f"FAILED: {spec.key}: {err}", file=stream)
     if report:
-        from wmr_pymoo.experiments.benchmark.report import dask_version, machine_meta, write_report
+        from wmr_pymoo.experiments.benchmark.report import machine_meta, write_report
+        from wmr_pymoo.experiments.executor import dask_version
         meta = dict(machine_meta(), command=command or "wmr-plan benchmark", problems=list(probs),
                     algorithms=list(algs), seeds=list(range(1, n_seeds + 1)), budget=budget, pop_size=POP_SIZE,
                     dask=(f"{dask_version()}, " + ("report only: runs made earlier" if not run else

@@ -17,7 +17,7 @@ from wmr_pymoo.experiments.statistics import min_holm_p
 from wmr_pymoo.experiments.benchmark.analysis import REFERENCE, analyse
 from wmr_pymoo.export import atomic_write_text, write_json
 
-__all__ = ["dask_version", "machine_meta", "make_figures", "render_markdown", "scaling_section", "write_report",
+__all__ = ["machine_meta", "make_figures", "render_markdown", "scaling_section", "write_report",
            "write_summary_csv"]
 
 
@@ -254,14 +254,6 @@ def write_report(out, runs, skipped, meta, runs_dir=None) -> Path:
 
 def machine_meta() -> dict:
     return {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"}
-
-
-def dask_version() -> str:
-    try:
-        import distributed
-        return f"distributed {distributed.__version__}"
-    except ImportError:
-        return "not installed"
 
 
 def fmt(x, spec=".4g"):

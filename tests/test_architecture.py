@@ -1,0 +1,144 @@
+"""The package's layers, read from the import statements of every module (``ast``, nothing imported).
+
+Data flows scenario -> scene -> problem -> algorithm -> result -> exports/figures, never back up: a
+module may import its own room (sub-package) and the rooms of lower floors, never a room beside it
+or above it.  Each heavy dependency has one home.  The checker is tested on made-up violations too,
+so that it can fail.
+"""
+import ast
+from pathlib import Path
+
+import pytest
+
+import wmr_pymoo
+
+PACKAGE = Path(wmr_pymoo.__file__).resolve().parent
+DOCS = PACKAGE.parent / "docs"
+
+#: Floors bottom up; the rooms of a floor may not import each other.  (docs/architecture.md)
+FLOORS = (
+    ("export", "validation"),                 # plain utilities: atomic writers, checks of user numbers
+    ("model",),                               # the physics of one path
+    ("world",),                               # scenes, scenario files, geometry, clearance
+    ("problems", "operators", "indicators"),  # pymoo adapters; operators; performance measures
+    ("algorithms",),                          # HMODE, the paper's presets, the registry
+    ("viz",),                                 # figures and animation
+    ("planner", "experiments"),               # one plan; many runs (executor, benchmark, reproduction)
+    ("cli",),                                 # wmr-plan
+    ("__init__",),                            # the package's re-exports
+)
+FLOOR = {room: k for k, rooms in enumerate(FLOORS) for room in rooms}
+
+#: Third-party packages that may be imported only by the modules listed (module paths relative to
+#: the package, directories ending in "/").
+HOMES = {
+    "matplotlib": ("viz/",),
+    "fcl": ("world/clearance.py",),
+    "trimesh": ("world/meshes.py",),
+    "shapely": ("world/meshes.py",),
+    "dask": ("experiments/executor.py",),
+    "distributed": ("experiments/executor.py",),
+}
+#: Rooms that stay plain NumPy/SciPy: no pymoo there.
+NO_PYMOO = ("model", "world", "export", "validation")
+
+
+def package_sources() -> dict:
+    """Relative path (``world/scene.py``) -> source text of every module of the package."""
+    return {p.relative_to(PACKAGE).as_posix(): p.read_text() for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def room_of(relpath: str) -> str:
+    first = relpath.split("/")[0]
+    return first[:-3] if first.endswith(".py") else first
+
+
+def imported_modules(relpath: str, source: str) -> list:
+    """Absolute names of every module imported anywhere in a module (function-level imports too)."""
+    package = ["wmr_pymoo"] + relpath.split("/")[:-1]
+    names = []
+    for node in ast.walk(ast.parse(source, relpath)):
+        if isinstance(node, ast.Import):
+            names += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[:len(package) - node.level + 1]
+                names.append(".".join(base + ([node.module] if node.module else [])))
+            else:
+                names.append(node.module)
+    return names
+
+
+def violations(sources: dict) -> list:
+    """Every import that breaks the layer order or a dependency's home, one line each."""
+    found = []
+    for relpath, source in sources.items():
+        room = room_of(relpath)
+        for name in imported_modules(relpath, source):
+            top = name.split(".")[0]
+            if top == "wmr_pymoo":
+                parts = name.split(".")
+                target = parts[1] if len(parts) > 1 else "__init__"
+                if target == "scenarios":
+                    continue  # package data
+                if target not in FLOOR:
+                    found.append(f"{relpath}: imports {name}, which is in no floor")
+                elif target != room and FLOOR[target] >= FLOOR[room]:
+                    found.append(f"{relpath} ({room}, floor {FLOOR[room]}) imports {name} "
+                                 f"({target}, floor {FLOOR[target]})")
+            elif top in HOMES and not any(relpath == h or relpath.startswith(h) for h in HOMES[top]):
+                found.append(f"{relpath}: imports {top}, whose only home is {', '.join(HOMES[top])}")
+            elif top == "pymoo" and room in NO_PYMOO:
+                found.append(f"{relpath}: imports pymoo in {room}/, which stays plain NumPy")
+    return found
+
+
+def test_every_room_has_a_floor():
+    rooms = {room_of(r) for r in package_sources()}
+    assert rooms <= set(FLOOR), rooms - set(FLOOR)
+    assert set(FLOOR) <= rooms, set(FLOOR) - rooms  # no floor for a room that does not exist
+
+
+def test_imports_respect_the_layers_and_the_homes_of_the_heavy_dependencies():
+    assert violations(package_sources()) == []
+
+
+@pytest.mark.parametrize("relpath,source,expected", [
+    ("model/robot.py", "from wmr_pymoo.world.scene import Scene", "model/robot.py (model, floor 1) imports wmr_pymoo.world"),
+    ("world/scene.py", "def f():\n    from wmr_pymoo.problems.wmr import WMRProblem\n", "imports wmr_pymoo.problems"),
+    ("problems/wmr.py", "from ..operators import sampling", "imports wmr_pymoo.operators"),  # a room beside it
+    ("viz/figures.py", "from ..experiments.fronts import REF_FACTOR", "imports wmr_pymoo.experiments"),
+    ("experiments/fronts.py", "import wmr_pymoo.planner", "imports wmr_pymoo.planner"),
+    ("planner.py", "from .cli import main", "imports wmr_pymoo.cli"),
+    ("indicators/hv.py", "import matplotlib.pyplot as plt", "imports matplotlib, whose only home is viz/"),
+    ("problems/trajectory.py", "import fcl", "imports fcl"),
+    ("world/scenario.py", "import trimesh", "imports trimesh"),
+    ("problems/distributed.py", "from distributed import Client", "imports distributed"),
+    ("model/nurbs.py", "from pymoo.core.problem import Problem", "imports pymoo in model/"),
+    ("algorithms/registry.py", "from wmr_pymoo.nowhere import x", "which is in no floor"),
+])
+def test_the_checker_finds_each_kind_of_violation(relpath, source, expected):
+    found = violations({relpath: source})
+    assert len(found) == 1 and expected in found[0], found
+
+
+def test_relative_imports_are_resolved():
+    assert imported_modules("experiments/benchmark/suite.py", "from ..fronts import x\nfrom . import runner") == \
+        ["wmr_pymoo.experiments.fronts", "wmr_pymoo.experiments.benchmark"]
+
+
+def test_architecture_page_lists_every_module():
+    text = (DOCS / "architecture.md").read_text()
+    missing = [r for r in package_sources() if not r.endswith("__init__.py") and f"`{r}`" not in text]
+    assert not missing, f"docs/architecture.md does not list {missing}"
+
+
+def test_api_page_lists_every_exported_name():
+    text = (DOCS / "api.md").read_text()
+    missing = []
+    for relpath, source in package_sources().items():
+        for node in ast.parse(source).body:
+            if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__all__" for t in node.targets):
+                missing += [f"{relpath}: {e.value}" for e in node.value.elts
+                            if f"`{e.value}`" not in text and f"`{e.value}(" not in text]
+    assert not missing, f"docs/api.md does not list {missing}"
