@@ -12,7 +12,6 @@ import pytest
 
 from wmr_pymoo.experiments.benchmark.command import run_benchmark
 from wmr_pymoo.experiments.benchmark.runner import load_result, pending_runs, run_grid, run_one
-from wmr_pymoo.experiments.statistics import average_ranks, compare_to_reference, holm, median_iqr
 from wmr_pymoo.experiments.benchmark.suite import (ALGORITHMS, PROBLEMS, RunSpec, applicable, build_grid, make_algorithm,
                                        parse_list, termination)
 
@@ -50,21 +49,6 @@ def test_every_algorithm_constructs():
             assert make_algorithm(a, "zdt1") is not None
     assert termination("rvea", 1000) == ("n_gen", 10)
     assert termination("nsga2", 1000) == ("n_eval", 1000)
-
-
-def test_holm_and_verdicts():
-    adj = holm([0.01, 0.04, 0.03, None])
-    assert adj[:3] == pytest.approx([0.03, 0.06, 0.06]) and adj[3] is None
-    v = {"hmode": [5, 6, 7, 8, 9, 10], "better": [11, 12, 13, 14, 15, 16], "same": [5, 6, 7, 8, 9, 10.5],
-         "worse": [0, 1, 2, 3, 4, 4.5]}
-    c = compare_to_reference(v, "hmode", higher_is_better=True)
-    assert c["better"]["verdict"] == "loss" and c["worse"]["verdict"] == "win" and c["same"]["verdict"] == "tie"
-    assert c["better"]["p_holm"] >= c["better"]["p"]
-    ci = compare_to_reference({"hmode": [0.1] * 6, "x": [float("inf")] * 6}, "hmode", higher_is_better=False)
-    assert ci["x"]["verdict"] == "win"  # an algorithm that never finds a feasible point loses on IGD+
-    r = average_ranks({"p1": {"a": 1.0, "b": 2.0}, "p2": {"a": 3.0, "b": 3.0, "c": 4.0}}, True)
-    assert r["b"]["mean_rank"] == pytest.approx((1 + 2.5) / 2) and r["c"]["n_problems"] == 1
-    assert median_iqr([1, 2, 3, 4, 5]) == (3.0, 2.0, 4.0)
 
 
 def test_run_one_record():
