@@ -142,5 +142,6 @@ def claim_check(analyses: list, key: str, higher: bool) -> dict:
             "verdict": verdict}
 
 
-def _median_over(analyses: list, alg: str, key: str, src: str = "metrics") -> float:
+def median_over(analyses: list, alg: str, key: str, src: str = "metrics") -> float:
+    """Median of one quantity of one algorithm over every application and seed (``src``: "metrics" or "effort")."""
     return summary([x[key] for a in analyses for x in a[src][alg]])["median"]

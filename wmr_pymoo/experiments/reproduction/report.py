@@ -10,7 +10,7 @@ import subprocess
 
 import numpy as np
 
-from wmr_pymoo.experiments.reproduction.analysis import CLAIMS, afmf_rows, claim_check, ix_stats, _median_over
+from wmr_pymoo.experiments.reproduction.analysis import CLAIMS, afmf_rows, claim_check, ix_stats, median_over
 from wmr_pymoo.experiments.reproduction.figures import FIG_FRONTS, FIG_PATHS
 from wmr_pymoo.experiments.reproduction.paper import (IX_KEYS, PAPER_AFMF, PAPER_I, PAPER_II, PAPER_IX, PAPER_TABLE,
                                                       PAPER_X, TABLE_I_CP, TABLE_I_MP, eq23)
@@ -134,8 +134,8 @@ def discussion(analyses: list) -> list:
 
 def observations(analyses: list) -> list:
     """Data-driven remarks that qualify the verdicts above (medians over all apps and seeds)."""
-    med = {(g, k): _median_over(analyses, g, k) for g in ALGOS for k in ("n_front", "ssm", "oo", "hv", "rni")}
-    ae = {g: _median_over(analyses, g, "ae", "effort") for g in ALGOS}
+    med = {(g, k): median_over(analyses, g, k) for g in ALGOS for k in ("n_front", "ssm", "oo", "hv", "rni")}
+    ae = {g: median_over(analyses, g, "ae", "effort") for g in ALGOS}
     return [
         "What qualifies these verdicts (medians over all applications and seeds):",
         "",
