@@ -162,7 +162,7 @@ def main(argv=None):
     command = "python benchmarks/bench_wmr_hv.py" + "".join(" " + shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
     started = _dt.datetime.now().astimezone()
 
-    from wmr_pymoo.experiments.executor import limit_threads, run_tasks
+    from wmr_pymoo.experiments.executor import THREAD_VARS, limit_threads, run_tasks
     from wmr_pymoo.experiments.fronts import REF_FACTOR
     from wmr_pymoo.experiments.statistics import min_holm_p
     from wmr_pymoo.export import atomic_write_text, write_json
@@ -250,7 +250,7 @@ def main(argv=None):
         "git": git_start,
         "package_sha256": hashes_start,
         "package_files_changed_during_run": changed,
-        "threads_env": {v: os.environ.get(v) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")},
+        "threads_env": {v: os.environ.get(v) for v in THREAD_VARS},
     }
     try:
         import pymoo
