@@ -20,9 +20,13 @@ def _panel_grid(n: int, ncols: int = 5, size=(3.2, 2.6)):
     return fig, axes.ravel()
 
 
-def _algo_colors(names):
+def _panels(n: int, algorithms, labels: dict | None):
+    """``(labels, names, colors, fig, axes)`` of a figure of ``n`` panels: the algorithm names in order
+    of appearance (``algorithms`` may repeat them), one tab20 colour each, and the panel grid."""
+    names = list(dict.fromkeys(algorithms))
     cmap = plt.get_cmap("tab20")
-    return {a: cmap(i % 20) for i, a in enumerate(names)}
+    fig, axes = _panel_grid(n)
+    return labels or {}, names, {a: cmap(i % 20) for i, a in enumerate(names)}, fig, axes
 
 
 def benchmark_convergence_figure(curves: dict, path, labels: dict | None = None) -> Path:
@@ -30,10 +34,7 @@ def benchmark_convergence_figure(curves: dict, path, labels: dict | None = None)
 
     ``curves``: problem -> algorithm -> (n_eval list, median HV list).
     """
-    labels = labels or {}
-    names = list(dict.fromkeys(a for c in curves.values() for a in c))
-    colors = _algo_colors(names)
-    fig, axes = _panel_grid(len(curves))
+    labels, names, colors, fig, axes = _panels(len(curves), (a for c in curves.values() for a in c), labels)
     for ax, (prob, per_alg) in zip(axes, curves.items()):
         for a, (x, y) in per_alg.items():
             lw = 2.2 if a == "hmode" else 1.1
@@ -59,10 +60,7 @@ def benchmark_boxplot_figure(values: dict, path, labels: dict | None = None, yla
     feasible point) are left out, and an algorithm with none is shown as an empty slot; with
     ``log`` values <= 0 are left out too.
     """
-    labels = labels or {}
-    names = list(dict.fromkeys(a for c in values.values() for a in c))
-    colors = _algo_colors(names)
-    fig, axes = _panel_grid(len(values))
+    labels, names, colors, fig, axes = _panels(len(values), (a for c in values.values() for a in c), labels)
     for ax, (prob, per_alg) in zip(axes, values.items()):
         algs = list(per_alg)
         data = []
@@ -96,10 +94,7 @@ def benchmark_attainment_figure(data: dict, path, labels: dict | None = None, sh
     ``data``: problem -> {"surfaces": algorithm -> (n, 2) points, "reference": (m, 2) or None}.
     Only the algorithms in ``show`` are drawn (all of them if none of ``show`` is present).
     """
-    labels = labels or {}
-    names = list(dict.fromkeys(a for d in data.values() for a in d["surfaces"]))
-    colors = _algo_colors(names)
-    fig, axes = _panel_grid(len(data))
+    labels, names, colors, fig, axes = _panels(len(data), (a for d in data.values() for a in d["surfaces"]), labels)
     for ax, (prob, d) in zip(axes, data.items()):
         ref = d.get("reference")
         if ref is not None and len(ref):

@@ -130,11 +130,7 @@ def plot_convergence(curves: dict, ax=None, title: str = ""):
             ax.plot(grid, med, color=color, lw=2, label=f"{label} (median of {len(runs)})")
         else:
             ax.lines[-1].set_label(label)
-    ax.set_xlabel("evaluations")
-    ax.set_ylabel("hypervolume (normalized)")
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    _decorate(ax, "evaluations", "hypervolume (normalized)", title)
     return fig
 
 
@@ -202,8 +198,13 @@ def plot_fronts_comparison(fronts: dict, highlight: dict | None = None, best: di
 
 
 def _front_axes(ax, title):
-    ax.set_xlabel("F1 = travel time T (s)")
-    ax.set_ylabel("F2 = actuator effort")
+    _decorate(ax, "F1 = travel time T (s)", "F2 = actuator effort", title)
+
+
+def _decorate(ax, xlabel, ylabel, title):
+    """Axis labels, a small title, a light grid and a small legend."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
