@@ -60,6 +60,31 @@ def test_paper_preset():
     assert hmode_paper(node_assignment="sorted").node_assignment == "sorted"
 
 
+def test_default_sampling_is_the_problems_own():
+    # HMODE() starts from what the problem names: corridor paths on a WMRProblem, pymoo's uniform
+    # sampling elsewhere, draw for draw (HMODE's runs on other problems are unchanged)
+    from pymoo.operators.sampling.rnd import FloatRandomSampling
+    from wmr_pymoo import WMRProblem
+    from wmr_pymoo.operators.sampling import CorridorSampling
+    for problem, explicit in ((WMRProblem("app3"), CorridorSampling()), (get_problem("zdt2"), FloatRandomSampling())):
+        a = minimize(problem, HMODE(pop_size=20), ("n_gen", 3), seed=8).pop.get("X")
+        b = minimize(problem, HMODE(pop_size=20, sampling=explicit), ("n_gen", 3), seed=8).pop.get("X")
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_natural_pymoo_call_plans_app1(seed):
+    # minimize(WMRProblem("app1"), HMODE(), ("n_gen", 100), seed=s): with uniform sampling this found
+    # nothing feasible on seeds 2 and 3 and 2 points on seed 1; benchmarks/results/presets.md shows
+    # every preset feasible on app1-app5, seeds 1-10, at this budget
+    from wmr_pymoo import WMRProblem
+    problem = WMRProblem("app1")
+    res = minimize(problem, HMODE(), ("n_gen", 100), seed=seed)
+    assert res.F is not None and len(res.F) >= 3
+    T, effort = res.F[0]
+    assert T == pytest.approx(problem.trajectory(res.X[0]).T) and effort > 0
+
+
 def test_smallest_valid_population_sizes():
     HMODE(pop_size=6)  # rand/2: i + r1..r5
     HMODE(pop_size=4, variants=("rand/1",))

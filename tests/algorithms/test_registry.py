@@ -7,13 +7,15 @@ from pymoo.problems import get_problem
 from wmr_pymoo.algorithms import HMODE
 from wmr_pymoo.algorithms.presets import NSGA2_PAPER
 from wmr_pymoo.algorithms.registry import ALGORITHMS, PRESETS, make_algorithm, make_preset
-from wmr_pymoo.operators.sampling import CorridorSampling
+from wmr_pymoo.operators.sampling import CorridorSampling, DefaultSampling
 
 
 def test_presets_are_the_paper_settings():
     assert PRESETS == {"nsga2": "nsga2_paper", "hmode": "hmode"} and set(PRESETS.values()) <= set(ALGORITHMS)
     nsga = make_preset("nsga2", 40)
-    assert nsga.pop_size == 40 and isinstance(nsga.initialization.sampling, CorridorSampling)
+    # the problem's own sampling: corridor paths on a WMRProblem (tests/operators/test_sampling.py)
+    assert nsga.pop_size == 40 and isinstance(nsga.initialization.sampling, DefaultSampling)
+    assert isinstance(make_preset("nsga2", 40, "corridor").initialization.sampling, CorridorSampling)
     assert nsga.mating.crossover.prob.value == NSGA2_PAPER["crossover_prob"] == 0.7
     assert nsga.mating.crossover.eta.value == NSGA2_PAPER["crossover_eta"] == 10
     assert nsga.mating.mutation.prob_var.value == NSGA2_PAPER["mutation_prob_var"] == 0.01

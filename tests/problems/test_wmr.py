@@ -7,7 +7,6 @@ from pymoo.optimize import minimize
 
 from wmr_pymoo import HMODE, WMRProblem, nsga2_paper
 from wmr_pymoo.algorithms import hmode_paper
-from wmr_pymoo.operators.sampling import make_sampling
 
 APPS = ["app1", "app2", "app3", "app4", "app5"]
 
@@ -21,7 +20,7 @@ def test_short_run_finds_feasible_trajectories(app, algorithm):
     if algorithm == "nsga2":
         algo, n_gen = nsga2_paper(pop_size=50), 50
     else:
-        algo, n_gen = hmode_paper(pop_size=50, sampling=make_sampling()), 100
+        algo, n_gen = hmode_paper(pop_size=50), 100
     res = minimize(problem, algo, ("n_gen", n_gen), seed=1)
     assert res.F is not None, f"{algorithm} found nothing feasible on {app}"
     # every reported solution satisfies the limits themselves (no margin) and the clearance when
@@ -34,7 +33,7 @@ def test_short_run_finds_feasible_trajectories(app, algorithm):
 
 
 def test_problem_works_with_the_design_card_call():
-    # minimize(WMRProblem("app1"), HMODE(), ...) as in any pymoo script, with HMODE's own sampling
+    # minimize(WMRProblem("app1"), HMODE(), ...) as in any pymoo script, with the problem's sampling
     res = minimize(WMRProblem("app1"), HMODE(pop_size=20), ("n_gen", 3), seed=1)
     assert res.algorithm.evaluator.n_eval == 20 * 3
     assert res.pop.get("F").shape == (20, 2)

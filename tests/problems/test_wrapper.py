@@ -7,7 +7,6 @@ import pytest
 from wmr_pymoo.problems.wrapper import TimedProblem
 
 
-
 def test_timed_problem_identical_results_and_counts():
     from pymoo.problems import get_problem
 
@@ -86,3 +85,38 @@ def test_timed_problem_reads_through_to_the_wrapped_problem():
     res = minimize(timed, nsga2_paper(pop_size=10), ("n_gen", 2), seed=1)
     assert timed.n_eval == 20 and res.algorithm.evaluator.n_eval == 20
     assert pickle.loads(pickle.dumps(timed)).scene.name == "app5"
+
+
+def test_paper_presets_run_on_a_dask_problem_without_a_client():
+    # DaskProblem is a ProblemWrapper: the corridor sampling (the preset's default for a WMRProblem)
+    # reads scene and model through it; without a client it evaluates in this process, so the run is
+    # the run on the bare problem
+    from pymoo.optimize import minimize
+    from wmr_pymoo import WMRProblem, hmode_paper, nsga2_paper
+    from wmr_pymoo.problems.distributed import DaskProblem
+    p = WMRProblem("app1")
+    for make in (lambda: nsga2_paper(pop_size=12), lambda: hmode_paper(pop_size=12)):
+        wrapped = minimize(DaskProblem(p, None), make(), ("n_gen", 3), seed=4)
+        bare = minimize(p, make(), ("n_gen", 3), seed=4)
+        np.testing.assert_array_equal(wrapped.pop.get("X"), bare.pop.get("X"))
+        np.testing.assert_array_equal(wrapped.pop.get("F"), bare.pop.get("F"))
+
+
+def test_paper_presets_on_a_problem_that_is_not_a_wmr_problem():
+    # no scene: the presets start from pymoo's uniform sampling, i.e. exactly pymoo's NSGA-II with the
+    # paper's operators and FloatRandomSampling; asking for the corridor sampling is one clear error
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.operators.crossover.sbx import SBX
+    from pymoo.operators.mutation.pm import PM
+    from pymoo.operators.sampling.rnd import FloatRandomSampling
+    from pymoo.optimize import minimize
+    from pymoo.problems import get_problem
+    from wmr_pymoo import nsga2_paper
+    from wmr_pymoo.problems.distributed import DaskProblem
+    zdt = get_problem("zdt1", n_var=8)
+    ours = minimize(DaskProblem(zdt, None), nsga2_paper(pop_size=16), ("n_gen", 4), seed=2)
+    plain = minimize(zdt, NSGA2(pop_size=16, sampling=FloatRandomSampling(), crossover=SBX(prob=0.7, eta=10),
+                                mutation=PM(prob_var=0.01, eta=100)), ("n_gen", 4), seed=2)
+    np.testing.assert_array_equal(ours.pop.get("X"), plain.pop.get("X"))
+    with pytest.raises(ValueError, match="CorridorSampling samples paths of a WMRProblem"):
+        minimize(zdt, nsga2_paper(pop_size=16, sampling="corridor"), ("n_gen", 2), seed=2)

@@ -38,7 +38,6 @@ from pymoo.core.duplicate import DefaultDuplicateElimination, NoDuplicateElimina
 from pymoo.core.infill import InfillCriterion
 from pymoo.core.population import Population
 from pymoo.core.repair import NoRepair
-from pymoo.operators.sampling.rnd import FloatRandomSampling
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 from pymoo.util.display.multi import MultiObjectiveOutput
 from pymoo.util.display.single import SingleObjectiveOutput
@@ -46,6 +45,7 @@ from pymoo.util.display.single import SingleObjectiveOutput
 from wmr_pymoo.operators.crossover import binomial_crossover
 from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, draw_scaling_factors, generate_mutants,
                                           n_random_indices, variant_code)
+from wmr_pymoo.operators.sampling import DefaultSampling
 from wmr_pymoo.operators.selection import constrained_first_front
 
 __all__ = ["HMODE", "HMODEMating", "assign_nodes", "hmode_trials", "sorted_order"]
@@ -252,7 +252,9 @@ class HMODE(GeneticAlgorithm):
     max_retries : int >= 0
         Re-draws of an out-of-bounds mutant before the bounce-back fallback.
     sampling : pymoo Sampling, optional
-        Initial population (default ``FloatRandomSampling()``).
+        Initial population.  Default ``DefaultSampling()``: the sampling the problem names in
+        ``problem.default_sampling`` (``CorridorSampling`` for a ``WMRProblem``), else pymoo's
+        uniform ``FloatRandomSampling()``.
     survival : pymoo Survival, optional
         Default ``RankAndCrowding()``.
     repair : pymoo Repair, optional
@@ -330,7 +332,7 @@ class HMODE(GeneticAlgorithm):
 
         super().__init__(
             pop_size=int(pop_size),
-            sampling=FloatRandomSampling() if sampling is None else sampling,
+            sampling=DefaultSampling() if sampling is None else sampling,
             survival=RankAndCrowding() if survival is None else survival,
             mating=mating,
             repair=repair,

@@ -3,10 +3,11 @@
 NSGA-II (Section 3.1.1): population 100, 100 generations, SBX crossover with probability 0.7 and
 distribution index 10, polynomial mutation with distribution index 100 and probability 0.01 per
 variable.  HMODE (Section 3.2.1): "the CC of 0.95, number of population (NP) of 100 and the maximum
-generations of 100".  ``nsga2_paper`` starts from ``CorridorSampling`` unless told otherwise
-(``sampling="uniform"`` gives the paper's uniform random initialization); ``hmode_paper`` takes
-HMODE's own default, uniform sampling, unless given one.  The number of generations is not part of
-a pymoo algorithm: pass ``("n_gen", PAPER_N_GEN)`` to ``minimize``.
+generations of 100".  Both start from the sampling the problem names (``DefaultSampling``:
+``CorridorSampling`` on a ``WMRProblem``, pymoo's uniform ``FloatRandomSampling`` on a problem that
+names none) unless given one; ``sampling="uniform"`` gives the paper's uniform random
+initialization.  The number of generations is not part of a pymoo algorithm: pass
+``("n_gen", PAPER_N_GEN)`` to ``minimize``.
 """
 from __future__ import annotations
 
@@ -33,15 +34,16 @@ NSGA2_PAPER = {"crossover": "SBX", "crossover_prob": 0.7, "crossover_eta": 10,
 HMODE_PAPER_CR = 0.95
 
 
-def nsga2_paper(pop_size: int = PAPER_POP_SIZE, sampling="corridor", crossover_prob: float | None = None,
+def nsga2_paper(pop_size: int = PAPER_POP_SIZE, sampling=None, crossover_prob: float | None = None,
                 mutation_prob_var: float | None = None) -> NSGA2:
     """pymoo NSGA-II with the paper's operators (run it for ``PAPER_N_GEN`` generations).
 
     Parameters
     ----------
     pop_size : int
-    sampling : {"corridor", "uniform"} or pymoo Sampling
-        Initial population (see ``wmr_pymoo.operators.sampling.make_sampling``).
+    sampling : {"corridor", "uniform"}, pymoo Sampling or None
+        Initial population (see ``wmr_pymoo.operators.sampling.make_sampling``); default None: the
+        problem's own (``DefaultSampling``: corridor paths on a ``WMRProblem``, uniform elsewhere).
     crossover_prob, mutation_prob_var : float, optional
         SBX probability and PM probability per variable instead of the paper's 0.7 and 0.01
         (the parameter study of the paper's Table I varies them).
@@ -64,8 +66,8 @@ def hmode_paper(**kwargs) -> HMODE:
     Parameters
     ----------
     **kwargs
-        Further :class:`HMODE` arguments (e.g. ``node_assignment``, ``sampling``); ``pop_size``
-        and ``CR`` may be overridden too.
+        Further :class:`HMODE` arguments (e.g. ``node_assignment``, ``sampling``: default the
+        problem's own, ``DefaultSampling``); ``pop_size`` and ``CR`` may be overridden too.
 
     Returns
     -------

@@ -162,7 +162,7 @@ def missing_requirement(name: str) -> str:
     return ""
 
 
-def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling="corridor"):
+def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling=None):
     """A fresh pymoo algorithm by registry name.
 
     Parameters
@@ -170,15 +170,15 @@ def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling="corridor
     name : str
         A key of ``ALGORITHMS``.
     pop_size : int
-    sampling : {"corridor", "uniform"} or pymoo Sampling
-        Initial population (``make_sampling``).
+    sampling : {"corridor", "uniform"}, pymoo Sampling or None
+        Initial population (``make_sampling``; None: ``DefaultSampling``, the problem's own).
     """
     if name not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {name!r}; valid names are {', '.join(ALGORITHMS)}")
     return ALGORITHMS[name].factory(pop_size, make_sampling(sampling))
 
 
-def make_preset(name: str, pop_size: int = PAPER_POP_SIZE, sampling="corridor"):
+def make_preset(name: str, pop_size: int = PAPER_POP_SIZE, sampling=None):
     """The paper preset ``"nsga2"`` or ``"hmode"`` (``PRESETS``), as ``wmr-plan run`` builds it."""
     if name not in PRESETS:
         raise ValueError(f"algorithm: expected one of {', '.join(PRESETS)}, got {name!r}")

@@ -1,16 +1,28 @@
-"""Initial populations for ``WMRProblem``, and a pymoo Sampling from a name.
+"""Initial populations for ``WMRProblem``, the sampling a problem asks for, and a pymoo Sampling from a name.
 
 The paper samples the decision vector uniformly in its bounds.  Most such paths loop and turn
 sharply, and with the paper's robot (I = 26 kg m^2, tau_max = 1 N m: angular acceleration at most
 about 0.026 rad/s^2) they violate the torque limit by orders of magnitude.  ``CorridorSampling``
 places the free control points near the straight start-goal segment instead, spread laterally,
 and draws the durations uniformly; the optimizer then bends the paths around the obstacles.
+
+A problem can name the initial population that suits it in a ``default_sampling`` attribute (a
+name for ``make_sampling`` or a pymoo ``Sampling``): ``WMRProblem.default_sampling`` is
+``"corridor"``.  ``DefaultSampling`` uses it, and pymoo's uniform ``FloatRandomSampling`` for
+problems that name none; ``HMODE``, ``hmode_paper`` and ``nsga2_paper`` start from it unless given
+a sampling, so ``minimize(WMRProblem("app1"), HMODE(), ...)`` starts from corridor paths and
+``minimize(get_problem("zdt1"), HMODE(), ...)`` from uniform points, as before.
 """
 from __future__ import annotations
 
 import numpy as np
 from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+__all__ = ["SAMPLING_NAMES", "CorridorSampling", "DefaultSampling", "corridor_sample", "make_sampling"]
+
+#: The names ``make_sampling`` knows.
+SAMPLING_NAMES = ("corridor", "uniform")
 
 
 def corridor_sample(n: int, start, goal, n_free: int, lateral: float, xl, xu, n_dur: int,
@@ -72,14 +84,46 @@ class CorridorSampling(Sampling):
         self.lateral = lateral
 
     def _do(self, problem, n_samples, random_state=None, **kwargs):
-        scene = problem.scene
+        scene, model = getattr(problem, "scene", None), getattr(problem, "model", None)
+        if scene is None or not hasattr(model, "n_free"):
+            raise ValueError(f"CorridorSampling samples paths of a WMRProblem (it reads problem.scene and "
+                             f"problem.model); {type(problem).__name__} has none: use sampling='uniform' "
+                             f"or DefaultSampling()")
         dist = float(np.linalg.norm(scene.goal - scene.start))
-        return corridor_sample(n_samples, scene.start, scene.goal, problem.model.n_free,
+        return corridor_sample(n_samples, scene.start, scene.goal, model.n_free,
                                self.lateral * dist, problem.xl, problem.xu, scene.segments, random_state)
 
 
+class DefaultSampling(Sampling):
+    """The sampling the problem names in ``problem.default_sampling``, else pymoo's ``FloatRandomSampling``.
+
+    ``problem.default_sampling`` may be a name of ``make_sampling`` (``"corridor"``, ``"uniform"``) or
+    a pymoo ``Sampling``; a ``ProblemWrapper`` reads it through from the problem it wraps.  The chosen
+    sampling draws from the same ``random_state``, so the population is the one that sampling gives
+    for the seed (``DefaultSampling`` on a ``WMRProblem`` equals ``CorridorSampling()``, on any other
+    problem ``FloatRandomSampling()``).
+    """
+
+    def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
+        return self.resolve(problem)._do(problem, n_samples, *args, random_state=random_state, **kwargs)
+
+    @staticmethod
+    def resolve(problem) -> Sampling:
+        """The pymoo ``Sampling`` used for ``problem``."""
+        named = getattr(problem, "default_sampling", None)
+        if named is None:
+            return FloatRandomSampling()
+        if isinstance(named, Sampling) or named in SAMPLING_NAMES:
+            return make_sampling(named)
+        raise ValueError(f"{type(problem).__name__}.default_sampling: expected one of "
+                         f"{', '.join(map(repr, SAMPLING_NAMES))} or a pymoo Sampling, got {named!r}")
+
+
 def make_sampling(sampling="corridor"):
-    """A pymoo Sampling from a name ("corridor" or "uniform") or a Sampling instance (returned as is)."""
+    """A pymoo Sampling from a name ("corridor", "uniform"), ``None`` (``DefaultSampling``: what the problem
+    names) or a Sampling instance (returned as is)."""
+    if sampling is None:
+        return DefaultSampling()
     if sampling == "corridor":
         return CorridorSampling()
     if sampling == "uniform":

@@ -33,7 +33,17 @@ class WMRProblem(Problem):
     acceleration, jerk and torque constraints (log of the max ratio to the limit) and the
     clearance constraints (worst clearance shortfall over the robot radius, at least
     ``-clearance_floor``).  ``G <= 0`` is feasible.
+
+    Two class attributes tell generic code about the problem: ``default_sampling = "corridor"``,
+    the initial population that ``DefaultSampling`` (the default of ``HMODE``, ``hmode_paper`` and
+    ``nsga2_paper``) uses, since uniform points in the bounds are almost never feasible; and
+    ``objective_names = ("T", "effort")``, the names of the progress columns (``PlanningOutput``).
     """
+
+    #: The initial population ``DefaultSampling`` draws for this problem (``make_sampling`` name).
+    default_sampling = "corridor"
+    #: Names of the objectives F[:, 0] (travel time, s) and F[:, 1] (effort).
+    objective_names = ("T", "effort")
 
     def __init__(self, scenario, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN,
                  clearance: str = "auto", clearance_floor: float | None = CLEARANCE_FLOOR, **kwargs):
