@@ -5,6 +5,7 @@ Exit codes: 0 success, 2 bad input (one-line message, no traceback), 3 no feasib
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 import sys
 
@@ -189,7 +190,18 @@ def cmd_benchmark(args) -> int:
     return benchmark_command(args)
 
 
+def use_file_backend() -> None:
+    """Draw with matplotlib's non-interactive Agg backend: ``wmr-plan`` only writes figure files.
+
+    Chosen here, in the command line, never when ``wmr_pymoo.viz`` is imported (a notebook keeps its
+    inline backend).  Set through ``MPLBACKEND`` before matplotlib is imported, so the worker
+    processes of ``reproduce`` and ``benchmark`` inherit it.
+    """
+    os.environ["MPLBACKEND"] = "Agg"
+
+
 def main(argv=None) -> int:
+    use_file_backend()
     args = build_parser().parse_args(argv)
     try:
         return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce,

@@ -9,17 +9,15 @@
 * ``animation`` -- ``animate(scene, samples, "out.gif")``, ``animation_frames``;
 * ``benchmark`` -- the panels of the benchmark report.
 
-Importing it selects matplotlib's non-interactive Agg backend.  The figure functions are
-re-exported here: ``from wmr_pymoo import viz; viz.plot_path(scene, samples)``.
+Importing it leaves matplotlib's backend alone: in Jupyter the figures show inline, in a script
+``plt.show()`` opens them.  ``wmr-plan`` only writes files and chooses the non-interactive Agg
+backend itself (``wmr_pymoo.cli``).  The figure functions are re-exported here:
+``from wmr_pymoo import viz; viz.plot_path(scene, samples)``.
 """
-import matplotlib
-
-matplotlib.use("Agg")
-
-from wmr_pymoo.viz.animation import animate, animation_frames  # noqa: E402
-from wmr_pymoo.viz.figures import (plot_compromise_paths, plot_convergence, plot_front_to_paths,  # noqa: E402
-                                   plot_fronts, plot_fronts_comparison, plot_path, plot_profiles)
-from wmr_pymoo.viz.scene import MAX_DRAWN_ONE_BY_ONE, draw_scene, plot_scene  # noqa: E402
+from wmr_pymoo.viz.animation import animate, animation_frames
+from wmr_pymoo.viz.figures import (plot_compromise_paths, plot_convergence, plot_front_to_paths, plot_fronts,
+                                   plot_fronts_comparison, plot_path, plot_profiles)
+from wmr_pymoo.viz.scene import MAX_DRAWN_ONE_BY_ONE, draw_scene, plot_scene
 
 __all__ = ["MAX_DRAWN_ONE_BY_ONE", "animate", "animation_frames", "draw_scene", "plot_compromise_paths",
            "plot_convergence", "plot_front_to_paths", "plot_fronts", "plot_fronts_comparison", "plot_path",
