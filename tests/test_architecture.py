@@ -17,7 +17,7 @@ DOCS = PACKAGE.parent / "docs"
 
 #: Floors bottom up; the rooms of a floor may not import each other.  (docs/architecture.md)
 FLOORS = (
-    ("export", "validation"),                 # plain utilities: atomic writers, checks of user numbers
+    ("export", "validation", "extras"),       # plain utilities: atomic writers, checks of user numbers, extras
     ("model",),                               # the physics of one path
     ("world",),                               # scenes, scenario files, geometry, clearance
     ("problems", "operators", "indicators"),  # pymoo adapters; operators; performance measures
@@ -40,7 +40,7 @@ HOMES = {
     "distributed": ("experiments/executor.py",),
 }
 #: Rooms that stay plain NumPy/SciPy: no pymoo there.
-NO_PYMOO = ("model", "world", "export", "validation")
+NO_PYMOO = ("model", "world", "export", "validation", "extras")
 
 
 def package_sources() -> dict:

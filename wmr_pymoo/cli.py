@@ -1,6 +1,7 @@
 """``wmr-plan``: plan a scenario, list or draw the shipped ones.
 
-Exit codes: 0 success, 2 bad input (one-line message, no traceback), 3 no feasible solution found.
+Exit codes: 0 success, 2 bad input or a missing optional extra (one-line message, no traceback), 3 no
+feasible solution found.
 """
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ import argparse
 import os
 from pathlib import Path
 import sys
+
+from wmr_pymoo.extras import MissingExtra
 
 EXIT_BAD_INPUT = 2
 EXIT_INFEASIBLE = 3
@@ -210,6 +213,9 @@ def main(argv=None) -> int:
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:
+        print(f"wmr-plan: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MissingExtra as exc:  # a feature of an extra that is not installed: the line names the extra
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
 

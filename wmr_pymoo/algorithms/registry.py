@@ -12,11 +12,11 @@ are: the suite's ``"nsga2"`` is pymoo's NSGA-II with its own defaults, the paper
 from __future__ import annotations
 
 from dataclasses import dataclass
-import importlib.util
 from typing import Callable
 
 from wmr_pymoo.algorithms.presets import (HMODE_PAPER_CR, NSGA2_PAPER, PAPER_POP_SIZE, hmode_paper,
                                           nsga2_paper)
+from wmr_pymoo.extras import missing_extra
 from wmr_pymoo.operators.sampling import make_sampling
 
 __all__ = ["ALGORITHMS", "PRESETS", "AlgorithmSpec", "make_algorithm", "make_preset", "missing_requirement"]
@@ -37,8 +37,8 @@ class AlgorithmSpec:
         False for algorithms that ignore constraint violation; ``reason`` says why.
     description : str
         Its settings, one line (the benchmark report's algorithm table).
-    requires : (module, reason) or None
-        An optional package the algorithm needs, and what to say when it is missing.
+    requires : str or None
+        An optional module the algorithm needs (a key of ``wmr_pymoo.extras.EXTRA_OF``).
     """
 
     name: str
@@ -47,7 +47,7 @@ class AlgorithmSpec:
     handles_constraints: bool = True
     reason: str = ""
     description: str = ""
-    requires: tuple | None = None
+    requires: str | None = None
 
 
 def _ref_dirs(pop_size: int):
@@ -117,9 +117,6 @@ def _gde3(pop_size, sampling):
     return GDE3(pop_size=pop_size, variant="DE/rand/1/bin", CR=GDE3_CR, F=GDE3_F, sampling=sampling)
 
 
-_NUMBA = ("numba", "pymoo's {} needs numba, which is not installed "
-                   "(pip install 'wmr_pymoo[benchmark]' or pip install numba)")
-
 ALGORITHMS: dict[str, AlgorithmSpec] = {a.name: a for a in (
     AlgorithmSpec("hmode", "HMODE", lambda n, s: hmode_paper(pop_size=n, sampling=s),
                   description=f"paper preset: HMODE(pop 100, CR={HMODE_PAPER_CR}), five DE variants"),
@@ -133,8 +130,8 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {a.name: a for a in (
     AlgorithmSpec("nsga3", "NSGA-III", _nsga3, description="100 Das-Dennis directions"),
     AlgorithmSpec("unsga3", "U-NSGA-III", _unsga3, description="100 Das-Dennis directions, pop 100"),
     AlgorithmSpec("smsemoa", "SMS-EMOA", _smsemoa, description="pymoo defaults, 100 offspring per generation"),
-    AlgorithmSpec("agemoea", "AGE-MOEA", _agemoea, requires=(_NUMBA[0], _NUMBA[1].format("AGE-MOEA"))),
-    AlgorithmSpec("agemoea2", "AGE-MOEA2", _agemoea2, requires=(_NUMBA[0], _NUMBA[1].format("AGE-MOEA2"))),
+    AlgorithmSpec("agemoea", "AGE-MOEA", _agemoea, requires="numba"),
+    AlgorithmSpec("agemoea2", "AGE-MOEA2", _agemoea2, requires="numba"),
     AlgorithmSpec("spea2", "SPEA2", _spea2),
     AlgorithmSpec("ctaea", "C-TAEA", _ctaea, description="100 Das-Dennis directions"),
     AlgorithmSpec("rvea", "RVEA", _rvea, handles_constraints=False,
@@ -155,11 +152,10 @@ PRESETS = {"nsga2": "nsga2_paper", "hmode": "hmode"}
 
 
 def missing_requirement(name: str) -> str:
-    """Why algorithm ``name`` cannot be built here (an optional package is missing), or ``""``."""
-    req = ALGORITHMS[name].requires
-    if req and importlib.util.find_spec(req[0]) is None:
-        return req[1]
-    return ""
+    """Why algorithm ``name`` cannot be built here (an optional package is missing: one line naming the
+    extra that brings it), or ``""``."""
+    spec = ALGORITHMS[name]
+    return missing_extra(spec.requires, f"pymoo's {spec.label}") if spec.requires else ""
 
 
 def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling=None):

@@ -2,7 +2,8 @@
 running one.
 
 This is the only module of ``wmr_pymoo`` that imports ``dask`` / ``distributed`` (imported lazily,
-so the rest of the package works without them).  The reproduction (``wmr-plan reproduce``), the
+so the rest of the package works without them; they come with the ``distributed`` extra, and
+:func:`open_client` says so in one line, ``MissingExtra``, when they are missing).  The reproduction (``wmr-plan reproduce``), the
 benchmark grid (``wmr-plan benchmark``) and the scripts in ``benchmarks/`` all run their jobs
 through :func:`run_tasks`.
 
@@ -24,6 +25,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+
+from wmr_pymoo.extras import require_extra
 
 __all__ = ["THREAD_VARS", "dask_version", "limit_threads", "open_client", "run_tasks", "run_unordered"]
 
@@ -71,6 +74,8 @@ def open_client(workers: int | None = None, scheduler: str | None = None, thread
     """
     import logging
 
+    require_extra("distributed", "Running tasks on Dask worker processes",
+                  hint="or run them in this process (wmr-plan benchmark --workers 0, reproduce --workers 1)")
     from distributed import Client, LocalCluster
 
     if scheduler:

@@ -8,6 +8,7 @@ import sys
 
 from wmr_pymoo.experiments.benchmark.suite import (ALGORITHMS, DEFAULT_BUDGET, DEFAULT_SEEDS, FULL_SEEDS, POP_SIZE,
                                                    PROBLEMS, build_grid, parse_list)
+from wmr_pymoo.extras import missing_extra
 
 __all__ = ["add_arguments", "benchmark_command", "run_benchmark"]
 
@@ -51,6 +52,10 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
     if workers is not None and workers < 0:
         raise ValueError(f"--workers must be >= 0, got {workers}")
     runs, skipped = build_grid(probs, algs, range(1, n_seeds + 1), budget)
+    no_eaf = missing_extra("moocore", "The report's attainment surfaces") if report else ""
+    if no_eaf:  # said before the runs start; the report is written without that figure
+        print(f"note: {no_eaf}", file=stream)
+        note = f"{note}\n\n{no_eaf}." if note else f"{no_eaf}."
     for a, p, why in skipped:
         print(f"not run: {a} on {p}: {why}", file=stream)
     out = Path(out)
