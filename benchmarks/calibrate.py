@@ -10,7 +10,8 @@ import sys
 import numpy as np
 from pymoo.optimize import minimize
 
-from wmr_pymoo.algorithms.presets import nsga2_paper
+from wmr_pymoo.algorithms.presets import PAPER_N_GEN, PAPER_POP_SIZE
+from wmr_pymoo.algorithms.registry import make_preset
 from wmr_pymoo.experiments.executor import run_tasks
 from wmr_pymoo.problems.wmr import WMRProblem
 
@@ -20,7 +21,7 @@ PAPER = {"app1": 20.7, "app2": 121.2, "app3": 126.5, "app4": 36.4, "app5": 20.2}
 def min_T(job):
     app, seed, pop, n_gen = job
     problem = WMRProblem(app)
-    res = minimize(problem, nsga2_paper(pop_size=pop), ("n_gen", n_gen), seed=seed)
+    res = minimize(problem, make_preset("nsga2", pop_size=pop), ("n_gen", n_gen), seed=seed)
     if res.F is None:
         return None, ""
     F, G = np.atleast_2d(res.F), np.atleast_2d(res.G)
@@ -31,7 +32,7 @@ def min_T(job):
 
 if __name__ == "__main__":
     apps = sys.argv[1:] or list(PAPER)
-    jobs = [(a, s, 100, 100) for a in apps for s in (1, 2, 3)] + [(a, s, 50, 50) for a in apps for s in (1, 2, 3)]
+    jobs = [(a, s, PAPER_POP_SIZE, PAPER_N_GEN) for a in apps for s in (1, 2, 3)] + [(a, s, 50, 50) for a in apps for s in (1, 2, 3)]
     done = {}
     for job, result, err in run_tasks(min_T, jobs, workers=2):
         if err is not None:

@@ -38,9 +38,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="plan a scenario and write its results")
     run.add_argument("scenario", help="shipped scenario name (app1 ... app5) or a TOML file")
-    run.add_argument("--algorithm", default="nsga2", choices=["nsga2", "hmode"])
-    run.add_argument("--pop", type=_positive_int, default=100, help="population size (default 100)")
-    run.add_argument("--gen", type=_positive_int, default=100, help="generations (default 100)")
+    from wmr_pymoo.algorithms.presets import PAPER_N_GEN, PAPER_POP_SIZE
+    from wmr_pymoo.algorithms.registry import PRESETS
+    run.add_argument("--algorithm", default="nsga2", choices=list(PRESETS), help="the paper's preset (default nsga2)")
+    run.add_argument("--pop", type=_positive_int, default=PAPER_POP_SIZE,
+                     help=f"population size (default {PAPER_POP_SIZE})")
+    run.add_argument("--gen", type=_positive_int, default=PAPER_N_GEN, help=f"generations (default {PAPER_N_GEN})")
     run.add_argument("--seed", type=int, default=1)
     run.add_argument("--out", default=None, help="output folder (default out/SCENARIO-ALGORITHM)")
     run.add_argument("--export-samples", type=_positive_int, default=2000,

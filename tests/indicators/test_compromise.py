@@ -82,3 +82,21 @@ def test_union_bounds_uses_nondominated_union():
         union_bounds()
     with pytest.raises(ValueError, match="columns"):
         union_bounds(A, np.ones((2, 3)))
+
+
+def test_afmf_decision_is_a_pymoo_decision_maker_with_afmfs_choice():
+    from pymoo.core.decision_making import DecisionMaking
+
+    from wmr_pymoo.indicators import AFMFDecision
+    F = np.array([[1.0, 10.0], [2.0, 4.0], [3.0, 3.0], [6.0, 0.0]])
+    # bounds of F: F1 in [1, 6], F2 in [0, 10]; mu_avg = (1 + 0)/2, (0.8 + 0.6)/2, (0.6 + 0.7)/2, (0 + 1)/2
+    assert isinstance(AFMFDecision(), DecisionMaking)
+    assert AFMFDecision().do(F) == 1
+    k, best = AFMFDecision().do(F, return_compromise=True)
+    np.testing.assert_allclose(best.mu_avg, [0.5, 0.7, 0.65, 0.5])
+    # given bounds (pymoo's ideal and nadir): F1 in [1, 21] weighs T less, mu1 = 1, 0.95, 0.9, 0.75, so
+    # mu_avg = 0.5, 0.775, 0.8, 0.875 and the slowest, least effort row wins
+    assert AFMFDecision(ideal=[1.0, 0.0], nadir=[21.0, 10.0]).do(F) == 3
+    # a point on its own, and no point: pymoo's conventions for decision makers
+    assert AFMFDecision().do(np.array([2.0, 3.0])) == 0
+    assert AFMFDecision().do(np.empty((0, 2))) is None

@@ -2,7 +2,8 @@
 normalization, as plain NumPy functions, one idea per module.
 
 * ``nondominated``  -- ``non_dominated_mask``; ``rni`` (eq. 24);
-* ``compromise``    -- ``fuzzy_membership``, ``afmf`` (eq. 23), ``union_bounds``, ``Compromise``;
+* ``compromise``    -- ``fuzzy_membership``, ``afmf`` (eq. 23), ``union_bounds``, ``Compromise``, and
+  ``AFMFDecision``, the same choice as a pymoo ``DecisionMaking``;
 * ``spread``        -- ``ssm`` (eq. 25, Deb's Delta);
 * ``cost``          -- ``optimizer_overhead`` (OO, eq. 26), ``algorithm_effort`` (AE, eq. 27);
 * ``normalization`` -- ``Normalization`` (ideal -> 0, nadir -> 1);
@@ -12,7 +13,7 @@ normalization, as plain NumPy functions, one idea per module.
 
 The functions are re-exported here: ``from wmr_pymoo.indicators import afmf, hypervolume``.
 """
-from wmr_pymoo.indicators.compromise import Compromise, afmf, fuzzy_membership, union_bounds
+from wmr_pymoo.indicators.compromise import AFMFDecision, Compromise, afmf, fuzzy_membership, union_bounds
 from wmr_pymoo.indicators.cost import algorithm_effort, optimizer_overhead
 from wmr_pymoo.indicators.hv import convergence_curve, hypervolume
 from wmr_pymoo.indicators.igd import igd_plus
@@ -20,5 +21,5 @@ from wmr_pymoo.indicators.nondominated import non_dominated_mask, rni
 from wmr_pymoo.indicators.normalization import Normalization
 from wmr_pymoo.indicators.spread import ssm
 
-__all__ = ["Compromise", "Normalization", "afmf", "algorithm_effort", "convergence_curve", "fuzzy_membership",
+__all__ = ["AFMFDecision", "Compromise", "Normalization", "afmf", "algorithm_effort", "convergence_curve", "fuzzy_membership",
            "hypervolume", "igd_plus", "non_dominated_mask", "optimizer_overhead", "rni", "ssm", "union_bounds"]

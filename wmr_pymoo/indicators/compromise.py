@@ -4,17 +4,21 @@ average, and common bounds for comparing fronts (Tables IV-VIII).
 All objectives are minimised. ``F`` is always an ``(n, m)`` array of objective values (one row per
 solution), ``G`` an ``(n, k)`` array of inequality constraints with ``G <= 0`` meaning feasible
 (pymoo's convention).  See ``docs/metrics.md`` for the choices made where the paper is silent.
+
+``AFMFDecision`` offers the same choice as a pymoo ``DecisionMaking``, beside pymoo's own
+(``PseudoWeights``, ``HighTradeoffPoints``): ``res.X[AFMFDecision().do(res.F)]``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from pymoo.core.decision_making import DecisionMaking
 
 from wmr_pymoo.indicators._checks import _as_F, _as_vec
 from wmr_pymoo.indicators.nondominated import non_dominated_mask
 
-__all__ = ["Compromise", "afmf", "fuzzy_membership", "union_bounds"]
+__all__ = ["AFMFDecision", "Compromise", "afmf", "fuzzy_membership", "union_bounds"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,6 +104,35 @@ def afmf(F, F_min=None, F_max=None):
     mu_avg = mu.mean(axis=1)
     index = int(np.argmax(mu_avg))  # argmax returns the first maximum
     return Compromise(index=index, mu=mu[index].copy(), mu_avg=mu_avg)
+
+
+class AFMFDecision(DecisionMaking):
+    """The best compromise (highest average fuzzy membership, eq. 23) as a pymoo ``DecisionMaking``.
+
+    ``AFMFDecision().do(F)`` returns the row index that ``afmf(F).index`` gives, so it can stand where
+    pymoo's decision makers do::
+
+        k = AFMFDecision().do(res.F)          # or PseudoWeights(w).do(res.F)
+        x_best = res.X[k]
+
+    Parameters
+    ----------
+    ideal, nadir : array_like, shape (m,), optional
+        The bounds ``F_min`` and ``F_max`` of the memberships (default: those of ``F``; pass
+        ``union_bounds`` of several fronts to compare them on common bounds).
+
+    Notes
+    -----
+    ``do(F, return_compromise=True)`` returns ``(index, Compromise)``.  An empty ``F`` gives ``None``
+    (pymoo's ``default_if_empty`` of a decision maker).
+    """
+
+    def __init__(self, ideal=None, nadir=None, **kwargs):
+        super().__init__(ideal=ideal, nadir=nadir, **kwargs)
+
+    def _do(self, F, return_compromise=False, **kwargs):
+        best = afmf(F, self.ideal, self.nadir)
+        return (best.index, best) if return_compromise else best.index
 
 
 def union_bounds(*fronts):

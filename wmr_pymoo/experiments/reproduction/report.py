@@ -238,7 +238,7 @@ def default_command(s: Settings, out_dir, report_path) -> str:
     cmd = f"wmr-plan reproduce --apps {','.join(s.apps)} --seeds {s.seeds} --workers {s.workers} --out {out_dir}"
     cmd += f" --report {report_path}" if report_path else ""
     cmd += " --param-study" if s.param_study else ""
-    if (s.pop_size, s.n_gen, s.t_run) != (100, 100, 2.0):
+    if (s.pop_size, s.n_gen, s.t_run) != (Settings.pop_size, Settings.n_gen, Settings.t_run):
         cmd += f"  [internal: pop_size={s.pop_size}, n_gen={s.n_gen}, t_run={s.t_run}]"
     return cmd
 

@@ -19,17 +19,16 @@ import time
 import numpy as np
 from pymoo.optimize import minimize
 
-from wmr_pymoo.algorithms.presets import hmode_paper, nsga2_paper
-from wmr_pymoo.algorithms.registry import make_preset
+from wmr_pymoo.algorithms.presets import PAPER_N_GEN, PAPER_POP_SIZE, hmode_paper, nsga2_paper
+from wmr_pymoo.algorithms.registry import PRESETS, make_preset
 from wmr_pymoo.experiments.executor import run_tasks
 from wmr_pymoo.experiments.reproduction.paper import PAPER_II, TABLE_I_CP, TABLE_I_MP
 from wmr_pymoo.indicators import algorithm_effort, optimizer_overhead, rni
-from wmr_pymoo.operators.sampling import make_sampling
 from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.problems.wrapper import TimedProblem
 
 APPS = ("app1", "app2", "app3", "app4", "app5")
-ALGOS = ("nsga2", "hmode")
+ALGOS = tuple(PRESETS)  # ("nsga2", "hmode"): the paper's two presets of the registry
 LABEL = {"nsga2": "NSGA-II", "hmode": "HMODE"}
 
 
@@ -57,8 +56,8 @@ class Settings:
 
     apps: tuple = APPS
     seeds: int = 5
-    pop_size: int = 100
-    n_gen: int = 100
+    pop_size: int = PAPER_POP_SIZE
+    n_gen: int = PAPER_N_GEN
     t_run: float = 2.0
     workers: int = 2
     param_study: bool = False
@@ -79,7 +78,7 @@ def build_algorithm(algorithm: str, pop_size: int, params: dict | None = None):
         return make_preset(algorithm, pop_size)
     if algorithm == "nsga2":
         return nsga2_paper(pop_size=pop_size, crossover_prob=params["cp"], mutation_prob_var=params["mp"])
-    return hmode_paper(pop_size=pop_size, CR=params["CR"], sampling=make_sampling("corridor"))
+    return hmode_paper(pop_size=pop_size, CR=params["CR"])  # the problem's own sampling: corridor paths
 
 
 def _feasible_front(res, n_var: int):
