@@ -121,3 +121,21 @@ def test_clearance_layout_option(tmp_path):
     r = plan("app2", pop_size=20, n_gen=3, clearance="worst")
     per = WMRProblem("app2", clearance="per_obstacle").model.evaluate(r.best_x[None]).G[0, 4:]
     assert len(per) == 6 and r.best_G[4] == pytest.approx(per.max(), abs=1e-9)
+
+
+def test_run_progress_is_the_verbose_table(tmp_path, capsys):
+    # the rows of pymoo's progress table (and min T) at generation 1, every n_gen // 10-th and the last
+    assert main(["run", "app4", "--pop", "20", "--gen", "20", "--out", str(tmp_path), "--export-samples", "50"]) in (0, 3)
+    table = [ln for ln in capsys.readouterr().out.splitlines() if "|" in ln]
+    assert [c.strip() for c in table[0].split("|")][-1] == "min T"
+    assert [int(ln.split("|")[0]) for ln in table[1:]] == [1] + list(range(2, 21, 2))
+
+
+def test_run_options_come_from_the_registry():
+    from wmr_pymoo.algorithms.presets import PAPER_N_GEN, PAPER_POP_SIZE
+    from wmr_pymoo.algorithms.registry import PRESETS
+    from wmr_pymoo.cli import build_parser
+    run = build_parser()._subparsers._group_actions[0].choices["run"]
+    opts = {a.dest: a for a in run._actions}
+    assert opts["algorithm"].choices == list(PRESETS)
+    assert (opts["pop"].default, opts["gen"].default) == (PAPER_POP_SIZE, PAPER_N_GEN)

@@ -81,15 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _progress(n_gen: int):
-    def callback(algorithm):
-        g = algorithm.n_gen
-        if g == 1 or g % max(1, n_gen // 10) == 0 or g == n_gen:
-            F = algorithm.opt.get("F")
-            feas = algorithm.opt.get("CV")[:, 0] <= 0
-            best = f"min T = {F[feas, 0].min():.3f} s, {int(feas.sum())} non-dominated feasible" if feas.any() \
-                else f"no feasible yet (least CV {algorithm.opt.get('CV').min():.3g})"
-            print(f"  gen {g:4d}/{n_gen}  evals {algorithm.evaluator.n_eval:6d}  {best}", flush=True)
-    return callback
+    """About ten rows of the columns ``verbose=True`` shows (pymoo's, and min T)."""
+    from wmr_pymoo.algorithms.output import ProgressLines
+    return ProgressLines(n_gen, write=lambda line: print(line, flush=True))
 
 
 def cmd_run(args) -> int:

@@ -39,9 +39,9 @@ from pymoo.core.infill import InfillCriterion
 from pymoo.core.population import Population
 from pymoo.core.repair import NoRepair
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
-from pymoo.util.display.multi import MultiObjectiveOutput
 from pymoo.util.display.single import SingleObjectiveOutput
 
+from wmr_pymoo.algorithms.output import PlanningOutput
 from wmr_pymoo.operators.crossover import binomial_crossover
 from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, draw_scaling_factors, generate_mutants,
                                           n_random_indices, variant_code)
@@ -264,8 +264,8 @@ class HMODE(GeneticAlgorithm):
         at least one gene).  If enabled, duplicate trials are dropped (fewer than NP
         trials that generation).
     output : pymoo Output, optional
-        Default ``MultiObjectiveOutput()`` (``SingleObjectiveOutput()`` for one
-        objective).
+        Default ``PlanningOutput()``: pymoo's ``MultiObjectiveOutput`` and, for a problem
+        that names its objectives, ``min T`` (``SingleObjectiveOutput()`` for one objective).
     **kwargs
         Passed to :class:`pymoo.core.algorithm.Algorithm` (``termination``,
         ``callback``, ``save_history``, ``verbose``, ``seed``, ...).
@@ -349,7 +349,7 @@ class HMODE(GeneticAlgorithm):
 
     def setup(self, problem, **kwargs):
         if self.output is None:
-            self.output = MultiObjectiveOutput() if problem.n_obj > 1 else SingleObjectiveOutput()
+            self.output = PlanningOutput() if problem.n_obj > 1 else SingleObjectiveOutput()
         return super().setup(problem, **kwargs)
 
     def _set_optimum(self, **kwargs):

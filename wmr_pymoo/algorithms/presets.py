@@ -16,6 +16,7 @@ from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 
 from wmr_pymoo.algorithms.hmode import HMODE
+from wmr_pymoo.algorithms.output import PlanningOutput
 from wmr_pymoo.operators.sampling import make_sampling
 
 __all__ = ["HMODE_PAPER_CR", "NSGA2_PAPER", "PAPER_N_GEN", "PAPER_POP_SIZE", "hmode_paper", "nsga2_paper"]
@@ -47,12 +48,14 @@ def nsga2_paper(pop_size: int = PAPER_POP_SIZE, sampling=None, crossover_prob: f
     crossover_prob, mutation_prob_var : float, optional
         SBX probability and PM probability per variable instead of the paper's 0.7 and 0.01
         (the parameter study of the paper's Table I varies them).
+
+    Its progress (``verbose=True``) is ``PlanningOutput``: pymoo's columns and ``min T``.
     """
     cp = NSGA2_PAPER["crossover_prob"] if crossover_prob is None else crossover_prob
     mp = NSGA2_PAPER["mutation_prob_var"] if mutation_prob_var is None else mutation_prob_var
     return NSGA2(pop_size=pop_size, sampling=make_sampling(sampling),
                  crossover=SBX(prob=cp, eta=NSGA2_PAPER["crossover_eta"]),
-                 mutation=PM(prob_var=mp, eta=NSGA2_PAPER["mutation_eta"]))
+                 mutation=PM(prob_var=mp, eta=NSGA2_PAPER["mutation_eta"]), output=PlanningOutput())
 
 
 def hmode_paper(**kwargs) -> HMODE:
