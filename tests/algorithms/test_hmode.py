@@ -289,3 +289,23 @@ def test_constrained_problems_feasible_and_igd_plus(name):
         assert np.all(cv <= 0.0), f"{name} seed {seed}: infeasible individuals remain"
         value = ind(res.F)
         assert value <= CONSTRAINED[name], (name, seed, value)
+
+
+def test_hmode_mating_is_a_de_mating_for_other_pymoo_algorithms():
+    # one variant = that DE variant with binomial crossover, in pymoo's NSGA-II: NSDE-TSDE
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from wmr_pymoo.algorithms.hmode import HMODEMating
+    zdt = get_problem("zdt1", n_var=10)
+    res = minimize(zdt, NSGA2(pop_size=40, mating=HMODEMating(("tsde",), CR=0.3)), ("n_gen", 60), seed=1,
+                   save_history=True)
+    assert res.algorithm.evaluator.n_eval == 40 * 60
+    first = res.history[0].opt.get("F")
+    hv = HV(ref_point=np.array([1.1, 1.1]))
+    # pymoo's true front (100 points) has HV 0.871 at this reference point; the random start 0 (no
+    # point below 1.1 in f2), the 60 generations 0.860 (seed 1)
+    assert hv(res.F) > 0.85 and hv(first) < 0.1
+    # asked for fewer offspring than members it returns the trials of the first targets
+    few = minimize(zdt, NSGA2(pop_size=40, n_offsprings=10, mating=HMODEMating(("rand/1",))), ("n_gen", 5), seed=1)
+    assert few.algorithm.evaluator.n_eval == 40 + 4 * 10
+    with pytest.raises(ValueError, match="CR=1.5"):
+        HMODEMating(CR=1.5)

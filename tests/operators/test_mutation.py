@@ -92,3 +92,82 @@ def test_bounce_back_exact_values():
     exp[1, 1] = 1 - u[1, 1] * (1 - 0.9)
     exp[1, 2] = 0 + u[1, 2] * (0.2 - 0)
     np.testing.assert_allclose(out, exp, rtol=0, atol=1e-15)
+
+
+def test_bounce_back_is_pymoos_formula_with_other_draws():
+    # pymoo.operators.crossover.dex.bounce_back applies the same formula; it is not reused because it
+    # draws other numbers (one per violating entry) and keeps a base outside the bounds unclipped
+    from pymoo.operators.crossover import dex
+
+    class Half:  # every uniform number is 0.5: both become pymoo's "midway" repair
+        def random(self, size=None):
+            return np.full(size, 0.5)
+
+    xl, xu = np.zeros(3), np.ones(3)
+    mutant = np.array([[-0.4, 0.5, 1.6], [0.2, 1.2, -0.1]])
+    base = np.array([[0.2, 0.5, 0.6], [0.8, 0.4, 0.3]])
+    ours = bounce_back(mutant, base, xl, xu, Half())
+    np.testing.assert_array_equal(ours, dex.bounce_back(mutant.copy(), base, xl, xu, random_state=Half()))
+    np.testing.assert_array_equal(ours, dex.midway(mutant.copy(), base, xl, xu))
+    np.testing.assert_allclose(ours, [[0.1, 0.5, 0.8], [0.2, 0.7, 0.15]])  # halfway between bound and base
+    a, b = np.random.default_rng(0), np.random.default_rng(0)
+    bounce_back(mutant, base, xl, xu, a)
+    dex.bounce_back(mutant.copy(), base, xl, xu, random_state=b)
+    assert a.random() != b.random()  # 6 numbers drawn against 4: the streams part
+    outside = np.array([[-3.0, 0.5, -3.0], [0.5, 0.5, 0.5]])  # a base outside [xl, xu]
+    np.testing.assert_allclose(bounce_back(mutant, outside, xl, xu, Half())[0], [0.0, 0.5, 0.5])  # base clipped to 0
+    np.testing.assert_allclose(dex.bounce_back(mutant.copy(), outside, xl, xu, random_state=Half())[0],
+                               [-1.5, 0.5, -1.0])  # 0 + 0.5 (-3 - 0) and 1 - 0.5 (1 + 3): outside
+
+
+def _population(X, F=None, CV=None):
+    from pymoo.core.population import Population
+    pop = Population.new(X=X)
+    if F is not None:
+        pop.set("F", F, "CV", CV.reshape(-1, 1))
+    return pop
+
+
+def _box_problem(n_var, low, high):
+    from pymoo.core.problem import Problem
+    return Problem(n_var=n_var, n_obj=2, xl=low, xu=high)
+
+
+@pytest.mark.parametrize("variant", DEFAULT_VARIANTS)
+def test_de_mutation_operator_makes_each_noisy_vector_by_the_papers_formula(hand_population, expected_mutant, variant):
+    # brute force: every noisy vector equals the node formula for some distinct r's other than its
+    # target and best's from the first front {0, 3, 7}, with K = F = 0.5 (a fixed F_range)
+    import itertools
+
+    from wmr_pymoo.operators.mutation import DEMutation
+    X, F, CV = hand_population
+    pool = [0, 3, 7]
+    problem = _box_problem(4, -10.0, 10.0)  # wide bounds: no re-draw, no fallback
+    pop = _population(X, F, CV)
+    M = DEMutation(variant, F_range=(0.5, 0.5)).do(problem, pop, random_state=np.random.default_rng(3)).get("X")
+    assert M.shape == X.shape and np.array_equal(pop.get("X"), X)  # the targets are left as they are
+    k = N_RANDOM[variant]
+    for t in range(len(X)):
+        others = [j for j in range(len(X)) if j != t]
+        R = np.array(list(itertools.permutations(others, k)))
+        B = np.array(list(itertools.permutations(pool, 2)))
+        r = np.repeat(R, len(B), axis=0)
+        b = np.tile(B, (len(R), 1))
+        cols = [np.full(len(r), t)] + [r[:, c] for c in range(k)] + [r[:, 0]] * (5 - k) + [b[:, 0], b[:, 1]]
+        candidates = expected_mutant(variant, X, cols, 0.5, 0.5)
+        assert np.abs(candidates - M[t]).max(axis=1).min() < 1e-12, (variant, t)
+
+
+def test_de_mutation_operator_keeps_bounds_and_works_on_an_unevaluated_population():
+    from wmr_pymoo.operators.mutation import DEMutation
+    X = np.random.default_rng(5).random((10, 3))
+    problem = _box_problem(3, 0.0, 1.0)
+    rng = np.random.default_rng(1)
+    M = DEMutation("current-to-best/1", F_range=(0.9, 0.9)).do(problem, _population(X), random_state=rng).get("X")
+    assert np.all((M >= 0.0) & (M <= 1.0)) and not np.array_equal(M, X)
+    with pytest.raises(ValueError, match="needs a population of at least 6, got 4"):
+        DEMutation("rand/2").do(problem, _population(X[:4]), random_state=rng)
+    with pytest.raises(ValueError, match="unknown DE variant 'best/1'"):
+        DEMutation("best/1")
+    with pytest.raises(ValueError, match="F_range=\\(0.9, 0.1\\)"):
+        DEMutation(F_range=(0.9, 0.1))

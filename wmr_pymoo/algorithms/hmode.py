@@ -42,9 +42,9 @@ from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 from pymoo.util.display.single import SingleObjectiveOutput
 
 from wmr_pymoo.algorithms.output import PlanningOutput
-from wmr_pymoo.operators.crossover import binomial_crossover
-from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, draw_scaling_factors, generate_mutants,
-                                          n_random_indices, variant_code)
+from wmr_pymoo.operators.crossover import binomial_crossover, check_CR
+from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check_max_retries, check_variants,
+                                          draw_scaling_factors, generate_mutants, n_random_indices, variant_code)
 from wmr_pymoo.operators.sampling import DefaultSampling
 from wmr_pymoo.operators.selection import constrained_first_front
 
@@ -179,17 +179,26 @@ class HMODEMating(InfillCriterion):
     Thin wrapper around :func:`hmode_trials`; stores ``K``, ``F`` and the re-draw
     statistics of the last generation in ``algorithm.data`` (keys ``"K"``, ``"F"``,
     ``"n_redrawn"``, ``"n_fallback"``, ``"node"``).  Offspring ``t`` is the trial vector of
-    target ``pop[t]``.
+    target ``pop[t]``.  The parameters are :class:`HMODE`'s (same defaults and checks).
+
+    It is a pymoo mating of its own: with one variant it is that DE variant with binomial
+    crossover, for any pymoo ``GeneticAlgorithm`` whose offspring count is at most its
+    population, e.g. ``NSGA2(pop_size=100, mating=HMODEMating(("tsde",), CR=0.3))`` (asked for
+    fewer offspring than members, it returns the trials of the first targets).
     """
 
-    def __init__(self, variants, CR, F_range, max_retries, node_assignment,
-                 repair=None, eliminate_duplicates=None, **kwargs):
+    def __init__(self, variants=DEFAULT_VARIANTS, CR=0.95, F_range=(0.3, 0.9), max_retries=3,
+                 node_assignment="random", repair=None, eliminate_duplicates=None, **kwargs):
         super().__init__(repair=repair, eliminate_duplicates=eliminate_duplicates, **kwargs)
-        self.variants = tuple(variants)
+        self.variants = check_variants(variants)
         self.codes = np.array([variant_code(v) for v in self.variants], dtype=np.intp)
-        self.CR = CR
-        self.F_range = F_range
-        self.max_retries = max_retries
+        self.CR = check_CR(CR)
+        self.F_range = check_F_range(F_range)
+        if node_assignment not in ("random", "sorted"):
+            raise ValueError(
+                f"node_assignment must be 'random' or 'sorted', got node_assignment={node_assignment!r}"
+            )
+        self.max_retries = check_max_retries(max_retries)
         self.node_assignment = node_assignment
 
     def do(self, problem, pop, n_offsprings=None, random_state=None, algorithm=None, **kwargs):
@@ -204,6 +213,8 @@ class HMODEMating(InfillCriterion):
             X.astype(float), F_obj, CV, xl, xu, self.codes, self.CR, self.F_range,
             self.max_retries, random_state, node_assignment=self.node_assignment, order=order,
         )
+        if n_offsprings is not None and n_offsprings < len(trial):  # inside another algorithm
+            trial = trial[:n_offsprings]
         off = Population.new(X=trial)
         off = self.repair(problem, off, random_state=random_state, algorithm=algorithm)
         off = self.eliminate_duplicates.do(off, pop)
@@ -286,49 +297,21 @@ class HMODE(GeneticAlgorithm):
                  node_assignment="random", F_range=(0.3, 0.9), max_retries=3,
                  sampling=None, survival=None, repair=None, eliminate_duplicates=False,
                  output=None, **kwargs):
-        if isinstance(variants, str):
-            variants = (variants,)
-        variants = tuple(variants)
-        if len(variants) == 0:
-            raise ValueError("variants must name at least one DE variant, got ()")
-        codes = [variant_code(v) for v in variants]
-
-        if isinstance(CR, bool) or not isinstance(CR, (int, float, np.integer, np.floating)) \
-                or not (0.0 <= float(CR) <= 1.0):
-            raise ValueError(f"CR must be a number in [0, 1], got CR={CR!r}")
-        CR = float(CR)
-
-        try:
-            lo, hi = (float(v) for v in F_range)
-        except (TypeError, ValueError):
-            raise ValueError(f"F_range must be a pair (low, high), got F_range={F_range!r}") from None
-        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo <= hi):
-            raise ValueError(f"F_range must satisfy 0 <= low <= high < inf, got F_range={F_range!r}")
-
-        if node_assignment not in ("random", "sorted"):
-            raise ValueError(
-                f"node_assignment must be 'random' or 'sorted', got node_assignment={node_assignment!r}"
-            )
-
-        if isinstance(max_retries, bool) or not isinstance(max_retries, (int, np.integer)) \
-                or max_retries < 0:
-            raise ValueError(f"max_retries must be an integer >= 0, got max_retries={max_retries!r}")
-
-        need = max(n_random_indices(codes) + 1, len(variants))
-        if isinstance(pop_size, bool) or not isinstance(pop_size, (int, np.integer)) or pop_size < need:
-            raise ValueError(
-                f"pop_size must be an integer >= {need} for variants {variants} "
-                f"(distinct random indices and one member per node), got pop_size={pop_size!r}"
-            )
-
         if isinstance(eliminate_duplicates, bool):
             eliminate_duplicates = (DefaultDuplicateElimination() if eliminate_duplicates
                                     else NoDuplicateElimination())
         if repair is None:
             repair = NoRepair()
-
-        mating = HMODEMating(variants, CR, (lo, hi), int(max_retries), node_assignment,
+        # checks variants, CR, F_range, node_assignment and max_retries (one ValueError naming the value)
+        mating = HMODEMating(variants, CR, F_range, max_retries, node_assignment,
                              repair=repair, eliminate_duplicates=eliminate_duplicates)
+        variants = mating.variants
+        need = max(n_random_indices(mating.codes) + 1, len(variants))
+        if isinstance(pop_size, bool) or not isinstance(pop_size, (int, np.integer)) or pop_size < need:
+            raise ValueError(
+                f"pop_size must be an integer >= {need} for variants {variants} "
+                f"(distinct random indices and one member per node), got pop_size={pop_size!r}"
+            )
 
         super().__init__(
             pop_size=int(pop_size),
@@ -341,11 +324,11 @@ class HMODE(GeneticAlgorithm):
             advance_after_initial_infill=True,
             **kwargs,
         )
-        self.CR = CR
+        self.CR = mating.CR
         self.variants = variants
         self.node_assignment = node_assignment
-        self.F_range = (lo, hi)
-        self.max_retries = int(max_retries)
+        self.F_range = mating.F_range
+        self.max_retries = mating.max_retries
 
     def setup(self, problem, **kwargs):
         if self.output is None:

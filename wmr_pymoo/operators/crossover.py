@@ -3,7 +3,15 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["binomial_crossover"]
+__all__ = ["binomial_crossover", "check_CR"]
+
+
+def check_CR(CR) -> float:
+    """``CR`` as a float if it is a number in [0, 1] (not a bool); else ``ValueError`` naming it."""
+    if isinstance(CR, bool) or not isinstance(CR, (int, float, np.integer, np.floating)) \
+            or not (0.0 <= float(CR) <= 1.0):
+        raise ValueError(f"CR must be a number in [0, 1], got CR={CR!r}")
+    return float(CR)
 
 
 def binomial_crossover(target, mutant, CR, random_state):
@@ -26,6 +34,13 @@ def binomial_crossover(target, mutant, CR, random_state):
     trial : ndarray, shape (m, n_var)
     mask : ndarray of bool, shape (m, n_var)
         ``True`` where the gene comes from the mutant.
+
+    Notes
+    -----
+    pymoo's ``pymoo.operators.crossover.binx.mut_binomial`` is a different rule: it forces a random
+    gene only in the rows where no ``u < CR`` (and draws for those rows only), while the classic DE
+    ``j_rand`` above is forced in every row; it is not reused, so HMODE keeps the paper's rule and its
+    seeded runs.
     """
     m, n = target.shape
     u = random_state.random((m, n))

@@ -2,21 +2,29 @@
 
 Plain NumPy kernels that take an explicit ``random_state`` (``numpy.random.Generator``); HMODE
 (``wmr_pymoo.algorithms.hmode``) assembles them.  Appendix, step 4c of the paper (see
-``docs/hmode.md`` for the choices where it is ambiguous).
+``docs/hmode.md`` for the choices where it is ambiguous).  ``DEMutation`` is one variant as a pymoo
+``Mutation`` of its own: the noisy vector of every member of a population.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from pymoo.core.mutation import Mutation
+from pymoo.core.population import Population
+from pymoo.util import default_random_state
 
-from wmr_pymoo.operators.selection import draw_best_indices, draw_distinct_indices
+from wmr_pymoo.operators.selection import constrained_first_front, draw_best_indices, draw_distinct_indices
 
 __all__ = [
     "DEFAULT_VARIANTS",
+    "DEMutation",
     "MutationResult",
     "VARIANTS",
     "bounce_back",
+    "check_F_range",
+    "check_max_retries",
+    "check_variants",
     "de_mutation",
     "draw_scaling_factors",
     "generate_mutants",
@@ -82,6 +90,34 @@ def variant_code(name: str) -> int:
         raise ValueError(
             f"unknown DE variant {name!r}; valid names are {list(_VARIANT_NAMES)}"
         ) from None
+
+
+def check_variants(variants) -> tuple:
+    """``variants`` (a name or a sequence of names of :data:`VARIANTS`) as a non-empty tuple; else ``ValueError``."""
+    variants = (variants,) if isinstance(variants, str) else tuple(variants)
+    if len(variants) == 0:
+        raise ValueError("variants must name at least one DE variant, got ()")
+    for v in variants:
+        variant_code(v)
+    return variants
+
+
+def check_F_range(F_range) -> tuple:
+    """``(low, high)`` as floats with ``0 <= low <= high < inf``; else ``ValueError`` naming the value."""
+    try:
+        lo, hi = (float(v) for v in F_range)
+    except (TypeError, ValueError):
+        raise ValueError(f"F_range must be a pair (low, high), got F_range={F_range!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo <= hi):
+        raise ValueError(f"F_range must satisfy 0 <= low <= high < inf, got F_range={F_range!r}")
+    return lo, hi
+
+
+def check_max_retries(max_retries) -> int:
+    """``max_retries`` as an int if it is an integer >= 0 (not a bool); else ``ValueError``."""
+    if isinstance(max_retries, bool) or not isinstance(max_retries, (int, np.integer)) or max_retries < 0:
+        raise ValueError(f"max_retries must be an integer >= 0, got max_retries={max_retries!r}")
+    return int(max_retries)
 
 
 def n_random_indices(codes) -> int:
@@ -165,6 +201,17 @@ def bounce_back(mutant, base, xl, xu, random_state):
     Returns
     -------
     repaired : ndarray, shape (m, n_var)
+
+    Notes
+    -----
+    pymoo's ``pymoo.operators.crossover.dex.bounce_back(X, Xb, xl, xu, random_state)`` applies the
+    same formula but is not reused here, for two differences: it draws one number per violating
+    entry (lower bounds first, then upper, in ``np.where`` order) where this draws one per entry of
+    the whole array, so swapping it in would change every HMODE run that needs the fallback (runs
+    are reproducible from a seed and stay bit-identical); and it uses the base as it is, where this
+    clips it into the bounds first, so that the result is inside ``[xl, xu]`` even for a base
+    outside them (a user's initial population).  With the same numbers ``u`` both give the same
+    values (``tests/operators/test_mutation.py``).
     """
     base = np.clip(base, xl, xu)
     u = random_state.random(mutant.shape)
@@ -274,3 +321,50 @@ def generate_mutants(X, targets, codes, pool, K, F, xl, xu, max_retries, random_
         fallback[bad] = True
         mutant[bad] = bounce_back(mutant[bad], base[bad], xl, xu, random_state)
     return MutationResult(mutant, S, n_draws, fallback)
+
+
+class DEMutation(Mutation):
+    """One of the paper's DE mutations as a pymoo ``Mutation``: the noisy vector of every member.
+
+    ``DEMutation("tsde").do(problem, pop, random_state=rng)`` returns a new ``Population`` of
+    ``len(pop)`` noisy vectors (``pop`` is left as it is: a DE crossover needs the targets), row ``t``
+    made for target ``pop[t]`` exactly as an HMODE node makes it: ``K`` and ``F`` drawn once per call
+    from ``U[F_range]``, ``r1 ..`` distinct random members other than ``t``, ``best``/``best1``/
+    ``best2`` from the first front of ``pop`` under constrained domination (every member when ``pop``
+    is not evaluated yet), mutants outside the bounds drawn again up to ``max_retries`` times, then
+    :func:`bounce_back`.
+
+    Parameters
+    ----------
+    variant : str
+        A name of :data:`VARIANTS` (default ``"rand/1"``).
+    F_range : (float, float)
+        ``0 <= low <= high``; default the paper's (0.3, 0.9).
+    max_retries : int >= 0
+    """
+
+    def __init__(self, variant: str = "rand/1", F_range=(0.3, 0.9), max_retries: int = 3, **kwargs):
+        super().__init__(**kwargs)
+        self.variant = variant
+        self.code = variant_code(variant)
+        self.F_range = check_F_range(F_range)
+        self.max_retries = check_max_retries(max_retries)
+
+    @default_random_state
+    def do(self, problem, pop, inplace=True, *args, random_state=None, **kwargs):
+        X = np.asarray(pop.get("X"), dtype=float)
+        k = n_random_indices([self.code])
+        if len(X) < k + 1:
+            raise ValueError(f"DEMutation({self.variant!r}) needs a population of at least {k + 1}, got {len(X)}")
+        F_obj, CV = pop.get("F"), pop.get("CV")
+        evaluated = F_obj is not None and np.asarray(F_obj).dtype != object and np.asarray(F_obj).ndim == 2
+        if evaluated:
+            cv = np.zeros(len(X)) if CV is None or np.asarray(CV).dtype == object else np.asarray(CV, float)
+            pool = constrained_first_front(np.asarray(F_obj, float), cv)
+        else:
+            pool = np.arange(len(X))
+        K, F = draw_scaling_factors(self.F_range, random_state)
+        xl, xu = (problem.xl, problem.xu) if problem.has_bounds() else (None, None)
+        res = generate_mutants(X, np.arange(len(X)), np.full(len(X), self.code), pool, K, F, xl, xu,
+                               self.max_retries, random_state, k=k)
+        return Population.new(X=res.mutant)
