@@ -14,6 +14,7 @@ import argparse
 import os
 from pathlib import Path
 import sys
+import time
 
 import nbformat
 from nbclient import NotebookClient
@@ -48,9 +49,11 @@ def main(argv=None) -> int:
     paths = [HERE / n for n in args.notebooks] or sorted(HERE.glob("*.ipynb"))
     for path in paths:
         nb = nbformat.read(path, as_version=4)
+        t0 = time.perf_counter()
         execute(nb, HERE, fast=args.fast)
+        elapsed = time.perf_counter() - t0
         nbformat.write(nb, path)
-        print(f"{path.name}: {path.stat().st_size / 1024:.0f} kB")
+        print(f"{path.name}: {elapsed:.0f} s, {path.stat().st_size / 1024:.0f} kB")
     return 0
 
 
