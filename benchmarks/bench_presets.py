@@ -51,9 +51,6 @@ def make(preset: str, sampling: str):
         return nsga2_paper(**kwargs)
     if preset == "hmode_paper()":
         return hmode_paper(**kwargs)
-    if sampling != "default":
-        from wmr_pymoo.operators.sampling import make_sampling
-        kwargs["sampling"] = make_sampling(sampling)
     return HMODE(**kwargs)
 
 

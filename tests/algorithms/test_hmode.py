@@ -70,6 +70,10 @@ def test_default_sampling_is_the_problems_own():
         a = minimize(problem, HMODE(pop_size=20), ("n_gen", 3), seed=8).pop.get("X")
         b = minimize(problem, HMODE(pop_size=20, sampling=explicit), ("n_gen", 3), seed=8).pop.get("X")
         np.testing.assert_array_equal(a, b)
+    # a sampling may be named, as for nsga2_paper: "uniform" is pymoo's FloatRandomSampling
+    u = minimize(WMRProblem("app3"), HMODE(pop_size=20, sampling="uniform"), ("n_gen", 2), seed=8).pop.get("X")
+    v = minimize(WMRProblem("app3"), HMODE(pop_size=20, sampling=FloatRandomSampling()), ("n_gen", 2), seed=8).pop.get("X")
+    np.testing.assert_array_equal(u, v)
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])

@@ -45,7 +45,7 @@ from wmr_pymoo.algorithms.output import PlanningOutput
 from wmr_pymoo.operators.crossover import binomial_crossover, check_CR
 from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check_max_retries, check_variants,
                                           draw_scaling_factors, generate_mutants, n_random_indices, variant_code)
-from wmr_pymoo.operators.sampling import DefaultSampling
+from wmr_pymoo.operators.sampling import make_sampling
 from wmr_pymoo.operators.selection import constrained_first_front
 
 __all__ = ["HMODE", "HMODEMating", "assign_nodes", "hmode_trials", "sorted_order"]
@@ -262,8 +262,8 @@ class HMODE(GeneticAlgorithm):
         ``U[low, high]`` every generation.  Paper: (0.3, 0.9).
     max_retries : int >= 0
         Re-draws of an out-of-bounds mutant before the bounce-back fallback.
-    sampling : pymoo Sampling, optional
-        Initial population.  Default ``DefaultSampling()``: the sampling the problem names in
+    sampling : pymoo Sampling or {"corridor", "uniform"}, optional
+        Initial population (a name as in ``make_sampling``).  Default ``DefaultSampling()``: the sampling the problem names in
         ``problem.default_sampling`` (``CorridorSampling`` for a ``WMRProblem``), else pymoo's
         uniform ``FloatRandomSampling()``.
     survival : pymoo Survival, optional
@@ -315,7 +315,7 @@ class HMODE(GeneticAlgorithm):
 
         super().__init__(
             pop_size=int(pop_size),
-            sampling=DefaultSampling() if sampling is None else sampling,
+            sampling=make_sampling(sampling),
             survival=RankAndCrowding() if survival is None else survival,
             mating=mating,
             repair=repair,
