@@ -151,6 +151,42 @@ class NurbsCurveFamily:
         return [c[0, span, np.arange(u.size)] for c in out]
 
 
+def refine_spans(ctrl: np.ndarray, weights, factor: int) -> tuple[np.ndarray, np.ndarray]:
+    """The same NURBS on ``factor`` times as many uniform spans (exact knot refinement).
+
+    A clamped uniform cubic NURBS on u in [0, S] is the rational B-spline with numerator
+    sum N_i w_i V_i and denominator sum N_i w_i.  Inserting the knots s + q / factor splits every
+    span in ``factor``; rescaled to u' = factor u the knots are uniform again, so the refined curve
+    is a ``NurbsCurveFamily(factor S, weights')``.  Both B-splines lie in the refined spline space,
+    so their refined coefficients are found exactly (to rounding) by least squares on enough points.
+
+    Parameters
+    ----------
+    ctrl : ndarray, shape (S + 3, 2)
+        Control points, m.
+    weights : array_like, shape (S + 3,)
+    factor : int
+        Number of new spans per old span (>= 1).
+
+    Returns
+    -------
+    ctrl : ndarray, shape (factor S + 3, 2)
+    weights : ndarray, shape (factor S + 3,), positive
+    """
+    ctrl = np.asarray(ctrl, dtype=float)
+    w = np.asarray(weights, dtype=float)
+    S = ctrl.shape[0] - 3
+    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+        raise ValueError(f"factor: expected an integer >= 1, got {factor!r}")
+    S_new = S * int(factor)
+    u = np.linspace(0.0, S, 8 * S_new + 8)
+    B_old = BSpline(clamped_uniform_knots(S), np.eye(S + 3), 3)(u)
+    B_new = BSpline(clamped_uniform_knots(S_new), np.eye(S_new + 3), 3)(u * factor)
+    w_new = np.linalg.lstsq(B_new, B_old @ w, rcond=None)[0]
+    num = np.linalg.lstsq(B_new, B_old @ (w[:, None] * ctrl), rcond=None)[0]
+    return num / w_new[:, None], w_new
+
+
 def repeat_segment_weights(n_spans: int, pattern=(1.0, 2.0, 2.0, 1.0)) -> tuple:
     """Weights of the ``n_spans + 3`` control points continuing the paper's per-segment pattern.
 

@@ -16,6 +16,7 @@ of positive durations (proof in docs/formulation.md), so the motion never revers
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -106,3 +107,157 @@ def locate(h: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     seg = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(h) - 1)
     x = np.clip((t - edges[seg]) / h[seg], 0.0, 1.0)
     return seg, x
+
+
+def paper_law_coefficients(h: np.ndarray) -> np.ndarray:
+    """Power coefficients, in the local time x, of the local path parameter of ``time_law``.
+
+    On each segment xi(x) = h (c_a x + (c_b - c_a) IS(x) + beta IB(x)) with IS = x^3 - x^4/2 and
+    IB = x^3/3 - x^4/2 + x^5/5 is a quintic in x; this returns its coefficients, so that
+    ``PiecewiseLaw(h, paper_law_coefficients(h))`` is the paper's time law exactly.
+
+    Parameters
+    ----------
+    h : ndarray, shape (S,)
+        Segment durations, s.
+
+    Returns
+    -------
+    ndarray, shape (S, 6)
+        ``xi_s(x) = sum_k A[s, k] x**k``.
+    """
+    h = np.asarray(h, dtype=float).reshape(-1)
+    c = junction_rates(h[None])[0]
+    ca, cb = c[:-1], c[1:]
+    beta = 30.0 * (1.0 / h - 0.5 * (ca + cb))
+    dc = cb - ca
+    A = np.zeros((h.size, 6))
+    A[:, 1] = h * ca
+    A[:, 3] = h * (dc + beta / 3.0)
+    A[:, 4] = -0.5 * h * (dc + beta)
+    A[:, 5] = 0.2 * h * beta
+    return A
+
+
+def _derivative_coefficients(A: np.ndarray, order: int) -> np.ndarray:
+    """Power coefficients of the ``order``-th x-derivative of each row's polynomial."""
+    for _ in range(order):
+        A = A[:, 1:] * np.arange(1, A.shape[1])
+    return A
+
+
+def _compose_affine(a: np.ndarray, x0: float, x1: float) -> np.ndarray:
+    """Power coefficients in y of p(x0 + (x1 - x0) y) for p with coefficients a."""
+    out = np.zeros_like(a)
+    span = x1 - x0
+    for k, ak in enumerate(a):  # (x0 + span y)^k by the binomial theorem
+        j = np.arange(k + 1)
+        binom = np.array([math.comb(k, i) for i in j], dtype=float)
+        out[:k + 1] += ak * binom * x0 ** (k - j) * span ** j
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class PiecewiseLaw:
+    """A rest-to-rest time law that is a polynomial of the local time on each span.
+
+    Span s of the path parameter (u in [s, s + 1]) is traversed in the duration ``h[s]``; at the
+    normalized local time x = (t - t_s) / h_s in [0, 1] the local parameter is
+    xi_s(x) = sum_k A[s, k] x^k, with xi_s(0) = 0 and xi_s(1) = 1.  Then u' = xi_s'(x) / h_s,
+    u'' = xi_s''(x) / h_s^2 and u''' = xi_s'''(x) / h_s^3.  The paper's law is the quintic case
+    ``PiecewiseLaw.from_durations(h)``; the refinement stage optimizes A and h freely (with u, u', u''
+    continuous at the junctions and u' = u'' = 0 at both ends, so rest-to-rest with zero torque).
+
+    Parameters
+    ----------
+    h : ndarray, shape (S,)
+        Span durations, s (positive).
+    A : ndarray, shape (S, d + 1)
+        Power coefficients of each span's local parameter in the local time.
+    """
+
+    h: np.ndarray
+    A: np.ndarray
+
+    def __post_init__(self) -> None:
+        h = np.asarray(self.h, dtype=float).reshape(-1)
+        A = np.asarray(self.A, dtype=float)
+        if A.ndim != 2 or A.shape[0] != h.size or A.shape[1] < 2:
+            raise ValueError(f"time law: expected coefficients of shape ({h.size}, d + 1), got {A.shape}")
+        if not (np.all(np.isfinite(h)) and np.all(h > 0.0) and np.all(np.isfinite(A))):
+            raise ValueError("time law: durations must be positive and finite, coefficients finite")
+        object.__setattr__(self, "h", h)
+        object.__setattr__(self, "A", A)
+
+    @classmethod
+    def from_durations(cls, h) -> "PiecewiseLaw":
+        """The paper's time law of ``time_law`` for the segment durations h, exactly."""
+        return cls(np.asarray(h, dtype=float), paper_law_coefficients(h))
+
+    @property
+    def n_spans(self) -> int:
+        return self.h.size
+
+    @property
+    def degree(self) -> int:
+        return self.A.shape[1] - 1
+
+    @property
+    def T(self) -> float:
+        """Travel time, s."""
+        return float(self.h.sum())
+
+    @property
+    def edges(self) -> np.ndarray:
+        """Span start times and T, shape (S + 1,), s."""
+        return np.concatenate([[0.0], np.cumsum(self.h)])
+
+    def local(self, x) -> TimeLawSamples:
+        """The law at the local times ``x`` (shape (m,)) of every span, as (1, S, m) samples."""
+        x = np.asarray(x, dtype=float).reshape(-1)
+        vals = []
+        for order in range(4):
+            D = _derivative_coefficients(self.A, order)
+            V = np.vander(x, D.shape[1], increasing=True)  # (m, d + 1 - order)
+            vals.append((D @ V.T) / self.h[:, None] ** order)
+        t = self.edges[:-1, None] + self.h[:, None] * x
+        return TimeLawSamples(t=t[None], xi=np.clip(vals[0], 0.0, 1.0)[None], s1=np.maximum(vals[1], 0.0)[None],
+                              s2=vals[2][None], s3=vals[3][None])
+
+    def at(self, t) -> tuple[np.ndarray, TimeLawSamples]:
+        """Span index (m,) and the law at absolute times t (s, clipped to [0, T]) as (1, 1, m) samples."""
+        seg, x = locate(self.h, t)
+        vals = []
+        for order in range(4):
+            D = _derivative_coefficients(self.A, order)[seg]  # (m, d + 1 - order)
+            vals.append(np.sum(D * x[:, None] ** np.arange(D.shape[1]), axis=1) / self.h[seg] ** order)
+        tt = self.edges[seg] + self.h[seg] * x
+        return seg, TimeLawSamples(t=tt[None, None], xi=np.clip(vals[0], 0.0, 1.0)[None, None],
+                                   s1=np.maximum(vals[1], 0.0)[None, None], s2=vals[2][None, None],
+                                   s3=vals[3][None, None])
+
+    def split(self, factor: int) -> "PiecewiseLaw":
+        """The same law on ``factor`` times as many spans, each old span cut at u = s + q / factor.
+
+        Exact: the piece of a polynomial between two local times, re-parameterized by its own local
+        time, is a polynomial of the same degree.  Used with ``nurbs.refine_spans`` (same factor),
+        which subdivides the path's spans the same way.
+        """
+        if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+            raise ValueError(f"factor: expected an integer >= 1, got {factor!r}")
+        hs, As = [], []
+        for h, a in zip(self.h, self.A):
+            cuts = [0.0]
+            for q in range(1, factor):  # the local time where xi = q / factor (xi is increasing)
+                lo, hi = cuts[-1], 1.0
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    lo, hi = (mid, hi) if np.polynomial.polynomial.polyval(mid, a) < q / factor else (lo, mid)
+                cuts.append(0.5 * (lo + hi))
+            cuts.append(1.0)
+            for q in range(factor):
+                b = factor * _compose_affine(a, cuts[q], cuts[q + 1])
+                b[0] -= q
+                hs.append(h * (cuts[q + 1] - cuts[q]))
+                As.append(b)
+        return PiecewiseLaw(np.array(hs), np.array(As))
