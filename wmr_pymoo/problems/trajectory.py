@@ -20,7 +20,7 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import NurbsCurveFamily
 from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
-from wmr_pymoo.model.timelaw import locate, time_law
+from wmr_pymoo.model.timelaw import PiecewiseLaw, TimeLawSamples, time_law
 from wmr_pymoo.validation import require_int
 from wmr_pymoo.world.clearance import ClearanceModel
 from wmr_pymoo.world.scene import Scene
@@ -92,10 +92,14 @@ class TrajectoryModel:
     clearance_floor : float or None
         Lower bound of the clearance constraints, in robot radii (default ``CLEARANCE_FLOOR``);
         None: no bound (every trajectory-obstacle pair is queried, the cost grows with the obstacles).
+    spans : tuple (n_spans, weights) or None
+        The NURBS of the trajectories (default: the scene's ``segments`` and ``weights``, the
+        decision vector's).  The refinement stage evaluates its paths, which have more spans, with
+        ``evaluate_law``; the decision-vector methods keep the scene's layout.
     """
 
     def __init__(self, scene: Scene, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN,
-                 clearance_floor: float | None = CLEARANCE_FLOOR, clearance: str = "auto"):
+                 clearance_floor: float | None = CLEARANCE_FLOOR, clearance: str = "auto", spans=None):
         if not (isinstance(limit_margin, (int, float)) and 0.0 <= limit_margin < 1.0):
             raise ValueError(f"limit_margin must be in [0, 1), got {limit_margin!r}")
         self.limit_margin = float(limit_margin)
@@ -110,8 +114,9 @@ class TrajectoryModel:
         self.clearance_layout = clearance
         require_int("n_samples", n_samples, 5)
         self.scene = scene
-        self.curve = NurbsCurveFamily(scene.segments, tuple(scene.weights))
-        m = max(5, int(round(n_samples / scene.segments)))
+        n_spans, weights = (scene.segments, scene.weights) if spans is None else spans
+        self.curve = NurbsCurveFamily(int(n_spans), tuple(float(w) for w in weights))
+        m = max(5, int(round(n_samples / self.curve.n_spans)))
         self.m = m if m % 2 == 1 else m + 1
         self.x = np.linspace(0.0, 1.0, self.m)
         self.quad = simpson_weights(self.m)
@@ -148,18 +153,32 @@ class TrajectoryModel:
         ctrl[:, -1] = self.scene.goal_at(h.sum(axis=1))
         return ctrl, h
 
-    def _kinematics(self, ctrl, h, x_local) -> tuple:
-        law = time_law(h, x_local)
+    def _kinematics(self, ctrl, law: TimeLawSamples) -> tuple:
+        """Positions, kinematics and torques of control points (n_pop, n_ctrl, 2) under sampled laws."""
         C = self.curve.evaluate(ctrl, law.xi, order=3)
         kin = path_kinematics(C[1], C[2], C[3], law.s1, law.s2, law.s3)
         tau_r, tau_l = wheel_torques(self.scene.robot, kin.vdot, kin.omegadot)
-        return law, C[0], kin, tau_r, tau_l
+        return C[0], kin, tau_r, tau_l
 
     def sample(self, X: np.ndarray) -> BatchSamples:
         """Sample the population's trajectories at the model's fixed local times."""
         ctrl, h = self.decode(X)
-        law, pos, kin, tau_r, tau_l = self._kinematics(ctrl, h, self.x)
+        law = time_law(h, self.x)
+        pos, kin, tau_r, tau_l = self._kinematics(ctrl, law)
         return BatchSamples(h=h, t=law.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l)
+
+    def sample_law(self, ctrl: np.ndarray, law: PiecewiseLaw) -> BatchSamples:
+        """One trajectory (control points (n_ctrl, 2), a ``PiecewiseLaw`` on the model's spans) at
+        the model's m local times of every span, as a population of one."""
+        if law.n_spans != self.curve.n_spans:
+            raise ValueError(f"time law has {law.n_spans} spans, the path {self.curve.n_spans}")
+        samples = law.local(self.x)
+        pos, kin, tau_r, tau_l = self._kinematics(np.asarray(ctrl, dtype=float)[None], samples)
+        return BatchSamples(h=law.h[None], t=samples.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l)
+
+    def evaluate_law(self, ctrl: np.ndarray, law: PiecewiseLaw) -> Evaluation:
+        """Objectives and graded constraints of one (control points, time law) trajectory."""
+        return self.evaluate_batch(self.sample_law(ctrl, law))
 
     def clearance_margin(self, h: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Clearance each sample must keep so that the trajectory is collision-free between samples.
@@ -190,12 +209,15 @@ class TrajectoryModel:
 
     def evaluate(self, X: np.ndarray) -> Evaluation:
         """Objectives and graded constraints of a population, shape (n_pop, n_var) -> Evaluation."""
-        b = self.sample(X)
+        return self.evaluate_batch(self.sample(X))
+
+    def evaluate_batch(self, b: BatchSamples) -> Evaluation:
+        """Objectives and graded constraints of sampled trajectories."""
         robot, lim = self.scene.robot, self.scene.limits
         T = b.h.sum(axis=1)
         integrand = (b.tau_r / robot.tau_max) ** 2 + (b.tau_l / robot.tau_max) ** 2
         effort = np.sum(b.h * (integrand @ self.quad), axis=1)
-        n = X.shape[0] if np.ndim(X) == 2 else 1
+        n = b.h.shape[0]
         k = b.kin
         tau = np.maximum(np.abs(b.tau_r), np.abs(b.tau_l))
         ratios = np.column_stack([k.v.reshape(n, -1).max(axis=1) / lim.v_max,
@@ -259,38 +281,93 @@ class TrajectorySamples:
 
 
 class Trajectory:
-    """One planned trajectory, sampled at any times.
+    """One planned trajectory: a NURBS path and a time law, sampled at any times.
 
     Parameters
     ----------
     model : TrajectoryModel
-    x : ndarray, shape (n_var,)
-        Decision vector.
+        The model of the trajectory's NURBS (its scene, spans and weights) and clearance.
+    x : ndarray, shape (n_var,), optional
+        A decision vector of ``model`` (the paper's layout and time law); or give ``ctrl`` and
+        ``law`` (see ``Trajectory.from_law``).
     """
 
-    def __init__(self, model: TrajectoryModel, x):
+    def __init__(self, model: TrajectoryModel, x=None, *, ctrl=None, law: PiecewiseLaw | None = None):
         self.model = model
-        self.x = np.asarray(x, dtype=float).reshape(-1)
-        ctrl, h = model.decode(self.x[None])
-        self.control_points, self.durations = ctrl[0], h[0]
+        if x is not None:
+            self.x = np.asarray(x, dtype=float).reshape(-1)
+            c, h = model.decode(self.x[None])
+            ctrl, law = c[0], PiecewiseLaw.from_durations(h[0])
+        else:
+            self.x = None
+            if ctrl is None or law is None:
+                raise ValueError("Trajectory: give a decision vector x, or ctrl and law")
+        self.control_points = np.asarray(ctrl, dtype=float)
+        self.law = law
+        if self.control_points.shape != (model.curve.n_ctrl, 2) or law.n_spans != model.curve.n_spans:
+            raise ValueError(f"Trajectory: expected {model.curve.n_ctrl} control points and a law on "
+                             f"{model.curve.n_spans} spans, got {self.control_points.shape[0]} and {law.n_spans}")
+
+    @classmethod
+    def from_law(cls, model: TrajectoryModel, ctrl, law: PiecewiseLaw) -> "Trajectory":
+        """A trajectory given by its control points (n_ctrl, 2) and a ``PiecewiseLaw``."""
+        return cls(model, ctrl=ctrl, law=law)
+
+    @property
+    def durations(self) -> np.ndarray:
+        """Span durations, s."""
+        return self.law.h
+
+    def parameters(self) -> np.ndarray:
+        """The trajectory as one flat vector: the free control points V_1 ... V_{S+1} (x, y each, m),
+        the span durations h_1 ... h_S (s) and the time law's power coefficients a_s,k (s = 1 ... S,
+        k = 0 ... d); ``from_parameters`` inverts it (the layout of a refined ``front.csv``)."""
+        return np.concatenate([self.control_points[1:-1].ravel(), self.law.h, self.law.A.ravel()])
+
+    @staticmethod
+    def parameter_names(n_spans: int, degree: int) -> list:
+        """Column names of ``parameters()``: V1x, V1y, ..., h1, ..., a1_0, ..., a{S}_{d}."""
+        return ([f"V{i}{c}" for i in range(1, n_spans + 2) for c in "xy"] + [f"h{s}" for s in range(1, n_spans + 1)]
+                + [f"a{s}_{k}" for s in range(1, n_spans + 1) for k in range(degree + 1)])
+
+    @classmethod
+    def from_parameters(cls, model: TrajectoryModel, p, degree: int) -> "Trajectory":
+        """The trajectory of a ``parameters()`` vector on ``model``'s spans (start and goal from its scene)."""
+        S = model.curve.n_spans
+        p = np.asarray(p, dtype=float).reshape(-1)
+        expected = 2 * (S + 1) + S + S * (degree + 1)
+        if p.size != expected:
+            raise ValueError(f"trajectory parameters: expected {expected} values for {S} spans of degree "
+                             f"{degree}, got {p.size}")
+        k = 2 * (S + 1)
+        law = PiecewiseLaw(p[k:k + S], p[k + S:].reshape(S, degree + 1))
+        scene = model.scene
+        ctrl = np.vstack([scene.start, p[:k].reshape(S + 1, 2), scene.goal_at(law.T)])
+        return cls(model, ctrl=ctrl, law=law)
 
     @property
     def T(self) -> float:
         """Travel time, s."""
-        return float(self.durations.sum())
+        return self.law.T
+
+    def evaluate(self) -> Evaluation:
+        """Objectives and graded constraints at the model's samples (population of one)."""
+        return self.model.evaluate_law(self.control_points, self.law)
 
     def sample(self, t=None, n: int = 2000) -> TrajectorySamples:
         """The trajectory at times ``t`` (s, clipped to [0, T]) or at n uniform times."""
         t = np.linspace(0.0, self.T, n) if t is None else np.asarray(t, dtype=float).reshape(-1)
-        h = self.durations
-        seg, xloc = locate(h, t)
+        seg, law = self.law.at(t)
         idx = np.arange(t.size)
-        law, pos, kin, tau_r, tau_l = self.model._kinematics(self.control_points[None], h[None], xloc)
+        xi = np.zeros((1, self.law.n_spans, t.size))  # each sample evaluated on its own span
+        xi[0, seg, idx] = law.xi[0, 0]
+        spread = lambda a: np.broadcast_to(a, xi.shape)  # (1, 1, n) -> (1, S, n)
+        samples = TimeLawSamples(t=spread(law.t), xi=xi, s1=spread(law.s1), s2=spread(law.s2), s3=spread(law.s3))
+        pos, kin, tau_r, tau_l = self.model._kinematics(self.control_points[None], samples)
         pick = lambda a: a[0, seg, idx]
-        tt = pick(law.t)
+        tt = law.t[0, 0]
         pts = pick(pos)
-        cm = self.model.clearance
-        clear = cm.min_clearance(pts, tt)
+        clear = self.model.clearance.min_clearance(pts, tt)
         return TrajectorySamples(t=tt, x=pts[:, 0], y=pts[:, 1], theta=np.unwrap(pick(kin.theta)),
                                  v=pick(kin.v), omega=pick(kin.omega), vdot=pick(kin.vdot),
                                  omegadot=pick(kin.omegadot), acc=pick(kin.acc), jerk=pick(kin.jerk),
