@@ -21,7 +21,7 @@ FLOORS = (
     ("model",),                               # the physics of one path
     ("world",),                               # scenes, scenario files, geometry, clearance
     ("problems", "operators", "indicators"),  # pymoo adapters; operators; performance measures
-    ("algorithms",),                          # HMODE, the paper's presets, the registry
+    ("algorithms", "refine"),                 # HMODE, presets, the registry; re-timing and polishing
     ("viz",),                                 # figures and animation
     ("planner", "experiments"),               # one plan; many runs (executor, benchmark, reproduction)
     ("cli",),                                 # wmr-plan
@@ -37,6 +37,7 @@ HOMES = {
     "trimesh": ("world/meshes.py",),
     "shapely": ("world/meshes.py",),
     "dask": ("experiments/executor.py",),
+    "casadi": ("refine/nlp.py",),
     "distributed": ("experiments/executor.py",),
 }
 #: Rooms that stay plain NumPy/SciPy: no pymoo there.

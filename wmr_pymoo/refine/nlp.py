@@ -1,0 +1,329 @@
+"""The smooth nonlinear program of one path structure, in CasADi, solved by IPOPT (the only casadi import).
+
+A trajectory is a cubic NURBS with S uniform spans and fixed weights, traversed under a
+``PiecewiseLaw``: span s in the duration h_s, with the local parameter a polynomial of degree d in
+the local time, written in the Bernstein basis, xi_s(x) = sum_k b_sk B_k,d(x), b_s0 = 0, b_sd = 1.
+The variables are the free control points V_1 ... V_{S+1} (unless the geometry is fixed), the
+durations h and the inner Bernstein coefficients.  Every span is sampled at m fixed local times
+(both ends included, so both sides of every knot are checked), and at each sample
+
+* the speed, |p''|, |p'''| and both wheel torques stay within their limits reduced by relative
+  margins (parameters, raised by the caller when a dense re-check finds a violation between samples);
+* the footprint keeps its radius, plus the distance it can cover between samples
+  (dt/2 v_max + a_max dt^2/8 + dt/2 |v_obs|), plus an extra margin, from every obstacle at the
+  sample's time (obstacles move at constant velocity);
+
+with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
+junctions and u' = u'' = 0 at both ends (rest, zero torque).  The objective is the travel time
+(``min_time``) or the effort at a given travel time (``min_effort``, the epsilon-constraint form),
+the effort by Simpson's rule on each span's samples.  The goal may move: the last control point is
+goal + v_goal T.  See docs/formulation.md ("Refinement").
+
+Why IPOPT on this form: the torques are affine in (u'', u'^2) along a fixed path, but the jerk
+limit, the zero-torque ends, the moving obstacles and (in ``full`` mode) the free geometry make the
+problem non-convex anyway; an interior-point NLP solver with exact second derivatives handles all
+of them at once, and each result is re-checked densely by the NumPy model before it is kept.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import os
+
+import casadi as ca
+import numpy as np
+
+from wmr_pymoo.model.nurbs import span_power_matrices
+from wmr_pymoo.model.timelaw import PiecewiseLaw
+from wmr_pymoo.world.geometry import CircleObstacle, rectangle_frame
+
+#: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
+#: every solve starts.
+DEFAULT_MARGINS = (0.01, 0.01, 0.01, 0.01, 0.0)
+
+#: IPOPT settings.  No wall-time limit: the iteration caps keep runs reproducible.
+IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-7,
+                 "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 5, "ipopt.mu_strategy": "adaptive"}
+
+#: Smoothing of the square roots in the distances (m^2): keeps their derivatives finite at zero.
+_EPS2 = 1e-14
+
+
+def bernstein_to_power(d: int) -> np.ndarray:
+    """Matrix P, shape (d + 1, d + 1), with power coefficients a = P @ b of Bernstein coefficients b."""
+    P = np.zeros((d + 1, d + 1))
+    for i in range(d + 1):
+        for k in range(i, d + 1):
+            P[k, i] = math.comb(d, i) * math.comb(d - i, k - i) * (-1) ** (k - i)
+    return P
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """One IPOPT result: the trajectory, the solver's status, and the multipliers for a warm start."""
+
+    ctrl: np.ndarray  # (S + 3, 2), m
+    law: PiecewiseLaw
+    success: bool
+    status: str
+    iterations: int
+    x: np.ndarray  # the NLP's variables
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+
+
+def _signed_distance(obstacle, px, py, t):
+    """CasADi expression of the planar signed distance from points (px, py) to the obstacle at time t."""
+    vx, vy = (float(v) for v in obstacle.velocity)
+    if isinstance(obstacle, CircleObstacle):
+        dx, dy = px - obstacle.center[0] - vx * t, py - obstacle.center[1] - vy * t
+        return ca.sqrt(dx * dx + dy * dy + _EPS2) - obstacle.radius
+    frame = rectangle_frame(obstacle.vertices)
+    if frame is not None:
+        width, height, center, angle = frame
+        dx, dy = px - center[0] - vx * t, py - center[1] - vy * t
+        c, s = math.cos(angle), math.sin(angle)
+        qx = ca.fabs(c * dx + s * dy) - 0.5 * width
+        qy = ca.fabs(-s * dx + c * dy) - 0.5 * height
+        outside = ca.sqrt(ca.fmax(qx, 0.0) ** 2 + ca.fmax(qy, 0.0) ** 2 + _EPS2)
+        return outside + ca.fmin(ca.fmax(qx, qy), 0.0)
+    V = np.asarray(obstacle.vertices, dtype=float)  # convex, counter-clockwise
+    side, gap = None, None
+    for i in range(len(V)):
+        ax, ay = V[i]
+        ex, ey = V[(i + 1) % len(V)] - V[i]
+        length2 = ex * ex + ey * ey
+        rx, ry = px - vx * t - ax, py - vy * t - ay
+        d_line = (rx * ey - ry * ex) / math.sqrt(length2)
+        f = ca.fmin(ca.fmax((rx * ex + ry * ey) / length2, 0.0), 1.0)
+        d_seg = (rx - f * ex) ** 2 + (ry - f * ey) ** 2
+        side = d_line if side is None else ca.fmax(side, d_line)
+        gap = d_seg if gap is None else ca.fmin(gap, d_seg)
+    return ca.if_else(side <= 0.0, side, ca.sqrt(gap + _EPS2))
+
+
+class TrajectoryNLP:
+    """The NLP of one path structure; build once, solve many times (warm-started).
+
+    Parameters
+    ----------
+    scene : Scene
+    n_spans : int
+        Spans S of the NURBS.
+    weights : array_like, shape (S + 3,)
+        Control-point weights (fixed).
+    degree : int
+        Degree d >= 5 of the local time law of each span (5 holds the paper's law exactly).
+    m : int
+        Samples per span (odd, >= 5), both ends included.
+    free_geometry : bool
+        Optimize the control points too (``full``); False keeps them as parameters (``retime``).
+    obstacles : sequence, optional
+        The obstacles to constrain (default all of the scene's).
+    max_iter : int
+        IPOPT's iteration cap per solve.
+    """
+
+    def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
+                 obstacles=None, max_iter: int = 300):
+        if m < 5 or m % 2 == 0:
+            raise ValueError(f"m: expected an odd number >= 5 of samples per span, got {m!r}")
+        if degree < 5:
+            raise ValueError(f"degree: expected >= 5, got {degree!r}")
+        self.scene, self.S, self.d, self.m = scene, int(n_spans), int(degree), int(m)
+        self.weights = np.asarray(weights, dtype=float)
+        self.free_geometry = bool(free_geometry)
+        self.obstacles = tuple(scene.obstacles if obstacles is None else obstacles)
+        self.max_iter = int(max_iter)
+        self.P = bernstein_to_power(self.d)
+        self.x_local = np.linspace(0.0, 1.0, self.m)
+        q = np.ones(self.m)
+        q[1:-1:2], q[2:-1:2] = 4.0, 2.0
+        self.quad = q / (3.0 * (self.m - 1))
+        self._build()
+        self._solvers = {}
+
+    # ---------------------------------------------------------------- the expressions
+    def _span_function(self) -> ca.Function:
+        """Constraints (rows, limits then clearances, m each) and effort of one span, as a CasADi
+        Function of the span's path and time-law coefficients; mapped over the spans."""
+        sc, d, m = self.scene, self.d, self.m
+        a = ca.SX.sym("a", 4, 2)  # power coefficients (in xi) of the weighted numerator, per axis
+        wd = ca.SX.sym("wd", 4)  # power coefficients of the denominator
+        b = ca.SX.sym("b", d + 1)  # Bernstein coefficients of xi(x)
+        h, t0 = ca.SX.sym("h"), ca.SX.sym("t0")
+        margins = ca.SX.sym("margins", 5)
+        coef = ca.mtimes(ca.DM(self.P), b)  # power coefficients of xi(x)
+        law = []
+        for order in range(4):
+            D = np.zeros((d + 1 - order, d + 1))
+            for k in range(order, d + 1):
+                D[k - order, k] = math.perm(k, order)
+            law.append(ca.mtimes(ca.DM(np.vander(self.x_local, d + 1 - order, increasing=True) @ D), coef))
+        xi, s1, s2, s3 = law[0], law[1] / h, law[2] / h ** 2, law[3] / h ** 3
+        W = [wd[0] + xi * (wd[1] + xi * (wd[2] + xi * wd[3])), wd[1] + xi * (2 * wd[2] + xi * 3 * wd[3]),
+             2 * wd[2] + xi * 6 * wd[3], 6 * wd[3] * ca.DM.ones(m)]
+        C = []
+        for axis in range(2):
+            c = a[:, axis]
+            N = [c[0] + xi * (c[1] + xi * (c[2] + xi * c[3])), c[1] + xi * (2 * c[2] + xi * 3 * c[3]),
+                 2 * c[2] + xi * 6 * c[3], 6 * c[3] * ca.DM.ones(m)]
+            c0 = N[0] / W[0]
+            c1 = (N[1] - W[1] * c0) / W[0]
+            c2 = (N[2] - 2 * W[1] * c1 - W[2] * c0) / W[0]
+            c3 = (N[3] - 3 * W[1] * c2 - 3 * W[2] * c1 - W[3] * c0) / W[0]
+            C.append((c0, c1, c2, c3))
+        (px, x1, x2, x3), (py, y1, y2, y3) = C
+        q = x1 * x1 + y1 * y1
+        sp = ca.sqrt(q)
+        dot12, cross12, cross13 = x1 * x2 + y1 * y2, x1 * y2 - y1 * x2, x1 * y3 - y1 * x3
+        kappa = cross12 / q
+        dkappa = cross13 / q - 2.0 * cross12 * dot12 / (q * q)
+        vdot = dot12 / sp * s1 * s1 + sp * s2
+        omegadot = dkappa * s1 * s1 + kappa * s2
+        robot, lim = sc.robot, sc.limits
+        tau_r = robot.k_linear * vdot + robot.k_angular * omegadot
+        tau_l = robot.k_linear * vdot - robot.k_angular * omegadot
+        acc2 = (x2 * s1 * s1 + x1 * s2) ** 2 + (y2 * s1 * s1 + y1 * s2) ** 2
+        jerk2 = (x3 * s1 ** 3 + 3 * x2 * s1 * s2 + x1 * s3) ** 2 + (y3 * s1 ** 3 + 3 * y2 * s1 * s2 + y1 * s3) ** 2
+        rows = [q * s1 * s1 * ((1 + margins[0]) / lim.v_max) ** 2, acc2 * ((1 + margins[1]) / lim.a_max) ** 2,
+                jerk2 * ((1 + margins[2]) / lim.j_max) ** 2, tau_r * ((1 + margins[3]) / robot.tau_max),
+                tau_l * ((1 + margins[3]) / robot.tau_max)]
+        t = t0 + h * ca.DM(self.x_local)
+        dt = h / (m - 1)
+        for ob in self.obstacles:
+            speed = float(np.linalg.norm(ob.velocity))
+            need = robot.radius + margins[4] + 0.5 * dt * (lim.v_max + speed) + lim.a_max * dt * dt / 8.0
+            rows.append(_signed_distance(ob, px, py, t) - need)
+        effort = h * ca.dot(ca.DM(self.quad), (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2)
+        return ca.Function("span", [a, wd, b, h, t0, margins], [ca.vertcat(*rows), effort])
+
+    def _build(self) -> None:
+        sc, S, d, m = self.scene, self.S, self.d, self.m
+        n_free = S + 1
+        V_var = ca.MX.sym("V", n_free, 2)
+        h = ca.MX.sym("h", S)
+        b_in = ca.MX.sym("b", d - 1, S)  # inner Bernstein coefficients, one column per span
+        T_target = ca.MX.sym("T_target")
+        V_par = ca.MX.sym("V_fixed", n_free, 2)
+        margins = ca.MX.sym("margins", 5)
+        V = V_var if self.free_geometry else V_par
+        T = ca.sum1(h)
+        goal = ca.DM(sc.goal).T + T * ca.DM(sc.goal_velocity).T
+        wV = ca.mtimes(ca.DM(np.diag(self.weights)), ca.vertcat(ca.DM(sc.start).T, V, goal))  # (S + 3, 2)
+        M = span_power_matrices(S)  # (S, 4, S + 3)
+        a = ca.horzcat(*[ca.mtimes(ca.DM(M[s]), wV) for s in range(S)])  # (4, 2 S)
+        wd = ca.DM(np.stack([M[s] @ self.weights for s in range(S)], axis=1))  # (4, S)
+        B = ca.vertcat(ca.DM.zeros(1, S), b_in, ca.DM.ones(1, S))  # (d + 1, S)
+        t0 = ca.vertcat(0.0, ca.cumsum(h)[:-1]).T
+        rows, efforts = self._span_function().map(S)(a, wd, B, h.T, t0, ca.repmat(margins, 1, S))
+        n_obs = len(self.obstacles)
+        lo = np.concatenate([np.full(3 * m, -np.inf), np.full(2 * m, -1.0), np.zeros(n_obs * m)])
+        hi = np.concatenate([np.ones(5 * m), np.full(n_obs * m, np.inf)])
+        g, lbg, ubg = [ca.vec(rows)], [np.tile(lo, S)], [np.tile(hi, S)]
+
+        def add(expr, low, high):
+            expr = ca.vec(expr)
+            g.append(expr)
+            lbg.append(np.full(expr.shape[0], low))
+            ubg.append(np.full(expr.shape[0], high))
+
+        add(B[1:, :] - B[:-1, :], 0.0, np.inf)  # increasing local parameter
+        add(ca.vertcat(B[1, 0], B[2, 0], B[d - 1, S - 1] - 1.0, B[d - 2, S - 1] - 1.0), 0.0, 0.0)  # rest, ends
+        if S > 1:  # u' and u'' continuous at the junctions: xi_s'(1) / h_s = xi_{s+1}'(0) / h_{s+1}, ...
+            d1_end, d1_start = d * (B[d, :] - B[d - 1, :]), d * (B[1, :] - B[0, :])
+            d2_end = d * (d - 1) * (B[d, :] - 2 * B[d - 1, :] + B[d - 2, :])
+            d2_start = d * (d - 1) * (B[2, :] - 2 * B[1, :] + B[0, :])
+            hr = h.T
+            add(ca.vertcat(d1_end[:-1] / hr[:-1] - d1_start[1:] / hr[1:],
+                           d2_end[:-1] / hr[:-1] ** 2 - d2_start[1:] / hr[1:] ** 2), 0.0, 0.0)
+        self._effort = ca.sum2(efforts)
+        self._T = T
+        self._g = ca.vertcat(*g)
+        self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
+        self._x = ca.vertcat(*([ca.vec(V_var)] if self.free_geometry else []), h, ca.vec(b_in))
+        self._p = ca.vertcat(T_target, ca.vec(V_par), margins)
+        self.n_free = n_free
+
+    # ---------------------------------------------------------------- packing
+    def pack(self, ctrl: np.ndarray, law: PiecewiseLaw) -> np.ndarray:
+        """NLP variables of a trajectory (the law's degree may be lower than d: it is elevated)."""
+        if law.n_spans != self.S:
+            raise ValueError(f"law has {law.n_spans} spans, the NLP {self.S}")
+        A = np.zeros((self.S, self.d + 1))
+        A[:, :law.A.shape[1]] = law.A
+        B = np.linalg.solve(self.P, A.T).T
+        parts = [np.asarray(ctrl)[1:-1].T.ravel()] if self.free_geometry else []
+        return np.concatenate(parts + [law.h, B[:, 1:-1].ravel()])
+
+    def unpack(self, x: np.ndarray, V_fixed: np.ndarray | None = None) -> tuple[np.ndarray, PiecewiseLaw]:
+        """Control points (S + 3, 2) and the ``PiecewiseLaw`` of NLP variables."""
+        k = 0
+        if self.free_geometry:
+            V = x[:2 * self.n_free].reshape(2, self.n_free).T
+            k = 2 * self.n_free
+        else:
+            V = V_fixed
+        h = x[k:k + self.S]
+        B = np.hstack([np.zeros((self.S, 1)), x[k + self.S:].reshape(self.S, self.d - 1), np.ones((self.S, 1))])
+        law = PiecewiseLaw(h, (self.P @ B.T).T)
+        sc = self.scene
+        return np.vstack([sc.start, V, sc.goal_at(law.T)]), law
+
+    # ---------------------------------------------------------------- solving
+    def _solver(self, warm: bool):
+        """The IPOPT instance (cold or warm start options): objective w_T T + w_E effort with the
+        weights as parameters, and a last row T - T_target whose bounds each call sets."""
+        if warm not in self._solvers:
+            w = ca.MX.sym("w", 2)
+            f = w[0] * self._T + w[1] * self._effort
+            nlp = {"x": self._x, "p": ca.vertcat(self._p, w), "f": f, "g": ca.vertcat(self._g, self._T - self._p[0])}
+            opts = dict(IPOPT_OPTIONS, **{"ipopt.max_iter": self.max_iter, "expand": True})
+            if os.environ.get("WMR_LBFGS"):
+                opts["ipopt.hessian_approximation"] = "limited-memory"
+            if warm:
+                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": float(os.environ.get("WMR_MU", 1e-4)),
+                             "ipopt.warm_start_bound_push": 1e-7, "ipopt.warm_start_mult_bound_push": 1e-7})
+            self._solvers[warm] = ca.nlpsol("warm" if warm else "cold", "ipopt", nlp, opts)
+        return self._solvers[warm]
+
+    def solve(self, kind: str, ctrl: np.ndarray, law: PiecewiseLaw, T: float | None = None,
+              margins=DEFAULT_MARGINS, warm: Solution | None = None) -> Solution:
+        """Solve ``"min_time"`` or ``"min_effort"`` (at travel time T) from a starting trajectory.
+
+        With ``warm`` (a previous ``Solution`` of this NLP) the solver starts from its variables and
+        multipliers (interior-point warm start); otherwise from ``ctrl`` and ``law``.
+        """
+        if kind not in ("min_time", "min_effort"):
+            raise ValueError(f"kind: expected 'min_time' or 'min_effort', got {kind!r}")
+        if kind == "min_effort" and not (T is not None and T > 0):
+            raise ValueError(f"T: min_effort needs a positive travel time, got {T!r}")
+        V_fixed = np.asarray(ctrl, dtype=float)[1:-1]
+        weights = [1.0, 1e-6] if kind == "min_time" else [0.0, 1.0]
+        p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), np.asarray(margins, float), weights])
+        lbg = np.concatenate([self._lbg, [-np.inf if kind == "min_time" else 0.0]])
+        ubg = np.concatenate([self._ubg, [np.inf if kind == "min_time" else 0.0]])
+        nx = self._x.shape[0]
+        lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
+        k = 2 * self.n_free if self.free_geometry else 0
+        lbx[k:k + self.S] = 1e-3  # durations
+        lbx[k + self.S:], ubx[k + self.S:] = 0.0, 1.0  # Bernstein coefficients of an increasing xi in [0, 1]
+        if warm is not None:
+            x0 = warm.x.copy()
+            if T is not None:  # stretch the durations to the target time
+                x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
+            lam_g = warm.lam_g
+            solver = self._solver(True)
+            out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, lam_x0=warm.lam_x, lam_g0=lam_g)
+        else:
+            x0 = self.pack(ctrl, law)
+            if T is not None:
+                x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
+            solver = self._solver(False)
+            out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        stats = solver.stats()
+        x = np.array(out["x"]).ravel()
+        ctrl_out, law_out = self.unpack(x, V_fixed)
+        return Solution(ctrl=ctrl_out, law=law_out, success=bool(stats["success"]), status=str(stats["return_status"]),
+                        iterations=int(stats["iter_count"]), x=x, lam_x=np.array(out["lam_x"]).ravel(),
+                        lam_g=np.array(out["lam_g"]).ravel())

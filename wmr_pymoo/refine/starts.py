@@ -1,0 +1,58 @@
+"""Starting trajectories of the refinement: front members of the evolutionary search, straight lines.
+
+Every start is put on the refinement's path structure exactly: the NURBS of the decision vector is
+knot-refined to ``factor`` times as many spans (``nurbs.refine_spans``) and its time law split the
+same way (``PiecewiseLaw.split``), so the start is the very trajectory the search found.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wmr_pymoo.model.nurbs import refine_spans
+from wmr_pymoo.model.timelaw import PiecewiseLaw
+
+
+@dataclass(frozen=True, eq=False)
+class Start:
+    """A starting trajectory on the refined spans: its name, control points and time law."""
+
+    name: str
+    ctrl: np.ndarray  # (factor S + 3, 2), m
+    law: PiecewiseLaw
+
+
+def refined_weights(scene, factor: int) -> np.ndarray:
+    """Weights of the scene's NURBS knot-refined to ``factor`` times its spans (shape (factor S + 3,))."""
+    S = scene.segments
+    dummy = np.zeros((S + 3, 2))
+    return refine_spans(dummy, scene.weights, factor)[1]
+
+
+def from_decision_vector(model, x, factor: int, name: str) -> Start:
+    """The trajectory of a decision vector of ``model`` (a ``TrajectoryModel``) on refined spans."""
+    ctrl, h = model.decode(np.asarray(x, dtype=float)[None])
+    ctrl_r, _ = refine_spans(ctrl[0], model.scene.weights, factor)
+    return Start(name, ctrl_r, PiecewiseLaw.from_durations(h[0]).split(factor))
+
+
+def straight_line(scene, factor: int, T: float) -> Start:
+    """The straight path from the start to the goal (where it is at T), on evenly spread control points,
+    with the paper's law on equal durations: a start that turns nowhere (the least effort a path can
+    have, if the obstacles allow it)."""
+    S = scene.segments
+    goal = scene.goal_at(T)
+    ctrl = scene.start + np.linspace(0.0, 1.0, S + 3)[:, None] * (goal - scene.start)
+    ctrl_r, _ = refine_spans(ctrl, scene.weights, factor)
+    return Start("straight line", ctrl_r, PiecewiseLaw.from_durations(np.full(S, T / S)).split(factor))
+
+
+def spread_members(F: np.ndarray, k: int) -> list[int]:
+    """Indices of up to k members of a front, spread evenly along it in order of T (both ends included)."""
+    n = len(F)
+    if n == 0 or k < 1:
+        return []
+    order = np.argsort(F[:, 0], kind="stable")
+    picks = np.unique(np.round(np.linspace(0, n - 1, min(k, n))).astype(int))
+    return [int(order[i]) for i in picks]

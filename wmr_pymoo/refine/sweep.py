@@ -1,0 +1,226 @@
+"""The refinement stage: from the evolutionary front to a near-optimal time-effort front.
+
+``refine(problem, front_X, options)``:
+
+1. **Starts.**  Up to ``options.starts`` members of the evolutionary front, spread along it, each on
+   the refined path structure exactly (``starts.py``); in ``full`` mode also the straight line from
+   the start to the goal, which turns nowhere.
+2. **Fastest.**  From each start the NLP (``nlp.py``) finds the least travel time T* (geometry fixed
+   in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
+   minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
+3. **Sweep.**  The epsilon-constraint sweep: at travel times from the fastest start's T* up to
+   ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
+   carried along (warm-started from its last point) and the least effort at that T is solved for.
+4. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
+   NLP's samples, against the limits themselves and the clearance with the between-samples margin
+   (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
+   by the excess found and the point is solved again (``options.max_tightenings`` times), else it
+   is dropped.  Only checked trajectories are kept; the front is their non-dominated set.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import time
+
+import numpy as np
+
+from wmr_pymoo.indicators import non_dominated_mask
+from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
+from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
+from wmr_pymoo.refine.starts import Start, from_decision_vector, refined_weights, spread_members, straight_line
+
+MODES = ("none", "retime", "full")
+
+#: The least-effort solve at each start's fastest time allows this relative slack on T.
+T_SLACK = 1e-3
+
+
+@dataclass(frozen=True)
+class RefineOptions:
+    """Settings of the refinement stage (see the module docstring for their roles).
+
+    Parameters
+    ----------
+    mode : {"retime", "full"}
+        ``retime``: re-time each start's path (geometry fixed); ``full``: optimize the geometry too.
+    factor : int
+        Spans of the refined path per segment of the decision vector (3: 12 spans for 4 segments).
+    degree : int
+        Degree of each span's local time law (>= 5).
+    m : int
+        NLP samples per span (odd).
+    starts : int
+        Front members used as starts.
+    points : int
+        Travel times of the sweep (besides the starts' fastest).
+    span : float
+        The sweep runs up to ``span`` times the least travel time found.
+    dense : int
+        The check's grid is this many times denser than the NLP's.
+    max_tightenings : int
+        Re-solves with raised margins before a point is dropped.
+    max_iter : int
+        IPOPT's iteration cap per solve.
+    """
+
+    mode: str = "full"
+    factor: int = 3
+    degree: int = 5
+    m: int = 21
+    starts: int = 3
+    points: int = 14
+    span: float = 2.5
+    dense: int = 8
+    max_tightenings: int = 3
+    max_iter: int = 300
+
+    def __post_init__(self):
+        if self.mode not in ("retime", "full"):
+            raise ValueError(f"refine mode: expected 'retime' or 'full', got {self.mode!r}")
+        for key, low in (("factor", 1), ("degree", 5), ("m", 5), ("starts", 1), ("points", 1), ("dense", 1),
+                         ("max_tightenings", 0), ("max_iter", 1)):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+                raise ValueError(f"refine {key}: expected an integer >= {low}, got {value!r}")
+        if self.m % 2 == 0:
+            raise ValueError(f"refine m: expected an odd number of samples per span, got {self.m!r}")
+        if not (isinstance(self.span, (int, float)) and np.isfinite(self.span) and self.span > 1.0):
+            raise ValueError(f"refine span: expected a number > 1, got {self.span!r}")
+
+
+@dataclass
+class RefineResult:
+    """The refined front: trajectories sorted by travel time, their objectives, and the stage's facts."""
+
+    trajectories: list
+    F: np.ndarray  # (n, 2): T (s), effort
+    model: TrajectoryModel  # the model of the refined path structure (spans, weights)
+    options: RefineOptions
+    info: dict = field(default_factory=dict)
+
+
+def sweep_times(T_min: float, span: float, points: int) -> np.ndarray:
+    """The sweep's travel times: T_min (1 + (span - 1) (j / points)^2), j = 1 ... points.
+
+    Quadratic spacing puts the first points close to T_min, where the effort falls by orders of
+    magnitude within a few per cent of T (torque-limited motion), and spreads the rest evenly.
+    """
+    j = np.arange(1, points + 1) / points
+    return T_min * (1.0 + (span - 1.0) * j ** 2)
+
+
+class _Refiner:
+    def __init__(self, problem, options: RefineOptions, progress=None):
+        self.problem, self.o = problem, options
+        self.progress = progress or (lambda line: None)
+        scene = problem.scene
+        self.scene = scene
+        S = scene.segments * options.factor
+        self.weights = refined_weights(scene, options.factor)
+        layout = problem.model.clearance_layout
+        self.model = TrajectoryModel(scene, n_samples=S * options.m, clearance=layout, spans=(S, self.weights))
+        self.check_model = TrajectoryModel(scene, n_samples=S * (options.dense * (options.m - 1) + 1),
+                                           limit_margin=0.0, clearance=layout, spans=(S, self.weights))
+        self.nlp = TrajectoryNLP(scene, S, self.weights, degree=options.degree, m=options.m,
+                                 free_geometry=options.mode == "full", max_iter=options.max_iter)
+        self.n_solves = 0
+        self.n_checks_failed = 0
+
+    def check(self, ctrl, law):
+        """Objectives on the dense grid, whether every limit and clearance holds there, and per-limit
+        excess ratios (speed, acceleration, jerk, torque) and the clearance shortfall (m)."""
+        ev = self.check_model.evaluate_law(ctrl, law)
+        G = ev.G[0]
+        ok = bool(np.all(G <= 0.0) and np.all(np.isfinite(ev.F)))
+        R = self.scene.robot.radius
+        shortfall = float(max(0.0, G[4:].max() * R)) if G.size > 4 else 0.0
+        return ev.F[0], ok, np.exp(np.maximum(G[:4], 0.0)), shortfall
+
+    def solve(self, kind, start: Start, T=None, warm=None):
+        """Solve, check densely, raise the margins of what failed and solve again; None if never checked."""
+        margins = np.array(DEFAULT_MARGINS, dtype=float)
+        for _ in range(self.o.max_tightenings + 1):
+            sol = self.nlp.solve(kind, start.ctrl, start.law, T=T, margins=margins, warm=warm)
+            self.n_solves += 1
+            if not sol.success:
+                return None
+            F, ok, excess, shortfall = self.check(sol.ctrl, sol.law)
+            if ok:
+                return sol, F
+            self.n_checks_failed += 1
+            margins[:4] = (1.0 + margins[:4]) * excess * (1.0 + 1e-3 * (excess > 1.0)) - 1.0
+            margins[4] += shortfall * 1.5 + 1e-5 * (shortfall > 0.0)
+            warm = sol
+        return None
+
+    def starts(self, front_X, front_F) -> list:
+        o = self.o
+        starts = [from_decision_vector(self.problem.model, front_X[i], o.factor, f"front member {i}")
+                  for i in spread_members(front_F, o.starts)]
+        if o.mode == "full":
+            T0 = float(front_F[:, 0].min()) if len(front_F) else float(np.sum(self.scene.duration_bounds))
+            starts.append(straight_line(self.scene, o.factor, T0))
+        return starts
+
+    def run(self, front_X, front_F) -> RefineResult:
+        t0 = time.perf_counter()
+        found = []  # (T, effort, ctrl, law, start name)
+        fastest = []  # per start: (start, solution at its fastest time with the least effort)
+        starts = self.starts(front_X, front_F)
+        for start in starts:
+            r = self.solve("min_time", start)
+            if r is None:
+                continue
+            T_star = r[1][0]
+            r2 = self.solve("min_effort", start, T=T_star * (1.0 + T_SLACK), warm=r[0])
+            sol, F = r2 if r2 is not None else r
+            fastest.append((start, sol))
+            found.append((F[0], F[1], sol.ctrl, sol.law, start.name))
+            self.progress(f"  refine: fastest from {start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+        t_fast = time.perf_counter() - t0
+        if fastest:
+            T_min = min(f[0] for f in found)
+            for start, sol in fastest:
+                warm = sol
+                for T in sweep_times(T_min, self.o.span, self.o.points):
+                    if T <= sol.law.T * (1.0 + T_SLACK):
+                        continue
+                    r = self.solve("min_effort", start, T=T, warm=warm)
+                    if r is None:
+                        continue
+                    warm, F = r
+                    found.append((F[0], F[1], warm.ctrl, warm.law, start.name))
+                    self.progress(f"  refine: {start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+        F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
+        keep = np.flatnonzero(non_dominated_mask(F)) if len(F) else np.empty(0, int)
+        keep = keep[np.argsort(F[keep, 0], kind="stable")]
+        trajectories = [Trajectory.from_law(self.model, found[i][2], found[i][3]) for i in keep]
+        info = {"mode": self.o.mode, "n_starts": len(starts), "n_fastest": len(fastest),
+                "time_fastest": t_fast, "time": time.perf_counter() - t0, "n_solves": self.n_solves,
+                "n_checks_failed": self.n_checks_failed, "n_found": len(found),
+                "starts_of_front": [found[i][4] for i in keep]}
+        return RefineResult(trajectories, F[keep], self.model, self.o, info)
+
+
+def refine(problem, front_X, front_F, options: RefineOptions | None = None, progress=None) -> RefineResult:
+    """Refine an evolutionary front of a ``WMRProblem`` into a near-optimal front (see the module docstring).
+
+    Parameters
+    ----------
+    problem : WMRProblem
+    front_X : ndarray, shape (n, n_var)
+        Feasible decision vectors of the evolutionary front (may be empty: ``full`` then starts from
+        the straight line only).
+    front_F : ndarray, shape (n, 2)
+    options : RefineOptions, optional
+    progress : callable, optional
+        Called with one line of text per trajectory found.
+
+    Returns
+    -------
+    RefineResult
+    """
+    options = RefineOptions() if options is None else options
+    front_X = np.asarray(front_X, dtype=float).reshape(-1, problem.n_var)
+    front_F = np.asarray(front_F, dtype=float).reshape(-1, 2)
+    return _Refiner(problem, options, progress).run(front_X, front_F)
