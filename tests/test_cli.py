@@ -14,7 +14,7 @@ from wmr_pymoo.cli import main
 def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("run")
     code = main(["run", "app1", "--pop", "40", "--gen", "30", "--seed", "1", "--out", str(out),
-                 "--export-samples", "300", "--quiet"])
+                 "--export-samples", "300", "--quiet", "--refine", "none"])
     return code, out
 
 
@@ -68,7 +68,7 @@ def test_infeasible_run_exits_3_and_exports_least_violating(tmp_path):
     p.write_text(text)
     out = tmp_path / "o"
     r = subprocess.run([sys.executable, "-m", "wmr_pymoo.cli", "run", str(p), "--pop", "10", "--gen", "2",
-                        "--out", str(out), "--quiet"], capture_output=True, text=True)
+                        "--out", str(out), "--quiet", "--refine", "none"], capture_output=True, text=True)
     assert r.returncode == 3, r.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["feasible"] is False and summary["best"]["feasible"] is False
@@ -114,18 +114,19 @@ def test_clearance_layout_option(tmp_path):
     from wmr_pymoo.problems.wmr import WMRProblem
     out = tmp_path / "worst"
     assert main(["run", "app2", "--pop", "20", "--gen", "3", "--out", str(out), "--export-samples", "50",
-                 "--quiet", "--clearance", "worst"]) in (0, 3)
+                 "--quiet", "--clearance", "worst", "--refine", "none"]) in (0, 3)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["settings"]["clearance"] == "worst" and summary["settings"]["clearance_floor"] == 1.0
     assert list(summary["best"]["constraints"]) == ["speed", "acceleration", "jerk", "torque", "clearance"]
-    r = plan("app2", pop_size=20, n_gen=3, clearance="worst")
+    r = plan("app2", pop_size=20, n_gen=3, clearance="worst", refine="none")
     per = WMRProblem("app2", clearance="per_obstacle").model.evaluate(r.best_x[None]).G[0, 4:]
     assert len(per) == 6 and r.best_G[4] == pytest.approx(per.max(), abs=1e-9)
 
 
 def test_run_progress_is_the_verbose_table(tmp_path, capsys):
     # the rows of pymoo's progress table (and min T) at generation 1, every n_gen // 10-th and the last
-    assert main(["run", "app4", "--pop", "20", "--gen", "20", "--out", str(tmp_path), "--export-samples", "50"]) in (0, 3)
+    assert main(["run", "app4", "--pop", "20", "--gen", "20", "--out", str(tmp_path), "--export-samples", "50",
+                 "--refine", "none"]) in (0, 3)
     table = [ln for ln in capsys.readouterr().out.splitlines() if "|" in ln]
     assert [c.strip() for c in table[0].split("|")][-1] == "min T"
     assert [int(ln.split("|")[0]) for ln in table[1:]] == [1] + list(range(2, 21, 2))

@@ -55,6 +55,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--clearance", default="auto", choices=["auto", "per_obstacle", "worst"],
                      help="clearance constraints: one per obstacle or one for the worst obstacle "
                           "(default auto: per obstacle up to 32 obstacles)")
+    run.add_argument("--refine", default="full", choices=["full", "retime", "none"],
+                     help="after the search: re-time and polish the front to a near-optimal one (full, default), "
+                          "re-time its paths only (retime), or keep the paper's pure evolutionary result (none)")
+    run.add_argument("--refine-starts", type=_positive_int, default=3,
+                     help="members of the search's front the refinement starts from (default 3)")
+    run.add_argument("--refine-points", type=_positive_int, default=14,
+                     help="travel times of the refinement's sweep (default 14)")
+    run.add_argument("--export-front", action="store_true",
+                     help="also write every member of the final front, sampled like best.csv, to front_samples/K.csv")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")
     run.add_argument("--animate", action="store_true", help="also write animation.gif of the compromise")
     anim = sub.add_parser("animate", help="animate the compromise trajectory of a finished run")
@@ -88,6 +97,7 @@ def _progress(n_gen: int):
 
 def cmd_run(args) -> int:
     from wmr_pymoo.planner import plan, write_outputs
+    from wmr_pymoo.refine import RefineOptions
     from wmr_pymoo.world.scenario import load_scenario
 
     scene = load_scenario(args.scenario)
@@ -95,14 +105,18 @@ def cmd_run(args) -> int:
     print(f"wmr-plan: {scene.name} with {args.algorithm} (pop {args.pop}, {args.gen} generations, seed {args.seed})")
     result = plan(scene, algorithm=args.algorithm, pop_size=args.pop, n_gen=args.gen, seed=args.seed,
                   n_samples=args.samples, sampling=args.sampling, clearance=args.clearance,
-                  callback=None if args.quiet else _progress(args.gen))
-    files = write_outputs(result, out, export_samples=args.export_samples)
+                  callback=None if args.quiet else _progress(args.gen), refine=args.refine,
+                  refine_options=RefineOptions(starts=args.refine_starts, points=args.refine_points),
+                  progress=None if args.quiet else (lambda line: print(line, flush=True)))
+    files = write_outputs(result, out, export_samples=args.export_samples, export_front=args.export_front)
     if args.animate:
         files["animation"] = _animate_dir(out, out / "animation.gif")
     s = result.summary
-    print(f"done in {s['exec_time']:.1f} s, {s['n_eval']} evaluations")
+    stages = s["stages"]
+    refine_time = f", refinement ({args.refine}) {stages['refine']['time']:.1f} s" if "refine" in stages else ""
+    print(f"done: search {s['exec_time']:.1f} s, {s['n_eval']} evaluations{refine_time}")
     if result.feasible:
-        F = result.front_F
+        F = result.F
         print(f"{len(F)} feasible non-dominated solutions: T in [{F[:, 0].min():.3f}, {F[:, 0].max():.3f}] s, "
               f"effort in [{F[:, 1].min():.4g}, {F[:, 1].max():.4g}]")
         print(f"compromise (highest average fuzzy membership): T = {s['best']['T']:.3f} s, "

@@ -1,4 +1,12 @@
-"""Plan one scenario end to end: optimize, pick the compromise, verify, and write the results."""
+"""Plan one scenario end to end: search, refine, pick the compromise, verify, and write the results.
+
+``plan`` runs the evolutionary search (the paper's NSGA-II or HMODE preset) and then, unless
+``refine="none"``, the refinement stage (``wmr_pymoo.refine``: exact re-timing, ``"retime"``, or
+re-timing and local polishing of the geometry, ``"full"``, the default).  The final front is the
+refined one (or the search's, with ``"none"``, or when refinement finds nothing); every member of it
+has passed the dense re-check (``verify``), and the compromise is its highest average fuzzy
+membership (paper 4.1).
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -12,30 +20,56 @@ from wmr_pymoo.algorithms.presets import NSGA2_PAPER, PAPER_N_GEN, PAPER_POP_SIZ
 from wmr_pymoo.algorithms.registry import make_preset
 from wmr_pymoo.export import write_csv, write_json
 from wmr_pymoo.indicators import afmf
-from wmr_pymoo.problems.trajectory import TrajectorySamples
+from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel, TrajectorySamples
 from wmr_pymoo.problems.wmr import WMRProblem
+from wmr_pymoo.refine import MODES as REFINE_MODES, RefineOptions, RefineResult, refine as refine_front
 from wmr_pymoo.validation import require_int
+
+#: The refinement mode of ``plan`` and ``wmr-plan run`` unless told otherwise.
+DEFAULT_REFINE = "full"
+
+#: ``verify`` re-checks on a grid this many times denser than the model's.
+VERIFY_FACTOR = 20
 
 
 @dataclass
 class PlanResult:
-    """Outcome of ``plan``: the front, the chosen solution and the run's facts."""
+    """Outcome of ``plan``: the search's front, the final front, the chosen solution and the run's facts.
+
+    ``front_X``, ``front_F``, ``best_x``, ``best_F`` and ``best_G`` are the evolutionary search's
+    (decision vectors of the problem).  ``trajectories`` and ``F`` are the final front (refined,
+    unless ``refine="none"``), sorted by travel time; ``best`` is the index of the compromise in it.
+    """
 
     problem: WMRProblem
     feasible: bool
-    front_X: np.ndarray  # (n, n_var) feasible non-dominated decision vectors (empty if none)
+    front_X: np.ndarray  # (n, n_var) feasible non-dominated decision vectors of the search (empty if none)
     front_F: np.ndarray  # (n, 2)
-    best_x: np.ndarray  # compromise (or least-violating) decision vector
+    best_x: np.ndarray  # the search's compromise (or least-violating) decision vector
     best_F: np.ndarray
     best_G: np.ndarray
     summary: dict = field(default_factory=dict)
     result: object = None  # pymoo Result
+    trajectories: list = field(default_factory=list)  # the final front, sorted by T
+    F: np.ndarray = None  # (n, 2) objectives of the final front
+    best: int = 0  # index of the compromise in the final front
+    refined: RefineResult | None = None
+
+    @property
+    def best_trajectory(self) -> Trajectory:
+        """The compromise of the final front (the least-violating search result if none is feasible)."""
+        return self.trajectories[self.best] if self.trajectories else self.problem.trajectory(self.best_x)
+
+    @property
+    def refine_mode(self) -> str:
+        return self.summary.get("refine", {}).get("mode", "none")
 
 
 def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_gen: int = PAPER_N_GEN,
          seed: int = 1, n_samples: int = 100, sampling="corridor", verbose: bool = False,
-         callback=None, clearance: str = "auto") -> PlanResult:
-    """Optimize a scenario and select the best compromise (highest average fuzzy membership).
+         callback=None, clearance: str = "auto", refine: str = DEFAULT_REFINE,
+         refine_options: RefineOptions | None = None, progress=None) -> PlanResult:
+    """Search, refine, and select the best compromise (highest average fuzzy membership).
 
     Parameters
     ----------
@@ -47,9 +81,18 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
         Samples per trajectory during optimization.
     clearance : {"auto", "per_obstacle", "worst"}
         Layout of the clearance constraints (see ``WMRProblem``).
+    refine : {"full", "retime", "none"}
+        ``full`` (default): re-time and polish the search's front to a near-optimal front;
+        ``retime``: re-time its paths only; ``none``: the paper's pure evolutionary result.
+    refine_options : RefineOptions, optional
+        Settings of the refinement (``mode`` is taken from ``refine``).
+    progress : callable, optional
+        Called with one line of text per refinement step.
     """
     require_int("pop_size", pop_size, 5)
     require_int("n_gen", n_gen, 1)
+    if refine not in REFINE_MODES:
+        raise ValueError(f"refine: expected one of {', '.join(REFINE_MODES)}, got {refine!r}")
     problem = WMRProblem(scenario, n_samples=n_samples, clearance=clearance)
     algo = make_preset(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
@@ -88,7 +131,53 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
         "best": {"T": float(best_F[0]), "effort": float(best_F[1]), "feasible": feasible,
                  "constraints": dict(zip(problem.constraint_names, map(float, best_G)))},
     }
-    return PlanResult(problem, feasible, front_X, front_F, best_x, best_F, best_G, summary, res)
+    result = PlanResult(problem, feasible, front_X, front_F, best_x, best_F, best_G, summary, res)
+    _finish(result, refine, refine_options, progress)
+    return result
+
+
+def _finish(result: PlanResult, mode: str, options: RefineOptions | None, progress) -> None:
+    """The final front of a searched ``PlanResult``: refined (or the search's), densely re-checked,
+    with its compromise, and the stages' facts in the summary."""
+    problem, summary = result.problem, result.summary
+    search = {"time": summary["exec_time"], "n_feasible": int(len(result.front_F)),
+              "front": result.front_F.tolist()}
+    summary["stages"] = {"search": search}
+    trajectories, F = [problem.trajectory(x) for x in result.front_X], result.front_F
+    info = {"mode": mode}
+    if mode != "none":
+        options = RefineOptions(mode=mode) if options is None else RefineOptions(**{**options.__dict__, "mode": mode})
+        starts_X = result.front_X if len(result.front_X) else result.best_x[None]
+        starts_F = result.front_F if len(result.front_F) else result.best_F[None]
+        t0 = time.perf_counter()
+        result.refined = refine_front(problem, starts_X, starts_F, options, progress=progress)
+        summary["stages"]["refine"] = {"time": time.perf_counter() - t0, "front": result.refined.F.tolist(),
+                                       **{k: v for k, v in result.refined.info.items() if k != "time"}}
+        if result.refined.trajectories:
+            trajectories, F = result.refined.trajectories, result.refined.F
+        else:
+            info["fallback"] = "the refinement found no trajectory that passed the dense re-check; the search's front is kept"
+    # every member of the final front passes the dense re-check, or is dropped
+    checks = [verify(t) for t in trajectories]
+    keep = [i for i, c in enumerate(checks) if c["feasible"]]
+    info.update({"n_front": len(trajectories), "n_dropped_by_verification": len(trajectories) - len(keep)})
+    summary["refine"] = info
+    result.trajectories = [trajectories[i] for i in keep]
+    result.F = np.asarray(F, dtype=float).reshape(-1, 2)[keep]
+    if len(result.F):
+        result.feasible = True
+        result.best = int(afmf(result.F).index)
+        best = result.trajectories[result.best]
+        result.summary["verification"] = checks[keep[result.best]]
+        result.summary["best"] = {"T": float(result.F[result.best, 0]), "effort": float(result.F[result.best, 1]),
+                                  "feasible": True, "constraints": result.summary["verification"]["constraints"]}
+        summary["feasible"] = True
+        summary["n_feasible"] = int(len(result.F))
+        del best
+    else:
+        result.feasible = False
+        summary["feasible"] = False
+        summary["verification"] = verify(problem.trajectory(result.best_x))
 
 
 def _settings(name, algo, pop_size, n_gen, n_samples, sampling) -> dict:
@@ -103,17 +192,43 @@ def _settings(name, algo, pop_size, n_gen, n_samples, sampling) -> dict:
     return s
 
 
-def verify(problem: WMRProblem, x, factor: int = 20) -> dict:
-    """Re-check one solution against the limits themselves on a grid ``factor`` times denser."""
-    dense = WMRProblem(problem.scene, n_samples=problem.model.m * problem.scene.segments * factor, limit_margin=0.0,
-                       clearance=problem.model.clearance_layout)
-    G = dense.model.evaluate(np.asarray(x)[None]).G[0]
-    return {"n_samples": int(dense.model.m * problem.scene.segments), "feasible": bool(np.all(G <= 0)),
+def verify(trajectory: Trajectory, factor: int = VERIFY_FACTOR) -> dict:
+    """Re-check a trajectory against the limits themselves on a grid ``factor`` times denser than its
+    model's (every span sampled at both ends), the clearance with the between-samples margin."""
+    model = trajectory.model
+    spans = model.curve.n_spans
+    dense = TrajectoryModel(model.scene, n_samples=model.m * spans * factor, limit_margin=0.0,
+                            clearance=model.clearance_layout, spans=(spans, model.curve.weights))
+    G = dense.evaluate_law(trajectory.control_points, trajectory.law).G[0]
+    return {"n_samples": int(dense.m * spans), "feasible": bool(np.all(G <= 0)),
             "constraints": dict(zip(dense.constraint_names, map(float, G)))}
 
 
-def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000) -> dict:
-    """Write scene.json, front.csv, best.csv, summary.json and the three figures into ``out_dir``."""
+def front_table(result: PlanResult) -> tuple[list, np.ndarray, dict]:
+    """Header, rows and layout of ``front.csv``: the final front, one member per row in order of T.
+
+    With ``refine="none"`` a row is T, effort and the decision vector x0 ... x{n-1}; otherwise T,
+    effort and ``Trajectory.parameters()`` (free control points, span durations, time-law
+    coefficients), which with ``layout`` (spans, weights, degree; written to summary.json) rebuild
+    every member exactly (``Trajectory.from_parameters``).
+    """
+    problem, F, front = result.problem, result.F, result.trajectories
+    if all(t.x is not None for t in front):  # the search's front (refine "none", or its fallback)
+        header = ["T", "effort"] + [f"x{i}" for i in range(problem.n_var)]
+        X = np.array([t.x for t in front]).reshape(len(F), problem.n_var)
+        return header, np.column_stack([F, X]), {"kind": "decision_vector", "n_var": problem.n_var}
+    model, degree = front[0].model, front[0].law.degree
+    header = ["T", "effort"] + Trajectory.parameter_names(model.curve.n_spans, degree)
+    P = np.array([t.parameters() for t in front])
+    layout = {"kind": "piecewise", "n_spans": model.curve.n_spans, "weights": list(model.curve.weights),
+              "degree": degree}
+    return header, np.column_stack([F, P]), layout
+
+
+def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000, export_front: bool = False) -> dict:
+    """Write scene.json, front.csv, best.csv, summary.json and the three figures into ``out_dir``;
+    with refinement also search_front.csv (the search's front), with ``export_front`` every member
+    of the final front sampled like best.csv in front_samples/K.csv (K in the order of front.csv)."""
     from wmr_pymoo.viz import files as figures  # matplotlib only when figures are wanted
 
     require_int("export_samples", export_samples, 2)
@@ -121,24 +236,37 @@ def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000) -> di
     out.mkdir(parents=True, exist_ok=True)
     problem = result.problem
     scene = problem.scene
-    traj = problem.trajectory(result.best_x)
+    traj = result.best_trajectory
     samples: TrajectorySamples = traj.sample(n=export_samples)
-    result.summary["verification"] = verify(problem, result.best_x)
-    files = {
-        "scene": write_json(out / "scene.json", scene.to_json()),
-        "front": write_csv(out / "front.csv", ["T", "effort"] + [f"x{i}" for i in range(problem.n_var)],
-                           np.column_stack([result.front_F, result.front_X]) if len(result.front_F)
-                           else np.empty((0, 2 + problem.n_var))),
-        "best": write_csv(out / "best.csv", list(TrajectorySamples.COLUMNS), samples.table()),
-        "summary": write_json(out / "summary.json", result.summary),
-    }
+    header, rows, layout = front_table(result)
+    result.summary["front_layout"] = layout
+    result.summary["best_index"] = int(result.best) if len(result.F) else None
+    files = {"scene": write_json(out / "scene.json", scene.to_json()),
+             "front": write_csv(out / "front.csv", header, rows.reshape(-1, len(header)))}
+    if layout["kind"] != "decision_vector":
+        files["search_front"] = write_csv(out / "search_front.csv",
+                                          ["T", "effort"] + [f"x{i}" for i in range(problem.n_var)],
+                                          np.column_stack([result.front_F, result.front_X]).reshape(-1, 2 + problem.n_var))
+    files["best"] = write_csv(out / "best.csv", list(TrajectorySamples.COLUMNS), samples.table())
+    if export_front:
+        folder = out / "front_samples"
+        folder.mkdir(exist_ok=True)
+        for k, t in enumerate(result.trajectories):
+            write_csv(folder / f"{k}.csv", list(TrajectorySamples.COLUMNS), t.sample(n=export_samples).table())
+        files["front_samples"] = folder
+    files["summary"] = write_json(out / "summary.json", result.summary)
     label = result.summary["algorithm"].upper()
     status = "" if result.feasible else " (INFEASIBLE: least-violating solution)"
+    best_F = result.F[result.best] if len(result.F) else result.best_F
     files["path_png"] = figures.path_figure(scene, samples, out / "path.png",
                                              title=f"{scene.name}, {label}: T = {traj.T:.2f} s, "
-                                                   f"effort = {result.best_F[1]:.3g}{status}")
-    fronts = {label: result.front_F} if len(result.front_F) else {label: result.best_F[None]}
-    files["front_png"] = figures.front_figure(fronts, out / "front.png", best={label: result.best_F},
+                                                   f"effort = {best_F[1]:.3g}{status}")
+    if result.refine_mode == "none":
+        fronts, key = {label: result.F if len(result.F) else best_F[None]}, label
+    else:
+        key = f"{label} + refine {result.refine_mode}"
+        fronts = {f"{label} (search)": result.front_F, key: result.F if len(result.F) else best_F[None]}
+    files["front_png"] = figures.front_figure(fronts, out / "front.png", best={key: best_F},
                                                title=f"{scene.name}: feasible non-dominated solutions")
     files["profiles_png"] = figures.profiles_figure(samples, scene.limits, scene.robot, out / "profiles.png",
                                                      title=f"{scene.name}, {label}: compromise solution")

@@ -135,7 +135,7 @@ def test_mesh_obstacle_footprint(tmp_path):
 
 def test_cli_bad_scenario_exits_2_without_traceback(tmp_path):
     path = _write(tmp_path, BASE.replace("j_max = 0.5", "j_max = -1.0"))
-    r = subprocess.run([sys.executable, "-m", "wmr_pymoo.cli", "run", str(path), "--gen", "1", "--pop", "10"],
+    r = subprocess.run([sys.executable, "-m", "wmr_pymoo.cli", "run", str(path), "--gen", "1", "--pop", "10", "--refine", "none"],
                        capture_output=True, text=True)
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and "limits.j_max" in r.stderr
