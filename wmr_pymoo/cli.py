@@ -34,6 +34,8 @@ def _positive_int(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from wmr_pymoo.refine import RefineOptions
+
     p = _ArgumentParser(prog="wmr-plan", description="Multi-objective trajectory planning of a differential-drive robot.")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="plan a scenario and write its results")
@@ -58,10 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--refine", default="full", choices=["full", "retime", "none"],
                      help="after the search: re-time and polish the front to a near-optimal one (full, default), "
                           "re-time its paths only (retime), or keep the paper's pure evolutionary result (none)")
-    run.add_argument("--refine-starts", type=_positive_int, default=3,
-                     help="members of the search's front the refinement starts from (default 3)")
-    run.add_argument("--refine-points", type=_positive_int, default=14,
-                     help="travel times of the refinement's sweep (default 14)")
+    run.add_argument("--refine-starts", type=_positive_int, default=RefineOptions.starts,
+                     help=f"members of the search's front the refinement starts from (default {RefineOptions.starts})")
+    run.add_argument("--refine-points", type=_positive_int, default=RefineOptions.points,
+                     help=f"travel times of the refinement's sweep (default {RefineOptions.points})")
     run.add_argument("--export-front", action="store_true",
                      help="also write every member of the final front, sampled like best.csv, to front_samples/K.csv")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")

@@ -34,6 +34,10 @@ MODES = ("none", "retime", "full")
 #: The least-effort solve at each start's fastest time allows this relative slack on T.
 T_SLACK = 1e-3
 
+#: In the sweep, a start whose effort exceeds this many times the best start's at two travel times in
+#: a row is not carried further (its neighbours of the front are another start's).
+PRUNE_FACTOR = 2.0
+
 
 @dataclass(frozen=True)
 class RefineOptions:
@@ -66,9 +70,9 @@ class RefineOptions:
     mode: str = "full"
     factor: int = 3
     degree: int = 5
-    m: int = 21
-    starts: int = 3
-    points: int = 14
+    m: int = 13
+    starts: int = 2
+    points: int = 12
     span: float = 2.5
     dense: int = 8
     max_tightenings: int = 3
@@ -136,16 +140,19 @@ class _Refiner:
         shortfall = float(max(0.0, G[4:].max() * R)) if G.size > 4 else 0.0
         return ev.F[0], ok, np.exp(np.maximum(G[:4], 0.0)), shortfall
 
-    def solve(self, kind, start: Start, T=None, warm=None):
-        """Solve, check densely, raise the margins of what failed and solve again; None if never checked."""
-        margins = np.array(DEFAULT_MARGINS, dtype=float)
+    def solve(self, kind, track: "_Track", T=None, warm=None):
+        """Solve from a track's start (or warm from ``warm``), check densely, raise the margins of
+        what failed and solve again; the (solution, dense objectives) or None.  The track keeps the
+        margins that passed, so its next point starts from them."""
+        margins = track.margins.copy()
         for _ in range(self.o.max_tightenings + 1):
-            sol = self.nlp.solve(kind, start.ctrl, start.law, T=T, margins=margins, warm=warm)
+            sol = self.nlp.solve(kind, track.start.ctrl, track.start.law, T=T, margins=margins, warm=warm)
             self.n_solves += 1
             if not sol.success:
                 return None
             F, ok, excess, shortfall = self.check(sol.ctrl, sol.law)
             if ok:
+                track.margins = margins
                 return sol, F
             self.n_checks_failed += 1
             margins[:4] = (1.0 + margins[:4]) * excess * (1.0 + 1e-3 * (excess > 1.0)) - 1.0
@@ -162,44 +169,86 @@ class _Refiner:
             starts.append(straight_line(self.scene, o.factor, T0))
         return starts
 
+    def same_path(self, a, b) -> bool:
+        """Whether two solutions run along the same path: within one footprint radius of each other
+        at every one of 64 evenly spread path parameters (they would give the same front)."""
+        u = np.linspace(0.0, self.model.curve.n_spans, 64)
+        pa = self.model.curve.evaluate_at(a.ctrl, u, order=0)[0]
+        pb = self.model.curve.evaluate_at(b.ctrl, u, order=0)[0]
+        return bool(np.max(np.linalg.norm(pa - pb, axis=1)) < self.scene.robot.radius)
+
+    def sweep_point(self, tracks, T, found) -> list:
+        """The least effort at T of each track, warm-started from its last point (None where it fails)."""
+        efforts = []
+        for track in tracks:
+            if T <= track.last.law.T * (1.0 + T_SLACK):
+                efforts.append(None)
+                continue
+            r = self.solve("min_effort", track, T=T, warm=track.last)
+            if r is None:
+                efforts.append(None)
+                continue
+            track.last, F = r
+            efforts.append(F[1])
+            found.append((F[0], F[1], track.last.ctrl, track.last.law, track.start.name))
+            self.progress(f"  refine: {track.start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+        return efforts
+
     def run(self, front_X, front_F) -> RefineResult:
         t0 = time.perf_counter()
         found = []  # (T, effort, ctrl, law, start name)
-        fastest = []  # per start: (start, solution at its fastest time with the least effort)
+        tracks = []
         starts = self.starts(front_X, front_F)
         for start in starts:
-            r = self.solve("min_time", start)
+            track = _Track(start)
+            r = self.solve("min_time", track)
             if r is None:
                 continue
-            T_star = r[1][0]
-            r2 = self.solve("min_effort", start, T=T_star * (1.0 + T_SLACK), warm=r[0])
-            sol, F = r2 if r2 is not None else r
-            fastest.append((start, sol))
-            found.append((F[0], F[1], sol.ctrl, sol.law, start.name))
+            r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
+            track.last, F = r2 if r2 is not None else r
+            track.effort = F[1]
+            found.append((F[0], F[1], track.last.ctrl, track.last.law, start.name))
             self.progress(f"  refine: fastest from {start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+            twin = next((t for t in tracks if self.same_path(t.last, track.last)), None)
+            if twin is None:
+                tracks.append(track)
+            elif track.effort < twin.effort:  # one path, two starts: carry the better one
+                tracks[tracks.index(twin)] = track
         t_fast = time.perf_counter() - t0
-        if fastest:
+        if tracks:
             T_min = min(f[0] for f in found)
-            for start, sol in fastest:
-                warm = sol
-                for T in sweep_times(T_min, self.o.span, self.o.points):
-                    if T <= sol.law.T * (1.0 + T_SLACK):
-                        continue
-                    r = self.solve("min_effort", start, T=T, warm=warm)
-                    if r is None:
-                        continue
-                    warm, F = r
-                    found.append((F[0], F[1], warm.ctrl, warm.law, start.name))
-                    self.progress(f"  refine: {start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+            for T in sweep_times(T_min, self.o.span, self.o.points):
+                active = [t for t in tracks if t.behind < 2]
+                efforts = self.sweep_point(active, T, found)
+                if all(e is None for e in efforts):  # nothing carried reached T: try the dropped tracks
+                    dropped = [t for t in tracks if t.behind >= 2]
+                    for track, e in zip(dropped, self.sweep_point(dropped, T, found)):
+                        track.behind = 0 if e is not None else track.behind
+                    continue
+                best = min(e for e in efforts if e is not None)
+                for track, e in zip(active, efforts):  # a track far behind the best twice running is dropped
+                    track.behind = track.behind + 1 if (e is not None and e > PRUNE_FACTOR * best) else 0
         F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
         keep = np.flatnonzero(non_dominated_mask(F)) if len(F) else np.empty(0, int)
         keep = keep[np.argsort(F[keep, 0], kind="stable")]
         trajectories = [Trajectory.from_law(self.model, found[i][2], found[i][3]) for i in keep]
-        info = {"mode": self.o.mode, "n_starts": len(starts), "n_fastest": len(fastest),
-                "time_fastest": t_fast, "time": time.perf_counter() - t0, "n_solves": self.n_solves,
+        info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
+                "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed, "n_found": len(found),
                 "starts_of_front": [found[i][4] for i in keep]}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
+
+
+class _Track:
+    """One start carried along the sweep: its last solution, the margins that passed, and how many
+    sweep times in a row it was far behind the best track."""
+
+    def __init__(self, start: Start):
+        self.start = start
+        self.margins = np.array(DEFAULT_MARGINS, dtype=float)
+        self.last = None
+        self.effort = np.inf
+        self.behind = 0
 
 
 def refine(problem, front_X, front_F, options: RefineOptions | None = None, progress=None) -> RefineResult:

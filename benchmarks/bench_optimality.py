@@ -1,0 +1,153 @@
+"""How near the optimal-control limit the planner's fronts are: refine "none" against the default.
+
+For every application and seed, ``plan(app, seed=s, refine=mode)`` (the paper's NSGA-II preset, pop
+100, 100 generations; then the refinement stage unless ``none``) is compared with the independent
+optimal-control reference front of that application (``benchmarks/reference_fronts_ocp/appN.csv``,
+its README says how it was computed: direct multiple shooting, CasADi + IPOPT, many starts):
+
+* **min T**: the least travel time of the final front, and its ratio to the reference's;
+* **HV ratio**: hypervolume of the final front over the reference's, both normalized by the
+  reference front's ideal and nadir, reference point 1.1 (points beyond 1.1 add nothing);
+* **effort at equal T**: at every reference point (T_r, E_r) with T_r >= our min T, our effort
+  E(T_r) over E_r, with E(T_r) the least effort of our front members with T <= T_r (*attained*:
+  a trajectory of the front reaches it) and, for comparison, log-linear interpolation between the
+  front's members (*between members*); the median and the worst over the reference points;
+* **checks**: how many front members pass the dense re-check (``planner.verify``, 20x denser);
+* **time**: wall and CPU seconds of the whole ``plan`` call (search + refinement), one process.
+
+Usage::
+
+    python benchmarks/bench_optimality.py                        # app1-app5, seeds 1-3, none + full
+    python benchmarks/bench_optimality.py --apps app1 --seeds 1 --modes full --scenes extra
+
+Writes ``benchmarks/results/optimality.md`` and ``optimality.json`` (full precision; every front).
+``--scenes extra`` adds the generality scenes of ``benchmarks/scenes/`` (no reference front: their
+ratios are against the reference written by ``benchmarks/ocp_reference.py`` if present).
+Pin to one core (``taskset -c 0``) to quote one-core times; the machine is shared, so compare the
+modes of one run.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from wmr_pymoo.export import atomic_write_text, write_json
+from wmr_pymoo.indicators import hypervolume
+from wmr_pymoo.planner import plan, verify
+
+HERE = Path(__file__).resolve().parent
+REFERENCE_DIR = HERE / "reference_fronts_ocp"
+SCENE_DIR = HERE / "scenes"
+RESULTS = HERE / "results"
+APPS = ("app1", "app2", "app3", "app4", "app5")
+
+
+def reference_front(name: str):
+    """The reference front (n, 2) of a shipped app or a generality scene, or None."""
+    for folder in (REFERENCE_DIR, SCENE_DIR):
+        p = folder / f"{name}.csv"
+        if p.exists():
+            return np.loadtxt(p, delimiter=",", skiprows=1, ndmin=2)
+    return None
+
+
+def compare(F: np.ndarray, ref: np.ndarray) -> dict:
+    """min T, HV ratio and effort-at-equal-T ratios of a front F (n, 2) against a reference front."""
+    F = F[np.argsort(F[:, 0])]
+    ideal, nadir = ref.min(axis=0), ref.max(axis=0)
+    hv_ref = hypervolume(ref, ideal, nadir)
+    attained, between = [], []
+    for T_r, E_r in ref:
+        if T_r < F[0, 0]:
+            continue
+        attained.append(F[F[:, 0] <= T_r, 1].min() / E_r)
+        between.append(float(np.exp(np.interp(T_r, F[:, 0], np.log(F[:, 1])))) / E_r)
+    stat = lambda v, f: float(f(v)) if v else None
+    return {"min_T": float(F[0, 0]), "min_T_ratio": float(F[0, 0] / ref[:, 0].min()),
+            "hv_ratio": float(hypervolume(F, ideal, nadir) / hv_ref),
+            "effort_ratio_attained_median": stat(attained, statistics.median),
+            "effort_ratio_attained_max": stat(attained, max),
+            "effort_ratio_between_median": stat(between, statistics.median),
+            "effort_ratio_between_max": stat(between, max), "n_reference_points_compared": len(attained)}
+
+
+def run(name: str, seed: int, mode: str) -> dict:
+    t0, c0 = time.perf_counter(), time.process_time()
+    r = plan(name, seed=seed, refine=mode)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    checks = [verify(t)["feasible"] for t in r.trajectories]
+    rec = {"scene": name, "seed": seed, "mode": mode, "wall": wall, "cpu": cpu, "n_front": len(r.F),
+           "n_checked": int(sum(checks)), "front": r.F.tolist(),
+           "search_time": r.summary["stages"]["search"]["time"],
+           "refine_time": r.summary["stages"].get("refine", {}).get("time", 0.0)}
+    ref = reference_front(name)
+    if ref is not None and len(r.F):
+        rec.update(compare(r.F, ref))
+    return rec
+
+
+def fmt(x, spec=".3f"):
+    return "–" if x is None else format(x, spec)
+
+
+def render(records: list, command: str) -> str:
+    lines = ["# Optimality of the planner's fronts", "",
+             f"Made by `{command}` ({time.strftime('%Y-%m-%d')}); see the script's docstring for every measure.",
+             "Reference: the independent optimal-control fronts of `benchmarks/reference_fronts_ocp/`.", "",
+             "| scene | seed | refine | min T (s) | min T / ref | HV ratio | effort / ref at equal T, attained: median (worst) "
+             "| between members: median (worst) | front (checked) | wall s | CPU s |",
+             "|---|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|"]
+    for r in records:
+        lines.append(f"| {r['scene']} | {r['seed']} | {r['mode']} | {fmt(r.get('min_T'))} | {fmt(r.get('min_T_ratio'))} "
+                     f"| {fmt(r.get('hv_ratio'))} | {fmt(r.get('effort_ratio_attained_median'), '.2f')} "
+                     f"({fmt(r.get('effort_ratio_attained_max'), '.2f')}) | "
+                     f"{fmt(r.get('effort_ratio_between_median'), '.2f')} ({fmt(r.get('effort_ratio_between_max'), '.2f')}) "
+                     f"| {r['n_front']} ({r['n_checked']}) | {r['wall']:.1f} | {r['cpu']:.1f} |")
+    lines += ["", "## Medians over seeds", "",
+              "| scene | refine | min T / ref | HV ratio | effort / ref, attained (median over points) | CPU s |",
+              "|---|---|--:|--:|--:|--:|"]
+    groups = {}
+    for r in records:
+        groups.setdefault((r["scene"], r["mode"]), []).append(r)
+    for (scene, mode), rs in groups.items():
+        med = lambda k: statistics.median([x[k] for x in rs if x.get(k) is not None]) if any(
+            x.get(k) is not None for x in rs) else None
+        lines.append(f"| {scene} | {mode} | {fmt(med('min_T_ratio'))} | {fmt(med('hv_ratio'))} "
+                     f"| {fmt(med('effort_ratio_attained_median'), '.2f')} | {fmt(med('cpu'), '.1f')} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--apps", default=",".join(APPS))
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--modes", default="none,full")
+    ap.add_argument("--scenes", default="", help="'extra': also the scenes of benchmarks/scenes/*.toml")
+    ap.add_argument("--out-name", default="optimality")
+    args = ap.parse_args(argv)
+    names = [a for a in args.apps.split(",") if a]
+    if args.scenes == "extra":
+        names += [str(p) for p in sorted(SCENE_DIR.glob("*.toml"))]
+    records = []
+    for name in names:
+        for seed in range(1, args.seeds + 1):
+            for mode in args.modes.split(","):
+                rec = run(name, seed, mode)
+                rec["scene"] = Path(name).stem
+                records.append(rec)
+                print(f"{rec['scene']} seed {seed} {mode}: min T {fmt(rec.get('min_T'))} HV {fmt(rec.get('hv_ratio'))} "
+                      f"effort {fmt(rec.get('effort_ratio_attained_median'), '.2f')} cpu {rec['cpu']:.1f}s", flush=True)
+    command = "python benchmarks/bench_optimality.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    RESULTS.mkdir(exist_ok=True)
+    write_json(RESULTS / f"{args.out_name}.json", {"command": command.strip(), "records": records})
+    atomic_write_text(RESULTS / f"{args.out_name}.md", render(records, command.strip()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

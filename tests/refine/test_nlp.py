@@ -1,0 +1,142 @@
+"""The refinement NLP against analytic optima of a straight rest-to-rest motion, and its invariants."""
+import math
+
+import numpy as np
+import pytest
+
+from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.model.timelaw import PiecewiseLaw
+from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
+from wmr_pymoo.refine import sweep_times
+from wmr_pymoo.refine.nlp import TrajectoryNLP, bernstein_to_power
+from wmr_pymoo.refine.starts import refined_weights, straight_line
+from wmr_pymoo.world.geometry import CircleObstacle
+from wmr_pymoo.world.scene import Scene
+
+D = 2.0  # m, start to goal
+LIMITS = Limits(v_max=0.3, a_max=0.2, j_max=0.5)
+
+
+def open_field(obstacles=()):
+    return Scene(name="field", robot=RobotParams(), limits=LIMITS, workspace=(-1.0, 3.0, -2.0, 2.0),
+                 start=np.array([0.0, 0.0]), goal=np.array([D, 0.0]), obstacles=tuple(obstacles))
+
+
+def jerk_limited_min_time(d, v, a, j):
+    """Least time of a rest-to-rest straight motion over d with |v| <= v, |a| <= a, |j| <= j (zero
+    acceleration at both ends): the classic seven-phase profile (Biagiotti and Melchiorri, 2008, 3.4)."""
+    def accel(vp):  # time and distance to reach speed vp from rest, jerk-limited
+        if vp * j >= a * a:
+            t = vp / a + a / j
+        else:
+            t = 2.0 * math.sqrt(vp / j)
+        return t, 0.5 * vp * t
+    t_a, d_a = accel(v)
+    if 2.0 * d_a <= d:
+        return 2.0 * t_a + (d - 2.0 * d_a) / v
+    lo, hi = 0.0, v  # the peak speed is not reached: bisect on it
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if 2.0 * accel(mid)[1] < d else (lo, mid)
+    return 2.0 * accel(lo)[0]
+
+
+@pytest.fixture(scope="module")
+def nlp():
+    scene = open_field()
+    return TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11)
+
+
+def test_bernstein_to_power_matches_the_definition():
+    d = 6
+    P = bernstein_to_power(d)
+    b = np.random.default_rng(0).normal(size=d + 1)
+    x = np.linspace(0, 1, 7)
+    bern = sum(b[i] * math.comb(d, i) * x ** i * (1 - x) ** (d - i) for i in range(d + 1))
+    np.testing.assert_allclose(np.polynomial.polynomial.polyval(x, P @ b), bern, atol=1e-12)
+
+
+def test_pack_unpack_round_trip(nlp):
+    start = straight_line(nlp.scene, 2, 20.0)
+    ctrl, law = nlp.unpack(nlp.pack(start.ctrl, start.law))
+    np.testing.assert_allclose(ctrl, start.ctrl, atol=1e-12)
+    np.testing.assert_allclose(law.A, start.law.A, atol=1e-10)
+    np.testing.assert_allclose(law.h, start.law.h)
+
+
+def test_min_time_approaches_the_jerk_limited_optimum(nlp):
+    # the NLP's time law is a polynomial per span, so it can only approach the bang-bang optimum from
+    # above; the 1 % margins on the limits alone cost about 1 %
+    T_opt = jerk_limited_min_time(D, LIMITS.v_max, LIMITS.a_max, LIMITS.j_max)
+    start = straight_line(nlp.scene, 2, 3 * T_opt)
+    sol = nlp.solve("min_time", start.ctrl, start.law)
+    assert sol.success
+    assert T_opt <= sol.law.T <= 1.04 * T_opt
+    # and it drives straight: every control point stays on the start-goal line
+    np.testing.assert_allclose(sol.ctrl[:, 1], 0.0, atol=1e-6)
+
+
+def test_min_effort_at_fixed_time_is_near_the_cubic_profile_bound(nlp):
+    # effort = 2 (m r / 2)^2 int a^2 dt / tau_max^2 on a straight line; rest to rest in time T,
+    # int a^2 dt >= 12 D^2 / T^3 (the cubic position profile; zero end accelerations only raise it)
+    T = 30.0
+    k = RobotParams().k_linear
+    bound = 2 * k * k * 12 * D * D / T ** 3
+    start = straight_line(nlp.scene, 2, T)
+    sol = nlp.solve("min_effort", start.ctrl, start.law, T=T)
+    assert sol.success and sol.law.T == pytest.approx(T, rel=1e-9)
+    model = TrajectoryModel(nlp.scene, n_samples=8 * 401, limit_margin=0.0, spans=(8, nlp.weights))
+    effort = model.evaluate_law(sol.ctrl, sol.law).F[0, 1]
+    assert bound <= effort <= 1.1 * bound
+
+
+def test_solutions_are_rest_to_rest_and_increasing(nlp):
+    start = straight_line(nlp.scene, 2, 25.0)
+    sol = nlp.solve("min_effort", start.ctrl, start.law, T=25.0)
+    x = np.linspace(0, 1, 201)
+    s = sol.law.local(x)
+    assert s.s1[0, 0, 0] == pytest.approx(0.0, abs=1e-9) and s.s2[0, 0, 0] == pytest.approx(0.0, abs=1e-9)
+    assert s.s1[0, -1, -1] == pytest.approx(0.0, abs=1e-9) and s.s2[0, -1, -1] == pytest.approx(0.0, abs=1e-9)
+    A = sol.law.A
+    deriv = lambda A, x: np.array([np.polynomial.polynomial.polyval(x, np.polynomial.polynomial.polyder(a)) for a in A])
+    assert np.all(deriv(A, x) >= -1e-9)  # xi increasing on every span: the robot never reverses
+    # u' and u'' continuous at the junctions
+    np.testing.assert_allclose(s.s1[0, :-1, -1], s.s1[0, 1:, 0], atol=1e-8)
+    np.testing.assert_allclose(s.s2[0, :-1, -1], s.s2[0, 1:, 0], atol=1e-8)
+
+
+def test_moving_obstacle_is_avoided_at_its_own_times():
+    # a disc crossing the straight line at mid-time: the NLP's clearance rows use the obstacle's
+    # position at each sample's time, so the dense re-check (independent NumPy model) passes
+    crossing = CircleObstacle("crossing", np.array([1.0, -0.8]), 0.15, np.array([0.0, 0.1]))
+    scene = open_field([crossing])
+    nlp = TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11)
+    start = straight_line(scene, 2, 24.0)
+    sol = nlp.solve("min_effort", start.ctrl, start.law, T=24.0)
+    assert sol.success
+    check = TrajectoryModel(scene, n_samples=8 * 161, limit_margin=0.0, spans=(8, nlp.weights))
+    G = check.evaluate_law(sol.ctrl, sol.law).G[0]
+    assert G[4] <= 0.0
+    # ...whereas the straight start itself, at that time law, runs into it
+    assert check.evaluate_law(start.ctrl, start.law).G[0, 4] > 0.0
+
+
+def test_trajectory_parameters_round_trip():
+    scene = open_field()
+    start = straight_line(scene, 2, 20.0)
+    model = TrajectoryModel(scene, spans=(8, refined_weights(scene, 2)))
+    ctrl = start.ctrl.copy()
+    ctrl[0], ctrl[-1] = scene.start, scene.goal_at(start.law.T)  # as the NLP returns them
+    t = Trajectory.from_law(model, ctrl, start.law)
+    back = Trajectory.from_parameters(model, t.parameters(), t.law.degree)
+    np.testing.assert_array_equal(back.control_points, t.control_points)
+    np.testing.assert_array_equal(back.law.A, t.law.A)
+    assert back.sample(n=50).table().tolist() == t.sample(n=50).table().tolist()
+    with pytest.raises(ValueError, match="expected"):
+        Trajectory.from_parameters(model, t.parameters()[:-1], t.law.degree)
+
+
+def test_sweep_times_are_dense_near_the_fastest():
+    T = sweep_times(10.0, 2.5, 4)
+    np.testing.assert_allclose(T, 10.0 * (1 + 1.5 * (np.arange(1, 5) / 4) ** 2))
+    assert np.all(np.diff(np.diff(T)) > 0)  # the steps grow away from T_min

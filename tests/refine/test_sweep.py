@@ -1,0 +1,85 @@
+"""The refinement stage end to end on a small scene: checked trajectories, a front better than the search's."""
+import numpy as np
+import pytest
+
+from wmr_pymoo.indicators import hypervolume, non_dominated_mask
+from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.planner import front_table, plan, verify
+from wmr_pymoo.problems.trajectory import Trajectory
+from wmr_pymoo.refine import RefineOptions, sweep_times
+from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
+from wmr_pymoo.world.scene import Scene
+
+SMALL = dict(factor=2, m=9, starts=1, points=3)
+
+pytestmark = pytest.mark.slow  # five planning runs with refinement: about a minute
+
+
+def block_scene():
+    # a box straddling the start-goal line and a disc beside it: the path must bend, so the torque
+    # (turning) and the clearance both matter
+    obstacles = (PolygonObstacle("box", rectangle_vertices([1.0, 0.05], [0.3, 0.4])),
+                 CircleObstacle("disc", np.array([1.3, 0.6]), 0.15))
+    return Scene(name="block", robot=RobotParams(), limits=Limits(v_max=0.3, a_max=0.2, j_max=0.5),
+                 workspace=(-0.5, 2.5, -1.0, 1.5), start=np.array([0.0, 0.0]), goal=np.array([2.0, 0.0]),
+                 obstacles=obstacles, duration_bounds=(1.0, 20.0))
+
+
+@pytest.fixture(scope="module")
+def planned():
+    return {mode: plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine=mode,
+                       refine_options=RefineOptions(**SMALL)) for mode in ("none", "retime", "full")}
+
+
+@pytest.mark.parametrize("mode", ["retime", "full"])
+def test_every_member_passes_the_dense_recheck(planned, mode):
+    r = planned[mode]
+    assert r.feasible and len(r.trajectories) == len(r.F) > 0
+    for t, F in zip(r.trajectories, r.F):
+        check = verify(t)
+        assert check["feasible"], check["constraints"]
+        assert t.T == pytest.approx(F[0], rel=1e-12)
+    assert np.all(non_dominated_mask(r.F)) and np.all(np.diff(r.F[:, 0]) > 0)
+
+
+@pytest.mark.parametrize("mode", ["retime", "full"])
+def test_the_refined_front_reaches_faster_than_the_search(planned, mode):
+    # the refinement starts from members of the search's front, exactly, and only improves them
+    r, search = planned[mode], planned["none"]
+    assert r.F[0, 0] < search.F[0, 0]
+    # and it covers more of the objective space: hypervolume in the normalization of both fronts
+    both = np.vstack([r.F, search.F])
+    ideal, nadir = both.min(axis=0), both.max(axis=0)
+    assert hypervolume(r.F, ideal, nadir) > hypervolume(search.F, ideal, nadir)
+
+
+def test_retime_keeps_the_search_paths():
+    r = plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine="retime", refine_options=RefineOptions(**SMALL))
+    search_paths = []
+    for x in r.front_X:
+        c, _ = r.problem.model.decode(x[None])
+        search_paths.append(c[0])
+    u = np.linspace(0, 4, 41)
+    for t in r.trajectories:
+        # the same geometric path as one of the search's members (knot refinement is exact)
+        p = t.model.curve.evaluate_at(t.control_points, 2 * u, order=0)[0]
+        d = min(np.abs(r.problem.model.curve.evaluate_at(c, u, order=0)[0] - p).max() for c in search_paths)
+        assert d < 1e-9
+
+
+def test_front_table_rebuilds_every_member(planned):
+    r = planned["full"]
+    header, rows, layout = front_table(r)
+    assert layout["kind"] == "piecewise" and header[:2] == ["T", "effort"]
+    model = r.trajectories[0].model
+    for row, t in zip(rows, r.trajectories):
+        back = Trajectory.from_parameters(model, row[2:], layout["degree"])
+        assert back.sample(n=40).table().tolist() == t.sample(n=40).table().tolist()
+    header, rows, layout = front_table(planned["none"])
+    assert layout["kind"] == "decision_vector" and rows.shape[1] == 2 + planned["none"].problem.n_var
+
+
+def test_the_refinement_is_reproducible():
+    a = plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine="full", refine_options=RefineOptions(**SMALL))
+    b = plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine="full", refine_options=RefineOptions(**SMALL))
+    assert a.F.tolist() == b.F.tolist()
