@@ -8,6 +8,8 @@
 2. **Fastest.**  From each start the NLP (``nlp.py``) finds the least travel time T* (geometry fixed
    in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
    minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
+   Should the minimum-time solve fail from the start, the least effort at the start's own travel time
+   (a better-conditioned problem) is solved first and the minimum-time solve warm-started from it.
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the fastest start's T* up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for.
@@ -202,6 +204,9 @@ class _Refiner:
         for start in starts:
             track = _Track(start)
             r = self.solve("min_time", track)
+            if r is None:  # the fixed-time problem is better conditioned: reach the start's own time first
+                r0 = self.solve("min_effort", track, T=start.law.T)
+                r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
             if r is None:
                 continue
             r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
