@@ -1,5 +1,5 @@
-"""Shared fixtures: a 2-worker local Dask cluster, and a hand-made population with the paper's DE
-formulas for the operator and HMODE tests."""
+"""Shared fixtures: a 2-worker local Dask cluster, a hand-made population with the paper's DE
+formulas for the operator and HMODE tests, and a small scene with light refinement settings."""
 import numpy as np
 import pytest
 
@@ -49,3 +49,25 @@ def expected_mutant():
     """``expected_mutant(variant, X, s, K, F)``: the paper's node formula of one mutant (Appendix,
     step 4c) for the source indices ``s = (i, r1, ..., r5, best1, best2)``."""
     return _paper_mutant
+
+
+@pytest.fixture(scope="session")
+def block_scene():
+    """A box straddling the start-goal line and a disc beside it: the path must bend, so turning
+    (torque) and clearance both matter; 2 m from start to goal."""
+    from wmr_pymoo.model.robot import Limits, RobotParams
+    from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
+    from wmr_pymoo.world.scene import Scene
+
+    obstacles = (PolygonObstacle("box", rectangle_vertices([1.0, 0.05], [0.3, 0.4])),
+                 CircleObstacle("disc", np.array([1.3, 0.6]), 0.15))
+    return Scene(name="block", robot=RobotParams(), limits=Limits(v_max=0.3, a_max=0.2, j_max=0.5),
+                 workspace=(-0.5, 2.5, -1.0, 1.5), start=np.array([0.0, 0.0]), goal=np.array([2.0, 0.0]),
+                 obstacles=obstacles, duration_bounds=(1.0, 20.0))
+
+
+@pytest.fixture(scope="session")
+def small_refine():
+    """Refinement settings light enough for tests (8 spans, 9 samples each, one start, 3 sweep times)."""
+    from wmr_pymoo.refine import RefineOptions
+    return RefineOptions(factor=2, m=9, starts=1, points=3)

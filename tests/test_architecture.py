@@ -24,6 +24,7 @@ FLOORS = (
     ("algorithms", "refine"),                 # HMODE, presets, the registry; re-timing and polishing
     ("viz",),                                 # figures and animation
     ("planner", "experiments"),               # one plan; many runs (executor, benchmark, reproduction)
+    ("formats",),                             # a finished run's trajectories in robot software's formats
     ("cli",),                                 # wmr-plan
     ("__init__",),                            # the package's re-exports
 )

@@ -73,6 +73,15 @@ def build_parser() -> argparse.ArgumentParser:
     anim.add_argument("--output", default=None, help="animation file, .gif or .mp4 (default OUT_DIR/animation.gif)")
     anim.add_argument("--fps", type=float, default=10.0, help="frames per second of trajectory time (default 10)")
     anim.add_argument("--max-frames", type=_positive_int, default=300)
+    exp = sub.add_parser("export", help="write a finished run's trajectory in a format robot software reads")
+    exp.add_argument("out_dir", help="folder written by 'wmr-plan run' (reads scene.json, front.csv, summary.json)")
+    exp.add_argument("--format", required=True, choices=["ros-yaml", "ros-json", "wheels"],
+                     help="ros-yaml / ros-json: nav_msgs/Path (map frame) and the timed body twist; "
+                          "wheels: CSV of t, omega_right, omega_left (rad/s)")
+    exp.add_argument("--rate", type=float, default=20.0, help="samples per second (default 20)")
+    exp.add_argument("--index", type=int, default=None,
+                     help="front member (row of front.csv, from 0; default the compromise)")
+    exp.add_argument("--output", default=None, help="file (default OUT_DIR/ros_path_K.yaml, ... _K.json, wheel_speeds_K.csv)")
     sub.add_parser("list", help="list the shipped scenarios")
     show = sub.add_parser("show", help="draw a scenario to a PNG")
     show.add_argument("scenario")
@@ -167,6 +176,12 @@ def cmd_animate(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from wmr_pymoo.formats import export
+    print(f"wrote {export(args.out_dir, args.format, rate=args.rate, index=args.index, output=args.output)}")
+    return 0
+
+
 def cmd_list(args) -> int:
     from wmr_pymoo.world.scenario import list_scenarios, load_scenario
     for name in list_scenarios():
@@ -221,7 +236,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce,
-                "animate": cmd_animate, "benchmark": cmd_benchmark}[args.command](args)
+                "animate": cmd_animate, "export": cmd_export, "benchmark": cmd_benchmark}[args.command](args)
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

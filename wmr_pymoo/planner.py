@@ -207,7 +207,8 @@ def verify(trajectory: Trajectory, factor: int = VERIFY_FACTOR) -> dict:
 def front_table(result: PlanResult) -> tuple[list, np.ndarray, dict]:
     """Header, rows and layout of ``front.csv``: the final front, one member per row in order of T.
 
-    With ``refine="none"`` a row is T, effort and the decision vector x0 ... x{n-1}; otherwise T,
+    With ``refine="none"`` a row is T, effort and the decision vector x0 ... x{n-1} (the paper's time
+    law on the scene's ``n_spans`` segments and ``weights``, in ``layout``); otherwise T,
     effort and ``Trajectory.parameters()`` (free control points, span durations, time-law
     coefficients), which with ``layout`` (spans, weights, degree; written to summary.json) rebuild
     every member exactly (``Trajectory.from_parameters``).
@@ -216,7 +217,9 @@ def front_table(result: PlanResult) -> tuple[list, np.ndarray, dict]:
     if all(t.x is not None for t in front):  # the search's front (refine "none", or its fallback)
         header = ["T", "effort"] + [f"x{i}" for i in range(problem.n_var)]
         X = np.array([t.x for t in front]).reshape(len(F), problem.n_var)
-        return header, np.column_stack([F, X]), {"kind": "decision_vector", "n_var": problem.n_var}
+        scene = problem.scene
+        return header, np.column_stack([F, X]), {"kind": "decision_vector", "n_var": problem.n_var,
+                                                 "n_spans": scene.segments, "weights": list(scene.weights)}
     model, degree = front[0].model, front[0].law.degree
     header = ["T", "effort"] + Trajectory.parameter_names(model.curve.n_spans, degree)
     P = np.array([t.parameters() for t in front])

@@ -166,3 +166,22 @@ def test_auto_layout_switches_above_the_threshold():
 def test_bad_clearance_options(kwargs, match):
     with pytest.raises(ValueError, match=match):
         TrajectoryModel(load_scenario("app1"), **kwargs)
+
+
+def test_derivatives_are_the_time_derivatives_of_the_position(app1):
+    # central finite differences of derivative(k - 1) give derivative(k); |p'| is the speed and its
+    # direction the heading of the samples
+    tr = app1.trajectory(_random_X(app1, 1, seed=7)[0])
+    t = np.linspace(0.3, tr.T - 0.3, 9)
+    h = 1e-5
+    for k in (1, 2, 3):
+        fd = (tr.derivative(k - 1)(t + h) - tr.derivative(k - 1)(t - h)) / (2 * h)
+        exact = tr.derivative(k)(t)
+        assert np.abs(fd - exact).max() <= 1e-6 * np.abs(exact).max()
+    s, d1 = tr(t), tr.derivative(1)(t)
+    np.testing.assert_allclose(np.hypot(d1[:, 0], d1[:, 1]), s.v, atol=1e-12)
+    np.testing.assert_allclose(np.angle(np.exp(1j * (np.arctan2(d1[:, 1], d1[:, 0]) - s.theta))), 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.hypot(*tr.derivative(2)(t).T), s.acc, atol=1e-12)
+    np.testing.assert_allclose(np.hypot(*tr.derivative(3)(t).T), s.jerk, atol=1e-9)
+    with pytest.raises(ValueError, match="order"):
+        tr.derivative(4)

@@ -3,32 +3,16 @@ import numpy as np
 import pytest
 
 from wmr_pymoo.indicators import hypervolume, non_dominated_mask
-from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.planner import front_table, plan, verify
 from wmr_pymoo.problems.trajectory import Trajectory
-from wmr_pymoo.refine import RefineOptions, sweep_times
-from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
-from wmr_pymoo.world.scene import Scene
-
-SMALL = dict(factor=2, m=9, starts=1, points=3)
 
 pytestmark = pytest.mark.slow  # five planning runs with refinement: about a minute
 
 
-def block_scene():
-    # a box straddling the start-goal line and a disc beside it: the path must bend, so the torque
-    # (turning) and the clearance both matter
-    obstacles = (PolygonObstacle("box", rectangle_vertices([1.0, 0.05], [0.3, 0.4])),
-                 CircleObstacle("disc", np.array([1.3, 0.6]), 0.15))
-    return Scene(name="block", robot=RobotParams(), limits=Limits(v_max=0.3, a_max=0.2, j_max=0.5),
-                 workspace=(-0.5, 2.5, -1.0, 1.5), start=np.array([0.0, 0.0]), goal=np.array([2.0, 0.0]),
-                 obstacles=obstacles, duration_bounds=(1.0, 20.0))
-
-
 @pytest.fixture(scope="module")
-def planned():
-    return {mode: plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine=mode,
-                       refine_options=RefineOptions(**SMALL)) for mode in ("none", "retime", "full")}
+def planned(block_scene, small_refine):
+    return {mode: plan(block_scene, pop_size=30, n_gen=15, seed=3, refine=mode, refine_options=small_refine)
+            for mode in ("none", "retime", "full")}
 
 
 @pytest.mark.parametrize("mode", ["retime", "full"])
@@ -53,8 +37,8 @@ def test_the_refined_front_reaches_faster_than_the_search(planned, mode):
     assert hypervolume(r.F, ideal, nadir) > hypervolume(search.F, ideal, nadir)
 
 
-def test_retime_keeps_the_search_paths():
-    r = plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine="retime", refine_options=RefineOptions(**SMALL))
+def test_retime_keeps_the_search_paths(planned):
+    r = planned["retime"]
     search_paths = []
     for x in r.front_X:
         c, _ = r.problem.model.decode(x[None])
@@ -79,7 +63,6 @@ def test_front_table_rebuilds_every_member(planned):
     assert layout["kind"] == "decision_vector" and rows.shape[1] == 2 + planned["none"].problem.n_var
 
 
-def test_the_refinement_is_reproducible():
-    a = plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine="full", refine_options=RefineOptions(**SMALL))
-    b = plan(block_scene(), pop_size=30, n_gen=15, seed=3, refine="full", refine_options=RefineOptions(**SMALL))
-    assert a.F.tolist() == b.F.tolist()
+def test_the_refinement_is_reproducible(planned, block_scene, small_refine):
+    again = plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full", refine_options=small_refine)
+    assert again.F.tolist() == planned["full"].F.tolist()

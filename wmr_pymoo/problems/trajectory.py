@@ -350,6 +350,43 @@ class Trajectory:
         """Travel time, s."""
         return self.law.T
 
+    def __call__(self, t) -> TrajectorySamples:
+        """The state at time(s) t (s, clipped to [0, T]): pose, twist, accelerations, jerk, torques and
+        clearance, as ``TrajectorySamples`` (fields of shape (n,); a scalar t gives n = 1)."""
+        return self.sample(np.atleast_1d(np.asarray(t, dtype=float)))
+
+    def derivative(self, k: int):
+        """The k-th time derivative of the position (k = 0 ... 3) as a function of t (s) that returns
+        an array of shape (n, 2) in m/s^k, by the chain rule through the time law:
+        p' = P'(u) u', p'' = P'' u'^2 + P' u'' and p''' = P''' u'^3 + 3 P'' u' u'' + P' u'''."""
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= 3:
+            raise ValueError(f"derivative: expected an order k in 0 ... 3, got {k!r}")
+
+        def position_derivative(t):
+            t = np.atleast_1d(np.asarray(t, dtype=float))
+            seg, law = self.law.at(t)
+            idx = np.arange(t.size)
+            xi = np.zeros((1, self.law.n_spans, t.size))
+            xi[0, seg, idx] = law.xi[0, 0]
+            C = [c[0, seg, idx] for c in self.model.curve.evaluate(self.control_points[None], xi, order=k)]
+            if k == 0:
+                return C[0]
+            s1, s2, s3 = (a[0, 0][:, None] for a in (law.s1, law.s2, law.s3))
+            if k == 1:
+                return C[1] * s1
+            if k == 2:
+                return C[2] * s1 ** 2 + C[1] * s2
+            return C[3] * s1 ** 3 + 3 * C[2] * s1 * s2 + C[1] * s3
+        return position_derivative
+
+    def wheel_speeds(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Angular speeds of the right and left wheels at times t (rad/s): (v + b omega) / r and
+        (v - b omega) / r (b the half track, r the wheel radius)."""
+        s = self(t)
+        robot = self.model.scene.robot
+        return ((s.v + robot.half_track * s.omega) / robot.wheel_radius,
+                (s.v - robot.half_track * s.omega) / robot.wheel_radius)
+
     def evaluate(self) -> Evaluation:
         """Objectives and graded constraints at the model's samples (population of one)."""
         return self.model.evaluate_law(self.control_points, self.law)

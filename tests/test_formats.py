@@ -1,0 +1,96 @@
+"""A finished run's trajectories rebuilt from its files, and the robot formats written from them."""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from wmr_pymoo.cli import main
+from wmr_pymoo.formats import load_run, ros_messages, sample_times
+
+yaml = pytest.importorskip("yaml")
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    assert main(["run", "app5", "--pop", "30", "--gen", "20", "--out", str(out), "--quiet", "--refine", "none",
+                 "--export-samples", "200"]) == 0
+    return out
+
+
+def test_load_run_rebuilds_the_front_and_the_compromise(run_dir):
+    trajectories, best = load_run(run_dir)
+    front = np.loadtxt(run_dir / "front.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert [t.T for t in trajectories] == front[:, 0].tolist()  # travel times round-trip exactly
+    table = np.loadtxt(run_dir / "best.csv", delimiter=",", skiprows=1)
+    s = trajectories[best].sample(t=table[:, 0])
+    np.testing.assert_allclose(s.table(), table, rtol=1e-12, atol=1e-12)
+
+
+def test_ros_yaml_equals_json_and_the_poses_are_the_trajectory(run_dir, tmp_path):
+    yml, jsn = tmp_path / "p.yaml", tmp_path / "p.json"
+    assert main(["export", str(run_dir), "--format", "ros-yaml", "--rate", "5", "--output", str(yml)]) == 0
+    assert main(["export", str(run_dir), "--format", "ros-json", "--rate", "5", "--output", str(jsn)]) == 0
+    data = yaml.safe_load(yml.read_text())
+    assert data == json.loads(jsn.read_text())
+    trajectories, best = load_run(run_dir)
+    t = np.array([p["header"]["stamp"]["t"] for p in data["path"]["poses"]])
+    np.testing.assert_allclose(np.diff(t[:-1]), 0.2)  # 5 Hz, and the last pose at T
+    assert t[-1] == trajectories[best].T
+    s = trajectories[best](t)
+    q = data["path"]["poses"]
+    angle = 2 * np.arctan2([p["pose"]["orientation"]["z"] for p in q], [p["pose"]["orientation"]["w"] for p in q])
+    np.testing.assert_allclose(np.angle(np.exp(1j * (angle - s.theta))), 0.0, atol=1e-12)  # yaw quaternion
+    np.testing.assert_allclose([p["pose"]["position"]["x"] for p in q], s.x, atol=1e-12)
+    np.testing.assert_allclose([w["twist"]["linear"]["x"] for w in data["twists"]], s.v, atol=1e-12)
+    np.testing.assert_allclose([w["twist"]["angular"]["z"] for w in data["twists"]], s.omega, atol=1e-12)
+    assert {p["header"]["frame_id"] for p in q} == {"map"} and data["twists"][0]["frame_id"] == "base_link"
+
+
+def test_wheel_table_inverts_to_the_body_twist(run_dir, tmp_path):
+    out = tmp_path / "w.csv"
+    assert main(["export", str(run_dir), "--format", "wheels", "--rate", "10", "--output", str(out)]) == 0
+    rows = list(csv.reader(out.open()))
+    assert rows[0] == ["t", "omega_right", "omega_left"]
+    t, right, left = np.array(rows[1:], dtype=float).T
+    trajectories, best = load_run(run_dir)
+    s = trajectories[best](t)
+    robot = trajectories[best].model.scene.robot
+    # differential drive: v = r (w_r + w_l) / 2, omega = r (w_r - w_l) / (2 b)
+    np.testing.assert_allclose(robot.wheel_radius * (right + left) / 2, s.v, atol=1e-12)
+    np.testing.assert_allclose(robot.wheel_radius * (right - left) / (2 * robot.half_track), s.omega, atol=1e-12)
+
+
+def test_sample_times_end_at_T():
+    np.testing.assert_allclose(sample_times(1.0, 4.0), [0, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(sample_times(1.1, 4.0), [0, 0.25, 0.5, 0.75, 1.0, 1.1])
+
+
+@pytest.mark.parametrize("args, key", [(["--format", "wheels", "--rate", "0"], "--rate"),
+                                       (["--format", "wheels", "--index", "999"], "--index"),
+                                       (["--format", "csv"], "--format")])
+def test_bad_export_options_are_one_line(run_dir, capsys, args, key):
+    try:
+        code = main(["export", str(run_dir)] + args)
+    except SystemExit as exc:  # argparse's own usage errors exit 2 as well
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert key in err and len(err.splitlines()) == 1
+
+
+def test_export_of_a_missing_run_names_the_file(tmp_path, capsys):
+    assert main(["export", str(tmp_path), "--format", "wheels"]) == 2
+    assert "scene.json" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_refined_run_is_rebuilt_exactly(tmp_path, block_scene, small_refine):
+    from wmr_pymoo.planner import plan, write_outputs
+    r = plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full", refine_options=small_refine)
+    write_outputs(r, tmp_path, export_samples=100)
+    trajectories, best = load_run(tmp_path)
+    assert best == r.best and len(trajectories) == len(r.trajectories)
+    for a, b in zip(trajectories, r.trajectories):
+        np.testing.assert_allclose(a.sample(n=60).table(), b.sample(n=60).table(), rtol=1e-12, atol=1e-12)

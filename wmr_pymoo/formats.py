@@ -1,0 +1,161 @@
+"""A finished run's trajectories, and the formats robot software reads (``wmr-plan export``).
+
+``load_run(out_dir)`` rebuilds every member of a run's final front exactly from the files the run
+wrote (``scene.json``, ``front.csv`` and ``summary.json``'s ``front_layout``), as callable
+``Trajectory`` objects.  The writers sample one of them at a fixed rate:
+
+* ``ros_path`` — a ROS ``nav_msgs/Path`` (poses in the ``map`` frame, stamped with the time from
+  the start) together with the timed body twist (``geometry_msgs/Twist`` in ``base_link``: linear.x =
+  v, angular.z = omega), as YAML or JSON;
+* ``wheel_table`` — the wheel-speed command table t, omega_right, omega_left (rad/s) as CSV.
+
+Frames and units (docs/formats.md): the map frame is the scene's (x east, y north, m), the heading
+theta is counter-clockwise from x (rad; quaternion about z), the body frame ``base_link`` has x
+forward and z up, times are seconds from the start of the motion, all values SI at full precision.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from wmr_pymoo.export import atomic_write_text, format_float, json_text, write_csv
+from wmr_pymoo.planner import verify
+from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
+from wmr_pymoo.world.scenario import scene_from_json
+
+FORMATS = ("ros-yaml", "ros-json", "wheels")
+
+#: The frames written into the ROS messages.
+MAP_FRAME, BODY_FRAME = "map", "base_link"
+
+
+def load_run(out_dir) -> tuple[list, int]:
+    """The final front of a finished run (trajectories in the order of front.csv) and the index of
+    its compromise.  Raises ``ValueError`` with one line naming the file that is missing or malformed."""
+    out = Path(out_dir)
+    paths = {name: out / name for name in ("scene.json", "front.csv", "summary.json")}
+    for p in paths.values():
+        if not p.is_file():
+            raise ValueError(f"{p}: missing (run 'wmr-plan run ... --out {out}' first)")
+    try:
+        scene_data = json.loads(paths["scene.json"].read_text())
+        summary = json.loads(paths["summary.json"].read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{out}: scene.json or summary.json is not valid JSON: {exc}") from None
+    scene = scene_from_json(scene_data, source=str(paths["scene.json"]))
+    layout = summary.get("front_layout")
+    if not isinstance(layout, dict) or layout.get("kind") not in ("decision_vector", "piecewise"):
+        raise ValueError(f"{paths['summary.json']}: front_layout: missing or unknown (a run of an older version?)")
+    try:
+        rows = np.loadtxt(paths["front.csv"], delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise ValueError(f"{paths['front.csv']}: not a front table: {exc}") from None
+    if len(rows) == 0:
+        raise ValueError(f"{paths['front.csv']}: the run found no feasible trajectory; nothing to export")
+    scene = replace(scene, segments=int(layout["n_spans"]), weights=tuple(float(w) for w in layout["weights"]))
+    model = TrajectoryModel(scene)
+    if layout["kind"] == "decision_vector":
+        trajectories = [Trajectory(model, row[2:]) for row in rows]
+    else:
+        trajectories = [Trajectory.from_parameters(model, row[2:], int(layout["degree"])) for row in rows]
+    best = summary.get("best_index")
+    return trajectories, int(best) if best is not None else 0
+
+
+def sample_times(T: float, rate: float) -> np.ndarray:
+    """0, 1/rate, 2/rate, ... up to T, with T itself last (s)."""
+    if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
+        raise ValueError(f"--rate: expected a positive number of samples per second, got {rate!r}")
+    n = int(math.floor(T * rate + 1e-9))
+    t = np.arange(n + 1) / rate
+    return t if t[-1] == T else np.append(t[t < T], T)
+
+
+def ros_messages(trajectory: Trajectory, rate: float) -> dict:
+    """``{"path": nav_msgs/Path, "twists": [{t, twist}]}`` sampled at ``rate`` (Hz), as plain data."""
+    t = sample_times(trajectory.T, rate)
+    s = trajectory(t)
+    poses, twists = [], []
+    for k in range(t.size):
+        half = 0.5 * float(s.theta[k])
+        stamp = {"secs": int(math.floor(t[k])), "nsecs": int(round((t[k] - math.floor(t[k])) * 1e9)), "t": float(t[k])}
+        poses.append({"header": {"frame_id": MAP_FRAME, "stamp": stamp},
+                      "pose": {"position": {"x": float(s.x[k]), "y": float(s.y[k]), "z": 0.0},
+                               "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(half), "w": math.cos(half)}}})
+        twists.append({"t": float(t[k]), "frame_id": BODY_FRAME,
+                       "twist": {"linear": {"x": float(s.v[k]), "y": 0.0, "z": 0.0},
+                                 "angular": {"x": 0.0, "y": 0.0, "z": float(s.omega[k])}}})
+    return {"path": {"header": {"frame_id": MAP_FRAME, "stamp": {"secs": 0, "nsecs": 0, "t": 0.0}}, "poses": poses},
+            "twists": twists}
+
+
+def _yaml(value, indent: int = 0) -> list:
+    """Block-style YAML lines of nested dicts, lists and numbers (floats at full precision)."""
+    pad = "  " * indent
+    if isinstance(value, dict):
+        lines = []
+        for key, v in value.items():
+            if isinstance(v, (dict, list)) and v:
+                lines.append(f"{pad}{key}:")
+                lines.extend(_yaml(v, indent + 1))
+            else:
+                lines.append(f"{pad}{key}: {_scalar(v)}")
+        return lines
+    lines = []
+    for v in value:
+        sub = _yaml(v, indent + 1) if isinstance(v, (dict, list)) else [f"{pad}  {_scalar(v)}"]
+        lines.append(f"{pad}- {sub[0].strip()}")
+        lines.extend(sub[1:])
+    return lines
+
+
+def _scalar(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return format_float(v)
+    if isinstance(v, (list, dict)):
+        return "[]" if isinstance(v, list) else "{}"
+    return json.dumps(v) if isinstance(v, str) else str(v)
+
+
+def write_ros(trajectory: Trajectory, path, rate: float, as_json: bool = False) -> Path:
+    """The ROS Path and timed twists of ``ros_messages`` to a YAML (or JSON) file, atomically."""
+    data = ros_messages(trajectory, rate)
+    text = json_text(data) if as_json else "\n".join(_yaml(data)) + "\n"
+    return atomic_write_text(path, text)
+
+
+def write_wheels(trajectory: Trajectory, path, rate: float) -> Path:
+    """The wheel-speed command table (t s, omega_right rad/s, omega_left rad/s) as CSV, atomically."""
+    t = sample_times(trajectory.T, rate)
+    right, left = trajectory.wheel_speeds(t)
+    return write_csv(path, ["t", "omega_right", "omega_left"], np.column_stack([t, right, left]))
+
+
+def export(out_dir, fmt: str, rate: float = 20.0, index: int | None = None, output=None) -> Path:
+    """Write front member ``index`` (default: the compromise) of a finished run in format ``fmt``.
+
+    The trajectory is re-checked densely first (``planner.verify``); one that fails is refused.
+    """
+    if fmt not in FORMATS:
+        raise ValueError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
+    sample_times(1.0, rate)  # refuse a bad rate before any work
+    trajectories, best = load_run(out_dir)
+    k = best if index is None else index
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < len(trajectories):
+        raise ValueError(f"--index: expected a front member 0 ... {len(trajectories) - 1}, got {index!r}")
+    trajectory = trajectories[k]
+    check = verify(trajectory)
+    if not check["feasible"]:
+        raise ValueError(f"{out_dir}: front member {k} fails the dense re-check; not exported")
+    suffix = {"ros-yaml": ".yaml", "ros-json": ".json", "wheels": ".csv"}[fmt]
+    stem = {"ros-yaml": "ros_path", "ros-json": "ros_path", "wheels": "wheel_speeds"}[fmt]
+    path = Path(output) if output else Path(out_dir) / f"{stem}_{k}{suffix}"
+    if fmt == "wheels":
+        return write_wheels(trajectory, path, rate)
+    return write_ros(trajectory, path, rate, as_json=fmt == "ros-json")
