@@ -4,7 +4,8 @@
 
 1. **Starts.**  Up to ``options.starts`` members of the evolutionary front, spread along it, each on
    the refined path structure exactly (``starts.py``); in ``full`` mode also the straight line from
-   the start to the goal, which turns nowhere.
+   the start to the goal, which turns nowhere.  A start on the path of an earlier one (within one
+   footprint radius everywhere) is left out: it would end where the earlier one ends.
 2. **Fastest.**  From each start the NLP (``nlp.py``) finds the least travel time T* (geometry fixed
    in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
    minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
@@ -172,8 +173,8 @@ class _Refiner:
         return starts
 
     def same_path(self, a, b) -> bool:
-        """Whether two solutions run along the same path: within one footprint radius of each other
-        at every one of 64 evenly spread path parameters (they would give the same front)."""
+        """Whether two trajectories (starts or solutions) run along the same path: within one footprint
+        radius of each other at every one of 64 evenly spread path parameters."""
         u = np.linspace(0.0, self.model.curve.n_spans, 64)
         pa = self.model.curve.evaluate_at(a.ctrl, u, order=0)[0]
         pb = self.model.curve.evaluate_at(b.ctrl, u, order=0)[0]
@@ -200,7 +201,10 @@ class _Refiner:
         t0 = time.perf_counter()
         found = []  # (T, effort, ctrl, law, start name)
         tracks = []
-        starts = self.starts(front_X, front_F)
+        starts = []
+        for start in self.starts(front_X, front_F):  # starts on one path would end on one path too
+            if not any(self.same_path(start, other) for other in starts):
+                starts.append(start)
         for start in starts:
             track = _Track(start)
             r = self.solve("min_time", track)
