@@ -90,8 +90,30 @@ class CorridorSampling(Sampling):
                              f"problem.model); {type(problem).__name__} has none: use sampling='uniform' "
                              f"or DefaultSampling()")
         dist = float(np.linalg.norm(scene.goal - scene.start))
-        return corridor_sample(n_samples, scene.start, scene.goal, model.n_free,
-                               self.lateral * dist, problem.xl, problem.xu, scene.segments, random_state)
+        if not getattr(model, "rays", None):
+            return corridor_sample(n_samples, scene.start, scene.goal, model.n_free,
+                                   self.lateral * dist, problem.xl, problem.xu, scene.segments, random_state)
+        x0, x1, y0, y1 = scene.workspace
+        n_xy = 2 * model.n_free
+        xl = np.concatenate([np.tile([x0, y0], model.n_free), problem.xl[model.n_coord:]])
+        xu = np.concatenate([np.tile([x1, y1], model.n_free), problem.xu[model.n_coord:]])
+        X = corridor_sample(n_samples, scene.start, scene.goal, model.n_free, self.lateral * dist, xl, xu,
+                            scene.segments, random_state)
+        return encode_paths(model, X[:, :n_xy].reshape(n_samples, -1, 2), X[:, n_xy:])
+
+
+def encode_paths(model, points: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Decision vectors of ``model`` (a ``TrajectoryModel``) for free control points (n, S + 1, 2) and
+    durations (n, S).  A scene heading fixes the direction of its control point: the drawn point is
+    put on the heading ray at the distance of its projection (its mirror image if it lies behind)."""
+    n = len(points)
+    ctrl = np.empty((n, points.shape[1] + 2, 2))
+    ctrl[:, 0], ctrl[:, 1:-1] = model.scene.start, points
+    ctrl[:, -1] = model.scene.goal_at(h.sum(axis=1))
+    for which, (i, e) in getattr(model, "rays", {}).items():
+        end = ctrl[:, 0] if which == "start" else ctrl[:, -1]
+        ctrl[:, i + 1] = end + np.abs(np.sum((ctrl[:, i + 1] - end) * e, axis=-1))[:, None] * e
+    return model.encode(ctrl, h)
 
 
 class DefaultSampling(Sampling):

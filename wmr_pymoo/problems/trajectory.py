@@ -10,6 +10,12 @@ Decision vector (length 2 (S + 1) + S for S segments, S + 3 control points):
 
 the coordinates (m) of the free control points V_1 ... V_{S+1} (V_0 is the start and V_{S+2} the
 goal at the arrival time T, both fixed) followed by the durations (s) of the S segments.
+
+With a start heading (``scene.start_heading``, rad) V_1 is not free: it lies on the heading ray,
+V_1 = V_0 + d_1 (cos theta_0, sin theta_0), and the decision vector holds the distance d_1 > 0 in
+place of (x_1, y_1); with a goal heading V_{S+1} = V_{S+2} - d_2 (cos theta_T, sin theta_T) and d_2
+replaces (x_{S+1}, y_{S+1}).  The path's tangent at u = 0 is (w_1 / w_0) S (V_1 - V_0) for a clamped
+NURBS, so the trajectory leaves (and arrives) with the heading exactly, by construction.
 See docs/formulation.md for the equations.
 """
 from __future__ import annotations
@@ -43,6 +49,11 @@ CLEARANCE_LAYOUTS = ("auto", "per_obstacle", "worst")
 
 #: ``clearance="auto"`` gives one constraint per obstacle up to this many obstacles, one beyond.
 AUTO_PER_OBSTACLE_MAX = 32
+
+#: Smallest distance of a heading control point from its end point, in robot radii: d > 0 keeps the
+#: path's end tangent non-zero (at d = 0 the tangent vanishes and the heading would be set by V_2).
+HEADING_MIN_DISTANCE = 0.01
+
 
 
 def simpson_weights(m: int) -> np.ndarray:
@@ -125,12 +136,60 @@ class TrajectoryModel:
         x0, x1, y0, y1 = scene.workspace
         lo, hi = scene.duration_bounds
         S = scene.segments
-        self.xl = np.concatenate([np.tile([x0, y0], self.n_free), np.full(S, lo)])
-        self.xu = np.concatenate([np.tile([x1, y1], self.n_free), np.full(S, hi)])
+        xl, xu = np.tile([x0, y0], self.n_free), np.tile([x1, y1], self.n_free)
+        # the heading control points: (index among the free points, end point, unit ray direction)
+        self.rays = {}
+        d_min = HEADING_MIN_DISTANCE * scene.robot.radius
+        for which, i in (("start", 0), ("goal", self.n_free - 1)):
+            heading = getattr(scene, f"{which}_heading", None)
+            if heading is None:
+                continue
+            e, d_max = scene.heading_ray(which)
+            if d_max <= d_min:
+                raise ValueError(f"{which}_heading = {heading!r} rad: the heading ray from the {which} leaves the "
+                                 f"workspace at once (no room for the control point that fixes the heading)")
+            self.rays[which] = (i, e)
+            xl[2 * i], xu[2 * i], xl[2 * i + 1], xu[2 * i + 1] = d_min, d_max, np.nan, np.nan
+        keep = ~np.isnan(xl)
+        self.n_coord = int(keep.sum())
+        self.xl = np.concatenate([xl[keep], np.full(S, lo)])
+        self.xu = np.concatenate([xu[keep], np.full(S, hi)])
 
     @property
     def n_var(self) -> int:
-        return 2 * self.n_free + self.scene.segments
+        return self.n_coord + self.scene.segments
+
+    def _coordinate_slots(self):
+        """Per free control point: ("xy", column) or ("ray", column, end, direction), in order."""
+        slots, col = [], 0
+        for i in range(self.n_free):
+            ray = [(w, e) for w, (j, e) in self.rays.items() if j == i]
+            if ray:
+                slots.append(("ray", col, ray[0][0], ray[0][1]))
+                col += 1
+            else:
+                slots.append(("xy", col))
+                col += 2
+        return slots
+
+    def encode(self, ctrl: np.ndarray, h: np.ndarray) -> np.ndarray:
+        """Decision vectors (n_pop, n_var) of control points (n_pop, S + 3, 2) and durations (n_pop, S).
+
+        The inverse of ``decode`` for paths that satisfy the headings; otherwise a heading control
+        point is replaced by its projection on the heading ray (clipped to the bounds).
+        """
+        ctrl, h = np.asarray(ctrl, dtype=float), np.atleast_2d(np.asarray(h, dtype=float))
+        X = np.empty((ctrl.shape[0], self.n_var))
+        goal = self.scene.goal_at(h.sum(axis=1))
+        for i, slot in enumerate(self._coordinate_slots()):
+            V = ctrl[:, i + 1]
+            if slot[0] == "xy":
+                X[:, slot[1]:slot[1] + 2] = V
+            else:
+                end = self.scene.start if slot[2] == "start" else goal
+                X[:, slot[1]] = np.clip(np.sum((V - end) * slot[3], axis=-1), self.xl[slot[1]], self.xu[slot[1]])
+        X[:, self.n_coord:] = h
+        return X
 
     @property
     def constraint_names(self) -> tuple:
@@ -146,11 +205,19 @@ class TrajectoryModel:
         if X.shape[1] != self.n_var:
             raise ValueError(f"decision vectors must have {self.n_var} variables, got {X.shape[1]}")
         n = X.shape[0]
-        h = X[:, 2 * self.n_free:]
+        h = X[:, self.n_coord:]
         ctrl = np.empty((n, self.curve.n_ctrl, 2))
         ctrl[:, 0] = self.scene.start
-        ctrl[:, 1:-1] = X[:, :2 * self.n_free].reshape(n, self.n_free, 2)
         ctrl[:, -1] = self.scene.goal_at(h.sum(axis=1))
+        if not self.rays:
+            ctrl[:, 1:-1] = X[:, :2 * self.n_free].reshape(n, self.n_free, 2)
+            return ctrl, h
+        for i, slot in enumerate(self._coordinate_slots()):
+            if slot[0] == "xy":
+                ctrl[:, i + 1] = X[:, slot[1]:slot[1] + 2]
+            else:
+                end = ctrl[:, 0] if slot[2] == "start" else ctrl[:, -1]
+                ctrl[:, i + 1] = end + X[:, slot[1], None] * slot[3]
         return ctrl, h
 
     def _kinematics(self, ctrl, law: TimeLawSamples) -> tuple:

@@ -14,7 +14,9 @@ durations h and the inner Bernstein coefficients.  Every span is sampled at m fi
   sample's time (obstacles move at constant velocity);
 
 with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
-junctions and u' = u'' = 0 at both ends (rest, zero torque).  The objective is the travel time
+junctions and u' = u'' = 0 at both ends (rest, zero torque).  A scene's start and goal headings
+are linear constraints on the free control points: V_1 - V_0 and V_{S+2} - V_{S+1} parallel to the
+heading, with a length of at least ``HEADING_MIN_DISTANCE`` robot radii.  The objective is the travel time
 (``min_time``) or the effort at a given travel time (``min_effort``, the epsilon-constraint form),
 the effort by Simpson's rule on each span's samples.  The goal may move: the last control point is
 goal + v_goal T.  See docs/formulation.md ("Refinement").
@@ -34,6 +36,7 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.timelaw import PiecewiseLaw
+from wmr_pymoo.problems.trajectory import HEADING_MIN_DISTANCE
 from wmr_pymoo.world.geometry import CircleObstacle, rectangle_frame
 
 #: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
@@ -243,6 +246,14 @@ class TrajectoryNLP:
             hr = h.T
             add(ca.vertcat(d1_end[:-1] / hr[:-1] - d1_start[1:] / hr[1:],
                            d2_end[:-1] / hr[:-1] ** 2 - d2_start[1:] / hr[1:] ** 2), 0.0, 0.0)
+        if self.free_geometry:  # headings: the end control points' differences along the heading rays
+            ends = {"start": (V[0, :] - ca.DM(sc.start).T, 1.0), "goal": (goal - V[n_free - 1, :], 1.0)}
+            for which, (diff, _) in ends.items():
+                heading = getattr(sc, f"{which}_heading", None)
+                if heading is not None:
+                    c, s_ = math.cos(heading), math.sin(heading)
+                    add(c * diff[1] - s_ * diff[0], 0.0, 0.0)  # parallel to the heading (linear)
+                    add(c * diff[0] + s_ * diff[1], HEADING_MIN_DISTANCE * sc.robot.radius, np.inf)  # forward
         self._effort = ca.sum2(efforts)
         self._T = T
         self._g = ca.vertcat(*g)

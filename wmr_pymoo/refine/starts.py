@@ -40,10 +40,16 @@ def from_decision_vector(model, x, factor: int, name: str) -> Start:
 def straight_line(scene, factor: int, T: float) -> Start:
     """The straight path from the start to the goal (where it is at T), on evenly spread control points,
     with the paper's law on equal durations: a start that turns nowhere (the least effort a path can
-    have, if the obstacles allow it)."""
+    have, if the obstacles allow it).  With a start or goal heading the second (second-to-last)
+    control point is moved onto its heading ray, one control-point spacing from the end."""
     S = scene.segments
     goal = scene.goal_at(T)
     ctrl = scene.start + np.linspace(0.0, 1.0, S + 3)[:, None] * (goal - scene.start)
+    step = float(np.linalg.norm(goal - scene.start)) / (S + 2)
+    for which, i, end in (("start", 1, scene.start), ("goal", -2, goal)):  # headings: onto their rays
+        if getattr(scene, f"{which}_heading", None) is not None:
+            e, room = scene.heading_ray(which)
+            ctrl[i] = end + max(min(step, 0.5 * room), 1e-3 * step) * e
     ctrl_r, _ = refine_spans(ctrl, scene.weights, factor)
     return Start("straight line", ctrl_r, PiecewiseLaw.from_durations(np.full(S, T / S)).split(factor))
 

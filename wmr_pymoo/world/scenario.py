@@ -100,7 +100,7 @@ class _ScenarioReader:
         return value
 
     KNOWN = {"": {"name", "description", "length_unit", "start", "goal", "goal_velocity", "robot", "limits",
-                  "workspace", "path", "timing", "obstacles"},
+                  "workspace", "path", "timing", "obstacles", "start_heading", "goal_heading"},
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max"}, "timing.": {"segment_duration"},
              "path.": {"segments", "weights"}}
     OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
@@ -149,6 +149,10 @@ class _ScenarioReader:
         start = self.vector(self.get(d, "start", ""), "start") * unit
         goal = self.vector(self.get(d, "goal", ""), "goal") * unit
         goal_velocity = self.vector(self.get(d, "goal_velocity", "", [0.0, 0.0], False), "goal_velocity") * unit
+        headings = {}
+        for key in ("start_heading", "goal_heading"):  # rad, the robot's heading when it leaves / arrives
+            value = self.get(d, key, "", None, False)
+            headings[key] = None if value is None else self.number(value, key)
 
         path = self.table("path", required=False)
         segments = self.get(path, "segments", "path.", 4, False)
@@ -182,8 +186,12 @@ class _ScenarioReader:
         scene = Scene(name=name, robot=robot, limits=limits, workspace=workspace, start=start, goal=goal,
                       goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
                       weights=tuple(weights), duration_bounds=(db[0], db[1]),
-                      description=str(d.get("description", "")), source=str(self.path))
+                      description=str(d.get("description", "")), source=str(self.path), **headings)
         self.check_endpoints(scene, unit)
+        for key, value in headings.items():
+            if value is not None and scene.heading_ray(key[:-len("_heading")])[1] <= 0.01 * robot.radius:
+                self.fail(key, "the heading ray leaves the workspace at once (no room to leave or arrive "
+                               "with this heading)", value)
         return scene
 
     def obstacle(self, ob, i: int, unit: float) -> list:
@@ -276,6 +284,7 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
         start = np.asarray(need(data, "start"), dtype=float).reshape(2)
         goal = np.asarray(need(data, "goal"), dtype=float).reshape(2)
         goal_velocity = np.asarray(data.get("goal_velocity", [0.0, 0.0]), dtype=float).reshape(2)
+        headings = {k: None if data.get(k) is None else float(data[k]) for k in ("start_heading", "goal_heading")}
         obstacles = []
         for i, ob in enumerate(need(data, "obstacles")):
             kind = need(ob, "kind", f"obstacles[{i}].")
@@ -299,4 +308,4 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
     lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
     return Scene(name=str(data.get("name", "scene")), robot=robot, limits=limits,
                  workspace=(lo[0], hi[0], lo[1], hi[1]), start=start, goal=goal, goal_velocity=goal_velocity,
-                 obstacles=tuple(obstacles), source=source)
+                 obstacles=tuple(obstacles), source=source, **headings)

@@ -32,6 +32,10 @@ class Scene:
         Control-point weights, ``segments + 3`` of them.
     duration_bounds : tuple (h_min, h_max)
         Bounds of each segment's duration, s.
+    start_heading, goal_heading : float or None
+        Heading (rad, from the x axis) the robot leaves the start and reaches the goal with; None
+        leaves it free.  ``TrajectoryModel`` puts the second and the second-to-last control points
+        on the heading rays, so the trajectory meets them exactly.
     """
 
     name: str
@@ -47,10 +51,28 @@ class Scene:
     duration_bounds: tuple = (0.5, 50.0)
     description: str = ""
     source: str = ""
+    start_heading: float | None = None
+    goal_heading: float | None = None
 
     def goal_at(self, T):
         """Goal position at time(s) T, shape (..., 2)."""
         return self.goal + np.asarray(T, dtype=float)[..., None] * self.goal_velocity
+
+    def heading_ray(self, which: str) -> tuple[np.ndarray, float]:
+        """The ray on which the heading control point of ``which`` ("start" or "goal") lies: its unit
+        direction (along the start heading from the start; against the goal heading from the goal at
+        t = 0) and its length inside the workspace box, m."""
+        heading = getattr(self, f"{which}_heading")
+        sign, p = (1.0, self.start) if which == "start" else (-1.0, self.goal)
+        e = sign * np.array([np.cos(heading), np.sin(heading)])
+        x0, x1, y0, y1 = self.workspace
+        length = np.inf
+        for k, (lo, hi) in enumerate(((x0, x1), (y0, y1))):
+            if e[k] > 1e-15:
+                length = min(length, (hi - p[k]) / e[k])
+            elif e[k] < -1e-15:
+                length = min(length, (lo - p[k]) / e[k])
+        return e, float(max(length, 0.0))
 
     def to_json(self) -> dict:
         """The ``scene.json`` schema (SI units)."""
@@ -68,4 +90,10 @@ class Scene:
                           "inertia": r.inertia, "tau_max": r.tau_max, "radius": r.radius},
                 "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max},
                 "start": self.start.tolist(), "goal": self.goal.tolist(),
-                "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles}
+                "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles,
+                "start_heading": _optional_float(self.start_heading),
+                "goal_heading": _optional_float(self.goal_heading)}
+
+
+def _optional_float(value):
+    return None if value is None else float(value)
