@@ -52,8 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="samples of the compromise trajectory in best.csv (default 2000)")
     run.add_argument("--samples", type=_positive_int, default=100,
                      help="samples per trajectory during optimization (default 100)")
-    run.add_argument("--sampling", default="corridor", choices=["corridor", "uniform"],
-                     help="initial population (default corridor; uniform is the paper's)")
+    run.add_argument("--sampling", default=None, choices=["routes", "corridor", "uniform"],
+                     help="initial population (default: the scenario's path.sampling, routes for a new "
+                          "scenario, corridor for app1-app5; uniform is the paper's)")
     run.add_argument("--clearance", default="auto", choices=["auto", "per_obstacle", "worst"],
                      help="clearance constraints: one per obstacle or one for the worst obstacle "
                           "(default auto: per obstacle up to 32 obstacles)")

@@ -66,7 +66,7 @@ class PlanResult:
 
 
 def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_gen: int = PAPER_N_GEN,
-         seed: int = 1, n_samples: int = 100, sampling="corridor", verbose: bool = False,
+         seed: int = 1, n_samples: int = 100, sampling=None, verbose: bool = False,
          callback=None, clearance: str = "auto", refine: str = DEFAULT_REFINE,
          refine_options: RefineOptions | None = None, progress=None) -> PlanResult:
     """Search, refine, and select the best compromise (highest average fuzzy membership).
@@ -94,6 +94,8 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     if refine not in REFINE_MODES:
         raise ValueError(f"refine: expected one of {', '.join(REFINE_MODES)}, got {refine!r}")
     problem = WMRProblem(scenario, n_samples=n_samples, clearance=clearance)
+    if sampling is None:  # the scene's own initial population (routes; the shipped applications: corridor)
+        sampling = problem.default_sampling
     algo = make_preset(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
     extra = {"callback": callback} if callback is not None else {}

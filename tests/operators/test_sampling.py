@@ -50,7 +50,7 @@ def test_a_problem_may_name_a_sampling_instance_and_a_bad_value_is_named():
         _draw(DefaultSampling(), Box())
     for bad in ("lhs", 3):
         Box.default_sampling = bad
-        with pytest.raises(ValueError, match=f"Box.default_sampling: expected one of 'corridor', 'uniform' or a "
+        with pytest.raises(ValueError, match=f"Box.default_sampling: expected one of 'corridor', 'uniform', 'routes' or a "
                                              f"pymoo Sampling, got {bad!r}"):
             _draw(DefaultSampling(), Box())
 

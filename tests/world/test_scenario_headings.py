@@ -1,4 +1,5 @@
-"""Scenario keys ``start_heading`` / ``goal_heading`` (rad): read, checked, and kept through scene.json."""
+"""Scenario keys ``start_heading`` / ``goal_heading`` (rad) and ``path.between_samples``: read, checked, kept
+through scene.json."""
 import math
 
 import pytest
@@ -70,3 +71,22 @@ def test_a_heading_out_of_the_workspace_is_refused(tmp_path):
     p.write_text("goal_heading = 3.141592653589793\n" + BASE)
     assert load_scenario(p).heading_ray("goal")[1] == pytest.approx(1.0)
     assert math.isclose(load_scenario(p).heading_ray("goal")[0][0], 1.0)
+
+
+def test_between_samples_key(tmp_path):
+    assert _load(tmp_path, "")[0].between_samples == "adaptive"  # the default of a new scene
+    p = tmp_path / "s.toml"
+    p.write_text(BASE + '[path]\nbetween_samples = "margin"\n')
+    scene = load_scenario(p)
+    assert scene.between_samples == "margin"
+    assert scene_from_json(scene.to_json()).between_samples == "margin"
+    p.write_text(BASE + '[path]\nbetween_samples = "exact"\n')
+    with pytest.raises(ScenarioError, match=r"path\.between_samples.*'exact'"):
+        load_scenario(p)
+
+
+@pytest.mark.parametrize("app", ["app1", "app2", "app3", "app4", "app5"])
+def test_shipped_applications_pin_the_papers_check(app):
+    # the paper reproduction stays comparable: the shipped scenes keep the coarse margin and 4 segments
+    scene = load_scenario(app)
+    assert scene.between_samples == "margin" and scene.segments == 4

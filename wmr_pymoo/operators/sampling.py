@@ -7,8 +7,9 @@ places the free control points near the straight start-goal segment instead, spr
 and draws the durations uniformly; the optimizer then bends the paths around the obstacles.
 
 A problem can name the initial population that suits it in a ``default_sampling`` attribute (a
-name for ``make_sampling`` or a pymoo ``Sampling``): ``WMRProblem.default_sampling`` is
-``"corridor"``.  ``DefaultSampling`` uses it, and pymoo's uniform ``FloatRandomSampling`` for
+name for ``make_sampling`` or a pymoo ``Sampling``): a ``WMRProblem`` names its scene's
+``sampling``, ``"routes"`` (``operators/routes.RouteSampling``, along the map's distinct routes) for
+a new scene and ``"corridor"`` for the shipped paper applications.  ``DefaultSampling`` uses it, and pymoo's uniform ``FloatRandomSampling`` for
 problems that name none; ``HMODE``, ``hmode_paper`` and ``nsga2_paper`` start from it unless given
 a sampling, so ``minimize(WMRProblem("app1"), HMODE(), ...)`` starts from corridor paths and
 ``minimize(get_problem("zdt1"), HMODE(), ...)`` from uniform points, as before.
@@ -19,10 +20,10 @@ import numpy as np
 from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
-__all__ = ["SAMPLING_NAMES", "CorridorSampling", "DefaultSampling", "corridor_sample", "make_sampling"]
+__all__ = ["SAMPLING_NAMES", "CorridorSampling", "DefaultSampling", "corridor_sample", "encode_paths", "make_sampling"]
 
 #: The names ``make_sampling`` knows.
-SAMPLING_NAMES = ("corridor", "uniform")
+SAMPLING_NAMES = ("corridor", "uniform", "routes")
 
 
 def corridor_sample(n: int, start, goal, n_free: int, lateral: float, xl, xu, n_dur: int,
@@ -142,14 +143,17 @@ class DefaultSampling(Sampling):
 
 
 def make_sampling(sampling="corridor"):
-    """A pymoo Sampling from a name ("corridor", "uniform"), ``None`` (``DefaultSampling``: what the problem
-    names) or a Sampling instance (returned as is)."""
+    """A pymoo Sampling from a name ("corridor", "uniform", "routes"), ``None`` (``DefaultSampling``: what
+    the problem names) or a Sampling instance (returned as is)."""
     if sampling is None:
         return DefaultSampling()
     if sampling == "corridor":
         return CorridorSampling()
     if sampling == "uniform":
         return FloatRandomSampling()
+    if sampling == "routes":
+        from wmr_pymoo.operators.routes import RouteSampling  # it builds on this module
+        return RouteSampling()
     if isinstance(sampling, str):
-        raise ValueError(f"sampling: expected 'corridor' or 'uniform', got {sampling!r}")
+        raise ValueError(f"sampling: expected 'corridor', 'uniform' or 'routes', got {sampling!r}")
     return sampling

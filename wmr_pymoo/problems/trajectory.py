@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wmr_pymoo.model.nurbs import NurbsCurveFamily
+from wmr_pymoo.model.nurbs import NurbsCurveFamily, span_power_matrices
 from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
-from wmr_pymoo.model.timelaw import PiecewiseLaw, TimeLawSamples, time_law
+from wmr_pymoo.model.timelaw import PiecewiseLaw, TimeLawSamples, paper_law_coefficients, time_law
 from wmr_pymoo.validation import require_int
 from wmr_pymoo.world.clearance import ClearanceModel
 from wmr_pymoo.world.scene import Scene
@@ -49,6 +49,15 @@ CLEARANCE_LAYOUTS = ("auto", "per_obstacle", "worst")
 
 #: ``clearance="auto"`` gives one constraint per obstacle up to this many obstacles, one beyond.
 AUTO_PER_OBSTACLE_MAX = 32
+
+#: How a trajectory is shown collision-free between its samples (see ``TrajectoryModel``).
+BETWEEN_SAMPLES = ("adaptive", "margin")
+
+#: ``between_samples="adaptive"``: an interval whose sample clearance is below its margin is split
+#: into ADAPTIVE_FACTOR sub-intervals (the path re-evaluated at the inserted times), up to
+#: ADAPTIVE_LEVELS times (the margin there ADAPTIVE_FACTOR^ADAPTIVE_LEVELS = 16 times smaller).
+ADAPTIVE_FACTOR = 4
+ADAPTIVE_LEVELS = 2
 
 #: Smallest distance of a heading control point from its end point, in robot radii: d > 0 keeps the
 #: path's end tangent non-zero (at d = 0 the tangent vanishes and the heading would be set by V_2).
@@ -75,6 +84,8 @@ class BatchSamples:
     kin: PathKinematics
     tau_r: np.ndarray
     tau_l: np.ndarray
+    ctrl: np.ndarray | None = None  # (n_pop, n_ctrl, 2) control points, m
+    law: PiecewiseLaw | None = None  # the time law of ``sample_law`` (None: the paper's law of h)
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,10 +118,20 @@ class TrajectoryModel:
         The NURBS of the trajectories (default: the scene's ``segments`` and ``weights``, the
         decision vector's).  The refinement stage evaluates its paths, which have more spans, with
         ``evaluate_law``; the decision-vector methods keep the scene's layout.
+    between_samples : {"adaptive", "margin"} or None
+        How the clearance is guaranteed between samples (default: the scene's
+        ``between_samples``).  ``"margin"``: every sample keeps the distance the robot can cover
+        in half a sample interval (``clearance_margin``); ``"adaptive"``: where that margin decides
+        (a sample interval clear at its ends but by less than its margin), the interval is split
+        and the path re-evaluated at the inserted times, so the margin shrinks where it matters
+        (``ADAPTIVE_FACTOR``, ``ADAPTIVE_LEVELS``).  Both guarantee a collision-free trajectory in
+        continuous time when G <= 0 (docs/formulation.md); "adaptive" does not close a passage
+        whose spare clearance is below the coarse margin.
     """
 
     def __init__(self, scene: Scene, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN,
-                 clearance_floor: float | None = CLEARANCE_FLOOR, clearance: str = "auto", spans=None):
+                 clearance_floor: float | None = CLEARANCE_FLOOR, clearance: str = "auto", spans=None,
+                 between_samples: str | None = None):
         if not (isinstance(limit_margin, (int, float)) and 0.0 <= limit_margin < 1.0):
             raise ValueError(f"limit_margin must be in [0, 1), got {limit_margin!r}")
         self.limit_margin = float(limit_margin)
@@ -123,6 +144,11 @@ class TrajectoryModel:
         if clearance == "auto":
             clearance = "per_obstacle" if len(scene.obstacles) <= AUTO_PER_OBSTACLE_MAX else "worst"
         self.clearance_layout = clearance
+        if between_samples is None:
+            between_samples = getattr(scene, "between_samples", "margin")
+        if between_samples not in BETWEEN_SAMPLES:
+            raise ValueError(f"between_samples must be one of {', '.join(BETWEEN_SAMPLES)}, got {between_samples!r}")
+        self.between_samples = between_samples
         require_int("n_samples", n_samples, 5)
         self.scene = scene
         n_spans, weights = (scene.segments, scene.weights) if spans is None else spans
@@ -131,6 +157,7 @@ class TrajectoryModel:
         self.m = m if m % 2 == 1 else m + 1
         self.x = np.linspace(0.0, 1.0, self.m)
         self.quad = simpson_weights(self.m)
+        self._power = None  # power form of the NURBS, for the adaptive subdivision
         self.clearance = ClearanceModel(scene.obstacles, scene.robot.radius)
         self.n_free = scene.segments + 1
         x0, x1, y0, y1 = scene.workspace
@@ -232,7 +259,7 @@ class TrajectoryModel:
         ctrl, h = self.decode(X)
         law = time_law(h, self.x)
         pos, kin, tau_r, tau_l = self._kinematics(ctrl, law)
-        return BatchSamples(h=h, t=law.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l)
+        return BatchSamples(h=h, t=law.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l, ctrl=ctrl)
 
     def sample_law(self, ctrl: np.ndarray, law: PiecewiseLaw) -> BatchSamples:
         """One trajectory (control points (n_ctrl, 2), a ``PiecewiseLaw`` on the model's spans) at
@@ -240,8 +267,10 @@ class TrajectoryModel:
         if law.n_spans != self.curve.n_spans:
             raise ValueError(f"time law has {law.n_spans} spans, the path {self.curve.n_spans}")
         samples = law.local(self.x)
-        pos, kin, tau_r, tau_l = self._kinematics(np.asarray(ctrl, dtype=float)[None], samples)
-        return BatchSamples(h=law.h[None], t=samples.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l)
+        ctrl = np.asarray(ctrl, dtype=float)[None]
+        pos, kin, tau_r, tau_l = self._kinematics(ctrl, samples)
+        return BatchSamples(h=law.h[None], t=samples.t, pos=pos, kin=kin, tau_r=tau_r, tau_l=tau_l, ctrl=ctrl,
+                            law=law)
 
     def evaluate_law(self, ctrl: np.ndarray, law: PiecewiseLaw) -> Evaluation:
         """Objectives and graded constraints of one (control points, time law) trajectory."""
@@ -306,7 +335,131 @@ class TrajectoryModel:
         floor = None if self.clearance_floor is None else self.clearance_floor * R
         short = self.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), base.reshape(n, -1),
                                                   rate.reshape(n, -1), floor, worst=self.clearance_layout == "worst")
+        if self.between_samples == "adaptive" and b.ctrl is not None and np.any(short > 0):
+            short = self._subdivide(b, short, floor)
         return short / R
+
+    # ------------------------------------------------------------- adaptive subdivision
+    def _point_clearance(self, pos, t, floor, columns):
+        """Clearance (m) of points (N, 2) at times (N,) per column: per obstacle, or the nearest
+        obstacle (one column); values above ``floor`` may be reported as ``floor``.  The exact
+        planar distances of ``geometry.py``, no fcl query (``critical_clearance(planar=True)``)."""
+        zero = np.zeros((len(pos), 1))
+        return -self.clearance.critical_clearance(pos[:, None], t[:, None], zero, zero, floor, worst=columns == 1,
+                                                  planar=True)
+
+    @staticmethod
+    def _law_coefficients(b: BatchSamples, sel):
+        """Power coefficients (k, S, d + 1) and durations (k, S) of the time laws of trajectories sel."""
+        if b.law is not None:
+            return b.law.A[None], b.law.h[None]
+        return np.stack([paper_law_coefficients(row) for row in b.h[sel]]), b.h[sel]
+
+    def _at(self, b: BatchSamples, sel, idx, x, laws):
+        """Positions (N, 2), times and speeds (N,) at the points (trajectory ``sel[idx[:, 0]]``, span
+        ``idx[:, 1]``, local time x[idx[:, 2]]): only the points asked for, in power form (the
+        NURBS numerator and denominator and the time law are polynomials on each span)."""
+        ta, sp, xx = sel[idx[:, 0]], idx[:, 1], x[idx[:, 2]]
+        A, h = laws
+        a_pt, h_pt = A[idx[:, 0], sp], h[idx[:, 0], sp]
+        powers = xx[:, None] ** np.arange(a_pt.shape[1])
+        xi = np.clip(np.sum(a_pt * powers, axis=1), 0.0, 1.0)
+        s1 = np.maximum(np.sum(a_pt[:, 1:] * np.arange(1, a_pt.shape[1]) * powers[:, :-1], axis=1), 0.0) / h_pt
+        t = np.concatenate([np.zeros((h.shape[0], 1)), np.cumsum(h, axis=1)], axis=1)[idx[:, 0], sp] + h_pt * xx
+        if self._power is None:
+            M = span_power_matrices(self.curve.n_spans)
+            w = np.asarray(self.curve.weights, dtype=float)
+            self._power = (M * w, M @ w)  # (S, 4, n_ctrl) weighted basis, (S, 4) denominator
+        Mw, den = self._power
+        num = np.einsum("npi,nid->npd", Mw[sp], b.ctrl[ta])  # (N, 4, 2)
+        d = den[sp]
+        p3 = xi[:, None] ** np.arange(4)  # 1, xi, xi^2, xi^3
+        dp3 = np.column_stack([np.zeros_like(xi), np.ones_like(xi), 2 * xi, 3 * xi * xi])
+        Anum, Aden = np.einsum("np,npd->nd", p3, num), np.sum(p3 * d, axis=1)
+        dnum, dden = np.einsum("np,npd->nd", dp3, num), np.sum(dp3 * d, axis=1)
+        C0 = Anum / Aden[:, None]
+        C1 = (dnum - dden[:, None] * C0) / Aden[:, None]
+        return C0, t, np.linalg.norm(C1, axis=1) * s1
+
+    def _interval_values(self, h, v, d, q, speeds):
+        """Margin minus the smaller end clearance of every sample interval; shape (k, S, q, C).
+
+        h (k, S) durations, v (k, S, q + 1) speeds, d (k, S, q + 1, C) clearances, q intervals per
+        segment, speeds (C,) the obstacles' speeds (0 for the nearest-obstacle column)."""
+        dt = (h / q)[..., None, None]
+        vmax = np.maximum(v[..., :-1], v[..., 1:])[..., None]
+        margin = 0.5 * dt * (vmax + speeds) + self.scene.limits.a_max * dt * dt / 8.0
+        return margin - np.minimum(d[..., :-1, :], d[..., 1:, :])
+
+    def _split(self, b, sel, parents, q, level, speeds, reach, C, laws) -> np.ndarray:
+        """The shortfall (P, C) of sample intervals ``parents`` (rows: trajectory in ``sel``, span,
+        interval j of q per span) from their ADAPTIVE_FACTOR sub-intervals: the largest of theirs,
+        each sub-interval still short (but clear at both ends) split again up to ADAPTIVE_LEVELS."""
+        f = ADAPTIVE_FACTOR
+        P = len(parents)
+        pts = np.repeat(parents, f + 1, axis=0)
+        pts[:, 2] = pts[:, 2] * f + np.tile(np.arange(f + 1), P)
+        pos, t, v = self._at(b, sel, pts, np.linspace(0.0, 1.0, q * f + 1), laws)
+        d = self._point_clearance(pos, t, reach, C).reshape(P, 1, f + 1, C)
+        h = b.h[sel][parents[:, 0], parents[:, 1]].reshape(P, 1)
+        val = self._interval_values(h, v.reshape(P, 1, f + 1), d, q * f, speeds)[:, 0]  # (P, f, C)
+        if level < ADAPTIVE_LEVELS:
+            again = np.any((val > 0) & (np.minimum(d[:, 0, :-1], d[:, 0, 1:]) > 0), axis=-1)  # (P, f)
+            pi, r = np.nonzero(again)
+            if pi.size:
+                children = np.column_stack([parents[pi, 0], parents[pi, 1], parents[pi, 2] * f + r])
+                val[pi, r] = np.minimum(val[pi, r], self._split(b, sel, children, q * f, level + 1, speeds, reach, C,
+                                                                          laws))
+        return val.max(axis=1)
+
+    def _subdivide(self, b: BatchSamples, short: np.ndarray, floor) -> np.ndarray:
+        """The clearance shortfalls of the trajectories whose margin decides, on subdivided intervals.
+
+        A trajectory is examined when a column of ``short`` is positive and no sample penetrates an
+        obstacle (then it is infeasible anyway).  Its sample intervals that are clear at both ends
+        but by less than their margin are split into ``ADAPTIVE_FACTOR`` sub-intervals, the path is
+        evaluated at the inserted times and the clearance queried there; sub-intervals still short
+        are split again, up to ``ADAPTIVE_LEVELS`` times.  Each leaf interval of duration dt keeps
+        dt/2 (max(v_a, v_b) + |v_obs|) + a_max dt^2/8 at both its ends, so the footprint clears the
+        obstacle throughout (the argument of ``clearance_margin`` on the leaf).  An interval's value is
+        the smaller of its own shortfall and the largest of its sub-intervals' (either certifies it), a
+        column's the largest over the intervals, so subdividing never raises G; columns that were not
+        positive are left as they were.
+        """
+        n, S, m = b.pos.shape[:3]
+        moving = self.clearance.obstacle_speeds
+        per_obstacle = self.clearance_layout == "per_obstacle" or np.any(moving > 0)
+        C = len(moving) if per_obstacle else 1
+        speeds = moving if per_obstacle else np.zeros(1)
+        cand = np.flatnonzero(np.any(short > 0, axis=1))
+        # no sample may penetrate: a zero margin check, one query per pair within reach
+        zero = np.zeros((len(cand), S * m))
+        pen = self.clearance.critical_clearance(b.pos[cand].reshape(len(cand), -1, 2), b.t[cand].reshape(len(cand), -1),
+                                                zero, zero, floor, worst=True)[:, 0]
+        sel = cand[pen < 0]
+        if sel.size == 0:
+            return short
+        k = len(sel)
+        base, _ = self.clearance_margin(b.h[sel], b.kin.v[sel])
+        reach = None if floor is None else floor + float(base.max()) + 0.5 * float(b.h[sel].max()) / (m - 1) * float(
+            moving.max(initial=0.0))
+        d = self._point_clearance(b.pos[sel].reshape(-1, 2), b.t[sel].reshape(-1), reach, C).reshape(k, S, m, C)
+        values = self._interval_values(b.h[sel], b.kin.v[sel], d, m - 1, speeds)  # (k, S, m - 1, C)
+        split = np.argwhere(np.any((values > 0) & (np.minimum(d[..., :-1, :], d[..., 1:, :]) > 0), axis=-1))
+        if len(split):
+            a, sp, j = split.T
+            laws = self._law_coefficients(b, sel)
+            values[a, sp, j] = np.minimum(values[a, sp, j], self._split(b, sel, split, m - 1, 1, speeds, reach, C, laws))
+        new = values.reshape(k, -1, C).max(axis=1)  # (k, C)
+        if not per_obstacle or self.clearance_layout == "per_obstacle":
+            cols = new
+        else:  # the worst layout with moving obstacles: the worst obstacle
+            cols = new.max(axis=1, keepdims=True)
+        if floor is not None:
+            cols = np.maximum(cols, -floor)
+        out = short.copy()
+        out[sel] = np.where(short[sel] > 0, cols, short[sel])
+        return out
 
     def trajectory(self, x: np.ndarray) -> "Trajectory":
         return Trajectory(self, x)

@@ -34,9 +34,11 @@ class WMRProblem(Problem):
     clearance constraints (worst clearance shortfall over the robot radius, at least
     ``-clearance_floor``).  ``G <= 0`` is feasible.
 
-    Two class attributes tell generic code about the problem: ``default_sampling = "corridor"``,
-    the initial population that ``DefaultSampling`` (the default of ``HMODE``, ``hmode_paper`` and
-    ``nsga2_paper``) uses, since uniform points in the bounds are almost never feasible; and
+    Two attributes tell generic code about the problem: ``default_sampling``, the initial
+    population that ``DefaultSampling`` (the default of ``HMODE``, ``hmode_paper``, ``nsga2_paper``
+    and ``plan``) uses, since uniform points in the bounds are almost never feasible: the scene's
+    ``sampling`` (``"routes"`` for a new scene, ``"corridor"`` for the shipped applications and the
+    class default); and
     ``objective_names = ("T", "effort")``, the names of the progress columns (``PlanningOutput``).
     """
 
@@ -49,6 +51,7 @@ class WMRProblem(Problem):
                  clearance: str = "auto", clearance_floor: float | None = CLEARANCE_FLOOR, **kwargs):
         scene = scenario if isinstance(scenario, Scene) else load_scenario(scenario)
         self.scene = scene
+        self.default_sampling = getattr(scene, "sampling", type(self).default_sampling)  # the scene's choice
         self.model = TrajectoryModel(scene, n_samples, limit_margin, clearance_floor=clearance_floor,
                                      clearance=clearance)
         super().__init__(n_var=self.model.n_var, n_obj=2, n_ieq_constr=len(self.model.constraint_names),

@@ -238,7 +238,8 @@ class ClearanceModel:
         return pt, idx[j]
 
     def critical_clearance(self, points: np.ndarray, times: np.ndarray, base: np.ndarray,
-                           rate: np.ndarray, floor: float | None = None, worst: bool = False) -> np.ndarray:
+                           rate: np.ndarray, floor: float | None = None, worst: bool = False,
+                           planar: bool = False) -> np.ndarray:
         """Worst clearance shortfall of each trajectory against each obstacle.
 
         Computes ``max(max_k (delta_kj - d_kj), -floor)`` for every trajectory and obstacle j (or,
@@ -265,6 +266,9 @@ class ClearanceModel:
             examined and queried).
         worst : bool
             One column, the worst obstacle, instead of one per obstacle.
+        planar : bool
+            Keep the exact planar shortfall at the deciding sample, without the fcl query (the
+            many point queries of the search's interval subdivision, ``TrajectoryModel``).
 
         Returns
         -------
@@ -280,7 +284,7 @@ class ClearanceModel:
         if floor is None and n_pop > 1 and n_pop * n * n_obs > MAX_PAIRS:  # bound the pair arrays' memory
             step = max(1, MAX_PAIRS // (n * n_obs))
             return np.concatenate([self.critical_clearance(points[a:a + step], times[a:a + step], base[a:a + step],
-                                                           rate[a:a + step], None, worst)
+                                                           rate[a:a + step], None, worst, planar)
                                    for a in range(0, n_pop, step)])
         N = n_pop * n
         P, T = points.reshape(N, 2), times.reshape(N)
@@ -309,7 +313,7 @@ class ClearanceModel:
         keys = np.flatnonzero(pair >= 0)
         sel = pair[keys]
         vals = short[sel]  # exact planar shortfall at the deciding sample
-        sep = np.flatnonzero(vals < need[sel])  # separated there (d > 0): fcl gives the clearance
+        sep = np.flatnonzero(vals < need[sel]) if not planar else np.empty(0, np.intp)  # apart: fcl's clearance
         q = np.zeros((len(sep), 3))
         q[:, :2] = rel[sel[sep]]
         robot, req, distance, sink, objects = self._robot, self._unsigned, fcl.distance, self._sink, self._objects

@@ -9,6 +9,7 @@ and the value.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 import tomllib
 
@@ -102,7 +103,7 @@ class _ScenarioReader:
     KNOWN = {"": {"name", "description", "length_unit", "start", "goal", "goal_velocity", "robot", "limits",
                   "workspace", "path", "timing", "obstacles", "start_heading", "goal_heading"},
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max"}, "timing.": {"segment_duration"},
-             "path.": {"segments", "weights"}}
+             "path.": {"segments", "weights", "between_samples", "sampling"}}
     OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
                      "polygon": {"vertices"}, "mesh": {"file", "scale", "offset"}}
 
@@ -155,9 +156,17 @@ class _ScenarioReader:
             headings[key] = None if value is None else self.number(value, key)
 
         path = self.table("path", required=False)
-        segments = self.get(path, "segments", "path.", 4, False)
-        if isinstance(segments, bool) or not isinstance(segments, int) or segments < 1:
-            self.fail("path.segments", "expected a positive integer", segments)
+        segments = self.get(path, "segments", "path.", "auto", False)
+        auto = segments == "auto"
+        if auto:
+            segments = 4  # until the routes are known (below)
+            if "weights" in path:
+                self.fail("path.weights", "give path.segments as a number with explicit weights", path["weights"])
+        elif isinstance(segments, bool) or not isinstance(segments, int) or segments < 1:
+            self.fail("path.segments", "expected a positive integer or \"auto\"", segments)
+        sampling = self.get(path, "sampling", "path.", "routes", False)
+        if sampling not in ("routes", "corridor", "uniform"):
+            self.fail("path.sampling", "expected 'routes', 'corridor' or 'uniform'", sampling)
         weights = self.get(path, "weights", "path.", None, False)
         if weights is None:
             weights = repeat_segment_weights(segments)
@@ -165,6 +174,10 @@ class _ScenarioReader:
             if not isinstance(weights, list) or len(weights) != segments + 3:
                 self.fail("path.weights", f"expected a list of {segments + 3} weights (segments + 3)", weights)
             weights = tuple(self.number(w, f"path.weights[{i}]", positive=True) for i, w in enumerate(weights))
+
+        between = self.get(path, "between_samples", "path.", "adaptive", False)
+        if between not in ("adaptive", "margin"):
+            self.fail("path.between_samples", "expected 'adaptive' or 'margin'", between)
 
         timing = self.table("timing")
         db = self.vector(self.get(timing, "segment_duration", "timing."), "timing.segment_duration")
@@ -186,8 +199,13 @@ class _ScenarioReader:
         scene = Scene(name=name, robot=robot, limits=limits, workspace=workspace, start=start, goal=goal,
                       goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
                       weights=tuple(weights), duration_bounds=(db[0], db[1]),
-                      description=str(d.get("description", "")), source=str(self.path), **headings)
+                      description=str(d.get("description", "")), source=str(self.path),
+                      between_samples=between, sampling=sampling, **headings)
         self.check_endpoints(scene, unit)
+        if auto:
+            from wmr_pymoo.world.routes import auto_segments
+            S = auto_segments(scene)
+            scene = replace(scene, segments=S, weights=repeat_segment_weights(S), segments_auto=True)
         for key, value in headings.items():
             if value is not None and scene.heading_ray(key[:-len("_heading")])[1] <= 0.01 * robot.radius:
                 self.fail(key, "the heading ray leaves the workspace at once (no room to leave or arrive "
@@ -284,7 +302,13 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
         start = np.asarray(need(data, "start"), dtype=float).reshape(2)
         goal = np.asarray(need(data, "goal"), dtype=float).reshape(2)
         goal_velocity = np.asarray(data.get("goal_velocity", [0.0, 0.0]), dtype=float).reshape(2)
-        headings = {k: None if data.get(k) is None else float(data[k]) for k in ("start_heading", "goal_heading")}
+        extra = {k: None if data.get(k) is None else float(data[k]) for k in ("start_heading", "goal_heading")}
+        path = data.get("path") or {}
+        if "segments" in path:  # scene.json of this version: the path's layout and its check
+            extra.update(segments=int(path["segments"]), weights=tuple(float(w) for w in path["weights"]),
+                         segments_auto=bool(path.get("segments_auto", False)),
+                         sampling=str(path.get("sampling", "corridor")))
+        extra["between_samples"] = str(path.get("between_samples", "margin"))
         obstacles = []
         for i, ob in enumerate(need(data, "obstacles")):
             kind = need(ob, "kind", f"obstacles[{i}].")
@@ -308,4 +332,4 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
     lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
     return Scene(name=str(data.get("name", "scene")), robot=robot, limits=limits,
                  workspace=(lo[0], hi[0], lo[1], hi[1]), start=start, goal=goal, goal_velocity=goal_velocity,
-                 obstacles=tuple(obstacles), source=source, **headings)
+                 obstacles=tuple(obstacles), source=source, **extra)

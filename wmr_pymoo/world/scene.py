@@ -36,6 +36,16 @@ class Scene:
         Heading (rad, from the x axis) the robot leaves the start and reaches the goal with; None
         leaves it free.  ``TrajectoryModel`` puts the second and the second-to-last control points
         on the heading rays, so the trajectory meets them exactly.
+    sampling : {"routes", "corridor", "uniform"}
+        The search's initial population unless told otherwise (``WMRProblem.default_sampling``):
+        ``"routes"`` (default) along the map's distinct routes, ``"corridor"`` around the straight
+        start-goal segment (the shipped paper applications).
+    segments_auto : bool
+        True when ``segments`` was chosen from the routes (``path.segments = "auto"``).
+    between_samples : {"adaptive", "margin"}
+        How the search shows a trajectory collision-free between its samples: ``"adaptive"``
+        (default) subdivides the sample intervals where the margin decides, ``"margin"`` keeps the
+        coarse margin at every sample (the shipped paper applications, whose results it keeps).
     """
 
     name: str
@@ -53,6 +63,9 @@ class Scene:
     source: str = ""
     start_heading: float | None = None
     goal_heading: float | None = None
+    between_samples: str = "adaptive"
+    sampling: str = "routes"
+    segments_auto: bool = False
 
     def goal_at(self, T):
         """Goal position at time(s) T, shape (..., 2)."""
@@ -92,7 +105,10 @@ class Scene:
                 "start": self.start.tolist(), "goal": self.goal.tolist(),
                 "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles,
                 "start_heading": _optional_float(self.start_heading),
-                "goal_heading": _optional_float(self.goal_heading)}
+                "goal_heading": _optional_float(self.goal_heading),
+                "path": {"segments": int(self.segments), "segments_auto": bool(self.segments_auto),
+                         "weights": [float(w) for w in self.weights], "between_samples": self.between_samples,
+                         "sampling": self.sampling}}
 
 
 def _optional_float(value):

@@ -1,0 +1,132 @@
+"""RouteSampling: individuals laid along the distinct routes; the aisle of a block of shelves is found."""
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmr_pymoo.model.nurbs import NurbsCurveFamily, repeat_segment_weights
+from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.operators.routes import RouteSampling, route_control_points
+from wmr_pymoo.operators.sampling import CorridorSampling, DefaultSampling, make_sampling
+from wmr_pymoo.planner import plan
+from wmr_pymoo.problems.wmr import WMRProblem
+from wmr_pymoo.world.geometry import PolygonObstacle, rectangle_vertices
+from wmr_pymoo.world.routes import find_routes, winding_angles
+from wmr_pymoo.world.scenario import load_scenario
+from wmr_pymoo.world.scene import Scene
+
+SQUARE = Scene(name="square", robot=RobotParams(), limits=Limits(0.3, 0.2, 0.5), workspace=(-3.0, 3.0, -3.0, 3.0),
+               start=np.array([-2.0, 0.3]), goal=np.array([2.0, 0.0]),
+               obstacles=(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])),),
+               duration_bounds=(1.0, 20.0))
+
+SHELVES = """name = "shelves"
+start = [0.3, 1.2]
+goal = [3.7, 1.2]
+[workspace]
+x = [0.0, 4.0]
+y = [-3.5, 3.5]
+[limits]
+v_max = 0.3
+a_max = 0.2
+j_max = 0.5
+[timing]
+segment_duration = [1.0, 20.0]
+[[obstacles]]
+name = "shelf north"
+kind = "rectangle"
+center = [2.0, 1.65]
+size = [1.0, 2.7]
+[[obstacles]]
+name = "shelf south"
+kind = "rectangle"
+center = [2.0, -1.65]
+size = [1.0, 2.7]
+"""  # the aisle between the shelves: |y| < 0.3 at x in [1.5, 2.5]
+
+
+def _draw(sampling, problem, seed=5, n=40):
+    return sampling._do(problem, n, random_state=np.random.default_rng(seed))
+
+
+@pytest.mark.parametrize("S", [4, 6])
+def test_route_control_points_put_the_nurbs_on_the_route(S):
+    route = np.array([[-2.0, 0.3], [-0.7, 0.7], [0.7, 0.7], [2.0, 0.0]])
+    curve = NurbsCurveFamily(S, repeat_segment_weights(S))
+    V = route_control_points(route, curve, steps=30)
+    ctrl = np.vstack([route[0], V, route[-1]])
+    # the curve passes through its targets on the route, at the Greville abscissae
+    knots = np.concatenate([np.zeros(4), np.arange(1, S), np.full(4, S)])
+    g = np.array([knots[i + 1:i + 4].mean() for i in range(S + 3)])[1:-1]
+    C = curve.evaluate_at(ctrl, g, order=0)[0]
+    seg = np.diff(route, axis=0)
+    # distance of each curve point to the polyline
+    d = [min(np.linalg.norm(p - (a + np.clip((p - a) @ e / (e @ e), 0, 1) * e)) for a, e in zip(route[:-1], seg))
+         for p in C]
+    assert max(d) < 1e-4  # the fixed-point steps converge linearly: 0.1 mm after 30
+    # the two corners are among the targets when there are enough free points
+    assert all(np.min(np.linalg.norm(C - c, axis=1)) < 1e-4 for c in route[1:-1])
+
+
+def test_the_population_is_shared_among_the_routes_and_follows_their_classes():
+    problem = WMRProblem(SQUARE)
+    X = _draw(RouteSampling(), problem)
+    assert X.shape == (40, problem.n_var)
+    assert np.all(X >= problem.xl) and np.all(X <= problem.xu)
+    routes = find_routes(SQUARE, 4)
+    assert len(routes) == 2
+    ctrl, _ = problem.model.decode(X)
+    curve = problem.model.curve
+    for i, c in enumerate(ctrl):
+        path = curve.evaluate_at(c, np.linspace(0, curve.n_spans, 400), order=0)[0]
+        w = winding_angles(path, np.zeros((1, 2)))[0]
+        assert w == pytest.approx(routes[i % 2].winding[0], abs=np.pi / 2)  # the class of its route
+
+
+def test_without_obstacles_routes_fall_back_to_the_corridor_draw_for_draw():
+    empty = WMRProblem(replace(SQUARE, obstacles=()))
+    np.testing.assert_array_equal(_draw(RouteSampling(), empty), _draw(CorridorSampling(), empty))
+
+
+def test_headings_hold_for_route_samples():
+    scene = replace(SQUARE, start_heading=np.pi / 2, goal_heading=0.0)
+    problem = WMRProblem(scene)
+    ctrl, _ = problem.model.decode(_draw(RouteSampling(), problem))
+    d0, d1 = ctrl[:, 1] - ctrl[:, 0], ctrl[:, -1] - ctrl[:, -2]
+    np.testing.assert_allclose(np.arctan2(d0[:, 1], d0[:, 0]), np.pi / 2, atol=1e-12)
+    np.testing.assert_allclose(np.arctan2(d1[:, 1], d1[:, 0]), 0.0, atol=1e-12)
+
+
+def test_a_new_scene_names_the_route_sampling_and_the_applications_the_corridor():
+    assert WMRProblem(SQUARE).default_sampling == "routes"
+    np.testing.assert_array_equal(_draw(DefaultSampling(), WMRProblem(SQUARE)), _draw(RouteSampling(), WMRProblem(SQUARE)))
+    assert WMRProblem("app1").default_sampling == "corridor"
+    assert isinstance(make_sampling("routes"), RouteSampling)
+    with pytest.raises(ValueError, match="k must be a positive integer"):
+        RouteSampling(k=0)
+
+
+def _through_aisle(tr) -> bool:
+    s = tr.sample(n=4000)
+    inside = (s.x > 1.5) & (s.x < 2.5)
+    return bool(inside.any() and np.all(np.abs(s.y[inside]) < 0.3))
+
+
+@pytest.mark.slow  # three default-budget searches, about 15 s each
+def test_runs_find_the_shorter_aisle_through_the_shelves(tmp_path: Path):
+    path = tmp_path / "shelves.toml"
+    path.write_text(SHELVES)
+    scene = load_scenario(path)
+    assert scene.sampling == "routes" and scene.segments_auto
+    routes = find_routes(scene, 4)
+    # the shortest route takes the aisle (down 1.08 m and back: 4.32 m), around the top is 5.80 m
+    assert _through_aisle_polyline(routes[0].points) and routes[0].length < routes[1].length
+    for seed in (1, 2, 3):
+        result = plan(scene, seed=seed, refine="none")
+        assert result.feasible
+        assert all(_through_aisle(tr) for tr in result.trajectories), seed
+
+
+def _through_aisle_polyline(points) -> bool:
+    return bool(np.all(np.abs(points[1:-1, 1]) < 0.3))

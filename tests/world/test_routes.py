@@ -1,0 +1,89 @@
+"""Routes through the inflated map: distinct homotopy classes, lengths by hand, every edge free."""
+import numpy as np
+import pytest
+
+from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
+from wmr_pymoo.world.routes import INFLATION, auto_segments, find_routes, winding_angles
+from wmr_pymoo.world.scene import Scene
+
+R = RobotParams().radius
+DELTA = R * (1 + INFLATION)  # the inflation of the map
+
+
+def scene_with(*obstacles, start=(-2.0, 0.3), goal=(2.0, 0.0), workspace=(-3.0, 3.0, -3.0, 3.0)):
+    return Scene(name="t", robot=RobotParams(), limits=Limits(0.3, 0.2, 0.5), workspace=workspace,
+                 start=np.array(start), goal=np.array(goal), obstacles=tuple(obstacles))
+
+
+def route_clearance(scene, route, step=1e-3):
+    """Smallest footprint-centre distance to the obstacles along the polyline, sampled every step."""
+    pts = []
+    for a, b in zip(route.points[:-1], route.points[1:]):
+        n = int(np.ceil(np.linalg.norm(b - a) / step)) + 1
+        pts.append(a + np.linspace(0, 1, n)[:, None] * (b - a))
+    pts = np.vstack(pts)
+    return min(float(ob.signed_distance(pts).min()) for ob in scene.obstacles)
+
+
+def test_one_square_gives_two_routes_left_and_right_with_lengths_by_hand():
+    scene = scene_with(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])))
+    routes = find_routes(scene, 4)
+    assert len(routes) == 2  # one square: above or below it, nothing else is simple and distinct
+    # by hand: the inflated square's corners (+-a, +-a), a = 0.5 + delta; start (-2, 0.3), goal (2, 0)
+    a = 0.5 + DELTA
+    above = np.hypot(2 - a, a - 0.3) + 2 * a + np.hypot(2 - a, a)
+    below = np.hypot(2 - a, a + 0.3) + 2 * a + np.hypot(2 - a, a)
+    assert routes[0].length == pytest.approx(above, rel=1e-12)  # the start is above the axis: shorter
+    assert routes[1].length == pytest.approx(below, rel=1e-12)
+    np.testing.assert_allclose(routes[0].points[1:-1], [[-a, a], [a, a]], atol=1e-12)
+    np.testing.assert_allclose(routes[1].points[1:-1], [[-a, -a], [a, -a]], atol=1e-12)
+    # their winding angles around the square's centre differ by one full turn
+    assert abs(routes[0].winding[0] - routes[1].winding[0]) == pytest.approx(2 * np.pi, abs=1e-9)
+
+
+def test_no_obstacle_is_one_straight_route_and_a_closed_wall_none():
+    free = scene_with()
+    (route,) = find_routes(free, 3)
+    assert route.length == pytest.approx(np.hypot(4.0, 0.3)) and route.corners == 0
+    wall = scene_with(PolygonObstacle("wall", rectangle_vertices([0.0, 0.0], [0.2, 6.2])))
+    assert find_routes(wall, 3) == ()
+
+
+def test_every_route_keeps_the_footprint_clear_and_classes_differ():
+    # a disc and two boxes: several classes; the footprint clears every obstacle along every route
+    scene = scene_with(CircleObstacle("disc", np.array([0.0, 0.0]), 0.4),
+                       PolygonObstacle("box", rectangle_vertices([1.2, 1.0], [0.5, 1.2], 20.0)),
+                       PolygonObstacle("low", rectangle_vertices([-1.0, -1.2], [0.6, 0.4])))
+    routes = find_routes(scene, 5)
+    assert len(routes) >= 3
+    assert [r.length for r in routes] == sorted(r.length for r in routes)
+    for r in routes:
+        assert route_clearance(scene, r) >= R - 1e-9  # sampled at R (1.05) every 0.1 R: >= R everywhere
+    W = np.array([r.winding for r in routes])
+    for i in range(len(routes)):
+        for j in range(i):
+            assert np.max(np.abs(W[i] - W[j])) > np.pi  # a different homotopy class
+
+
+def test_winding_angle_of_a_square_loop_is_a_full_turn():
+    loop = np.array([[1, 0], [0, 1], [-1, 0], [0, -1], [1, 0]], float)
+    assert winding_angles(loop, np.zeros((1, 2)))[0] == pytest.approx(2 * np.pi)
+    assert winding_angles(loop, np.array([[5.0, 5.0]]))[0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_auto_segments_follow_the_bends():
+    assert auto_segments(scene_with()) == 4  # straight: the paper's four
+    square = scene_with(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])))
+    assert auto_segments(square) == 4  # two bends + 2
+    # a slalom of three offset walls: the shortest way bends at both ends of every gap
+    walls = [PolygonObstacle(f"w{i}", rectangle_vertices([x, y], [0.1, 4.0]))
+             for i, (x, y) in enumerate([(-1.0, 1.2), (0.0, -1.2), (1.0, 1.2)])]
+    slalom = scene_with(*walls, start=(-2.0, 0.0), goal=(2.0, 0.0))
+    bends = find_routes(slalom, 4)[0].bends
+    assert bends >= 4 and auto_segments(slalom) == min(find_routes(slalom, 4)[0].bends + 2, 10)
+
+
+def test_bad_k_is_refused():
+    with pytest.raises(ValueError, match="k must be a positive integer"):
+        find_routes(scene_with(), 0)

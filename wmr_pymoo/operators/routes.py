@@ -1,0 +1,109 @@
+"""``RouteSampling``: an initial population laid along the topologically distinct routes of the map.
+
+``world/routes.find_routes`` gives the k shortest collision-free polylines from start to goal in
+distinct homotopy classes (around a block left or right, through an aisle or a door).  The
+population is shared among them in turn (individual i follows route i mod k); each individual's
+free control points are put on its route (``route_control_points``): the route's corners get
+control points of their own, the other points are spread over its edges by arc length, and the
+points are then moved so that the NURBS passes through their places on the route (a few fixed-point
+steps of B-spline interpolation), with a small random jitter along and across the route.  The
+travel time is drawn log-uniformly between 1.2 and 3 times the route length over v_max (at most the
+longest the duration bounds allow), split equally over the segments.  Where the straight segment
+from start to goal is free (the shortest route has no bend), where there is no route or no obstacle,
+the population is ``CorridorSampling``'s, which spreads around exactly that segment.
+"""
+from __future__ import annotations
+
+import numpy as np
+from pymoo.core.sampling import Sampling
+
+from wmr_pymoo.model.nurbs import NurbsCurveFamily
+from wmr_pymoo.operators.sampling import CorridorSampling, encode_paths
+from wmr_pymoo.world.routes import find_routes
+
+__all__ = ["RouteSampling", "route_control_points"]
+
+
+def _polyline_points(route: np.ndarray, n: int) -> np.ndarray:
+    """n points on the polyline ``route`` (m, 2), its inner corners among them (as far as n allows),
+    the rest spread over the edges by arc length; both ends excluded.  Shape (n, 2)."""
+    seg = np.linalg.norm(np.diff(route, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    L = cum[-1]
+    corners = cum[1:-1]
+    if len(corners) > n:  # keep the n corners with the sharpest turns
+        d = np.diff(route, axis=0)
+        cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+        turn = np.abs(np.arctan2(cross, np.sum(d[:-1] * d[1:], axis=1)))
+        corners = np.sort(corners[np.argsort(-turn)[:n]])
+    # the remaining points on the edges, where the gaps between fixed arc lengths are longest
+    fixed = list(corners)
+    for _ in range(n - len(fixed)):
+        marks = np.concatenate([[0.0], np.sort(fixed), [L]])
+        gaps = np.diff(marks)
+        g = int(np.argmax(gaps))
+        fixed.append(marks[g] + 0.5 * gaps[g])
+    s = np.sort(np.asarray(fixed))
+    x = np.interp(s, cum, route[:, 0])
+    y = np.interp(s, cum, route[:, 1])
+    return np.column_stack([x, y])
+
+
+def route_control_points(route: np.ndarray, curve: NurbsCurveFamily, steps: int = 8) -> np.ndarray:
+    """Free control points (S + 1, 2) whose NURBS (start and goal fixed at the route's ends) passes
+    near the route: targets on the route (``_polyline_points``) at the parameters where each control
+    point has the most influence (the Greville abscissae), then ``steps`` fixed-point corrections
+    V += target - C(u_target)."""
+    n_free = curve.n_ctrl - 2
+    targets = _polyline_points(np.asarray(route, dtype=float), n_free)
+    knots = np.concatenate([np.zeros(4), np.arange(1, curve.n_spans), np.full(4, curve.n_spans)])
+    greville = np.array([knots[i + 1:i + 4].mean() for i in range(curve.n_ctrl)])[1:-1]
+    ctrl = np.vstack([route[0], targets, route[-1]])
+    for _ in range(steps):
+        C = curve.evaluate_at(ctrl, greville, order=0)[0]
+        ctrl[1:-1] += targets - C
+    return ctrl[1:-1]
+
+
+class RouteSampling(Sampling):
+    """Initial population along the distinct routes of ``find_routes`` (see the module docstring).
+
+    Parameters
+    ----------
+    k : int
+        Number of routes asked for (default 4); the population is shared among those found.
+    jitter : float
+        Standard deviation of the control points' random offsets, in robot radii (default 0.25).
+    """
+
+    def __init__(self, k: int = 4, jitter: float = 0.25):
+        super().__init__()
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ValueError(f"k must be a positive integer, got {k!r}")
+        if not jitter >= 0:
+            raise ValueError(f"jitter must be >= 0, got {jitter!r}")
+        self.k, self.jitter = k, float(jitter)
+
+    def _do(self, problem, n_samples, random_state=None, **kwargs):
+        scene, model = getattr(problem, "scene", None), getattr(problem, "model", None)
+        if scene is None or not hasattr(model, "n_free"):
+            raise ValueError(f"RouteSampling samples paths of a WMRProblem (it reads problem.scene and "
+                             f"problem.model); {type(problem).__name__} has none: use sampling='uniform'")
+        routes = find_routes(scene, self.k) if scene.obstacles else ()
+        if not routes or routes[0].corners == 0:  # the straight line is free: the corridor is the seed
+            return CorridorSampling()._do(problem, n_samples, random_state=random_state)
+        n_route = n_samples
+        base = [route_control_points(r.points, model.curve) for r in routes]
+        pick = np.arange(n_route) % len(routes)
+        R = scene.robot.radius
+        pts = np.stack([base[i] for i in pick]) + random_state.normal(0.0, self.jitter * R, size=(n_route,) +
+                                                                         base[0].shape)
+        x0, x1, y0, y1 = scene.workspace
+        pts[..., 0] = np.clip(pts[..., 0], x0, x1)
+        pts[..., 1] = np.clip(pts[..., 1], y0, y1)
+        S = scene.segments
+        lo, hi = scene.duration_bounds
+        fastest = 1.2 * np.array([routes[i].length for i in pick]) / scene.limits.v_max
+        T = np.exp(random_state.uniform(np.log(fastest), np.log(np.clip(2.5 * fastest, fastest, S * hi))))
+        h = np.clip(T[:, None] / S * np.ones(S), lo, hi)
+        return encode_paths(model, pts, h)

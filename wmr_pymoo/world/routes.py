@@ -1,0 +1,283 @@
+"""Routes through a scene: the shortest collision-free polylines in distinct homotopy classes.
+
+``find_routes(scene, k)`` builds a visibility graph of the map inflated by the footprint and returns
+up to k routes from the start to the goal (at t = 0) that pass the fixed obstacles in different ways
+(left or right of a block, through an aisle or around it), shortest first.  The search seeds its
+initial population from them (``operators/routes.py``) and the refinement may start from them.
+
+* **Inflated map.** A point is free when its footprint keeps ``R (1 + INFLATION)`` from every fixed
+  obstacle (R the robot radius); moving obstacles are ignored (they are not where they are at t = 0).
+* **Nodes.** Every convex corner of an obstacle outline (polygons, region outlines and holes; discs
+  as circumscribed 16-gons) is offset into free space along its bisector, by the mitre length of the
+  inflated distance (capped at 3 times it), so that both edges' offset lines meet there; nodes that
+  are not free or lie outside the workspace are dropped.  Start and goal are nodes too.
+* **Edges.** Two nodes (each with its ``NEIGHBOURS`` nearest, start and goal with all) are joined when the straight segment between them is free: its clearance,
+  sampled every ``INFLATION R``, stays above ``R (1 + INFLATION / 2)``, so the footprint clears
+  every obstacle everywhere on the segment (the signed distance is 1-Lipschitz).  Only obstacles
+  whose bounding circle comes near the segment are sampled.
+* **Routes.** Dijkstra on the graph augmented with the homotopy class: a state is a node and the
+  winding angles of the path so far around one interior point of each fixed obstacle (its
+  h-signature).  Two paths with the same ends are homotopic exactly when those angles agree (they
+  differ by whole turns otherwise), so each (node, class) is settled once, each node in at most k
+  classes, and the first k arrivals at the goal are the k shortest routes in distinct classes.
+
+Plain NumPy.  Scenes with more than ``MAX_NODES`` nodes are reduced to the obstacles
+nearest the start-goal segment; see docs/formulation.md ("Routes").
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import heapq
+
+import numpy as np
+
+__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "route_graph", "winding_angles"]
+
+#: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
+INFLATION = 0.1
+#: Largest visibility graph built (nodes); obstacles far from the start-goal segment go first.
+MAX_NODES = 400
+#: Beyond this many nodes an edge is tried only to each node's NEIGHBOURS nearest nodes (start and
+#: goal are tried to every node): with 100 generated obstacles (~540 corners) the full graph took 49 s.
+NEIGHBOURS = 24
+_DISC_SIDES = 16
+#: A route's turn counts as a bend for ``auto_segments`` above this angle (rad, 20 degrees).
+BEND_ANGLE = np.radians(20.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Route:
+    """One route: its polyline from start to goal (n, 2) in m, its length (m) and its winding angle
+    around each fixed obstacle (rad, the homotopy signature)."""
+
+    points: np.ndarray
+    length: float
+    winding: np.ndarray
+
+    @property
+    def corners(self) -> int:
+        """Number of bends (inner points of the polyline)."""
+        return len(self.points) - 2
+
+    @property
+    def bends(self) -> int:
+        """Number of inner points where the route turns by more than ``BEND_ANGLE``."""
+        d = np.diff(self.points, axis=0)
+        turn = np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1))
+        return int(np.sum(np.abs(turn) > BEND_ANGLE))
+
+
+def _rings(ob):
+    """Outline rings (each (n, 2)) of an obstacle: polygon vertices, region outline and holes, or a
+    disc's circumscribed polygon (at the radius that keeps the inflation exact at the corners)."""
+    if getattr(ob, "kind", None) == "circle" or hasattr(ob, "radius"):
+        a = 2 * np.pi * np.arange(_DISC_SIDES) / _DISC_SIDES
+        rho = float(ob.radius) / np.cos(np.pi / _DISC_SIDES)
+        return [np.asarray(ob.center, float) + rho * np.column_stack([np.cos(a), np.sin(a)])]
+    rings = [np.asarray(ob.vertices, float)]
+    rings += [np.asarray(h, float) for h in getattr(ob, "holes", ())]
+    return rings
+
+
+def _interior_point(ob) -> np.ndarray:
+    """A point inside the obstacle (for the winding angles)."""
+    c = np.asarray(ob.centroid, float)
+    if float(ob.signed_distance(c[None])[0]) < 0:
+        return c
+    for part in getattr(ob, "parts", ()):  # convex parts of a region
+        p = np.asarray(part, float).mean(axis=0)
+        if float(ob.signed_distance(p[None])[0]) < 0:
+            return p
+    V = np.asarray(ob.vertices, float)
+    for i in range(len(V)):  # a point just inside a corner
+        p = (V[i - 1] + V[i] + V[(i + 1) % len(V)]) / 3.0
+        if float(ob.signed_distance(p[None])[0]) < 0:
+            return p
+    return c
+
+
+def _clearance(obstacles, points: np.ndarray) -> np.ndarray:
+    """Smallest signed distance (m) from each point (n, 2) to the obstacles' outlines."""
+    out = np.full(len(points), np.inf)
+    for ob in obstacles:
+        out = np.minimum(out, ob.signed_distance(points))
+    return out
+
+
+def _corner_nodes(obstacles, delta: float) -> np.ndarray:
+    """Convex corners of every outline offset into free space by their mitre length (see module)."""
+    nodes = []
+    for ob in obstacles:
+        for ring in _rings(ob):
+            if len(ring) < 3:
+                continue
+            prev, nxt = np.roll(ring, 1, axis=0), np.roll(ring, -1, axis=0)
+            e1 = ring - prev
+            e2 = nxt - ring
+            e1 /= np.maximum(np.linalg.norm(e1, axis=1, keepdims=True), 1e-15)
+            e2 /= np.maximum(np.linalg.norm(e2, axis=1, keepdims=True), 1e-15)
+            bis = e1 - e2  # points away from the turn: out of a convex corner of a ccw ring
+            norm = np.linalg.norm(bis, axis=1, keepdims=True)
+            ok = norm[:, 0] > 1e-9
+            bis = bis[ok] / norm[ok]
+            half = 0.5 * np.arccos(np.clip(-np.sum(e1[ok] * e2[ok], axis=1), -1.0, 1.0))  # half the inner angle
+            mitre = np.minimum(delta / np.maximum(np.sin(half), 1e-9), 3.0 * delta)[:, None]
+            for sign in (1.0, -1.0):  # the free side depends on the ring's orientation: try both
+                nodes.append(ring[ok] + sign * mitre * bis)
+    return np.vstack(nodes) if nodes else np.empty((0, 2))
+
+
+def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: float) -> np.ndarray:
+    """For segments a[i] -> b[i] (each (E, 2)): does the clearance stay >= need at samples ``step``
+    apart (so >= need - step / 2 everywhere)?  Only obstacles near a segment are sampled."""
+    E = len(a)
+    free = np.ones(E, dtype=bool)
+    if E == 0:
+        return free
+    d = b - a
+    L = np.linalg.norm(d, axis=1)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    for ob in obstacles:
+        c = np.asarray(ob.centroid, float)
+        reach = float(ob.bounding_radius) + need + step
+        box = np.all((lo - reach <= c) & (c <= hi + reach), axis=1) & free  # cheap test first
+        idx = np.flatnonzero(box)
+        if idx.size == 0:
+            continue
+        f = np.clip(np.sum((c - a[idx]) * d[idx], axis=1) / np.maximum(L[idx] ** 2, 1e-30), 0.0, 1.0)
+        idx = idx[np.linalg.norm(a[idx] + f[:, None] * d[idx] - c, axis=1) < reach]
+        if idx.size == 0:
+            continue
+        n = np.maximum(2, np.ceil(L[idx] / step).astype(int) + 1)
+        rows = np.repeat(np.arange(idx.size), n)
+        s = (np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
+        pts = a[idx][rows] + s[:, None] * d[idx][rows]
+        bad = ob.signed_distance(pts) < need
+        hit = np.zeros(idx.size, dtype=bool)
+        np.logical_or.at(hit, rows, bad)
+        free[idx[hit]] = False
+    return free
+
+
+def route_graph(scene):
+    """The visibility graph of the inflated map: nodes (n, 2) (start first, goal second) and the
+    symmetric matrix (n, n) of edge lengths (m, inf where there is no edge)."""
+    R = scene.robot.radius
+    delta, need, step = R * (1 + INFLATION), R * (1 + 0.5 * INFLATION), INFLATION * R
+    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    x0, x1, y0, y1 = scene.workspace
+    nodes = _corner_nodes(fixed, delta)
+    if len(nodes):
+        inside = (nodes[:, 0] >= x0 + R) & (nodes[:, 0] <= x1 - R) & (nodes[:, 1] >= y0 + R) & (nodes[:, 1] <= y1 - R)
+        nodes = nodes[inside]
+        nodes = nodes[_clearance(fixed, nodes) >= delta * (1 - 1e-9)] if fixed else nodes
+    if len(nodes) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
+        a, d = scene.start, scene.goal - scene.start
+        f = np.clip((nodes - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
+        nodes = nodes[np.argsort(np.linalg.norm(a + f[:, None] * d - nodes, axis=1))[:MAX_NODES - 2]]
+    nodes = np.vstack([scene.start, scene.goal, nodes])
+    n = len(nodes)
+    i, j = np.triu_indices(n, 1)
+    if n > NEIGHBOURS + 2:  # candidate edges: to each node's nearest nodes, and start and goal to all
+        D = np.linalg.norm(nodes[:, None] - nodes[None], axis=-1)
+        near = np.zeros((n, n), dtype=bool)
+        rank = np.argsort(D, axis=1)[:, 1:NEIGHBOURS + 1]
+        near[np.repeat(np.arange(n), NEIGHBOURS), rank.ravel()] = True
+        near |= near.T
+        near[:2, :] = near[:, :2] = True
+        keep = near[i, j]
+        i, j = i[keep], j[keep]
+    ok = _segment_free(fixed, nodes[i], nodes[j], need, step)
+    W = np.full((n, n), np.inf)
+    L = np.linalg.norm(nodes[i] - nodes[j], axis=1)
+    W[i[ok], j[ok]] = W[j[ok], i[ok]] = L[ok]
+    return nodes, W
+
+
+def _class_search(nodes: np.ndarray, W: np.ndarray, refs: np.ndarray, k: int):
+    """The k shortest paths from node 0 to node 1 in distinct homotopy classes: Dijkstra on the states
+    (node, winding angles around ``refs``), a state per node and class, each node settled in at most
+    k classes.  Two paths with the same ends are homotopic exactly when their winding angles around
+    every obstacle agree (they differ by whole turns otherwise), so the rounded angles name the class.
+    Returns [(length, node list)], shortest first."""
+    ang = np.arctan2(nodes[:, None, 1] - refs[None, :, 1], nodes[:, None, 0] - refs[None, :, 0])  # (V, m)
+    nbrs = [np.flatnonzero(np.isfinite(W[u])) for u in range(len(nodes))]
+    start_key = tuple(np.zeros(len(refs)))
+    heap = [(0.0, 0, 0, start_key, np.zeros(len(refs)), (0,))]  # cost, tie-break, node, class, angles, path
+    pushed = 1
+    settled = {}
+    found = []
+    while heap and len(found) < k:
+        cost, _, u, key, wind, path = heapq.heappop(heap)
+        if (u, key) in settled.setdefault(u, {}) or len(settled[u]) >= k:
+            continue
+        settled[u][(u, key)] = cost
+        if u == 1:
+            found.append((cost, list(path)))
+            continue
+        v = nbrs[u]
+        v = v[~np.isin(v, path)]  # simple paths
+        if v.size == 0:
+            continue
+        inc = (ang[v] - ang[u] + np.pi) % (2 * np.pi) - np.pi  # (deg, m)
+        for vi, w_new, c in zip(v.tolist(), wind + inc, cost + W[u, v]):
+            key_new = tuple(np.round(w_new, 6))
+            if (vi, key_new) not in settled.get(vi, {}):
+                heapq.heappush(heap, (float(c), pushed, vi, key_new, w_new, path + (vi,)))
+                pushed += 1
+    return found
+
+
+def winding_angles(points: np.ndarray, refs: np.ndarray) -> np.ndarray:
+    """Total signed angle (rad) the polyline ``points`` (n, 2) turns around each point of ``refs`` (m, 2)."""
+    rel = points[:, None, :] - refs[None]
+    ang = np.arctan2(rel[..., 1], rel[..., 0])
+    step = np.diff(ang, axis=0)
+    return np.sum((step + np.pi) % (2 * np.pi) - np.pi, axis=0)
+
+
+def find_routes(scene, k: int = 4) -> tuple:
+    """Up to k shortest routes start -> goal in distinct homotopy classes (``Route``), shortest first.
+
+    Empty when the inflated map leaves no way from the start to the goal.  Moving obstacles are not
+    part of the map; the goal is taken at t = 0.
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"find_routes: k must be a positive integer, got {k!r}")
+    key = (id(scene.obstacles), tuple(scene.start), tuple(scene.goal), tuple(scene.workspace),
+           float(scene.robot.radius), int(k))
+    if key in _CACHE and _CACHE[key][0] is scene.obstacles:  # the scenario reader and the sampling ask twice
+        return _CACHE[key][1]
+    routes = _find_routes(scene, int(k))
+    if len(_CACHE) >= 8:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = (scene.obstacles, routes)
+    return routes
+
+
+_CACHE: dict = {}
+
+
+def _find_routes(scene, k: int) -> tuple:
+    nodes, W = route_graph(scene)
+    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    refs = np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
+    routes = []
+    for length, path in _class_search(nodes, W, refs, int(k)):
+        pts = nodes[path]
+        routes.append(Route(points=pts, length=length, winding=winding_angles(pts, refs)))
+    return tuple(routes)
+
+
+#: ``auto_segments`` bounds: the paper's four segments at least, at most this many.
+MAX_AUTO_SEGMENTS = 10
+
+
+def auto_segments(scene, k: int = 4) -> int:
+    """Segments a scene's path needs (``path.segments = "auto"``): two more than the bends (turns of
+    more than ``BEND_ANGLE``) of its shortest route (so that each bend has a control point of its
+    own and the path a free point after the start and before the goal), between 4 and
+    ``MAX_AUTO_SEGMENTS``."""
+    routes = find_routes(scene, k) if scene.obstacles else ()
+    bends = routes[0].bends if routes else 0
+    return int(min(max(4, bends + 2), MAX_AUTO_SEGMENTS))
