@@ -21,29 +21,8 @@ SQUARE = Scene(name="square", robot=RobotParams(), limits=Limits(0.3, 0.2, 0.5),
                obstacles=(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])),),
                duration_bounds=(1.0, 20.0))
 
-SHELVES = """name = "shelves"
-start = [0.3, 1.2]
-goal = [3.7, 1.2]
-[workspace]
-x = [0.0, 4.0]
-y = [-3.5, 3.5]
-[limits]
-v_max = 0.3
-a_max = 0.2
-j_max = 0.5
-[timing]
-segment_duration = [1.0, 20.0]
-[[obstacles]]
-name = "shelf north"
-kind = "rectangle"
-center = [2.0, 1.65]
-size = [1.0, 2.7]
-[[obstacles]]
-name = "shelf south"
-kind = "rectangle"
-center = [2.0, -1.65]
-size = [1.0, 2.7]
-"""  # the aisle between the shelves: |y| < 0.3 at x in [1.5, 2.5]
+SHELVES = Path(__file__).resolve().parents[2] / "benchmarks" / "scenes" / "shelves.toml"
+# the aisle between the shelves: |y| < 0.3 at x in [1.5, 2.5]
 
 
 def _draw(sampling, problem, seed=5, n=40):
@@ -114,10 +93,8 @@ def _through_aisle(tr) -> bool:
 
 
 @pytest.mark.slow  # three default-budget searches, about 15 s each
-def test_runs_find_the_shorter_aisle_through_the_shelves(tmp_path: Path):
-    path = tmp_path / "shelves.toml"
-    path.write_text(SHELVES)
-    scene = load_scenario(path)
+def test_runs_find_the_shorter_aisle_through_the_shelves():
+    scene = load_scenario(SHELVES)
     assert scene.sampling == "routes" and scene.segments_auto
     routes = find_routes(scene, 4)
     # the shortest route takes the aisle (down 1.08 m and back: 4.32 m), around the top is 5.80 m
