@@ -29,6 +29,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+import ctypes
+import os
+
 import casadi as ca
 import numpy as np
 
@@ -45,6 +48,28 @@ DEFAULT_MARGINS = (0.01, 0.01, 0.01, 0.01, 0.0)
 #: 0.7 of the iterations (the checks and the front do not need more digits than that).
 IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-5,
                  "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 5, "ipopt.mu_strategy": "adaptive"}
+
+#: A result that IPOPT did not certify optimal (iteration cap, acceptable level not reached) is still
+#: a usable trajectory when it meets every constraint row to this absolute violation: the caller's
+#: dense re-check decides whether it is kept (it is at worst a feasible, not quite optimal point).
+FEASIBLE_TOL = 1e-7
+
+
+def _single_threaded_blas() -> None:
+    """Run the OpenBLAS that CasADi bundles (MUMPS's BLAS) on one thread.
+
+    The KKT systems here have a few thousand rows: BLAS threads only contend with the caller's other
+    work (on this project's 2-core reference machine a second thread took 30-50 % more CPU for the
+    same wall time).  Only CasADi's private copy is touched, never NumPy's BLAS or the environment.
+    """
+    path = os.path.join(os.path.dirname(ca.__file__), "libcasadi-tp-openblas.so")
+    try:
+        ctypes.CDLL(path).openblas_set_num_threads(1)
+    except (OSError, AttributeError):  # another CasADi build: its BLAS keeps its own settings
+        pass
+
+
+_single_threaded_blas()
 
 #: Smoothing of the square roots in the distances (m^2): keeps their derivatives finite at zero.
 _EPS2 = 1e-14
@@ -65,7 +90,7 @@ class Solution:
 
     ctrl: np.ndarray  # (S + 3, 2), m
     law: PiecewiseLaw
-    success: bool
+    success: bool  # IPOPT converged, or stopped at a point that meets every row to FEASIBLE_TOL
     status: str
     iterations: int
     x: np.ndarray  # the NLP's variables
@@ -328,7 +353,10 @@ class TrajectoryNLP:
             out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         stats = solver.stats()
         x = np.array(out["x"]).ravel()
+        g = np.array(out["g"]).ravel()
+        violation = float(np.max(np.concatenate([[0.0], lbg - g, g - ubg, lbx - x, x - ubx])))
+        ok = bool(stats["success"]) or (np.all(np.isfinite(x)) and violation <= FEASIBLE_TOL)
         ctrl_out, law_out = self.unpack(x, V_fixed)
-        return Solution(ctrl=ctrl_out, law=law_out, success=bool(stats["success"]), status=str(stats["return_status"]),
+        return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=str(stats["return_status"]),
                         iterations=int(stats["iter_count"]), x=x, lam_x=np.array(out["lam_x"]).ravel(),
                         lam_g=np.array(out["lam_g"]).ravel())

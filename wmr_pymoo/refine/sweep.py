@@ -10,7 +10,8 @@
    in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
    minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
    Should the minimum-time solve fail from the start, the least effort at the start's own travel time
-   (a better-conditioned problem) is solved first and the minimum-time solve warm-started from it.
+   (a better-conditioned problem) is solved first and the minimum-time solve warm-started from it;
+   should that fail too, the start's track begins at its own travel time.
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the fastest start's T* up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for.
@@ -40,6 +41,9 @@ T_SLACK = 1e-3
 #: In the sweep, a start whose effort exceeds this many times the best start's at two travel times in
 #: a row is not carried further (its neighbours of the front are another start's).
 PRUNE_FACTOR = 2.0
+
+#: ``sweep_point``'s entry for a track whose own fastest time lies above the sweep time.
+_NOT_YET = "not yet"
 
 
 @dataclass(frozen=True)
@@ -184,15 +188,15 @@ class _Refiner:
         """The least effort at T of each track, warm-started from its last point (None where it fails)."""
         efforts = []
         for track in tracks:
-            if T <= track.last.law.T * (1.0 + T_SLACK):
-                efforts.append(None)
+            if T <= track.last.law.T * (1.0 + T_SLACK):  # not yet reached: neither a result nor a failure
+                efforts.append(_NOT_YET)
                 continue
             r = self.solve("min_effort", track, T=T, warm=track.last)
             if r is None:
                 efforts.append(None)
                 continue
             track.last, F = r
-            efforts.append(F[1])
+            efforts.append(float(F[1]))
             found.append((F[0], F[1], track.last.ctrl, track.last.law, track.start.name))
             self.progress(f"  refine: {track.start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
         return efforts
@@ -202,18 +206,24 @@ class _Refiner:
         found = []  # (T, effort, ctrl, law, start name)
         tracks = []
         starts = []
-        for start in self.starts(front_X, front_F):  # starts on one path would end on one path too
+        for start in self.starts(front_X, front_F)[::-1]:  # starts on one path would end on one path
+            # too; the straight line (last) is kept first: its law, unlike a member's, is not yet tied
+            # to the search's durations, and it converges where a member on its path does not (app4)
             if not any(self.same_path(start, other) for other in starts):
                 starts.append(start)
+        starts = starts[::-1]
         for start in starts:
             track = _Track(start)
-            r = self.solve("min_time", track)
+            r, r2 = self.solve("min_time", track), None
             if r is None:  # the fixed-time problem is better conditioned: reach the start's own time first
                 r0 = self.solve("min_effort", track, T=start.law.T)
                 r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
-            if r is None:
+                if r is None:  # still not faster: the track begins at the start's own time
+                    r2 = r0
+            if r is None and r2 is None:
                 continue
-            r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
+            if r2 is None:
+                r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             track.last, F = r2 if r2 is not None else r
             track.effort = F[1]
             found.append((F[0], F[1], track.last.ctrl, track.last.law, start.name))
@@ -229,14 +239,16 @@ class _Refiner:
             for T in sweep_times(T_min, self.o.span, self.o.points):
                 active = [t for t in tracks if t.behind < 2]
                 efforts = self.sweep_point(active, T, found)
-                if all(e is None for e in efforts):  # nothing carried reached T: try the dropped tracks
+                if all(e is None or e is _NOT_YET for e in efforts):  # nothing carried reached T: try the dropped tracks
                     dropped = [t for t in tracks if t.behind >= 2]
                     for track, e in zip(dropped, self.sweep_point(dropped, T, found)):
-                        track.behind = 0 if e is not None else track.behind
+                        track.behind = 0 if isinstance(e, float) else track.behind
                     continue
-                best = min(e for e in efforts if e is not None)
-                for track, e in zip(active, efforts):  # a track far behind the best twice running is dropped
-                    track.behind = track.behind + 1 if (e is not None and e > PRUNE_FACTOR * best) else 0
+                best = min(e for e in efforts if isinstance(e, float))
+                for track, e in zip(active, efforts):  # a track that failed or was far behind the best
+                    # twice running is dropped
+                    if e is not _NOT_YET:
+                        track.behind = track.behind + 1 if (e is None or e > PRUNE_FACTOR * best) else 0
         F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
         keep = np.flatnonzero(non_dominated_mask(F)) if len(F) else np.empty(0, int)
         keep = keep[np.argsort(F[keep, 0], kind="stable")]
@@ -250,7 +262,7 @@ class _Refiner:
 
 class _Track:
     """One start carried along the sweep: its last solution, the margins that passed, and how many
-    sweep times in a row it was far behind the best track."""
+    sweep times in a row it failed or was far behind the best track."""
 
     def __init__(self, start: Start):
         self.start = start
