@@ -18,7 +18,7 @@ DOCS = PACKAGE.parent / "docs"
 #: Floors bottom up; the rooms of a floor may not import each other.  (docs/architecture.md)
 FLOORS = (
     ("export", "validation", "extras"),       # plain utilities: atomic writers, checks of user numbers, extras
-    ("model",),                               # the physics of one path
+    ("model", "rundir"),                      # the physics of one path; run folders (staging, swap, lock)
     ("world",),                               # scenes, scenario files, geometry, clearance
     ("problems", "operators", "indicators"),  # pymoo adapters; operators; performance measures
     ("algorithms", "refine"),                 # HMODE, presets, the registry; re-timing and polishing
@@ -42,7 +42,7 @@ HOMES = {
     "distributed": ("experiments/executor.py",),
 }
 #: Rooms that stay plain NumPy/SciPy: no pymoo there.
-NO_PYMOO = ("model", "world", "export", "validation", "extras")
+NO_PYMOO = ("model", "world", "export", "validation", "extras", "rundir")
 
 
 def package_sources() -> dict:

@@ -1,19 +1,30 @@
 """``wmr-plan``: plan a scenario, list or draw the shipped ones.
 
 Exit codes: 0 success, 2 bad input or a missing optional extra (one-line message, no traceback), 3 no
-feasible solution found.
+feasible solution found, 4 the output folder is being written by another run, 130 interrupted
+(Ctrl-C; ``run`` saves the best front found so far, marked ``"interrupted": true``).
+
+A SCENARIO argument that is a shipped name (``app1``, as ``wmr-plan list`` prints it) is always the
+shipped scenario; anything else is a file path (``./app1`` for a local file of that name).
 """
 from __future__ import annotations
 
 import argparse
 import os
 from pathlib import Path
+import signal
 import sys
 
 from wmr_pymoo.extras import MissingExtra
+from wmr_pymoo.rundir import FolderBusy, run_folder, safe_name
 
 EXIT_BAD_INPUT = 2
 EXIT_INFEASIBLE = 3
+EXIT_BUSY = 4
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a process ended by Ctrl-C
+
+SCENARIO_HELP = ("shipped scenario name (app1 ... app5: always the shipped one) or a TOML file path "
+                 "(use ./NAME for a local file named like a shipped scenario)")
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -33,13 +44,20 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _samples(text: str) -> int:
+    value = _positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 2 (the first and the last sample), got {text!r}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     from wmr_pymoo.refine import RefineOptions
 
     p = _ArgumentParser(prog="wmr-plan", description="Multi-objective trajectory planning of a differential-drive robot.")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="plan a scenario and write its results")
-    run.add_argument("scenario", help="shipped scenario name (app1 ... app5) or a TOML file")
+    run.add_argument("scenario", help=SCENARIO_HELP)
     from wmr_pymoo.algorithms.presets import PAPER_N_GEN, PAPER_POP_SIZE
     from wmr_pymoo.algorithms.registry import PRESETS
     run.add_argument("--algorithm", default="nsga2", choices=list(PRESETS), help="the paper's preset (default nsga2)")
@@ -47,8 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"population size (default {PAPER_POP_SIZE})")
     run.add_argument("--gen", type=_positive_int, default=PAPER_N_GEN, help=f"generations (default {PAPER_N_GEN})")
     run.add_argument("--seed", type=int, default=1)
-    run.add_argument("--out", default=None, help="output folder (default out/SCENARIO-ALGORITHM)")
-    run.add_argument("--export-samples", type=_positive_int, default=2000,
+    run.add_argument("--out", default=None,
+                     help="output folder (default out/NAME-ALGORITHM, NAME the scenario's name as a safe file name); "
+                          "the run's files replace those of an earlier run there as one set, other files are kept")
+    run.add_argument("--export-samples", type=_samples, default=2000,
                      help="samples of the compromise trajectory in best.csv (default 2000)")
     run.add_argument("--samples", type=_positive_int, default=100,
                      help="samples per trajectory during optimization (default 100)")
@@ -84,8 +104,10 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--output", default=None, help="file (default OUT_DIR/ros_path_K.yaml, ... _K.json, wheel_speeds_K.csv)")
     sub.add_parser("list", help="list the shipped scenarios")
     show = sub.add_parser("show", help="draw a scenario to a PNG")
-    show.add_argument("scenario")
-    show.add_argument("--out", default=None, help="PNG path (default SCENARIO.png)")
+    show.add_argument("scenario", help=SCENARIO_HELP)
+    show.add_argument("--out", default=None,
+                      help="image file, its format from the suffix (.png, .pdf, .svg, ...), or an existing folder "
+                           "(then FOLDER/NAME.png); default NAME.png, NAME the scenario's name as a safe file name")
     rep = sub.add_parser("reproduce", help="rerun the paper's comparison and write a report with tables and figures")
     rep.add_argument("--apps", default="app1,app2,app3,app4,app5", help="comma-separated applications (default all)")
     rep.add_argument("--seeds", type=_positive_int, default=5, help="seeds 1..N per algorithm and app (default 5)")
@@ -106,22 +128,86 @@ def _progress(n_gen: int):
     return ProgressLines(n_gen, write=lambda line: print(line, flush=True))
 
 
+class _Interrupt:
+    """Ctrl-C as a request: the first one asks the run to stop after its current step (a generation
+    of the search, a solve of the refinement) and save what it has; a second one aborts at once
+    (``KeyboardInterrupt``: nothing of this run is saved).  Calling it says whether a stop was asked."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+
+    def __call__(self) -> bool:
+        return self.requested
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+        print("wmr-plan: interrupted: stopping after the current step to save what was found "
+              "(Ctrl-C again to abort without saving)", file=sys.stderr, flush=True)
+
+    def __enter__(self):
+        try:
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+        except ValueError:  # not the main thread: Ctrl-C stays Python's KeyboardInterrupt
+            self._previous = None
+        return self
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+
+
+def _stopping_callback(stop, inner=None):
+    """A pymoo callback that calls ``inner`` and ends the search after the generation in which ``stop()``
+    became true (``stopped_at``: that generation)."""
+    from pymoo.core.callback import Callback
+
+    class StopWhenAsked(Callback):
+        stopped_at = None
+
+        def notify(self, algorithm):
+            if inner is not None:
+                inner(algorithm)
+            if stop() and self.stopped_at is None:
+                self.stopped_at = int(algorithm.n_gen)
+                algorithm.termination.terminate()
+                algorithm.termination.update(algorithm)
+
+    return StopWhenAsked()
+
+
+def run_out_dir(args, scene) -> Path:
+    """``--out``, or ``out/NAME-ALGORITHM`` with the scenario's name made a safe file name."""
+    if args.out is not None:
+        return Path(args.out)
+    return Path("out") / f"{safe_name(scene.name)}-{args.algorithm}"
+
+
 def cmd_run(args) -> int:
     from wmr_pymoo.planner import plan, write_outputs
     from wmr_pymoo.refine import RefineOptions
     from wmr_pymoo.world.scenario import load_scenario
 
+    if args.out == "":
+        raise ValueError("--out: expected a folder name, got ''")
     scene = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else Path("out") / f"{scene.name}-{args.algorithm}"
-    print(f"wmr-plan: {scene.name} with {args.algorithm} (pop {args.pop}, {args.gen} generations, seed {args.seed})")
-    result = plan(scene, algorithm=args.algorithm, pop_size=args.pop, n_gen=args.gen, seed=args.seed,
-                  n_samples=args.samples, sampling=args.sampling, clearance=args.clearance,
-                  callback=None if args.quiet else _progress(args.gen), refine=args.refine,
-                  refine_options=RefineOptions(starts=args.refine_starts, points=args.refine_points),
-                  progress=None if args.quiet else (lambda line: print(line, flush=True)))
-    files = write_outputs(result, out, export_samples=args.export_samples, export_front=args.export_front)
-    if args.animate:
-        files["animation"] = _animate_dir(out, out / "animation.gif")
+    out = run_out_dir(args, scene)
+    with run_folder(out), _Interrupt() as interrupt:  # checked and locked before any work
+        print(f"wmr-plan: {scene.name} with {args.algorithm} (pop {args.pop}, {args.gen} generations, seed {args.seed})")
+        callback = _stopping_callback(interrupt, None if args.quiet else _progress(args.gen))
+        result = plan(scene, algorithm=args.algorithm, pop_size=args.pop, n_gen=args.gen, seed=args.seed,
+                      n_samples=args.samples, sampling=args.sampling, clearance=args.clearance,
+                      callback=callback, refine=args.refine,
+                      refine_options=RefineOptions(starts=args.refine_starts, points=args.refine_points,
+                                                   stop=interrupt),
+                      progress=None if args.quiet else (lambda line: print(line, flush=True)))
+        stopped = interrupt.requested  # a Ctrl-C while writing changes nothing: the set is complete
+        if stopped:
+            _mark_interrupted(result, callback.stopped_at)
+        files = write_outputs(result, out, export_samples=args.export_samples, export_front=args.export_front,
+                              animate=args.animate)
     s = result.summary
     stages = s["stages"]
     refine_time = f", refinement ({args.refine}) {stages['refine']['time']:.1f} s" if "refine" in stages else ""
@@ -134,11 +220,26 @@ def cmd_run(args) -> int:
               f"effort = {s['best']['effort']:.4g}; dense re-check "
               f"{'passed' if s['verification']['feasible'] else 'FAILED'}")
     print("wrote " + ", ".join(str(p) for p in files.values()))
+    if stopped:
+        print(f"wmr-plan: interrupted in the {s['interrupted_stage']}: wrote the best front found so far "
+              f"(marked \"interrupted\": true in {out / 'summary.json'})", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if not result.feasible:
         print(f"wmr-plan: no feasible solution found for {scene.name}; the least-violating solution was "
               f"exported and marked infeasible in {out / 'summary.json'}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return 0
+
+
+def _mark_interrupted(result, stopped_at) -> None:
+    """Record in the summary that the run was stopped early, where, and after how many generations."""
+    s = result.summary
+    stage = "search" if stopped_at is not None else "refinement"
+    s["interrupted"] = True
+    s["interrupted_stage"] = stage
+    s["generations_done"] = stopped_at if stopped_at is not None else s["settings"]["n_gen"]
+    if stage == "search" and "refine" in s.get("stages", {}):
+        s["refine"]["fallback"] = "interrupted during the search: the search's front is kept, not refined"
 
 
 def _animate_dir(out_dir: Path, output: Path, fps: float = 10.0, max_frames: int = 300) -> Path:
@@ -192,14 +293,29 @@ def cmd_list(args) -> int:
     return 0
 
 
+def show_path(out, scene) -> Path:
+    """Where ``show`` draws: ``--out`` (an image file; an existing folder gets NAME.png in it), or
+    NAME.png, NAME the scenario's name as a safe file name.  Refused before drawing: no suffix."""
+    name = f"{safe_name(scene.name)}.png"
+    if out is None:
+        return Path(name)
+    if out == "":
+        raise ValueError("--out: expected an image file name, got ''")
+    path = Path(out)
+    if path.is_dir():
+        return path / name
+    if not path.suffix:
+        raise ValueError(f"--out: {out} has no suffix to choose the image format by; use e.g. {out}.png")
+    if not path.parent.is_dir():
+        raise ValueError(f"--out: folder {path.parent} does not exist")
+    return path
+
+
 def cmd_show(args) -> int:
     from wmr_pymoo.viz.files import scene_figure
     from wmr_pymoo.world.scenario import load_scenario
     scene = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else Path(f"{scene.name}.png")
-    if out.parent and not out.parent.exists():
-        raise ValueError(f"--out: folder {out.parent} does not exist")
-    print(f"wrote {scene_figure(scene, out)}")
+    print(f"wrote {scene_figure(scene, show_path(args.out, scene))}")
     return 0
 
 
@@ -240,12 +356,18 @@ def main(argv=None) -> int:
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except FolderBusy as exc:  # another run writes the same folder: said before any work
+        print(f"wmr-plan: error: {exc}", file=sys.stderr)
+        return EXIT_BUSY
     except OSError as exc:
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except MissingExtra as exc:  # a feature of an extra that is not installed: the line names the extra
         print(f"wmr-plan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:  # Ctrl-C (twice in 'run'): nothing more is written, no traceback
+        print("wmr-plan: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

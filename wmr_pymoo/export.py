@@ -1,6 +1,13 @@
-"""Result files, written atomically (temporary file in the same folder, then rename), full precision."""
+"""Result files, written atomically (temporary file in the same folder, then rename), full precision.
+
+Permissions follow the umask, as for a file opened by ``open(path, "w")`` (the temporary file
+``tempfile`` makes would be 0600).  A temporary file is named ``.NAME.wmr-tmp-PID-XXXX.SUFFIX``; one
+left by a process that no longer runs (killed while writing) is removed the next time ``NAME`` is
+written.
+"""
 from __future__ import annotations
 
+import glob
 import json
 import math
 import os
@@ -10,19 +17,83 @@ from contextlib import contextmanager
 
 import numpy as np
 
+#: Infix of every temporary file or folder this package makes beside a result.
+TMP_INFIX = ".wmr-tmp-"
+
+
+def current_umask() -> int:
+    """The process's umask (read from /proc on Linux, else set and restored at once)."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def apply_umask(path, folder: bool = False) -> None:
+    """Give ``path`` the mode a new file (0666) or folder (0777) gets under the current umask."""
+    os.chmod(path, (0o777 if folder else 0o666) & ~current_umask())
+
+
+def pid_alive(pid: int) -> bool:
+    """Whether a process with this id runs on this machine."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # it exists (another user's), or we cannot tell: keep its files
+    return True
+
+
+def _pid_of(name: str, prefix: str) -> int:
+    try:
+        return int(name[len(prefix):].split("-", 1)[0])
+    except ValueError:
+        return -1
+
+
+def remove_stale_temporaries(path) -> list:
+    """Remove the temporary files of ``path`` whose writing process is gone; return their paths."""
+    path = Path(path)
+    prefix = f".{path.name}{TMP_INFIX}"
+    removed = []
+    for name in glob.glob(glob.escape(str(path.parent / prefix)) + "*"):
+        if not pid_alive(_pid_of(Path(name).name, prefix)):
+            try:
+                os.unlink(name)
+                removed.append(Path(name))
+            except (IsADirectoryError, PermissionError, FileNotFoundError):
+                pass
+    return removed
+
 
 @contextmanager
 def atomic_output(path):
     """Yield a temporary path beside ``path``; on success rename it to ``path``, else remove it.
 
     The temporary file keeps ``path``'s suffix, so writers that choose a format by the file name
-    (matplotlib's ``savefig``, animation writers) behave as for ``path`` itself.
+    (matplotlib's ``savefig``, animation writers) behave as for ``path`` itself.  An existing folder
+    at ``path`` is refused before anything is written.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+    if path.is_dir():
+        raise IsADirectoryError(f"{path}: is a folder, expected a file name")
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"{path}: folder {path.parent} does not exist")
+    remove_stale_temporaries(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}{TMP_INFIX}{os.getpid()}-", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     try:
         yield Path(tmp)
+        apply_umask(tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

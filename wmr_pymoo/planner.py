@@ -228,15 +228,29 @@ def front_table(result: PlanResult) -> tuple[list, np.ndarray, dict]:
     return header, np.column_stack([F, P]), layout
 
 
-def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000, export_front: bool = False) -> dict:
+def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000, export_front: bool = False,
+                  animate: bool = False) -> dict:
     """Write scene.json, front.csv, best.csv, summary.json and the three figures into ``out_dir``;
     with refinement also search_front.csv (the search's front), with ``export_front`` every member
-    of the final front sampled like best.csv in front_samples/K.csv (K in the order of front.csv)."""
-    from wmr_pymoo.viz import files as figures  # matplotlib only when figures are wanted
+    of the final front sampled like best.csv in front_samples/K.csv (K in the order of front.csv),
+    with ``animate`` animation.gif of the compromise.
+
+    The files form one set (``wmr_pymoo.rundir``): they are written into a staging folder beside
+    ``out_dir`` and swapped in at the end, under a lock against another run into the same folder
+    (``FolderBusy``); files an earlier run left there are replaced, files of the user's kept.
+    Returns the written paths by role.
+    """
+    from wmr_pymoo.rundir import run_folder
 
     require_int("export_samples", export_samples, 2)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    with run_folder(out_dir) as folder, folder.transaction() as staging:
+        files = _write_files(result, staging, export_samples, export_front, animate)
+    return {key: folder.final(path, staging) for key, path in files.items()}
+
+
+def _write_files(result: PlanResult, out: Path, export_samples: int, export_front: bool, animate: bool) -> dict:
+    from wmr_pymoo.viz import files as figures  # matplotlib only when figures are wanted
+
     problem = result.problem
     scene = problem.scene
     traj = result.best_trajectory
@@ -273,4 +287,7 @@ def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000, expor
                                                title=f"{scene.name}: feasible non-dominated solutions")
     files["profiles_png"] = figures.profiles_figure(samples, scene.limits, scene.robot, out / "profiles.png",
                                                      title=f"{scene.name}, {label}: compromise solution")
+    if animate:
+        from wmr_pymoo.viz.animation import animate as animate_samples
+        files["animation"] = animate_samples(scene, samples, out / "animation.gif")
     return files

@@ -68,6 +68,9 @@ class RefineOptions:
         Re-solves with raised margins before a point is dropped.
     max_iter : int
         IPOPT's iteration cap per solve.
+    stop : callable, optional
+        Asked before each solve; once it returns True no more solves are made and what was refined
+        so far is the result (``info["interrupted"]``): how ``wmr-plan run`` stops on Ctrl-C.
     """
 
     mode: str = "full"
@@ -80,6 +83,7 @@ class RefineOptions:
     dense: int = 8
     max_tightenings: int = 3
     max_iter: int = 300
+    stop: object = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         if self.mode not in ("retime", "full"):
@@ -132,6 +136,7 @@ class _Refiner:
                                  free_geometry=options.mode == "full", max_iter=options.max_iter)
         self.n_solves = 0
         self.n_checks_failed = 0
+        self.stopped = False
 
     def check(self, ctrl, law):
         """Objectives on the dense grid, whether every limit and clearance holds there, and per-limit
@@ -149,6 +154,9 @@ class _Refiner:
         margins that passed, so its next point starts from them."""
         margins = track.margins.copy()
         for _ in range(self.o.max_tightenings + 1):
+            if self.stopped or (self.o.stop is not None and self.o.stop()):
+                self.stopped = True
+                return None
             sol = self.nlp.solve(kind, track.start.ctrl, track.start.law, T=T, margins=margins, warm=warm)
             self.n_solves += 1
             if not sol.success:
@@ -244,7 +252,7 @@ class _Refiner:
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed, "n_found": len(found),
-                "starts_of_front": [found[i][4] for i in keep]}
+                "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
 
 

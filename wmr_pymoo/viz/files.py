@@ -17,10 +17,15 @@ __all__ = ["compromise_paths_figure", "front_figure", "fronts_comparison_figure"
 
 def save_figure(fig, path, dpi: int = 120) -> Path:
     """Save ``fig`` to ``path`` atomically (a temporary file in the same folder, then a rename) and
-    close it; the format follows the file name."""
+    close it; the format follows the file name's suffix, which must be one matplotlib writes."""
     try:
+        fmt = Path(path).suffix[1:].lower()
+        formats = fig.canvas.get_supported_filetypes()
+        if fmt not in formats:
+            raise ValueError(f"{path}: expected an image file name ending in one of "
+                             f"{', '.join('.' + f for f in sorted(formats))}")
         with atomic_output(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=fmt)
     finally:
         plt.close(fig)
     return Path(path)

@@ -35,10 +35,18 @@ def list_scenarios() -> list[str]:
 
 
 def resolve_scenario(name_or_path) -> Path:
-    """Path of a shipped scenario name (``app1``) or of a scenario file."""
+    """Path of a shipped scenario name (``app1``) or of a scenario file.
+
+    One rule: a string that is a shipped name (as ``list_scenarios`` gives it: no folder, no suffix)
+    is always the shipped scenario, whatever the working folder holds; anything else (any other
+    string, any ``Path``) is a file path, so ``./app1`` names a local file called ``app1``.
+    """
+    if isinstance(name_or_path, str) and name_or_path in list_scenarios():
+        return SCENARIO_DIR / f"{name_or_path}.toml"
     p = Path(name_or_path)
-    if p.suffix == "" and (SCENARIO_DIR / f"{p.name}.toml").exists() and not p.exists():
-        return SCENARIO_DIR / f"{p.name}.toml"
+    if p.is_dir():
+        raise ScenarioError(f"{name_or_path}: is a folder, expected a scenario file or a shipped scenario "
+                            f"(shipped: {', '.join(list_scenarios())})")
     if not p.exists():
         raise ScenarioError(f"{name_or_path}: no such scenario file or shipped scenario "
                             f"(shipped: {', '.join(list_scenarios())})")
