@@ -1,5 +1,7 @@
 """wmr-plan end to end: every file written with the documented schema; infeasible runs exit 3."""
 import csv
+import os
+from pathlib import Path
 import json
 import subprocess
 import sys
@@ -140,3 +142,205 @@ def test_run_options_come_from_the_registry():
     opts = {a.dest: a for a in run._actions}
     assert opts["algorithm"].choices == list(PRESETS)
     assert (opts["pop"].default, opts["gen"].default) == (PAPER_POP_SIZE, PAPER_N_GEN)
+
+
+# --- where results go (issue 13, items 1-8) -------------------------------------------------------
+
+TINY = ["--pop", "40", "--gen", "15", "--quiet", "--refine", "none", "--export-samples", "50"]
+
+
+def _scenario_named(tmp_path, name):
+    import re
+    from wmr_pymoo.world.scenario import SCENARIO_DIR
+    text = re.sub(r'^name = "app1"', f"name = {json.dumps(name)}", (SCENARIO_DIR / "app1.toml").read_text(),
+                  count=1, flags=re.M)
+    p = tmp_path / "scene.toml"
+    p.write_text(text)
+    return p
+
+
+def _tree(root):
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+
+@pytest.mark.parametrize("name", ["/tmp/wmr-evil-x", "../../wmr-evil"])
+def test_default_outputs_of_a_hostile_name_stay_in_the_working_folder(tmp_path, monkeypatch, name):
+    from types import SimpleNamespace
+    from wmr_pymoo.cli import run_out_dir, show_path
+    work = tmp_path / "a" / "b"
+    work.mkdir(parents=True)
+    scenario = _scenario_named(tmp_path, name)
+    monkeypatch.chdir(work)
+    code = main(["show", str(scenario)])
+    assert code in (0, 2)  # a loader may refuse such a name; it must never write outside
+    assert _tree(tmp_path) == sorted(["a", "a/b", "scene.toml"] + ([f"a/b/{p.name}" for p in work.glob("*.png")]))
+    assert code == 2 or len(list(work.glob("*.png"))) == 1
+    scene = SimpleNamespace(name=name)
+    out = run_out_dir(SimpleNamespace(out=None, algorithm="nsga2"), scene)
+    assert out.parent == Path("out") and out.name.endswith("-nsga2")  # one name inside out/
+    assert show_path(None, scene).parent == Path(".")
+    assert not Path("/tmp/wmr-evil-x-nsga2").exists() and not (tmp_path / "wmr-evil-nsga2").exists()
+
+
+def test_show_without_an_image_suffix_is_refused_and_leaves_nothing(tmp_path, capsys):
+    assert main(["show", "app1", "--out", str(tmp_path / "picture")]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and "suffix" in err and len(err.strip().splitlines()) == 1
+    assert _tree(tmp_path) == []
+
+
+def test_show_into_an_existing_folder_draws_name_png_there(tmp_path):
+    assert main(["show", "app4", "--out", str(tmp_path)]) == 0
+    assert _tree(tmp_path) == ["app4.png"]  # nothing else: no temporary file left
+    assert (tmp_path / "app4.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_run_files_have_the_umask_mode(run_dir):
+    out = run_dir[1]
+    mask = os.umask(0o022)
+    os.umask(mask)
+    for p in out.rglob("*"):
+        assert p.stat().st_mode & 0o777 == (0o777 if p.is_dir() else 0o666) & ~mask, p
+
+
+def _no_plan(monkeypatch):
+    """Make any optimization fail the test: checks must come before the work."""
+    import wmr_pymoo.planner
+
+    def fail(*a, **k):
+        raise AssertionError("the optimization started before the options were checked")
+    monkeypatch.setattr(wmr_pymoo.planner, "plan", fail)
+
+
+@pytest.mark.parametrize("setup,args,message", [
+    (lambda p: p.write_text("x"), [], "--out: .* is a file"),
+    (lambda p: (p.mkdir(), (p / "thesis.tex").write_text("x")), [], "--out: .* not empty"),
+    (lambda p: None, ["--export-samples", "1"], "--export-samples"),
+])
+def test_run_options_are_checked_before_the_optimization(tmp_path, monkeypatch, capsys, setup, args, message):
+    import re
+    out = tmp_path / "o"
+    setup(out)
+    before = _tree(tmp_path)
+    _no_plan(monkeypatch)
+    argv = ["run", "app1", "--out", str(out), "--quiet"] + args
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's own checks exit too
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err
+    assert re.search(message, err) and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert _tree(tmp_path) == before
+
+
+def test_empty_out_is_refused(monkeypatch, capsys):
+    _no_plan(monkeypatch)
+    assert main(["run", "app1", "--out", ""]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_a_second_run_into_a_busy_folder_exits_4_before_any_work(tmp_path, monkeypatch, capsys):
+    from wmr_pymoo.rundir import RunFolder
+    out = tmp_path / "o"
+    _no_plan(monkeypatch)
+    holder = RunFolder(out).lock()  # another run writing there
+    try:
+        assert main(["run", "app1", "--out", str(out), "--quiet"]) == 4
+    finally:
+        holder.unlock()
+    err = capsys.readouterr().err
+    assert "being written by another run" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_rerun_replaces_the_earlier_runs_files_as_one_set(tmp_path):
+    out = tmp_path / "o"
+    assert main(["run", "app1", "--out", str(out), "--seed", "1"] + TINY) == 0
+    assert main(["animate", str(out), "--max-frames", "3"]) == 0  # made from the first run
+    (out / "notes.txt").write_text("mine")
+    (out / ".best-stale123.csv").write_text("temporary of a run killed by an older version")
+    assert main(["run", "app1", "--out", str(out), "--seed", "2"] + TINY) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["best.csv", "front.csv", "front.png", "notes.txt", "path.png", "profiles.png", "scene.json",
+                     "summary.json"]  # the old animation.gif and the temporary went with the old set
+    assert json.loads((out / "summary.json").read_text())["seed"] == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]  # no staging, old or lock file beside it
+
+
+INTERRUPTED_RUN = [sys.executable, "-m", "wmr_pymoo.cli", "run", "app1", "--pop", "40", "--gen", "100000",
+                   "--refine", "none", "--export-samples", "100"]
+
+
+def _interrupt_after(cmd, marker: str, cwd, delay: float = 0.0, timeout=120):
+    """Start ``cmd``, send SIGINT ``delay`` s after a stdout line contains ``marker``; (returncode,
+    stdout, stderr)."""
+    import signal
+    import time
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd)
+    lines = []
+    for line in p.stdout:
+        lines.append(line)
+        if marker in line:
+            time.sleep(delay)
+            p.send_signal(signal.SIGINT)
+            break
+    out, err = p.communicate(timeout=timeout)
+    return p.returncode, "".join(lines) + out, err
+
+
+def test_ctrl_c_in_the_search_saves_the_best_front_so_far_and_exits_130(tmp_path):
+    out = tmp_path / "o"
+    # Ctrl-C 2 s after the first progress row (generation 1); app1 has feasible paths by generation 15
+    code, stdout, err = _interrupt_after(INTERRUPTED_RUN + ["--out", str(out)], "|", tmp_path, delay=2.0)
+    assert code == 130 and "Traceback" not in err and "interrupted" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["interrupted"] is True and s["interrupted_stage"] == "search"
+    assert 1 <= s["generations_done"] < 100000
+    assert s["n_eval"] == 40 * s["generations_done"]  # the generations it made, each of the whole population
+    front = np.loadtxt(out / "front.csv", delimiter=",", skiprows=1, ndmin=2)
+    best = np.loadtxt(out / "best.csv", delimiter=",", skiprows=1)
+    assert s["feasible"] and len(front) == s["n_feasible"]
+    assert best[-1, 0] == s["best"]["T"] == front[s["best_index"], 0]  # one consistent set
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+def test_a_second_ctrl_c_aborts_without_saving(tmp_path, monkeypatch, capsys):
+    import signal
+    import wmr_pymoo.planner
+    out = tmp_path / "o"
+
+    def plan(*a, **k):  # the user presses Ctrl-C twice during the work
+        os.kill(os.getpid(), signal.SIGINT)
+        os.kill(os.getpid(), signal.SIGINT)
+        raise AssertionError("the second Ctrl-C did not stop the run")
+    monkeypatch.setattr(wmr_pymoo.planner, "plan", plan)
+    assert main(["run", "app1", "--out", str(out), "--quiet"]) == 130
+    assert "Traceback" not in capsys.readouterr().err
+    assert _tree(tmp_path) == []  # nothing saved, no staging or lock file
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # Python's handler is back
+
+
+def test_ctrl_c_in_any_command_is_one_line_and_exit_130(monkeypatch, capsys):
+    import wmr_pymoo.viz.files
+
+    def draw(*a, **k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(wmr_pymoo.viz.files, "scene_figure", draw)
+    assert main(["show", "app1"]) == 130
+    assert capsys.readouterr().err.strip() == "wmr-plan: interrupted"
+
+
+def test_a_shipped_name_is_the_shipped_scenario_whatever_the_folder_holds(tmp_path, monkeypatch, capsys):
+    from wmr_pymoo.world.scenario import SCENARIO_DIR, ScenarioError, list_scenarios, resolve_scenario
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "app1").mkdir()  # a folder named like a shipped scenario
+    (tmp_path / "app2").write_text("not toml [")  # and a file
+    assert main(["list"]) == 0
+    assert [ln.split()[0] for ln in capsys.readouterr().out.splitlines()] == list_scenarios()
+    assert resolve_scenario("app1") == SCENARIO_DIR / "app1.toml"
+    assert resolve_scenario("app2") == SCENARIO_DIR / "app2.toml"
+    assert resolve_scenario("./app2") == Path("./app2")  # a path says it is one
+    with pytest.raises(ScenarioError, match="is a folder"):
+        resolve_scenario("./app1")
+    assert main(["run", "app1", "--out", "o"] + TINY) == 0
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["scenario"] == "app1"

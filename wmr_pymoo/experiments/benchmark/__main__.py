@@ -5,6 +5,7 @@ import argparse
 import sys
 
 from wmr_pymoo.experiments.benchmark.command import add_arguments, benchmark_command
+from wmr_pymoo.rundir import FolderBusy
 
 
 def main(argv=None) -> int:
@@ -18,6 +19,12 @@ def main(argv=None) -> int:
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except FolderBusy as exc:  # another benchmark writes the same folder
+        print(f"error: {exc}", file=sys.stderr)
+        return 4
+    except KeyboardInterrupt:  # the finished runs' files are kept: a rerun resumes
+        print("interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ import sys
 from wmr_pymoo.experiments.benchmark.suite import (ALGORITHMS, DEFAULT_BUDGET, DEFAULT_SEEDS, FULL_SEEDS, POP_SIZE,
                                                    PROBLEMS, build_grid, parse_list)
 from wmr_pymoo.extras import missing_extra
+from wmr_pymoo.rundir import run_folder
 
 __all__ = ["add_arguments", "benchmark_command", "run_benchmark"]
 
@@ -60,6 +61,16 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
         print(f"not run: {a} on {p}: {why}", file=stream)
     out = Path(out)
     runs_dir = Path(runs_dir) if runs_dir else out / "runs"
+    if runs_dir.exists() and not runs_dir.is_dir():
+        raise ValueError(f"--runs: {runs_dir} is a file, expected a folder")
+    # the folder is checked and locked before the first run; it keeps what it holds (the benchmark resumes)
+    with run_folder(out, owns=("*",), marker="REPORT.md"):
+        return _run_and_report(runs, skipped, probs, algs, n_seeds, budget, workers, scheduler, out, runs_dir,
+                               report, run, progress, command, stream, note)
+
+
+def _run_and_report(runs, skipped, probs, algs, n_seeds, budget, workers, scheduler, out, runs_dir, report, run,
+                    progress, command, stream, note) -> dict:
     counts = {}
     if run:
         from wmr_pymoo.experiments.benchmark.runner import run_grid

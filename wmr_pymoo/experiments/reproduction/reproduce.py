@@ -14,6 +14,7 @@ from wmr_pymoo.experiments.reproduction.report import build_report, default_comm
 from wmr_pymoo.experiments.reproduction.runs import Settings, execute, make_jobs, param_jobs
 from wmr_pymoo.export import atomic_write_text, write_json
 from wmr_pymoo.indicators.reference import REFERENCE
+from wmr_pymoo.rundir import REPRODUCTION_OWNS, run_folder
 from wmr_pymoo.validation import require_int
 
 
@@ -26,6 +27,20 @@ def validate(s: Settings) -> None:
         require_int(key, getattr(s, key), 1)
     if not s.t_run > 0:
         raise ValueError(f"t_run: expected a positive number of seconds, got {s.t_run!r}")
+
+
+def report_location(out_dir, report_path) -> tuple[Path, Path | None]:
+    """The report's path, and its path inside ``out_dir`` (None when it lies above it); ``ValueError``
+    (one line, naming ``--report``) when it lies elsewhere, since its image links are relative."""
+    out = Path(out_dir)
+    report = Path(report_path) if report_path else out / "REPORT.md"
+    if str(report_path) == "" or report.is_dir():
+        raise ValueError(f"--report: expected a file name, got {str(report_path)!r}")
+    out_real, parent_real = out.resolve(), report.parent.resolve()
+    if parent_real != out_real and parent_real not in out_real.parents:
+        raise ValueError(f"--report: {report} must lie in the folder --out {out} or above it "
+                         f"(its image links are relative to it)")
+    return report, (Path(report.name) if parent_real == out_real else None)
 
 
 def _json_runs(results: list) -> list:
@@ -56,22 +71,30 @@ def reproduce(settings: Settings, out_dir, report_path=None, command: str | None
     """
     validate(settings)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    report = Path(report_path) if report_path else out / "REPORT.md"
+    report, inside = report_location(out, report_path)  # both checked before any run
     command = command or default_command(settings, out_dir, report_path)
-    t0 = time.perf_counter()
-    runs = execute(make_jobs(settings), settings.workers, progress)
-    walls = {"main_and_effort": time.perf_counter() - t0}
-    runs += execute(param_jobs(settings), settings.workers, progress)
-    walls["param_study"] = time.perf_counter() - t0 - walls["main_and_effort"]
-    pick = lambda kind, app: [r for r in runs if r["kind"] == kind and r["app"] == app]  # noqa: E731
-    analyses = [analyse_app(app, pick("main", app), pick("effort", app)) for app in settings.apps]
-    cells = analyse_params([r for r in runs if r["kind"] == "param"])
-    figures = {a["app"]: make_figures(a, pick("main", a["app"]), out) for a in analyses}
-    walls["total"] = time.perf_counter() - t0
-    atomic_write_text(report, build_report(settings, analyses, cells, figures, report, command, walls))
-    data = {"settings": asdict(settings), "command": command, "wall_time": walls, "analyses": analyses,
-            "param_cells": [{"key": list(k), "runs": v} for k, v in cells.items()], "runs": _json_runs(runs)}
-    results_json = write_json(out / "results.json", data)
+    with run_folder(out, owns=REPRODUCTION_OWNS, marker="results.json") as folder, folder.transaction() as staging:
+        t0 = time.perf_counter()
+        runs = execute(make_jobs(settings), settings.workers, progress)
+        walls = {"main_and_effort": time.perf_counter() - t0}
+        runs += execute(param_jobs(settings), settings.workers, progress)
+        walls["param_study"] = time.perf_counter() - t0 - walls["main_and_effort"]
+        pick = lambda kind, app: [r for r in runs if r["kind"] == kind and r["app"] == app]  # noqa: E731
+        analyses = [analyse_app(app, pick("main", app), pick("effort", app)) for app in settings.apps]
+        cells = analyse_params([r for r in runs if r["kind"] == "param"])
+        figures = {}
+        for a in analyses:  # drawn into the staging folder, linked where they will be
+            f = make_figures(a, pick("main", a["app"]), staging)
+            figures[a["app"]] = {**f, "paths": folder.final(f["paths"], staging),
+                                 "fronts": folder.final(f["fronts"], staging)}
+        walls["total"] = time.perf_counter() - t0
+        text = build_report(settings, analyses, cells, figures, report, command, walls)
+        if inside is not None:
+            atomic_write_text(staging / inside, text)
+        data = {"settings": asdict(settings), "command": command, "wall_time": walls, "analyses": analyses,
+                "param_cells": [{"key": list(k), "runs": v} for k, v in cells.items()], "runs": _json_runs(runs)}
+        results_json = folder.final(write_json(staging / "results.json", data), staging)
+    if inside is None:  # above the folder: written once the figures it links to are in place
+        atomic_write_text(report, text)
     return {"report": report, "results_json": results_json, "analyses": analyses, "runs": runs,
             "param_cells": cells, "figures": figures, "wall": walls}
