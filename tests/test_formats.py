@@ -94,3 +94,17 @@ def test_a_refined_run_is_rebuilt_exactly(tmp_path, block_scene, small_refine):
     assert best == r.best and len(trajectories) == len(r.trajectories)
     for a, b in zip(trajectories, r.trajectories):
         np.testing.assert_allclose(a.sample(n=60).table(), b.sample(n=60).table(), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("command", ["export", "animate"])
+@pytest.mark.parametrize("where,message", [("folder", "is a folder"), ("missing/x.out", "does not exist")])
+def test_an_output_that_cannot_be_written_is_refused_first(run_dir, tmp_path, capsys, monkeypatch, command, where,
+                                                           message):
+    import wmr_pymoo.formats
+    (tmp_path / "folder").mkdir()
+    monkeypatch.setattr(wmr_pymoo.formats, "load_run", lambda *a: pytest.fail("the run was loaded before the check"))
+    extra = ["--format", "wheels"] if command == "export" else []
+    assert main([command, str(run_dir), *extra, "--output", str(tmp_path / where)]) == 2
+    err = capsys.readouterr().err
+    assert "--output" in err and message in err and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["folder"]

@@ -269,8 +269,9 @@ def _animate_dir(out_dir: Path, output: Path, fps: float = 10.0, max_frames: int
 
 
 def cmd_animate(args) -> int:
+    from wmr_pymoo.export import check_output_file
     out_dir = Path(args.out_dir)
-    output = Path(args.output) if args.output else out_dir / "animation.gif"
+    output = check_output_file(args.output, "--output") if args.output is not None else out_dir / "animation.gif"
     if args.fps <= 0:
         raise ValueError(f"--fps: expected a positive number, got {args.fps!r}")
     print(f"wrote {_animate_dir(out_dir, output, args.fps, args.max_frames)}")

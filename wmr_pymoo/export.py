@@ -75,6 +75,21 @@ def remove_stale_temporaries(path) -> list:
     return removed
 
 
+def check_output_file(path, option: str = "--output") -> Path:
+    """``path`` as a ``Path`` if a file can be written there (not a folder, in an existing folder);
+    else ``ValueError``, one line naming ``option``.  For the checks made before any work."""
+    if path is None or str(path) == "":
+        raise ValueError(f"{option}: expected a file name, got {path!r}")
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{option}: {p} is a folder, expected a file name")
+    if not p.parent.is_dir():
+        raise ValueError(f"{option}: folder {p.parent} does not exist")
+    if not os.access(p.parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{option}: cannot write in {p.parent} (permission denied)")
+    return p
+
+
 @contextmanager
 def atomic_output(path):
     """Yield a temporary path beside ``path``; on success rename it to ``path``, else remove it.

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wmr_pymoo.export import atomic_write_text, format_float, json_text, write_csv
+from wmr_pymoo.export import atomic_write_text, check_output_file, format_float, json_text, write_csv
 from wmr_pymoo.planner import verify
 from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
 from wmr_pymoo.world.scenario import scene_from_json
@@ -144,7 +144,9 @@ def export(out_dir, fmt: str, rate: float = 20.0, index: int | None = None, outp
     """
     if fmt not in FORMATS:
         raise ValueError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
-    sample_times(1.0, rate)  # refuse a bad rate before any work
+    sample_times(1.0, rate)  # refuse a bad rate, and an output that cannot be written, before any work
+    if output is not None:
+        check_output_file(output, "--output")
     trajectories, best = load_run(out_dir)
     k = best if index is None else index
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < len(trajectories):
