@@ -276,15 +276,20 @@ def _interrupt_after(cmd, marker: str, cwd, delay: float = 0.0, timeout=120):
     stdout, stderr)."""
     import signal
     import time
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd)
-    lines = []
-    for line in p.stdout:
-        lines.append(line)
-        if marker in line:
-            time.sleep(delay)
-            p.send_signal(signal.SIGINT)
-            break
-    out, err = p.communicate(timeout=timeout)
+    # Ctrl-C as in a terminal, also when the tests run as a background job (which ignores SIGINT)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        lines = []
+        for line in p.stdout:
+            lines.append(line)
+            if marker in line:
+                time.sleep(delay)
+                p.send_signal(signal.SIGINT)
+                break
+        out, err = p.communicate(timeout=timeout)
+    finally:
+        p.kill()
     return p.returncode, "".join(lines) + out, err
 
 
@@ -314,10 +319,14 @@ def test_a_second_ctrl_c_aborts_without_saving(tmp_path, monkeypatch, capsys):
         os.kill(os.getpid(), signal.SIGINT)
         raise AssertionError("the second Ctrl-C did not stop the run")
     monkeypatch.setattr(wmr_pymoo.planner, "plan", plan)
-    assert main(["run", "app1", "--out", str(out), "--quiet"]) == 130
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal (not a background job)
+    try:
+        assert main(["run", "app1", "--out", str(out), "--quiet"]) == 130
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # Python's handler is back
+    finally:
+        signal.signal(signal.SIGINT, before)
     assert "Traceback" not in capsys.readouterr().err
     assert _tree(tmp_path) == []  # nothing saved, no staging or lock file
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # Python's handler is back
 
 
 def test_ctrl_c_in_any_command_is_one_line_and_exit_130(monkeypatch, capsys):

@@ -148,6 +148,9 @@ class _Interrupt:
               "(Ctrl-C again to abort without saving)", file=sys.stderr, flush=True)
 
     def __enter__(self):
+        self._previous = None
+        if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:  # a background job: SIGINT stays ignored
+            return self
         try:
             self._previous = signal.signal(signal.SIGINT, self._handle)
         except ValueError:  # not the main thread: Ctrl-C stays Python's KeyboardInterrupt

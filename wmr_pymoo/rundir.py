@@ -64,7 +64,7 @@ def _owned(name: str, owns) -> bool:
     """Whether an entry is one the command writes, or a temporary file of an older version (``.best-XXXX.csv``)."""
     if TMP_INFIX in name or any(fnmatch.fnmatchcase(name, p) for p in owns):
         return True
-    for p in owns:  # the temporaries of versions before 0.2: ".STEM-XXXXXXXX.SUFFIX"
+    for p in owns:  # the temporaries of older versions: ".STEM-XXXXXXXX.SUFFIX"
         stem, dot, suffix = p.rpartition(".")
         if dot and fnmatch.fnmatchcase(name, f".{stem}-*.{suffix}"):
             return True
