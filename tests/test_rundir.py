@@ -184,3 +184,12 @@ def test_the_working_folder_is_never_swapped_away(tmp_path, monkeypatch):
     with pytest.raises(ValueError, match="holds the working folder"):
         with run_folder("."):
             pass
+
+
+def test_write_outputs_checks_its_folder_before_writing(tmp_path):
+    from wmr_pymoo.planner import plan, write_outputs
+    (tmp_path / "thesis.tex").write_text("x")
+    r = plan("app1", pop_size=10, n_gen=1, refine="none")
+    with pytest.raises(ValueError, match="out_dir: .* not empty and not a folder this command wrote"):
+        write_outputs(r, tmp_path, export_samples=20)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["thesis.tex"]

@@ -243,7 +243,7 @@ def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000, expor
     from wmr_pymoo.rundir import run_folder
 
     require_int("export_samples", export_samples, 2)
-    with run_folder(out_dir) as folder, folder.transaction() as staging:
+    with run_folder(out_dir, option="out_dir") as folder, folder.transaction() as staging:
         files = _write_files(result, staging, export_samples, export_front, animate)
     return {key: folder.final(path, staging) for key, path in files.items()}
 
