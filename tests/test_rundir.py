@@ -126,6 +126,19 @@ def test_a_killed_run_leaves_the_old_set_and_the_next_run_removes_its_leftovers(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
 
 
+def test_a_run_removes_dead_staging_folders_of_its_neighbours(tmp_path):
+    # a run killed while writing out/a left its staging folder; a run into out/b removes it, but not
+    # one of a process that still runs
+    _write_set(tmp_path / "a", {"summary.json": "a"})
+    dead = tmp_path / f".a.wmr-tmp-{_dead_pid()}-x"
+    live = tmp_path / f".a.wmr-tmp-{os.getppid()}-y"
+    for p in (dead, live):
+        p.mkdir()
+        (p / "best.csv").write_text("165 MB of samples")
+    _write_set(tmp_path / "b", {"summary.json": "b"})
+    assert not dead.exists() and live.exists()
+
+
 def test_a_swap_cut_short_is_undone(tmp_path):
     # the state between the renames of a swap: the old set aside, the user's file already moved
     # into the new set, the target missing; the next run puts the old set back with the user's file

@@ -16,7 +16,7 @@ A lock file ``.NAME.wmr-lock`` beside the target, held with ``flock`` from befor
 until the swap is done, keeps a second run out of the same folder: it fails at once with
 ``FolderBusy``.  The kernel releases the lock when its process dies, so a killed run never blocks a
 later one; the next run into the folder (holding the lock) removes the staging and old folders
-that killed runs left.  Without ``fcntl`` (Windows) there is no lock.
+that killed runs left, and the staging folders of dead processes beside it.  Without ``fcntl`` (Windows) there is no lock.
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ from pathlib import Path
 import shutil
 import tempfile
 
-from wmr_pymoo.export import TMP_INFIX, apply_umask
+from wmr_pymoo.export import TMP_INFIX, apply_umask, pid_alive
 
 try:
     import fcntl
@@ -190,7 +190,7 @@ class RunFolder:
                 shutil.rmtree(p, ignore_errors=True)
             elif p.exists() or p.is_symlink():
                 p.unlink(missing_ok=True)
-        return found
+        return found + remove_dead_staging(real.parent)
 
     @contextmanager
     def transaction(self):
@@ -225,6 +225,26 @@ class RunFolder:
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(staging, real)
+
+
+def remove_dead_staging(parent) -> list:
+    """Remove the staging folders in ``parent`` of other targets whose process is gone and whose
+    target exists (so no swap of theirs was cut short): a killed run into ``out/a`` is cleaned up by
+    the next run into any folder of ``out/``."""
+    removed = []
+    for name in os.listdir(parent):
+        if not name.startswith(".") or TMP_INFIX not in name:
+            continue
+        target, _, rest = name[1:].partition(TMP_INFIX)
+        path = Path(parent) / name
+        try:
+            pid = int(rest.split("-", 1)[0])
+        except ValueError:
+            continue
+        if path.is_dir() and not path.is_symlink() and (Path(parent) / target).exists() and not pid_alive(pid):
+            shutil.rmtree(path, ignore_errors=True)
+            removed.append(path)
+    return removed
 
 
 #: Folders this process holds, by real path: a nested ``run_folder`` reuses the outer one's lock.
