@@ -48,7 +48,7 @@ def test_route_control_points_put_the_nurbs_on_the_route(S):
     assert all(np.min(np.linalg.norm(C - c, axis=1)) < 1e-4 for c in route[1:-1])
 
 
-def test_the_population_is_shared_among_the_routes_and_follows_their_classes():
+def test_the_population_is_shared_among_the_routes_by_length_and_follows_their_classes():
     problem = WMRProblem(SQUARE)
     X = _draw(RouteSampling(), problem)
     assert X.shape == (40, problem.n_var)
@@ -57,10 +57,16 @@ def test_the_population_is_shared_among_the_routes_and_follows_their_classes():
     assert len(routes) == 2
     ctrl, _ = problem.model.decode(X)
     curve = problem.model.curve
-    for i, c in enumerate(ctrl):
+    classes = []
+    for c in ctrl:
         path = curve.evaluate_at(c, np.linspace(0, curve.n_spans, 400), order=0)[0]
         w = winding_angles(path, np.zeros((1, 2)))[0]
-        assert w == pytest.approx(routes[i % 2].winding[0], abs=np.pi / 2)  # the class of its route
+        near = [abs(w - r.winding[0]) < np.pi / 2 for r in routes]
+        assert sum(near) == 1  # each individual in the class of one route
+        classes.append(near.index(True))
+    # shares (L_1 / L_i)^4: 1 : (4.215 / 4.483)^4 = 1 : 0.781, so 40 / 1.781 = 22.46: the first 22 of 40
+    share = (routes[0].length / routes[1].length) ** 4
+    assert classes.count(0) == int(np.ceil(40 / (1 + share) - 0.5))
 
 
 def test_without_obstacles_routes_fall_back_to_the_corridor_draw_for_draw():

@@ -2,7 +2,8 @@
 
 ``world/routes.find_routes`` gives the k shortest collision-free polylines from start to goal in
 distinct homotopy classes (around a block left or right, through an aisle or a door).  The
-population is shared among them in turn (individual i follows route i mod k); each individual's
+population is shared among them in proportion to (L_1 / L_i)^4 (L_1 the shortest length: a route
+twice as long gets 1/16 of the shortest's share); each individual's
 free control points are put on its route (``route_control_points``): the route's corners get
 control points of their own, the other points are spread over its edges by arc length, and the
 points are then moved so that the NURBS passes through their places on the route (a few fixed-point
@@ -66,7 +67,7 @@ def route_control_points(route: np.ndarray, curve: NurbsCurveFamily, steps: int 
 
 
 class RouteSampling(Sampling):
-    """Initial population along the distinct routes of ``find_routes`` (see the module docstring).
+    """Initial population along the distinct routes of ``find_routes``, shorter routes more (see the module docstring).
 
     Parameters
     ----------
@@ -94,7 +95,9 @@ class RouteSampling(Sampling):
             return CorridorSampling()._do(problem, n_samples, random_state=random_state)
         n_route = n_samples
         base = [route_control_points(r.points, model.curve) for r in routes]
-        pick = np.arange(n_route) % len(routes)
+        share = np.array([(routes[0].length / r.length) ** 4 for r in routes])  # shorter routes get more
+        pick = np.minimum(np.searchsorted(np.cumsum(share / share.sum()), (np.arange(n_route) + 0.5) / n_route),
+                          len(routes) - 1)
         R = scene.robot.radius
         pts = np.stack([base[i] for i in pick]) + random_state.normal(0.0, self.jitter * R, size=(n_route,) +
                                                                          base[0].shape)

@@ -199,6 +199,7 @@ def _class_search(nodes: np.ndarray, W: np.ndarray, refs: np.ndarray, k: int):
     (node, winding angles around ``refs``), a state per node and class, each node settled in at most
     k classes.  Two paths with the same ends are homotopic exactly when their winding angles around
     every obstacle agree (they differ by whole turns otherwise), so the rounded angles name the class.
+    A path whose angle around some obstacle exceeds a full turn loops around it and is not followed.
     Returns [(length, node list)], shortest first."""
     ang = np.arctan2(nodes[:, None, 1] - refs[None, :, 1], nodes[:, None, 0] - refs[None, :, 0])  # (V, m)
     nbrs = [np.flatnonzero(np.isfinite(W[u])) for u in range(len(nodes))]
@@ -220,7 +221,9 @@ def _class_search(nodes: np.ndarray, W: np.ndarray, refs: np.ndarray, k: int):
         if v.size == 0:
             continue
         inc = (ang[v] - ang[u] + np.pi) % (2 * np.pi) - np.pi  # (deg, m)
-        for vi, w_new, c in zip(v.tolist(), wind + inc, cost + W[u, v]):
+        w_all = wind + inc
+        loose = np.all(np.abs(w_all) <= 2 * np.pi, axis=1)  # a path that loops around an obstacle is no route
+        for vi, w_new, c in zip(v[loose].tolist(), w_all[loose], (cost + W[u, v])[loose]):
             key_new = tuple(np.round(w_new, 6))
             if (vi, key_new) not in settled.get(vi, {}):
                 heapq.heappush(heap, (float(c), pushed, vi, key_new, w_new, path + (vi,)))
