@@ -114,11 +114,69 @@ def test_valid_base_loads(tmp_path):
     assert s.limits.v_max == 0.5 and len(s.obstacles) == 1
 
 
-def test_non_convex_polygon_is_rejected(tmp_path):
-    text = BASE.replace('kind = "rectangle"\ncenter = [2.5, 2.5]\nsize = [1.0, 1.0]',
-                        'kind = "polygon"\nvertices = [[2,2],[3,2],[2.5,2.2],[3,3],[2,3]]')
-    with pytest.raises(ScenarioError, match="convex"):
-        load_scenario(_write(tmp_path, text))
+def _with_obstacle(toml: str) -> str:
+    return BASE.replace('kind = "rectangle"\ncenter = [2.5, 2.5]\nsize = [1.0, 1.0]', toml)
+
+
+def test_non_convex_polygon_is_accepted_with_its_exact_outline(tmp_path):
+    from wmr_pymoo.world.geometry import RegionObstacle
+    s = load_scenario(_write(tmp_path, _with_obstacle('kind = "polygon"\nvertices = [[2,2],[3,2],[2.5,2.2],[3,3],[2,3]]')))
+    ob = s.obstacles[0]
+    assert isinstance(ob, RegionObstacle)
+    # (2.5, 2.1), below the notch's tip (2.5, 2.2), is inside; the notch's lower edge from (3, 2) to
+    # (2.5, 2.2) is nearer than the bottom edge (0.1): |cross((-0.5, 0.2), (-0.5, 0.1))| / |(-0.5, 0.2)|
+    assert ob.signed_distance(np.array([2.5, 2.1])) == pytest.approx(-0.05 / np.sqrt(0.29), abs=1e-12)
+    # (2.9, 2.5) is in the notch: outside, nearest the edge from (2.5, 2.2) to (3, 3)
+    assert ob.signed_distance(np.array([2.9, 2.5])) == pytest.approx(abs(0.5 * 0.3 - 0.8 * 0.4) / np.sqrt(0.89))
+
+
+def test_self_intersecting_polygon_is_refused_naming_file_obstacle_key(tmp_path):
+    t = np.linspace(0, 4 * np.pi, 6)[:-1]  # the pentagram: every turn to the left, twice round
+    star = ", ".join(f"[{2.5 + np.cos(a + 1.0):.6f}, {2.5 + np.sin(a + 1.0):.6f}]" for a in t)
+    path = _write(tmp_path, _with_obstacle(f'kind = "polygon"\nvertices = [{star}]'))
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    msg = str(err.value)
+    assert str(path) in msg and "obstacles[0].vertices" in msg and "'box'" in msg
+    assert "self-intersecting" in msg.lower() and "\n" not in msg
+
+
+def test_polygon_with_a_hole_frees_the_hole(tmp_path):
+    # a 2 x 2 square ring around the goal; the goal sits in its 1 x 1 hole, 0.5 from every edge
+    ring = ('kind = "polygon"\nvertices = [[3,3],[5,3],[5,5],[3,5]]\nholes = [[[3.5,3.5],[4.5,3.5],[4.5,4.5],[3.5,4.5]]]')
+    text = _with_obstacle(ring).replace("x = [0.0, 5.0]", "x = [0.0, 6.0]").replace("y = [0.0, 5.0]", "y = [0.0, 6.0]")
+    s = load_scenario(_write(tmp_path, text))
+    assert s.obstacles[0].signed_distance(s.goal) == pytest.approx(0.5)
+    # scene.json keeps the outline and the parts, and reads back to the same distances
+    from wmr_pymoo.world.scenario import scene_from_json
+    back = scene_from_json(s.to_json())
+    pts = np.random.default_rng(0).uniform(2.5, 5.5, (200, 2))
+    np.testing.assert_array_equal(back.obstacles[0].signed_distance(pts), s.obstacles[0].signed_distance(pts))
+
+
+def test_obstacle_outside_the_workspace_warns(tmp_path):
+    from wmr_pymoo.world.scenario import ScenarioWarning
+    text = BASE + '[[obstacles]]\nname = "far"\nkind = "circle"\ncenter = [9.0, 2.0]\nradius = 0.5\n'
+    with pytest.warns(ScenarioWarning, match="'far' lies wholly outside the workspace"):
+        s = load_scenario(_write(tmp_path, text))
+    assert len(s.obstacles) == 2
+    # 0.1 m beyond the edge is within the footprint radius (0.16 m) of a path along it: no warning
+    near = BASE + '[[obstacles]]\nname = "near"\nkind = "circle"\ncenter = [5.6, 2.0]\nradius = 0.5\n'
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_scenario(_write(tmp_path, near, "near.toml"))
+
+
+@pytest.mark.parametrize("key,point", [("start", "[0.1, 1.0]"), ("goal", "[4.0, 4.9]")])
+def test_workspace_without_room_for_the_footprint_at_an_end_is_refused(tmp_path, key, point):
+    # the default footprint radius is 0.16 m; 0.1 m from the workspace's edge leaves no room
+    text = BASE.replace(f"{key} = [{'1.0, 1.0' if key == 'start' else '4.0, 4.0'}]", f"{key} = {point}")
+    path = _write(tmp_path, text)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    msg = str(err.value)
+    assert f": {key}: the workspace leaves no room" in msg and "0.1 m" in msg and str(path) in msg
 
 
 def test_mesh_obstacle_footprint(tmp_path):
@@ -126,8 +184,7 @@ def test_mesh_obstacle_footprint(tmp_path):
     box = trimesh.creation.box(extents=[1.0, 0.5, 0.3])
     box.apply_translation([2.5, 2.5, 0.15])
     box.export(tmp_path / "box.stl")
-    text = BASE.replace('kind = "rectangle"\ncenter = [2.5, 2.5]\nsize = [1.0, 1.0]', 'kind = "mesh"\nfile = "box.stl"')
-    s = load_scenario(_write(tmp_path, text, "mesh.toml"))
+    s = load_scenario(_write(tmp_path, _with_obstacle('kind = "mesh"\nfile = "box.stl"'), "mesh.toml"))
     v = s.obstacles[0].vertices
     np.testing.assert_allclose(np.ptp(v, axis=0), [1.0, 0.5], atol=1e-9)
     assert polygon_signed_distance(v, np.array([2.5, 2.5])) == pytest.approx(-0.25)

@@ -34,7 +34,7 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.timelaw import PiecewiseLaw
-from wmr_pymoo.world.geometry import CircleObstacle, rectangle_frame
+from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 
 #: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
 #: every solve starts.
@@ -134,7 +134,8 @@ class TrajectoryNLP:
         self.scene, self.S, self.d, self.m = scene, int(n_spans), int(degree), int(m)
         self.weights = np.asarray(weights, dtype=float)
         self.free_geometry = bool(free_geometry)
-        self.obstacles = tuple(scene.obstacles if obstacles is None else obstacles)
+        # a non-convex obstacle enters as its convex parts, each part a constraint
+        self.obstacles = convex_pieces(scene.obstacles if obstacles is None else obstacles)
         self.max_iter = int(max_iter)
         self.P = bernstein_to_power(self.d)
         self.x_local = np.linspace(0.0, 1.0, self.m)

@@ -5,6 +5,8 @@
 * ``geometry``   -- obstacle shapes and their exact planar signed distances (NumPy);
 * ``broadphase`` -- ``GridIndex``: which (point, obstacle) pairs can come within a reach;
 * ``clearance``  -- ``ClearanceModel``: batched python-fcl clearance queries (the only fcl import);
-* ``meshes``     -- trimesh prisms and mesh footprints (the only trimesh import);
+* ``polygons``   -- simple polygons with holes: validation, exact convex parts (the only shapely import);
+* ``meshes``     -- trimesh prisms and exact mesh footprints per component (the only trimesh import);
+* ``maps``       -- ROS map_server occupancy grids turned into obstacles (the only Pillow import);
 * ``generate``   -- seeded fields of many small obstacles (benchmarks and tests).
 """

@@ -8,6 +8,12 @@ the footprint (negative: penetration depth).
 Moving obstacles translate at constant velocity; instead of moving the obstacle, the robot is
 placed at its position relative to the obstacle's frame at t = 0: q = p(t) - v_obs t.
 
+A non-convex obstacle (``geometry.RegionObstacle``) enters as its convex parts: one broadphase
+entry and one fcl object per part, their results reduced to one value per obstacle (the smallest
+distance over the parts, exact outside since the parts' union is the obstacle).  Where the robot
+centre is inside a part the depth is the region's exact signed distance (nearest edge of the
+outline), not the part's, so the overlap depth of a non-convex obstacle is exact too.
+
 For the population evaluation (``critical_clearance``) a broadphase on bounding circles (a dense
 test for few obstacles, ``broadphase.GridIndex`` for many) and the exact planar distances of
 ``geometry.py`` find, for each trajectory and obstacle within reach, the sample that decides the
@@ -21,7 +27,8 @@ import fcl
 import numpy as np
 
 from wmr_pymoo.world.broadphase import GridIndex
-from wmr_pymoo.world.geometry import CircleObstacle, box_signed_distance, rectangle_frame
+from wmr_pymoo.world.geometry import (CircleObstacle, PolygonObstacle, RegionObstacle, box_signed_distance,
+                                      rectangle_frame)
 from wmr_pymoo.world.meshes import PRISM_HEIGHT, prism
 
 _RECT, _DISC, _POLY = 0, 1, 2
@@ -68,7 +75,7 @@ class ClearanceModel:
 
     Parameters
     ----------
-    obstacles : sequence of PolygonObstacle or CircleObstacle
+    obstacles : sequence of PolygonObstacle, RegionObstacle or CircleObstacle
     robot_radius : float
         Radius of the robot's disc footprint, m.
     """
@@ -79,25 +86,37 @@ class ClearanceModel:
         self._build()
 
     def _build(self) -> None:
-        pairs = [_fcl_objects(ob) for ob in self.obstacles]
+        # the convex pieces (fcl objects and broadphase entries) and the obstacle each belongs to
+        pieces, owner = [], []
+        for k, ob in enumerate(self.obstacles):
+            if isinstance(ob, RegionObstacle):
+                pieces += [PolygonObstacle(f"{ob.name}/{j}", p, ob.velocity) for j, p in enumerate(ob.parts)]
+                owner += [k] * len(ob.parts)
+            else:
+                pieces.append(ob)
+                owner.append(k)
+        self._pieces, self._owner = tuple(pieces), np.array(owner, dtype=np.intp)
+        self._region = np.array([isinstance(ob, RegionObstacle) for ob in self.obstacles], dtype=bool)
+        self._has_regions = bool(self._region.any())
+        pairs = [_fcl_objects(ob) for ob in self._pieces]
         self._objects = [p[0] for p in pairs]
         self._signed_objects = [p[1] for p in pairs]
         self._robot = fcl.CollisionObject(fcl.Sphere(self.robot_radius), fcl.Transform())
         self._unsigned = fcl.DistanceRequest()
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
-        self._velocities = np.array([ob.velocity for ob in self.obstacles], dtype=float).reshape(-1, 2)
+        self._velocities = np.array([ob.velocity for ob in self._pieces], dtype=float).reshape(-1, 2)
         # fcl.distance returns the distance and also lowers result.min_distance, converting the
         # nearest points and geometries to Python objects when it does; a result already at -inf is
         # never lowered, which skips that work (0.70 instead of 1.79 us per sphere-box query)
         self._sink = fcl.DistanceResult(-np.inf)
-        # parameters of the exact planar distances and of the broadphase, per obstacle
-        n = len(self.obstacles)
+        # parameters of the exact planar distances and of the broadphase, per piece
+        n = len(self._pieces)
         self._kind = np.full(n, _POLY, dtype=np.intp)
-        self._center = np.array([ob.centroid for ob in self.obstacles], dtype=float).reshape(n, 2)
-        self._rho = np.array([ob.bounding_radius for ob in self.obstacles], dtype=float)
+        self._center = np.array([ob.centroid for ob in self._pieces], dtype=float).reshape(n, 2)
+        self._rho = np.array([ob.bounding_radius for ob in self._pieces], dtype=float)
         self._cs = np.zeros((n, 2))
         self._half = np.zeros((n, 2))
-        for k, ob in enumerate(self.obstacles):
+        for k, ob in enumerate(self._pieces):
             if isinstance(ob, CircleObstacle):
                 self._kind[k] = _DISC
                 continue
@@ -108,7 +127,8 @@ class ClearanceModel:
                 self._center[k] = f[2]
                 self._cs[k] = np.cos(f[3]), np.sin(f[3])
                 self._rho[k] = 0.5 * float(np.hypot(f[0], f[1]))
-        self._speed = np.linalg.norm(self._velocities, axis=1)
+        self._speed = np.linalg.norm(self._velocities, axis=1)  # per piece
+        self._obstacle_speed = np.array([np.linalg.norm(ob.velocity) for ob in self.obstacles], dtype=float)
         self._static = np.flatnonzero(self._speed == 0.0)
         self._moving = np.flatnonzero(self._speed > 0.0)
         self._grid = None
@@ -128,12 +148,17 @@ class ClearanceModel:
         return len(self.obstacles)
 
     @property
+    def n_pieces(self) -> int:
+        """Number of convex pieces (obstacles, with each non-convex one counted by its parts)."""
+        return len(self._pieces)
+
+    @property
     def obstacle_speeds(self) -> np.ndarray:
         """|v| of each obstacle, shape (n_obs,), m/s."""
-        return self._speed
+        return self._obstacle_speed
 
     def _query(self, k: int, q: np.ndarray) -> float:
-        """Signed distance robot-obstacle k with the robot centre at q (obstacle frame at t = 0).
+        """Signed distance robot-piece k with the robot centre at q (obstacle frame at t = 0).
 
         The unsigned query is exact for sphere-sphere and sphere-box; fcl answers -1 on contact,
         and only then the signed (EPA) query gives the penetration depth.
@@ -161,11 +186,17 @@ class ClearanceModel:
         """
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         times = np.asarray(times, dtype=float).reshape(-1)
-        out = np.empty((len(points), self.n_obstacles))
-        for k in range(self.n_obstacles):
+        out = np.full((len(points), self.n_obstacles), np.inf)
+        for k in range(self.n_pieces):
             rel = points - times[:, None] * self._velocities[k]
+            col = self._owner[k]
             for i, q in enumerate(rel):
-                out[i, k] = self._query(k, q)
+                out[i, col] = min(out[i, col], self._query(k, q))
+        for col in np.flatnonzero(self._region):  # inside a part: the region's exact depth
+            inside = np.flatnonzero(out[:, col] < 0.0)
+            if inside.size:
+                rel = points[inside] - times[inside, None] * self.obstacles[col].velocity
+                out[inside, col] = self.obstacles[col].signed_distance(rel) - self.robot_radius
         return out
 
     def min_clearance(self, points: np.ndarray, times: np.ndarray, reach: float = 1.0) -> np.ndarray:
@@ -197,8 +228,10 @@ class ClearanceModel:
         return out
 
     def _pair_distance(self, q: np.ndarray, obs: np.ndarray) -> np.ndarray:
-        """Exact planar signed distance from the robot centres q (K, 2) to obstacles ``obs`` (K,)
-        (positions relative to each obstacle's frame at t = 0), minus the robot radius; shape (K,)."""
+        """Exact planar signed distance from the robot centres q (K, 2) to pieces ``obs`` (K,)
+        (positions relative to each obstacle's frame at t = 0), minus the robot radius; shape (K,).
+
+        Inside a piece of a non-convex obstacle the value is the obstacle's exact signed distance."""
         d = np.empty(len(obs))
         kind = self._kind[obs]
         r = np.flatnonzero(kind == _RECT)
@@ -214,6 +247,11 @@ class ClearanceModel:
         if p.size:
             for k in np.unique(obs[p]):
                 sel = p[obs[p] == k]
+                d[sel] = self._pieces[k].signed_distance(q[sel])
+        if self._has_regions:
+            inner = np.flatnonzero((d < 0.0) & self._region[self._owner[obs]])
+            for k in np.unique(self._owner[obs[inner]]):
+                sel = inner[self._owner[obs[inner]] == k]
                 d[sel] = self.obstacles[k].signed_distance(q[sel])
         return d - self.robot_radius
 
@@ -286,7 +324,7 @@ class ClearanceModel:
         P, T = points.reshape(N, 2), times.reshape(N)
         B, Rt = base.reshape(N), rate.reshape(N)
         if floor is None:  # every pair
-            pt, ob = np.repeat(np.arange(N), n_obs), np.tile(np.arange(n_obs), N)
+            pt, ob = np.repeat(np.arange(N), self.n_pieces), np.tile(np.arange(self.n_pieces), N)
         else:
             extra = self.robot_radius + floor
             ps, os_ = self._candidates(self._static, P, T, B, Rt, extra, grid=self._grid)
@@ -299,7 +337,7 @@ class ClearanceModel:
             keep = short > -floor
             pt, ob, rel, need, short = pt[keep], ob[keep], rel[keep], need[keep], short[keep]
         n_key = n_pop if worst else n_pop * n_obs
-        key = pt // n if worst else (pt // n) * n_obs + ob
+        key = pt // n if worst else (pt // n) * n_obs + self._owner[ob]  # pieces of one obstacle share a key
         best = np.full(n_key, -np.inf)
         np.maximum.at(best, key, short)
         pair = np.full(n_key, -1, dtype=np.intp)

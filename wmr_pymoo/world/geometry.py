@@ -2,6 +2,11 @@
 
 These closed forms serve three purposes: validating scenario files, the broadphase that picks
 which samples python-fcl must query (``clearance.py``), and the analytic oracle in the tests.
+
+Three shapes: ``CircleObstacle`` (a disc), ``PolygonObstacle`` (a convex polygon) and
+``RegionObstacle`` (any simple polygon, possibly non-convex, possibly with holes, kept with its
+exact convex decomposition from ``polygons.py``).  The signed distance of a region is exact: the
+distance to the nearest edge of any of its rings, negative inside (even-odd rule).
 """
 from __future__ import annotations
 
@@ -70,6 +75,100 @@ class CircleObstacle:
         return self.center + t * self.velocity
 
 
+@dataclass(frozen=True, eq=False)
+class RegionObstacle:
+    """A simple polygon with holes, possibly non-convex, translating at constant velocity.
+
+    Build it with ``polygons.polygon_obstacle``, which validates the rings and computes the parts.
+
+    Parameters
+    ----------
+    name : str
+    vertices : ndarray, shape (n, 2)
+        Outer ring (shell) at t = 0 in m, counter-clockwise, not closed.
+    holes : tuple of ndarray, shape (m_k, 2)
+        Inner rings, clockwise.
+    parts : tuple of ndarray, shape (n_k, 2)
+        Strictly convex counter-clockwise polygons with disjoint interiors whose union is exactly
+        the region (the broadphase, fcl and the refinement work on these).
+    velocity : ndarray, shape (2,)
+        m/s.
+    """
+
+    name: str
+    vertices: np.ndarray
+    holes: tuple
+    parts: tuple
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    kind = "polygon"
+
+    @property
+    def bounding_radius(self) -> float:
+        return float(np.max(np.linalg.norm(self.vertices - self.centroid, axis=1)))
+
+    @property
+    def centroid(self) -> np.ndarray:
+        return self.vertices.mean(axis=0)
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        return region_signed_distance((self.vertices, *self.holes), points)
+
+    def at(self, t: float) -> np.ndarray:
+        """Shell vertices at time t, shape (n, 2)."""
+        return self.vertices + t * self.velocity
+
+
+def convex_pieces(obstacles) -> tuple:
+    """The obstacles with every ``RegionObstacle`` replaced by its convex parts (``PolygonObstacle``
+    named ``"<name>/<k>"``, same velocity): for code that handles discs and convex polygons only."""
+    out = []
+    for ob in obstacles:
+        if isinstance(ob, RegionObstacle):
+            out += [PolygonObstacle(f"{ob.name}/{k}", p, ob.velocity) for k, p in enumerate(ob.parts)]
+        else:
+            out.append(ob)
+    return tuple(out)
+
+
+def region_signed_distance(rings, points: np.ndarray, chunk: int = 2_000_000) -> np.ndarray:
+    """Exact signed distance from points to a polygon with holes (rings: shell, then holes).
+
+    The magnitude is the distance to the nearest edge of any ring; the sign is negative inside
+    (even-odd crossing rule, so the orientation of the rings does not matter).
+
+    Parameters
+    ----------
+    rings : sequence of ndarray, shape (n_k, 2)
+    points : ndarray, shape (..., 2)
+    chunk : int
+        Points are taken in groups of about ``chunk / n_edges`` (bounds the memory).
+
+    Returns
+    -------
+    ndarray, shape (...)
+    """
+    a = np.vstack([np.asarray(r, dtype=float) for r in rings])
+    b = np.vstack([np.roll(np.asarray(r, dtype=float), -1, axis=0) for r in rings])
+    e = b - a
+    length2 = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
+    pts = np.asarray(points, dtype=float)
+    flat = pts.reshape(-1, 2)
+    out = np.empty(len(flat))
+    step = max(1, chunk // len(a))
+    for s in range(0, len(flat), step):
+        px, py = flat[s:s + step, 0, None], flat[s:s + step, 1, None]
+        rx, ry = px - a[:, 0], py - a[:, 1]
+        f = np.clip((rx * e[:, 0] + ry * e[:, 1]) / length2, 0.0, 1.0)
+        dist = np.sqrt(np.min((rx - f * e[:, 0]) ** 2 + (ry - f * e[:, 1]) ** 2, axis=1))
+        # crossings of the horizontal ray to +x: edges that straddle py, crossed right of px
+        straddle = (a[:, 1] > py) != (b[:, 1] > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = a[:, 0] + (py - a[:, 1]) * e[:, 0] / e[:, 1]
+        inside = np.count_nonzero(straddle & (px < x_cross), axis=1) % 2 == 1
+        out[s:s + step] = np.where(inside, -dist, dist)
+    return out.reshape(pts.shape[:-1])
+
+
 def polygon_area(vertices: np.ndarray) -> float:
     """Signed area (positive for counter-clockwise vertices), m^2."""
     x, y = vertices[:, 0], vertices[:, 1]
@@ -77,10 +176,17 @@ def polygon_area(vertices: np.ndarray) -> float:
 
 
 def is_convex_ccw(vertices: np.ndarray) -> bool:
-    """True for a strictly convex counter-clockwise polygon (no collinear triples)."""
+    """True for a strictly convex counter-clockwise polygon (no collinear triples).
+
+    Every turn is to the left and the turns add up to one revolution (a star such as the pentagram
+    turns left at every vertex too, but twice round)."""
     e = np.roll(vertices, -1, axis=0) - vertices
-    cross = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
-    return bool(np.all(cross > 0))
+    e1 = np.roll(e, -1, axis=0)
+    cross = e[:, 0] * e1[:, 1] - e[:, 1] * e1[:, 0]
+    if not np.all(cross > 0):
+        return False
+    turning = np.sum(np.arctan2(cross, np.sum(e * e1, axis=1)))
+    return bool(abs(turning - 2.0 * np.pi) < 1e-6)
 
 
 def polygon_signed_distance(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:

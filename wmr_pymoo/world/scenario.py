@@ -11,13 +11,14 @@ from __future__ import annotations
 import math
 from pathlib import Path
 import tomllib
+import warnings
 
 import numpy as np
 
 from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
-from wmr_pymoo.world.geometry import (CircleObstacle, PolygonObstacle, is_convex_ccw, polygon_area,
-                                      rectangle_vertices)
+from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, RegionObstacle, rectangle_vertices
+from wmr_pymoo.world.polygons import PolygonError, polygon_obstacle
 from wmr_pymoo.world.scene import Scene
 
 #: The shipped scenario files (package data).
@@ -27,6 +28,11 @@ UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 class ScenarioError(ValueError):
     """A scenario that cannot be planned: the message names the file, the key and the value."""
+
+
+class ScenarioWarning(UserWarning):
+    """A scenario that plans but probably does not say what was meant (e.g. an obstacle that can
+    never come near the robot)."""
 
 
 def list_scenarios() -> list[str]:
@@ -104,7 +110,8 @@ class _ScenarioReader:
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max"}, "timing.": {"segment_duration"},
              "path.": {"segments", "weights"}}
     OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
-                     "polygon": {"vertices"}, "mesh": {"file", "scale", "offset"}}
+                     "polygon": {"vertices", "holes"}, "mesh": {"file", "scale", "offset", "z_max"},
+                     "occupancy_grid": {"file", "unknown"}}
 
     def check_keys(self, table: dict, where: str, known: set) -> None:
         """A misspelt key would otherwise be ignored silently: reject unknown keys."""
@@ -210,41 +217,81 @@ class _ScenarioReader:
             return [PolygonObstacle(name, rectangle_vertices(center, size * unit, angle), velocity)]
         if kind == "polygon":
             raw = self.get(ob, "vertices", where)
-            if not isinstance(raw, list) or len(raw) < 3:
-                self.fail(where + "vertices", "expected a list of at least 3 [x, y] points", raw)
-            v = np.array([self.vector(p, f"{where}vertices[{j}]") for j, p in enumerate(raw)]) * unit
-            return [self.convex_polygon(name, v, velocity, where + "vertices", raw)]
+            v = self.points(raw, where + "vertices") * unit
+            raw_holes = self.get(ob, "holes", where, [], False)
+            if not isinstance(raw_holes, list):
+                self.fail(where + "holes", "expected a list of rings, each a list of [x, y] points", raw_holes)
+            holes = [self.points(h, f"{where}holes[{j}]") * unit for j, h in enumerate(raw_holes)]
+            return [self.polygon(name, v, holes, velocity, where + "vertices", raw)]
         if kind == "mesh":
-            from wmr_pymoo.world.meshes import mesh_footprint  # trimesh is imported there only
-            file = self.get(ob, "file", where)
-            if not isinstance(file, str):
-                self.fail(where + "file", "expected a path string", file)
-            mesh_path = (self.path.parent / file) if not Path(file).is_absolute() else Path(file)
+            from wmr_pymoo.world.meshes import mesh_footprints  # trimesh is imported there only
+            mesh_path = self.file_of(ob, where)
             scale = self.number(self.get(ob, "scale", where, 1.0, False), where + "scale", positive=True)
             offset = self.vector(self.get(ob, "offset", where, [0.0, 0.0], False), where + "offset") * unit
+            z_max = self.get(ob, "z_max", where, None, False)
+            z_max = None if z_max is None else self.number(z_max, where + "z_max")
             try:
-                hull = mesh_footprint(mesh_path) * scale * unit + offset
+                footprints = mesh_footprints(mesh_path, scale, z_max)
             except ValueError as exc:
-                self.fail(where + "file", str(exc), file)
-            return [self.convex_polygon(name, hull, velocity, where + "file", file)]
-        self.fail(where + "kind", "expected 'rectangle', 'polygon', 'circle' or 'mesh'", kind)
+                self.fail(where + "file", str(exc), ob["file"])
+            out = []
+            for k, (shell, holes) in enumerate(footprints):
+                label = name if len(footprints) == 1 else f"{name}[{k + 1}]"
+                out.append(self.polygon(label, shell * unit + offset, [h * unit + offset for h in holes], velocity,
+                                        where + "file", ob["file"]))
+            return out
+        if kind == "occupancy_grid":
+            from wmr_pymoo.world.maps import MapError, load_occupancy_grid, map_obstacles
+            map_path = self.file_of(ob, where)
+            unknown = self.get(ob, "unknown", where, "occupied", False)
+            if unknown not in ("occupied", "free"):
+                self.fail(where + "unknown", "expected 'occupied' or 'free'", unknown)
+            if np.any(velocity):
+                self.fail(where + "velocity", "a map does not move", ob["velocity"])
+            try:
+                grid = load_occupancy_grid(map_path, unknown_occupied=unknown == "occupied")
+            except MapError as exc:
+                raise ScenarioError(f"{self.path}: {where}file: {exc}") from None
+            out = map_obstacles(grid, name)
+            if not out:
+                warnings.warn(f"{self.path}: {where}file: map {map_path} has no occupied cell", ScenarioWarning,
+                              stacklevel=2)
+            return out
+        self.fail(where + "kind", "expected 'rectangle', 'polygon', 'circle', 'mesh' or 'occupancy_grid'", kind)
 
-    def convex_polygon(self, name, v, velocity, key, raw) -> PolygonObstacle:
-        area = polygon_area(v)
-        if abs(area) <= 1e-15:
-            self.fail(key, "polygon has zero area", raw)
-        if area < 0:
-            v = v[::-1].copy()
-        if not is_convex_ccw(v):
-            self.fail(key, "polygon must be convex (split a non-convex obstacle into convex parts)", raw)
-        return PolygonObstacle(name, v, velocity)
+    def points(self, raw, key: str) -> np.ndarray:
+        if not isinstance(raw, list) or len(raw) < 3:
+            self.fail(key, "expected a list of at least 3 [x, y] points", raw)
+        return np.array([self.vector(p, f"{key}[{j}]") for j, p in enumerate(raw)])
+
+    def file_of(self, ob: dict, where: str) -> Path:
+        file = self.get(ob, "file", where)
+        if not isinstance(file, str):
+            self.fail(where + "file", "expected a path string", file)
+        return (self.path.parent / file) if not Path(file).is_absolute() else Path(file)
+
+    def polygon(self, name, v, holes, velocity, key, raw):
+        """A ``PolygonObstacle`` if convex without holes, else a ``RegionObstacle`` (exact parts)."""
+        try:
+            return polygon_obstacle(name, v, tuple(holes), velocity)
+        except PolygonError as exc:
+            self.fail(key, f"obstacle '{name}': {exc}", raw)
 
     def check_endpoints(self, scene: Scene, unit: float) -> None:
         x0, x1, y0, y1 = scene.workspace
+        R = scene.robot.radius
         for key, p in (("start", scene.start), ("goal", scene.goal)):
             if not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
                 self.fail(key, "lies outside the workspace", (p / unit).tolist())
-        R = scene.robot.radius
+            room = min(p[0] - x0, x1 - p[0], p[1] - y0, y1 - p[1])
+            if room < R:
+                self.fail(key, f"the workspace leaves no room for the robot footprint (radius {R} m) there: "
+                               f"{room:.6g} m to the workspace's edge", (p / unit).tolist())
+        for i, ob in enumerate(scene.obstacles):
+            if not np.any(ob.velocity) and _box_gap(ob, scene.workspace) > R:
+                warnings.warn(f"{self.path}: obstacles: obstacle '{ob.name}' lies wholly outside the workspace "
+                              f"(farther than the footprint radius {R} m from it): it can never be met",
+                              ScenarioWarning, stacklevel=3)
         for ob in scene.obstacles:
             d = float(ob.signed_distance(scene.start[None])[0])
             if d < R:
@@ -254,6 +301,18 @@ class _ScenarioReader:
                 if float(ob.signed_distance(scene.goal[None])[0]) < R:
                     self.fail("goal", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}'",
                               (scene.goal / unit).tolist())
+
+
+def _box_gap(ob, workspace) -> float:
+    """Distance (m) between a fixed obstacle's bounding box and the workspace box; 0 if they meet."""
+    x0, x1, y0, y1 = workspace
+    if isinstance(ob, CircleObstacle):
+        lo, hi = ob.center - ob.radius, ob.center + ob.radius
+    else:
+        lo, hi = ob.vertices.min(axis=0), ob.vertices.max(axis=0)
+    gx = max(lo[0] - x1, x0 - hi[0], 0.0)
+    gy = max(lo[1] - y1, y0 - hi[1], 0.0)
+    return float(np.hypot(gx, gy))
 
 
 def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0) -> Scene:
@@ -284,6 +343,15 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
                 obstacles.append(CircleObstacle(str(ob.get("name", f"obstacle {i + 1}")),
                                                 np.asarray(need(ob, "center", f"obstacles[{i}]."), float).reshape(2),
                                                 float(need(ob, "radius", f"obstacles[{i}].")), vel))
+            elif "holes" in ob or "parts" in ob:  # a non-convex or holed polygon (RegionObstacle)
+                shell = np.asarray(need(ob, "vertices", f"obstacles[{i}]."), float).reshape(-1, 2)
+                holes = tuple(np.asarray(h, float).reshape(-1, 2) for h in ob.get("holes", []))
+                name = str(ob.get("name", f"obstacle {i + 1}"))
+                if "parts" in ob:  # as recorded: the same pieces as the run that wrote the file
+                    parts = tuple(np.asarray(p, float).reshape(-1, 2) for p in ob["parts"])
+                    obstacles.append(RegionObstacle(name, shell, holes, parts, vel))
+                else:
+                    obstacles.append(polygon_obstacle(name, shell, holes, vel))
             else:
                 obstacles.append(PolygonObstacle(str(ob.get("name", f"obstacle {i + 1}")),
                                                  np.asarray(need(ob, "vertices", f"obstacles[{i}]."), float).reshape(-1, 2),

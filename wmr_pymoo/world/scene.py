@@ -62,6 +62,9 @@ class Scene:
             else:
                 obstacles.append({"name": ob.name, "kind": "polygon", "vertices": ob.vertices.tolist(),
                                   "velocity": ob.velocity.tolist()})
+                if hasattr(ob, "holes"):  # a non-convex or holed polygon: its outline and its convex parts
+                    obstacles[-1]["holes"] = [h.tolist() for h in ob.holes]
+                    obstacles[-1]["parts"] = [p.tolist() for p in ob.parts]
         r = self.robot
         return {"name": self.name,
                 "robot": {"mass": r.mass, "wheel_radius": r.wheel_radius, "half_track": r.half_track,

@@ -1,0 +1,176 @@
+"""Occupancy-grid maps (ROS map_server): the cells read as map_server reads them, obstacles that are
+exactly the occupied cells (checked against brute-force distances to every occupied cell), bad map
+files refused in one line, and planning in the shipped small flat (slow)."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmr_pymoo.world.maps import OccupancyGrid, grid_rectangles, load_occupancy_grid, map_obstacles
+from wmr_pymoo.world.scenario import ScenarioError, load_scenario
+
+MAPS = Path(__file__).resolve().parents[2] / "examples" / "maps"
+FLAT_YAML = MAPS / "small_flat.yaml"
+
+
+def read_pgm(path: Path) -> np.ndarray:
+    """An independent reader of binary PGM (P5, 8 bit, comments allowed): rows top first."""
+    data = path.read_bytes()
+    tokens, pos = [], 0
+    while len(tokens) < 4:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            pos = data.index(b"\n", pos) + 1
+            continue
+        end = pos
+        while not data[end:end + 1].isspace():
+            end += 1
+        tokens.append(data[pos:end])
+        pos = end
+    assert tokens[0] == b"P5" and tokens[3] == b"255"
+    w, h = int(tokens[1]), int(tokens[2])
+    return np.frombuffer(data[pos + 1:pos + 1 + w * h], dtype=np.uint8).reshape(h, w)
+
+
+def cell_centres(grid: OccupancyGrid, mask: np.ndarray) -> np.ndarray:
+    rows, cols = np.nonzero(mask)
+    n_rows = mask.shape[0]
+    local = np.column_stack([cols + 0.5, n_rows - rows - 0.5]) * grid.resolution
+    return grid.to_world(local)
+
+
+def distance_to_cells(points: np.ndarray, centres: np.ndarray, half: float) -> np.ndarray:
+    """Brute force: distance from each point to the nearest of the axis-aligned squares."""
+    out = np.full(len(points), np.inf)
+    for s in range(0, len(centres), 500):
+        q = np.abs(points[:, None, :] - centres[None, s:s + 500, :]) - half
+        out = np.minimum(out, np.hypot(*np.maximum(q, 0.0).transpose(2, 0, 1)).min(axis=1))
+    return out
+
+
+def min_signed_distance(obstacles, points):
+    return np.min([ob.signed_distance(points) for ob in obstacles], axis=0)
+
+
+def test_small_flat_cells_are_read_as_map_server_reads_them():
+    pixels = read_pgm(MAPS / "small_flat.pgm").astype(float)
+    occupancy = (255.0 - pixels) / 255.0  # negate: 0
+    grid = load_occupancy_grid(FLAT_YAML, unknown_occupied=False)
+    np.testing.assert_array_equal(grid.occupied, occupancy > 0.65)
+    np.testing.assert_array_equal(grid.unknown, (occupancy <= 0.65) & (occupancy >= 0.196))
+    assert grid.resolution == 0.05 and grid.origin == (-0.25, -0.25, 0.0)
+    assert grid.occupied.sum() > 1000 and grid.unknown.sum() > 1000  # walls and the grey band around
+
+
+@pytest.mark.parametrize("unknown_occupied", [False, True])
+def test_map_obstacles_are_exactly_the_occupied_cells(unknown_occupied):
+    grid = load_occupancy_grid(FLAT_YAML, unknown_occupied=unknown_occupied)
+    obstacles = map_obstacles(grid, "flat")
+    res = grid.resolution
+    # the parts tile the occupied cells: same area, and every occupied cell centre is inside by half a cell
+    rects = [p for ob in obstacles for p in getattr(ob, "parts", [ob.vertices])]
+    area = sum(np.ptp(p[:, 0]) * np.ptp(p[:, 1]) for p in rects)  # axis-aligned rectangles (yaw 0)
+    assert area == pytest.approx(grid.occupied.sum() * res * res, rel=1e-12)
+    occ = cell_centres(grid, grid.occupied)
+    assert np.all(min_signed_distance(obstacles, occ) <= -0.5 * res + 1e-12)
+    # free cells: their distance to the obstacles is their brute-force distance to the occupied squares
+    free = cell_centres(grid, ~grid.occupied)
+    pick = free[np.random.default_rng(0).choice(len(free), 1500, replace=False)]
+    np.testing.assert_allclose(min_signed_distance(obstacles, pick), distance_to_cells(pick, occ, 0.5 * res),
+                               atol=1e-12, rtol=0)
+    assert np.all(min_signed_distance(obstacles, free) >= 0.5 * res - 1e-12)  # every free cell stays free
+
+
+def test_grid_rectangles_cover_random_cells_exactly_and_disjointly():
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        cells = rng.uniform(size=(23, 31)) < rng.uniform(0.2, 0.8)
+        for max_side in (None, 3):
+            count = np.zeros(cells.shape, dtype=int)
+            for r0, c0, r1, c1 in grid_rectangles(cells, max_side):
+                count[r0:r1, c0:c1] += 1
+                if max_side:
+                    assert r1 - r0 <= max_side and c1 - c0 <= max_side
+            np.testing.assert_array_equal(count, cells.astype(int))  # each True cell exactly once, no False cell
+
+
+def test_origin_yaw_rotates_the_map_about_the_origin():
+    # one occupied cell at row 0, col 1 of a 2 x 2 map: its unrotated square is [0.1, 0.2] x [0.1, 0.2]
+    cells = np.array([[False, True], [False, False]])
+    grid = OccupancyGrid(occupied=cells, unknown=np.zeros_like(cells), resolution=0.1, origin=(1.0, 2.0, np.pi / 2))
+    (ob,) = map_obstacles(grid, "m")
+    # rotated by +90 deg about (1, 2): x -> -y, y -> x, so the square is [0.8, 0.9] x [2.1, 2.2]
+    np.testing.assert_allclose(np.sort(ob.vertices, axis=0)[[0, -1]], [[0.8, 2.1], [0.9, 2.2]], atol=1e-12)
+
+
+def write_map(tmp_path, yaml_text, pixels=None):
+    if pixels is not None:
+        h, w = pixels.shape
+        (tmp_path / "m.pgm").write_bytes(f"P5\n{w} {h}\n255\n".encode() + pixels.astype(np.uint8).tobytes())
+    (tmp_path / "m.yaml").write_text(yaml_text)
+    toml = f"""start = [0.5, 0.5]
+goal = [2.5, 0.5]
+[workspace]
+x = [0.0, 3.0]
+y = [0.0, 1.5]
+[limits]
+v_max = 0.5
+a_max = 0.5
+j_max = 0.5
+[timing]
+segment_duration = [0.5, 10.0]
+[[obstacles]]
+name = "map"
+kind = "occupancy_grid"
+file = "m.yaml"
+"""
+    (tmp_path / "s.toml").write_text(toml)
+    return tmp_path / "s.toml"
+
+
+GOOD = "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+
+
+def test_map_scenario_with_negate_and_a_wall(tmp_path):
+    # a 15 x 30 map, a wall in column 15 (x 1.5-1.6) over rows 3.. (y 0-1.2); negate: 1 makes 255 occupied
+    px = np.zeros((15, 30))
+    px[3:, 15] = 255
+    s = load_scenario(write_map(tmp_path, GOOD.replace("negate: 0", "negate: 1"), px))
+    (ob,) = s.obstacles
+    np.testing.assert_allclose(np.sort(ob.vertices, axis=0)[[0, -1]], [[1.5, 0.0], [1.6, 1.2]], atol=1e-12)
+    assert ob.signed_distance(np.array([1.0, 0.5])) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("yaml_text,key", [
+    (GOOD.replace("resolution: 0.1\n", ""), "resolution: missing"),
+    (GOOD.replace("negate: 0", "negate: 2"), "negate"),
+    (GOOD.replace("free_thresh: 0.196", "free_thresh: 0.9"), "free_thresh"),
+    (GOOD.replace("origin: [0.0, 0.0, 0.0]", "origin: [0.0, 0.0]"), "origin"),
+    (GOOD.replace("m.pgm", "nothere.pgm"), "image"),
+    (GOOD + "mode: raw\n", "mode"),
+    (GOOD + "colour: 3\n", "colour: unknown key"),
+])
+def test_bad_map_file_is_one_line_naming_file_and_key(tmp_path, yaml_text, key):
+    path = write_map(tmp_path, yaml_text, np.full((15, 30), 254))
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    msg = str(err.value)
+    assert str(path) in msg and "obstacles[0].file" in msg and "m.yaml" in msg and key in msg and "\n" not in msg
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_plan_in_the_small_flat_is_collision_free_against_the_cells(seed):
+    from wmr_pymoo.planner import plan, verify
+    scene = load_scenario(MAPS / "small_flat.toml")
+    grid = load_occupancy_grid(FLAT_YAML)
+    occ = cell_centres(grid, grid.occupied)
+    r = plan(scene, seed=seed)
+    assert r.feasible and r.trajectories
+    for traj in r.trajectories:
+        assert verify(traj)["feasible"]
+        s = traj.sample(n=3000)
+        xy = np.column_stack([s.x, s.y])
+        # independent of the obstacles: distance to the occupied squares themselves
+        assert distance_to_cells(xy, occ, 0.5 * grid.resolution).min() >= scene.robot.radius - 1e-9

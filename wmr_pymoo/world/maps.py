@@ -1,0 +1,242 @@
+"""Occupancy-grid maps in the ROS ``map_server`` format, turned into obstacles (the only Pillow import).
+
+A map is a YAML file::
+
+    image: small_flat.pgm        # relative to the YAML file; PGM, PNG, ... (whatever Pillow reads)
+    resolution: 0.05             # m per cell
+    origin: [0.0, 0.0, 0.0]      # pose of the lower-left cell's corner: x, y (m), yaw (rad)
+    occupied_thresh: 0.65
+    free_thresh: 0.196
+    negate: 0
+    mode: trinary                # optional: trinary or scale (same occupied cells); raw is refused
+
+As in ``map_server``, a pixel of value x (the mean of its colour channels, alpha ignored) has the
+occupancy p = (255 - x) / 255, or x / 255 with ``negate: 1``; the cell is occupied if
+p > occupied_thresh, free if p < free_thresh, unknown otherwise.  Unknown cells are obstacles by
+default (``unknown = "free"`` in the scenario frees them).
+
+The occupied cells become obstacles exactly: every 4-connected set of occupied cells is one
+obstacle (``RegionObstacle``, or ``PolygonObstacle`` when it is one rectangle) whose outline is the
+union of its cells' squares (holes included, e.g. the rooms inside a flat's walls), and whose
+convex parts are axis-aligned rectangles of whole cells (row runs merged down the rows, split to
+at most ``MAX_PIECE`` m a side for the broadphase).  No simplification is made: the obstacles
+cover every occupied cell and nothing else, so the bound "within half a cell" holds with zero
+error and the map is conservative (occupied area never shrinks).  Cells touching only at a corner
+are separate obstacles.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from wmr_pymoo.world.geometry import PolygonObstacle, RegionObstacle
+from wmr_pymoo.world.polygons import union_of_boxes
+
+#: Longest side of a rectangular piece of a map obstacle, m.  A long wall in one piece has a large
+#: bounding circle, which the broadphase tests against every sample near any part of the wall.
+MAX_PIECE = 1.0
+
+_KEYS = {"image", "resolution", "origin", "occupied_thresh", "free_thresh", "negate", "mode"}
+
+
+class MapError(ValueError):
+    """A map file that cannot be used (the message names the file and the key)."""
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyGrid:
+    """A map's cells, classified.
+
+    Attributes
+    ----------
+    occupied : ndarray of bool, shape (rows, cols)
+        Row 0 is the top of the image (largest y), as in the image file.
+    unknown : ndarray of bool, shape (rows, cols)
+    resolution : float
+        Cell side, m.
+    origin : tuple (x, y, yaw)
+        Pose of the lower-left corner of the lower-left cell, m and rad.
+    """
+
+    occupied: np.ndarray
+    unknown: np.ndarray
+    resolution: float
+    origin: tuple
+
+    def corner(self, row_edge: np.ndarray, col_edge: np.ndarray) -> np.ndarray:
+        """Cell corners in the map's unrotated frame, shape (k, 2), m: the corner between rows
+        row_edge - 1 and row_edge and columns col_edge - 1 and col_edge (integers, so that
+        neighbouring cells share their corners exactly)."""
+        n_rows = self.occupied.shape[0]
+        return np.column_stack([col_edge, n_rows - np.asarray(row_edge)]) * self.resolution
+
+    def to_world(self, xy: np.ndarray) -> np.ndarray:
+        """Map-frame points (relative to the origin, unrotated) to world coordinates, m."""
+        x, y, yaw = self.origin
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.asarray(xy, dtype=float) @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+
+
+def parse_map_yaml(text: str, path) -> dict:
+    """The flat ``key: value`` YAML of map_server (numbers, strings, ``[a, b, c]`` lists)."""
+    out = {}
+    for n, line in enumerate(text.splitlines(), 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        key, sep, value = line.partition(":")
+        if not sep:
+            raise MapError(f"{path}: line {n}: expected 'key: value' (got {line!r})")
+        key, value = key.strip(), value.strip()
+        if value.startswith("[") and value.endswith("]"):
+            out[key] = [_scalar(v.strip()) for v in value[1:-1].split(",") if v.strip()]
+        else:
+            out[key] = _scalar(value)
+    return out
+
+
+def _scalar(value: str):
+    if len(value) >= 2 and value[0] == value[-1] and value[0] in "'\"":
+        return value[1:-1]
+    try:
+        return int(value)
+    except ValueError:
+        pass
+    try:
+        return float(value)
+    except ValueError:
+        return value
+
+
+def load_occupancy_grid(path, unknown_occupied: bool = True) -> OccupancyGrid:
+    """Read a map_server YAML and its image; ``MapError`` naming the file and key on bad input."""
+    path = Path(path)
+    try:
+        meta = parse_map_yaml(path.read_text(), path)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapError(f"{path}: cannot read: {exc}") from None
+    for key in meta:
+        if key not in _KEYS:
+            raise MapError(f"{path}: {key}: unknown key (expected one of {', '.join(sorted(_KEYS))})")
+
+    def need(key):
+        if key not in meta:
+            raise MapError(f"{path}: {key}: missing required key")
+        return meta[key]
+
+    def number(key, lo=None, hi=None, positive=False):
+        v = need(key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise MapError(f"{path}: {key}: expected a number (got {v!r})")
+        if (positive and v <= 0) or (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise MapError(f"{path}: {key}: out of range (got {v!r})")
+        return float(v)
+
+    res = number("resolution", positive=True)
+    occ_t, free_t = number("occupied_thresh", 0.0, 1.0), number("free_thresh", 0.0, 1.0)
+    if free_t > occ_t:
+        raise MapError(f"{path}: free_thresh: must not exceed occupied_thresh (got {free_t!r} > {occ_t!r})")
+    negate = need("negate")
+    if negate not in (0, 1) or isinstance(negate, float):
+        raise MapError(f"{path}: negate: expected 0 or 1 (got {negate!r})")
+    origin = need("origin")
+    if not (isinstance(origin, list) and len(origin) == 3
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in origin)):
+        raise MapError(f"{path}: origin: expected [x, y, yaw] (got {origin!r})")
+    mode = meta.get("mode", "trinary")
+    if mode not in ("trinary", "scale"):
+        raise MapError(f"{path}: mode: expected trinary or scale (got {mode!r})")
+    image = need("image")
+    if not isinstance(image, str):
+        raise MapError(f"{path}: image: expected a file name (got {image!r})")
+    pixels = _read_image(path.parent / image if not Path(image).is_absolute() else Path(image), path)
+    p = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
+    occupied, free = p > occ_t, p < free_t
+    unknown = ~occupied & ~free
+    if unknown_occupied:
+        occupied = occupied | unknown
+    return OccupancyGrid(occupied=occupied, unknown=unknown, resolution=res,
+                         origin=(float(origin[0]), float(origin[1]), float(origin[2])))
+
+
+def _read_image(image: Path, yaml_path) -> np.ndarray:
+    from PIL import Image, UnidentifiedImageError
+    if not image.exists():
+        raise MapError(f"{yaml_path}: image: file {image} does not exist")
+    try:
+        with Image.open(image) as im:
+            if im.mode in ("I", "I;16", "I;16B", "F"):
+                raise MapError(f"{yaml_path}: image: {image} has {im.mode} pixels; expected 8-bit grey or colour")
+            a = np.asarray(im.convert("RGBA" if "A" in im.getbands() else "RGB"), dtype=float)
+    except (OSError, UnidentifiedImageError) as exc:
+        raise MapError(f"{yaml_path}: image: cannot read {image}: {exc}") from None
+    return a[..., :3].mean(axis=-1)
+
+
+def grid_rectangles(cells: np.ndarray, max_side: int | None = None) -> np.ndarray:
+    """Disjoint axis-aligned rectangles of whole cells whose union is exactly the True cells.
+
+    Each row's runs of True cells are extended down the following rows while the same run repeats
+    there; rectangles longer than ``max_side`` cells are cut into equal pieces.
+
+    Parameters
+    ----------
+    cells : ndarray of bool, shape (rows, cols)
+
+    Returns
+    -------
+    ndarray of int, shape (k, 4)
+        (row0, col0, row1, col1), half-open: rows row0..row1-1, columns col0..col1-1.
+    """
+    rows, cols = cells.shape
+    padded = np.zeros((rows, cols + 2), dtype=np.int8)
+    padded[:, 1:-1] = cells
+    step = np.diff(padded, axis=1)
+    open_runs = {}  # (c0, c1) -> first row
+    out = []
+    for r in range(rows + 1):
+        if r < rows:
+            starts, ends = np.flatnonzero(step[r] == 1), np.flatnonzero(step[r] == -1)
+            runs = set(zip(starts.tolist(), ends.tolist()))
+        else:
+            runs = set()
+        for run in list(open_runs):
+            if run not in runs:
+                out.append((open_runs.pop(run), run[0], r, run[1]))
+        for run in runs:
+            open_runs.setdefault(run, r)
+    rects = np.array(sorted(out), dtype=np.intp).reshape(-1, 4)
+    if max_side is None or len(rects) == 0:
+        return rects
+    pieces = []
+    for r0, c0, r1, c1 in rects.tolist():
+        nr, nc = -(-(r1 - r0) // max_side), -(-(c1 - c0) // max_side)
+        re = np.linspace(r0, r1, nr + 1).round().astype(int)
+        ce = np.linspace(c0, c1, nc + 1).round().astype(int)
+        pieces += [(re[i], ce[j], re[i + 1], ce[j + 1]) for i in range(nr) for j in range(nc)]
+    return np.array(pieces, dtype=np.intp).reshape(-1, 4)
+
+
+def map_obstacles(grid: OccupancyGrid, name: str, max_piece: float = MAX_PIECE) -> list:
+    """One obstacle per 4-connected set of occupied cells, named ``"<name>[k]"`` (k from 1, in the
+    order of their first cell in the image's rows); exact, see the module docstring."""
+    labels, n = ndimage.label(grid.occupied)  # 4-connectivity
+    max_side = max(1, int(max_piece / grid.resolution))
+    out = []
+    for k in range(1, n + 1):
+        rect = grid_rectangles(labels == k, max_side)
+        lo = grid.corner(rect[:, 2], rect[:, 1])  # lower-left: below the last row, left of the first column
+        hi = grid.corner(rect[:, 0], rect[:, 3])  # upper-right
+        corners = lambda a, b: np.array([[a[0], a[1]], [b[0], a[1]], [b[0], b[1]], [a[0], b[1]]])
+        parts = tuple(grid.to_world(corners(a, b)) for a, b in zip(lo, hi))
+        (shell, holes), = union_of_boxes(lo, hi)
+        label = f"{name}[{k}]"
+        if len(parts) == 1:
+            out.append(PolygonObstacle(label, parts[0]))
+        else:
+            out.append(RegionObstacle(label, grid.to_world(shell), tuple(grid.to_world(h) for h in holes), parts))
+    return out
