@@ -4,11 +4,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from matplotlib.patches import Circle, Polygon
+from matplotlib.patches import Circle
 import numpy as np
 
 from wmr_pymoo.export import atomic_output
-from wmr_pymoo.viz.scene import draw_scene
+from wmr_pymoo.viz.scene import draw_scene, move_patch, obstacle_patch
 
 __all__ = ["animate", "animation_frames"]
 
@@ -40,8 +40,7 @@ def animate(scene, samples, path, fps: float = 10.0, max_frames: int = 300, inte
     ax.plot(samples.x, samples.y, color="0.6", lw=1, ls="--")
     obstacle_patches = []
     for ob in scene.obstacles:
-        patch = Circle(ob.at(0.0), ob.radius) if ob.kind == "circle" else Polygon(ob.at(0.0), closed=True)
-        patch.set(fc="0.35", ec="k", lw=0.5, alpha=0.85)
+        patch = obstacle_patch(ob, 0.0, fc="0.35", ec="k", lw=0.5, alpha=0.85)
         ax.add_patch(patch)
         obstacle_patches.append((ob, patch))
     robot = Circle((samples.x[0], samples.y[0]), scene.robot.radius, fc="tab:blue", alpha=0.35, ec="tab:blue")
@@ -58,10 +57,7 @@ def animate(scene, samples, path, fps: float = 10.0, max_frames: int = 300, inte
         r = scene.robot.radius
         heading.set_data([x, x + r * np.cos(th)], [y, y + r * np.sin(th)])
         for ob, patch in obstacle_patches:
-            if ob.kind == "circle":
-                patch.center = tuple(ob.at(t))
-            else:
-                patch.set_xy(ob.at(t))
+            move_patch(patch, ob, t)
         g = scene.goal_at(t) if np.any(scene.goal_velocity) else scene.goal
         goal.set_data([g[0]], [g[1]])
         label.set_text(f"t = {t:5.1f} s   v = {samples.v[k]:.3f} m/s")

@@ -3,13 +3,40 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 from matplotlib.collections import PatchCollection
-from matplotlib.patches import Circle, Polygon
+from matplotlib.patches import Circle, PathPatch, Polygon
+from matplotlib.path import Path
 import numpy as np
 
-__all__ = ["MAX_DRAWN_ONE_BY_ONE", "draw_scene", "fig_ax", "plot_scene"]
+__all__ = ["MAX_DRAWN_ONE_BY_ONE", "draw_scene", "fig_ax", "move_patch", "obstacle_patch", "plot_scene"]
 
 #: Scenes with more obstacles draw their fixed obstacles as one collection and without name labels.
 MAX_DRAWN_ONE_BY_ONE = 32
+
+
+def obstacle_patch(ob, t: float = 0.0, **style):
+    """The patch of an obstacle at time t: a disc, a polygon, or a polygon with holes (a path)."""
+    if ob.kind == "circle":
+        return Circle(ob.at(t), ob.radius, **style)
+    holes = getattr(ob, "holes", ())
+    if not holes:
+        return Polygon(ob.at(t), closed=True, **style)
+    return PathPatch(_rings_path(ob, t), **style)
+
+
+def move_patch(patch, ob, t: float) -> None:
+    """Move an ``obstacle_patch`` to the obstacle's position at time t."""
+    if ob.kind == "circle":
+        patch.center = tuple(ob.at(t))
+    elif isinstance(patch, PathPatch):
+        patch.set_path(_rings_path(ob, t))
+    else:
+        patch.set_xy(ob.at(t))
+
+
+def _rings_path(ob, t):
+    shift = t * ob.velocity
+    return Path.make_compound_path(*[Path(np.vstack([r + shift, r[:1] + shift]), closed=True)
+                                     for r in (ob.vertices, *ob.holes)])
 
 
 def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True):
@@ -37,10 +64,7 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
         for i, t in enumerate(times if moving else [0.0]):
             color = cmap(i / max(1, len(times) - 1)) if moving else "0.35"
             alpha = 0.85 if not moving else 0.35 + 0.5 * (i + 1) / len(times)
-            if ob.kind == "circle":
-                patch = Circle(ob.at(t), ob.radius, fc=color, ec="k", lw=0.5, alpha=alpha)
-            else:
-                patch = Polygon(ob.at(t), closed=True, fc=color, ec="k", lw=0.5, alpha=alpha)
+            patch = obstacle_patch(ob, t, fc=color, ec="k", lw=0.5, alpha=alpha)
             if many and not moving:
                 fixed.append(patch)
             else:
