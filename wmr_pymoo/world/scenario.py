@@ -72,6 +72,10 @@ class _ScenarioReader:
     def fail(self, key: str, msg: str, value) -> None:
         raise ScenarioError(f"{self.path}: {key}: {msg} (got {value!r})")
 
+    def warn(self, key: str, msg: str) -> None:
+        """A ``ScenarioWarning`` located at the scenario file (one line: no source line is shown)."""
+        warnings.warn_explicit(f"{key}: {msg}", ScenarioWarning, str(self.path), 0)
+
     def get(self, table: dict, key: str, where: str, default=None, required=True):
         if key not in table:
             if required:
@@ -254,8 +258,7 @@ class _ScenarioReader:
                 raise ScenarioError(f"{self.path}: {where}file: {exc}") from None
             out = map_obstacles(grid, name)
             if not out:
-                warnings.warn(f"{self.path}: {where}file: map {map_path} has no occupied cell", ScenarioWarning,
-                              stacklevel=2)
+                self.warn(where + "file", f"map {map_path} has no occupied cell")
             return out
         self.fail(where + "kind", "expected 'rectangle', 'polygon', 'circle', 'mesh' or 'occupancy_grid'", kind)
 
@@ -289,9 +292,8 @@ class _ScenarioReader:
                                f"{room:.6g} m to the workspace's edge", (p / unit).tolist())
         for i, ob in enumerate(scene.obstacles):
             if not np.any(ob.velocity) and _box_gap(ob, scene.workspace) > R:
-                warnings.warn(f"{self.path}: obstacles: obstacle '{ob.name}' lies wholly outside the workspace "
-                              f"(farther than the footprint radius {R} m from it): it can never be met",
-                              ScenarioWarning, stacklevel=3)
+                self.warn("obstacles", f"obstacle '{ob.name}' lies wholly outside the workspace (farther than "
+                                       f"the footprint radius {R} m from it): it can never be met")
         for ob in scene.obstacles:
             d = float(ob.signed_distance(scene.start[None])[0])
             if d < R:
