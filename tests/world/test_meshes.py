@@ -115,15 +115,16 @@ def test_unreadable_or_flat_mesh_is_one_line(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [1, 2])
 def test_plan_to_a_goal_in_an_aisle_is_collision_free_against_the_mesh(tmp_path, seed):
-    """Plans at the default settings; every exported trajectory passes the dense re-check and keeps
-    the footprint off the shelves' true boxes (distance computed from the boxes, not the obstacles)."""
+    """The search at the default settings (the refinement, tested on the U wall, is left out for
+    time); every exported trajectory passes the dense re-check and keeps the footprint off the
+    shelves' true boxes (distance computed from the boxes, not the obstacles)."""
     from wmr_pymoo.planner import plan, verify
     shelves_mesh().export(tmp_path / "shelves.stl")
     path = tmp_path / "s.toml"
     path.write_text(SCENE.format(gx=3.6, gy=1.5, file="shelves.stl").replace("start = [0.4, 2.5]",
                                                                                "start = [0.4, 1.5]"))
     scene = load_scenario(path)
-    r = plan(scene, seed=seed)
+    r = plan(scene, seed=seed, refine="none")
     assert r.feasible and r.trajectories
     for traj in r.trajectories:
         assert verify(traj)["feasible"]

@@ -148,3 +148,59 @@ def test_many_regions_go_through_the_grid_broadphase():
     dense = np.maximum(m.critical_clearance(pts, z, z, z, None), -0.2)
     np.testing.assert_allclose(fast, dense, atol=1e-12, rtol=0)
     assert clearance.GRID_MIN_OBSTACLES <= m.n_pieces
+
+
+U_SCENE = """start = [1.5, -0.8]
+goal = [1.5, 3.8]
+[workspace]
+x = [-1.5, 4.5]
+y = [-1.5, 4.5]
+[limits]
+v_max = 0.3
+a_max = 0.1
+j_max = 0.1
+[timing]
+segment_duration = [1.0, 60.0]
+[[obstacles]]
+name = "U"
+kind = "polygon"
+vertices = [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed,refine", [(1, "none"), (2, "none"), (1, "full")])
+def test_plan_around_a_u_wall_given_as_one_polygon(tmp_path, seed, refine):
+    """From below the U's base to above its open cavity (a trap for a straight path): the search at
+    the default settings on two seeds, and a short refinement (whose NLP takes the U's convex parts,
+    one constraint each): every exported trajectory passes the dense re-check and keeps the
+    footprint off the U by GEOS's own distance."""
+    from wmr_pymoo.planner import plan, verify
+    from wmr_pymoo.refine.sweep import RefineOptions
+    from wmr_pymoo.world.scenario import load_scenario
+    (tmp_path / "u.toml").write_text(U_SCENE)
+    scene = load_scenario(tmp_path / "u.toml")
+    short = RefineOptions(starts=1, points=2)  # the default refinement takes minutes here: two sweep points
+    r = plan(scene, seed=seed, refine=refine, refine_options=short if refine == "full" else None)
+    assert r.feasible and r.trajectories
+    assert refine == "none" or r.refined is not None
+    wall = Polygon(U)
+    for traj in r.trajectories:
+        assert verify(traj)["feasible"]
+        s = traj.sample(n=2000)
+        d = shapely.distance(wall, shapely.points(np.column_stack([s.x, s.y])))
+        assert d.min() >= scene.robot.radius - 1e-9
+
+
+def test_many_regions_at_once_equal_one_at_a_time():
+    from wmr_pymoo.world.geometry import edges_signed_distance, ring_edges
+    regions = [polygon_obstacle("U", U), polygon_obstacle("ring", *SQUARE_RING), polygon_obstacle("comb", *COMB)]
+    rings = [(r.vertices, *r.holes) for r in regions]
+    a, b = ring_edges([ring for rs in rings for ring in rs])
+    ptr = np.concatenate([[0], np.cumsum([sum(len(x) for x in rs) for rs in rings])])
+    rng = np.random.default_rng(6)
+    pts, which = rng.uniform(-1, 6, (3000, 2)), rng.integers(0, 3, 3000)
+    for max_pairs in (2_000_000, 50):  # one group, and many small groups
+        got = edges_signed_distance(a, b, ptr, which, pts, max_pairs=max_pairs)
+        want = np.array([regions[w].signed_distance(p) for w, p in zip(which, pts)])
+        np.testing.assert_array_equal(got, want)

@@ -28,7 +28,7 @@ import numpy as np
 
 from wmr_pymoo.world.broadphase import GridIndex
 from wmr_pymoo.world.geometry import (CircleObstacle, PolygonObstacle, RegionObstacle, box_signed_distance,
-                                      rectangle_frame)
+                                      edges_signed_distance, rectangle_frame, ring_edges)
 from wmr_pymoo.world.meshes import PRISM_HEIGHT, prism
 
 _RECT, _DISC, _POLY = 0, 1, 2
@@ -98,6 +98,12 @@ class ClearanceModel:
         self._pieces, self._owner = tuple(pieces), np.array(owner, dtype=np.intp)
         self._region = np.array([isinstance(ob, RegionObstacle) for ob in self.obstacles], dtype=bool)
         self._has_regions = bool(self._region.any())
+        # the rings' edges of the regions, in CSR by obstacle, for their exact depth (all at once)
+        rings = [(ob.vertices, *ob.holes) if isinstance(ob, RegionObstacle) else () for ob in self.obstacles]
+        n_edges = [sum(len(r) for r in rs) for rs in rings]
+        self._edge_ptr = np.concatenate([[0], np.cumsum(n_edges)]).astype(np.intp)
+        flat = [r for rs in rings for r in rs]
+        self._edge_a, self._edge_b = ring_edges(flat) if flat else (np.empty((0, 2)), np.empty((0, 2)))
         pairs = [_fcl_objects(ob) for ob in self._pieces]
         self._objects = [p[0] for p in pairs]
         self._signed_objects = [p[1] for p in pairs]
@@ -250,9 +256,9 @@ class ClearanceModel:
                 d[sel] = self._pieces[k].signed_distance(q[sel])
         if self._has_regions:
             inner = np.flatnonzero((d < 0.0) & self._region[self._owner[obs]])
-            for k in np.unique(self._owner[obs[inner]]):
-                sel = inner[self._owner[obs[inner]] == k]
-                d[sel] = self.obstacles[k].signed_distance(q[sel])
+            if inner.size:
+                d[inner] = edges_signed_distance(self._edge_a, self._edge_b, self._edge_ptr,
+                                                 self._owner[obs[inner]], q[inner])
         return d - self.robot_radius
 
     def _candidates(self, idx, P, T, B, rate, extra, grid=None):

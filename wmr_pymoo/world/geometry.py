@@ -169,6 +169,63 @@ def region_signed_distance(rings, points: np.ndarray, chunk: int = 2_000_000) ->
     return out.reshape(pts.shape[:-1])
 
 
+def ring_edges(rings) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end points of every edge of the rings, shape (n_edges, 2) each."""
+    a = np.vstack([np.asarray(r, dtype=float) for r in rings])
+    b = np.vstack([np.roll(np.asarray(r, dtype=float), -1, axis=0) for r in rings])
+    return a, b
+
+
+def edges_signed_distance(a: np.ndarray, b: np.ndarray, indptr: np.ndarray, which: np.ndarray,
+                          points: np.ndarray, max_pairs: int = 2_000_000) -> np.ndarray:
+    """Exact signed distance from each point to its own polygon with holes, many polygons at once.
+
+    The edges of polygon j are ``a[indptr[j]:indptr[j + 1]]`` -> ``b[...]`` (CSR); point i is measured
+    against polygon ``which[i]``, with the formulas of ``region_signed_distance`` (nearest edge,
+    even-odd sign), vectorized over all (point, edge) pairs.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (n_edges, 2)
+    indptr : ndarray of int, shape (n_polygons + 1,)
+    which : ndarray of int, shape (K,)
+    points : ndarray, shape (K, 2)
+    max_pairs : int
+        Points are taken in groups of at most about this many (point, edge) pairs.
+
+    Returns
+    -------
+    ndarray, shape (K,)
+    """
+    K = len(points)
+    out = np.empty(K)
+    counts = indptr[which + 1] - indptr[which]
+    ends = np.cumsum(counts)
+    s = 0
+    while s < K:
+        stop = max(s + 1, int(np.searchsorted(ends, (ends[s - 1] if s else 0) + max_pairs, side="right")))
+        sel = np.arange(s, min(stop, K))
+        c = counts[sel]
+        pt = np.repeat(np.arange(len(sel)), c)
+        edge = np.repeat(indptr[which[sel]] - (np.cumsum(c) - c), c) + np.arange(int(c.sum()))
+        pa, pb = a[edge], b[edge]
+        ex, ey = pb[:, 0] - pa[:, 0], pb[:, 1] - pa[:, 1]
+        px, py = points[sel, 0][pt], points[sel, 1][pt]
+        rx, ry = px - pa[:, 0], py - pa[:, 1]
+        f = np.clip((rx * ex + ry * ey) / np.maximum(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
+        d2 = (rx - f * ex) ** 2 + (ry - f * ey) ** 2
+        straddle = (pa[:, 1] > py) != (pb[:, 1] > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = pa[:, 0] + (py - pa[:, 1]) * ex / ey
+        crossing = (straddle & (px < x_cross)).astype(np.intp)
+        starts = np.cumsum(c) - c
+        dist = np.sqrt(np.minimum.reduceat(d2, starts))
+        inside = np.add.reduceat(crossing, starts) % 2 == 1
+        out[sel] = np.where(inside, -dist, dist)
+        s = sel[-1] + 1
+    return out
+
+
 def polygon_area(vertices: np.ndarray) -> float:
     """Signed area (positive for counter-clockwise vertices), m^2."""
     x, y = vertices[:, 0], vertices[:, 1]
