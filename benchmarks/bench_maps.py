@@ -4,6 +4,7 @@ Usage::
 
     python benchmarks/bench_maps.py --parts maps                    # map vs 1,000 generated obstacles
     python benchmarks/bench_maps.py --parts convex --before /tmp/old  # old tree (a git archive) vs this one
+    python benchmarks/bench_maps.py --parts clearance --before /tmp/old --repeats 15
 
 Parts (population 100, medians):
 
@@ -16,6 +17,11 @@ Parts (population 100, medians):
 * ``convex``: evaluations per second of app1 ... app5 and the generated 1,000, each measured in a
   fresh process of this tree and of the tree ``--before`` (put first on ``PYTHONPATH``),
   alternated ``--rounds`` times; median per tree.
+* ``clearance``: the same scenes in one process: ``ClearanceModel.critical_clearance`` of the tree
+  ``--before`` (its ``world/clearance.py`` loaded beside this tree's) and of this tree on the same
+  population (the problem's margins, floor and layout), the two calls alternated ``--repeats`` x 3
+  times (medians); the results must be identical.  Less exposed to a shared machine's load than
+  whole processes.
 
 The machine is shared: compare figures from one run only.
 """
@@ -140,6 +146,42 @@ def part_convex(args) -> dict:
     return out
 
 
+def part_clearance(args) -> dict:
+    import importlib.util
+    from bench_eval import population
+    from wmr_pymoo.problems.wmr import WMRProblem
+    from wmr_pymoo.world import clearance as new
+    if not args.before:
+        raise SystemExit("--parts clearance needs --before DIR (a copy of the old tree)")
+    spec = importlib.util.spec_from_file_location("old_clearance", Path(args.before) / "wmr_pymoo/world/clearance.py")
+    old = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(old)
+    out = {}
+    print(f"{'scene':16s} {'before':>9s} {'after':>9s}  ms per critical_clearance of a population of {args.pop}")
+    for key in args.apps.split(",") + ["generated-1000"]:
+        p = WMRProblem(generated_1000() if key == "generated-1000" else key)
+        m, R = p.model, p.scene.robot.radius
+        b = m.sample(population(p, args.pop))
+        n = b.h.shape[0]
+        base, rate_ = m.clearance_margin(b.h, b.kin.v)
+        call = (b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), base.reshape(n, -1), rate_.reshape(n, -1),
+                m.clearance_floor * R)
+        worst = m.clearance_layout == "worst"
+        models = {"before": old.ClearanceModel(p.scene.obstacles, R), "after": new.ClearanceModel(p.scene.obstacles, R)}
+        a, c = (mod.critical_clearance(*call, worst=worst) for mod in models.values())
+        assert np.array_equal(a, c), f"{key}: the results differ"
+        times = {k: [] for k in models}
+        for _ in range(3 * args.repeats):
+            for k, mod in models.items():
+                t0 = time.perf_counter()
+                mod.critical_clearance(*call, worst=worst)
+                times[k].append(time.perf_counter() - t0)
+        tb, ta = (1e3 * statistics.median(times[k]) for k in ("before", "after"))
+        out[key] = {"before_ms": tb, "after_ms": ta}
+        print(f"{key:16s} {tb:9.2f} {ta:9.2f}  {ta / tb:5.2f}x  (identical results)")
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--parts", default="maps")
@@ -156,7 +198,7 @@ def main(argv=None):
     sys.path.insert(0, str(HERE))
     results = {}
     for part in args.parts.split(","):
-        results[part] = {"maps": part_maps, "convex": part_convex}[part](args)
+        results[part] = {"maps": part_maps, "convex": part_convex, "clearance": part_clearance}[part](args)
     if args.out:
         Path(args.out).write_text(json.dumps(results, indent=1))
 

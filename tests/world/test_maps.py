@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 
 from wmr_pymoo.world.maps import OccupancyGrid, grid_rectangles, load_occupancy_grid, map_obstacles
 from wmr_pymoo.world.scenario import ScenarioError, load_scenario
@@ -169,11 +170,13 @@ def test_plan_in_the_small_flat_is_collision_free_against_the_cells(seed):
     scene = load_scenario(MAPS / "small_flat.toml")
     grid = load_occupancy_grid(FLAT_YAML)
     occ = cell_centres(grid, grid.occupied)
+    h = 0.5 * grid.resolution
+    cells = shapely.union_all(shapely.box(occ[:, 0] - h, occ[:, 1] - h, occ[:, 0] + h, occ[:, 1] + h))  # GEOS
     r = plan(scene, seed=seed, refine="none")
     assert r.feasible and r.trajectories
     for traj in r.trajectories:
         assert verify(traj)["feasible"]
         s = traj.sample(n=3000)
         xy = np.column_stack([s.x, s.y])
-        # independent of the obstacles: distance to the occupied squares themselves
-        assert distance_to_cells(xy, occ, 0.5 * grid.resolution).min() >= scene.robot.radius - 1e-9
+        # independent of the obstacles: GEOS's distance to the union of the occupied squares
+        assert shapely.distance(cells, shapely.points(xy)).min() >= scene.robot.radius - 1e-9

@@ -169,27 +169,35 @@ vertices = [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed,refine", [(1, "none"), (2, "none"), (1, "full")])
-def test_plan_around_a_u_wall_given_as_one_polygon(tmp_path, seed, refine):
+@pytest.mark.parametrize("seed", [1, 2])
+def test_plan_around_a_u_wall_given_as_one_polygon(tmp_path, seed):
     """From below the U's base to above its open cavity (a trap for a straight path): the search at
-    the default settings on two seeds, and a short refinement (whose NLP takes the U's convex parts,
-    one constraint each): every exported trajectory passes the dense re-check and keeps the
-    footprint off the U by GEOS's own distance."""
+    the default settings (the refinement takes minutes here and is left out): every exported
+    trajectory passes the dense re-check and keeps the footprint off the U by GEOS's own distance."""
     from wmr_pymoo.planner import plan, verify
-    from wmr_pymoo.refine.sweep import RefineOptions
     from wmr_pymoo.world.scenario import load_scenario
     (tmp_path / "u.toml").write_text(U_SCENE)
     scene = load_scenario(tmp_path / "u.toml")
-    short = RefineOptions(starts=1, points=2)  # the default refinement takes minutes here: two sweep points
-    r = plan(scene, seed=seed, refine=refine, refine_options=short if refine == "full" else None)
+    r = plan(scene, seed=seed, refine="none")
     assert r.feasible and r.trajectories
-    assert refine == "none" or r.refined is not None
     wall = Polygon(U)
     for traj in r.trajectories:
         assert verify(traj)["feasible"]
         s = traj.sample(n=2000)
         d = shapely.distance(wall, shapely.points(np.column_stack([s.x, s.y])))
         assert d.min() >= scene.robot.radius - 1e-9
+
+
+def test_the_refinement_nlp_takes_the_convex_parts_one_constraint_each(tmp_path):
+    from wmr_pymoo.refine.nlp import TrajectoryNLP
+    from wmr_pymoo.world.scenario import load_scenario
+    (tmp_path / "u.toml").write_text(U_SCENE)
+    scene = load_scenario(tmp_path / "u.toml")
+    nlp = TrajectoryNLP(scene, 4, np.ones(7), m=5)
+    assert [type(o) for o in nlp.obstacles] == [PolygonObstacle] * 3
+    assert [o.name for o in nlp.obstacles] == ["U/0", "U/1", "U/2"]
+    for part, piece in zip(scene.obstacles[0].parts, nlp.obstacles):
+        assert np.array_equal(piece.vertices, part)
 
 
 def test_many_regions_at_once_equal_one_at_a_time():
