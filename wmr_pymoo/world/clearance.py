@@ -343,7 +343,8 @@ class ClearanceModel:
             keep = short > -floor
             pt, ob, rel, need, short = pt[keep], ob[keep], rel[keep], need[keep], short[keep]
         n_key = n_pop if worst else n_pop * n_obs
-        key = pt // n if worst else (pt // n) * n_obs + self._owner[ob]  # pieces of one obstacle share a key
+        owner = self._owner[ob] if self._has_regions else ob  # pieces of one obstacle share a key
+        key = pt // n if worst else (pt // n) * n_obs + owner
         best = np.full(n_key, -np.inf)
         np.maximum.at(best, key, short)
         pair = np.full(n_key, -1, dtype=np.intp)
