@@ -180,3 +180,13 @@ def test_plan_in_the_small_flat_is_collision_free_against_the_cells(seed):
         xy = np.column_stack([s.x, s.y])
         # independent of the obstacles: GEOS's distance to the union of the occupied squares
         assert shapely.distance(cells, shapely.points(xy)).min() >= scene.robot.radius - 1e-9
+
+
+def test_a_png_map_reads_as_the_same_pgm(tmp_path):
+    from PIL import Image
+    pixels = read_pgm(MAPS / "small_flat.pgm")
+    Image.fromarray(pixels).convert("RGB").save(tmp_path / "flat.png")  # colour PNG: channels averaged
+    (tmp_path / "flat.yaml").write_text(FLAT_YAML.read_text().replace("small_flat.pgm", "flat.png"))
+    a, b = load_occupancy_grid(FLAT_YAML), load_occupancy_grid(tmp_path / "flat.yaml")
+    np.testing.assert_array_equal(a.occupied, b.occupied)
+    np.testing.assert_array_equal(a.unknown, b.unknown)
