@@ -20,8 +20,10 @@ Parts (population 100, medians):
 * ``clearance``: the same scenes in one process: ``ClearanceModel.critical_clearance`` of the tree
   ``--before`` (its ``world/clearance.py`` loaded beside this tree's) and of this tree on the same
   population (the problem's margins, floor and layout), the two calls alternated ``--repeats`` x 3
-  times (medians); the results must be identical.  Less exposed to a shared machine's load than
-  whole processes.
+  times (medians); the results must be identical.  Then the whole evaluation of the population
+  (``WMRProblem.evaluate``) with the problem's clearance model swapped between the two, alternated
+  the same way: evaluations per second before and after.  Far less exposed to a shared machine's
+  load than whole processes (whose figures varied 2x between identical runs here).
 
 The machine is shared: compare figures from one run only.
 """
@@ -157,7 +159,8 @@ def part_clearance(args) -> dict:
     old = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(old)
     out = {}
-    print(f"{'scene':16s} {'before':>9s} {'after':>9s}  ms per critical_clearance of a population of {args.pop}")
+    print(f"{'scene':16s} {'before':>9s} {'after':>9s}  ms per critical_clearance of a population of {args.pop}; "
+          f"then evaluations/s before, after")
     for key in args.apps.split(",") + ["generated-1000"]:
         p = WMRProblem(generated_1000() if key == "generated-1000" else key)
         m, R = p.model, p.scene.robot.radius
@@ -177,8 +180,19 @@ def part_clearance(args) -> dict:
                 mod.critical_clearance(*call, worst=worst)
                 times[k].append(time.perf_counter() - t0)
         tb, ta = (1e3 * statistics.median(times[k]) for k in ("before", "after"))
-        out[key] = {"before_ms": tb, "after_ms": ta}
-        print(f"{key:16s} {tb:9.2f} {ta:9.2f}  {ta / tb:5.2f}x  (identical results)")
+        # the whole evaluation, with the problem's clearance model swapped (nothing else differs)
+        X = population(p, args.pop)
+        rates = {k: [] for k in models}
+        for _ in range(3 * args.repeats):
+            for k, mod in models.items():
+                m.clearance = mod
+                t0 = time.perf_counter()
+                p.evaluate(X, return_values_of=["F", "G"])
+                rates[k].append(args.pop / (time.perf_counter() - t0))
+        eb, ea = (statistics.median(rates[k]) for k in ("before", "after"))
+        out[key] = {"before_ms": tb, "after_ms": ta, "before_evals_per_s": eb, "after_evals_per_s": ea}
+        print(f"{key:16s} {tb:9.2f} {ta:9.2f}  {ta / tb:5.2f}x   evaluations/s {eb:7.0f} {ea:7.0f}  {ea / eb:5.2f}x"
+              f"  (identical results)")
     return out
 
 
