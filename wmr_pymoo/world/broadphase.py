@@ -1,6 +1,6 @@
 """Broadphase for many fixed obstacles: which (point, obstacle) pairs can come within a given reach.
 
-Plain NumPy (scipy's k-d tree only while building).  Each obstacle is summarized by a bounding
+Plain NumPy.  Each obstacle is summarized by a bounding
 circle (centre c_j, radius rho_j).  A query asks, for points p_i with reaches r_i, for every pair
 with |p_i - c_j| < r_i + rho_j (a superset of the pairs whose true distance is below r_i).
 
@@ -15,7 +15,6 @@ points whose reach exceeds the last level are tested against every obstacle.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 #: Upper bound on the cells of one grid level (memory: a few MB per level at most).
 MAX_CELLS = 250_000
@@ -50,7 +49,6 @@ class GridIndex:
         self.levels = []
         if len(self.centers) == 0:
             return
-        tree = cKDTree(self.centers)
         rho_max = float(self.radii.max())
         lo, hi = self.centers.min(axis=0), self.centers.max(axis=0)
         for lv in range(n_levels):
@@ -61,18 +59,27 @@ class GridIndex:
             ext = ghi - glo
             g = max(D / 4.0, float(np.sqrt(ext[0] * ext[1] / MAX_CELLS)))
             nx, ny = (np.ceil(ext / g).astype(int) + 1)
-            cx = glo[0] + (np.arange(nx) + 0.5) * g
-            cy = glo[1] + (np.arange(ny) + 0.5) * g
-            cells = np.column_stack([np.repeat(cx, ny), np.tile(cy, nx)])  # cell (i, j) -> i * ny + j
             half_diag = 0.5 * np.sqrt(2.0) * g * (1.0 + 1e-9) + 1e-12  # slack for rounding at cell edges
-            lists = tree.query_ball_point(cells, D + half_diag + rho_max, return_sorted=True)
-            counts = np.fromiter((len(x) for x in lists), dtype=np.intp, count=len(lists))
-            flat = np.fromiter((j for x in lists for j in x), dtype=np.intp, count=int(counts.sum()))
-            owner = np.repeat(np.arange(len(cells)), counts)
-            keep = np.hypot(*(cells[owner] - self.centers[flat]).T) <= D + half_diag + self.radii[flat]
-            counts = np.bincount(owner[keep], minlength=len(cells))
+            cell, flat = self._cells_within(glo, g, nx, ny, D + half_diag)  # cell (i, j) -> i * ny + j
+            counts = np.bincount(cell, minlength=nx * ny)
             indptr = np.concatenate([[0], np.cumsum(counts)])
-            self.levels.append((D, glo, g, nx, ny, indptr, flat[keep]))
+            self.levels.append((D, glo, g, nx, ny, indptr, flat))
+
+    def _cells_within(self, glo, g, nx, ny, reach):
+        """(cell, obstacle) pairs with |cell centre - c_j| <= reach + rho_j, sorted by cell, then by
+        obstacle: each obstacle's box of candidate cells, enumerated at once, then the exact test."""
+        r = reach + self.radii
+        lo = np.clip(np.ceil((self.centers - r[:, None] - glo) / g - 0.5), 0, [nx - 1, ny - 1]).astype(np.intp)
+        hi = np.clip(np.floor((self.centers + r[:, None] - glo) / g - 0.5), -1, [nx - 1, ny - 1]).astype(np.intp)
+        size = np.maximum(hi - lo + 1, 0)
+        n_box = size[:, 0] * size[:, 1]
+        j = np.repeat(np.arange(len(self.centers)), n_box)
+        t = np.arange(int(n_box.sum())) - np.repeat(np.cumsum(n_box) - n_box, n_box)
+        i, k = lo[j, 0] + t // size[j, 1], lo[j, 1] + t % size[j, 1]
+        keep = np.hypot(glo[0] + (i + 0.5) * g - self._cx[j], glo[1] + (k + 0.5) * g - self._cy[j]) <= r[j]
+        cell, j = i[keep] * ny + k[keep], j[keep]
+        order = np.argsort(cell, kind="stable")  # j ascends within a cell, as it was generated
+        return cell[order], j[order]
 
     def query(self, points: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Pairs (i, j) with |points[i] - centers[j]| < reach[i] + radii[j], each pair once.

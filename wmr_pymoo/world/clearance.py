@@ -42,7 +42,7 @@ GRID_MIN_OBSTACLES = 32
 MAX_PAIRS = 2_000_000
 
 
-def _fcl_objects(obstacle):
+def _fcl_objects(obstacle, frame=None):
     """fcl collision objects of an obstacle at t = 0: (for the unsigned query, for the signed one).
 
     Discs are fcl spheres centred on z = 0 for the unsigned query (sphere-sphere distance is exact
@@ -55,12 +55,12 @@ def _fcl_objects(obstacle):
         tf = fcl.Transform(np.array([*obstacle.center, 0.0]))
         return (fcl.CollisionObject(fcl.Sphere(float(obstacle.radius)), tf),
                 fcl.CollisionObject(fcl.Cylinder(float(obstacle.radius), PRISM_HEIGHT), tf))
-    obj = _polygon_object(obstacle)
+    obj = _polygon_object(obstacle, frame)
     return obj, obj
 
 
-def _polygon_object(obstacle):
-    rect = rectangle_frame(obstacle.vertices)
+def _polygon_object(obstacle, rect=None):
+    """fcl object of a convex polygon; ``rect``: its ``rectangle_frame`` if it is a rectangle."""
     if rect is not None:
         w, h, c, a = rect
         rot = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
@@ -104,7 +104,8 @@ class ClearanceModel:
         self._edge_ptr = np.concatenate([[0], np.cumsum(n_edges)]).astype(np.intp)
         flat = [r for rs in rings for r in rs]
         self._edge_a, self._edge_b = ring_edges(flat) if flat else (np.empty((0, 2)), np.empty((0, 2)))
-        pairs = [_fcl_objects(ob) for ob in self._pieces]
+        frames = [None if isinstance(ob, CircleObstacle) else rectangle_frame(ob.vertices) for ob in self._pieces]
+        pairs = [_fcl_objects(ob, f) for ob, f in zip(self._pieces, frames)]
         self._objects = [p[0] for p in pairs]
         self._signed_objects = [p[1] for p in pairs]
         self._robot = fcl.CollisionObject(fcl.Sphere(self.robot_radius), fcl.Transform())
@@ -122,11 +123,10 @@ class ClearanceModel:
         self._rho = np.array([ob.bounding_radius for ob in self._pieces], dtype=float)
         self._cs = np.zeros((n, 2))
         self._half = np.zeros((n, 2))
-        for k, ob in enumerate(self._pieces):
+        for k, (ob, f) in enumerate(zip(self._pieces, frames)):
             if isinstance(ob, CircleObstacle):
                 self._kind[k] = _DISC
                 continue
-            f = rectangle_frame(ob.vertices)
             if f is not None:
                 self._kind[k] = _RECT
                 self._half[k] = 0.5 * f[0], 0.5 * f[1]

@@ -282,10 +282,11 @@ def rectangle_frame(vertices: np.ndarray):
     """(width, height, centre, angle) if the counter-clockwise polygon is a rectangle, else None."""
     if len(vertices) != 4:
         return None
-    e = np.roll(vertices, -1, axis=0) - vertices
-    lengths = np.linalg.norm(e, axis=1)
-    dots = np.abs(np.sum(e * np.roll(e, -1, axis=0), axis=1))
-    if np.any(dots > 1e-9 * lengths * np.roll(lengths, -1)):
+    e = vertices[[1, 2, 3, 0]] - vertices  # np.roll, without its overhead (this runs per obstacle)
+    lengths = np.sqrt(e[:, 0] * e[:, 0] + e[:, 1] * e[:, 1])
+    e1 = e[[1, 2, 3, 0]]
+    dots = np.abs(e[:, 0] * e1[:, 0] + e[:, 1] * e1[:, 1])
+    if np.any(dots > 1e-9 * lengths * lengths[[1, 2, 3, 0]]):
         return None
     return float(lengths[0]), float(lengths[1]), vertices.mean(axis=0), float(np.arctan2(e[0, 1], e[0, 0]))
 
