@@ -9,9 +9,10 @@ durations h and the inner Bernstein coefficients.  Every span is sampled at m fi
 
 * the speed, |p''|, |p'''| and both wheel torques stay within their limits reduced by relative
   margins (parameters, raised by the caller when a dense re-check finds a violation between samples);
-* the footprint keeps its radius, plus the distance it can cover between samples
-  (dt/2 v_max + a_max dt^2/8 + dt/2 |v_obs|), plus an extra margin, from every obstacle at the
-  sample's time (obstacles move at constant velocity);
+* the footprint keeps its radius, plus the distance it can cover within dt/2 of the sample
+  (dt/2 times the largest speed at the sample and its neighbours + a_max dt^2/8 + dt/2 |v_obs|),
+  plus an extra margin, from every obstacle at the sample's time (obstacles move at constant
+  velocity; the caller's dense re-check raises the margin where this bound fell short);
 
 with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
 junctions and u' = u'' = 0 at both ends (rest, zero torque).  The objective is the travel time

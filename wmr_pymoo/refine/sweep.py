@@ -4,14 +4,15 @@
 
 1. **Starts.**  Up to ``options.starts`` members of the evolutionary front, spread along it, each on
    the refined path structure exactly (``starts.py``); in ``full`` mode also the straight line from
-   the start to the goal, which turns nowhere.  A start on the path of an earlier one (within one
-   footprint radius everywhere) is left out: it would end where the earlier one ends.
+   the start to the goal, which turns nowhere.
 2. **Fastest.**  From each start the NLP (``nlp.py``) finds the least travel time T* (geometry fixed
    in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
    minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
    Should the minimum-time solve fail from the start, the least effort at the start's own travel time
    (a better-conditioned problem) is solved first and the minimum-time solve warm-started from it;
-   should that fail too, the start's track begins at its own travel time.
+   should that fail too, the start's track begins at its own travel time and is walked down the
+   sweep's times below it (least effort, each solve warm-started from the one above) until a solve
+   fails.
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the fastest start's T* up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for.
@@ -86,7 +87,7 @@ class RefineOptions:
     span: float = 2.5
     dense: int = 8
     max_tightenings: int = 3
-    max_iter: int = 300
+    max_iter: int = 160
     stop: object = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
@@ -209,25 +210,33 @@ class _Refiner:
             self.progress(f"  refine: {track.start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
         return efforts
 
+    def descend(self, track, times, found) -> None:
+        """Least-effort solves at the given times below a track's first point, from the highest
+        down, each warm-started from the one above, until one fails (a continuation towards the
+        least time for a start whose minimum-time solve did not converge)."""
+        warm = track.last
+        for T in np.sort(times[times < track.last.law.T * (1.0 - T_SLACK)])[::-1]:
+            r = self.solve("min_effort", track, T=T, warm=warm)
+            if r is None:
+                return
+            warm, F = r
+            found.append((F[0], F[1], warm.ctrl, warm.law, track.start.name))
+            self.progress(f"  refine: {track.start.name} (down): T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+
     def run(self, front_X, front_F) -> RefineResult:
         t0 = time.perf_counter()
         found = []  # (T, effort, ctrl, law, start name)
         tracks = []
-        starts = []
-        for start in self.starts(front_X, front_F)[::-1]:  # starts on one path would end on one path
-            # too; the straight line (last) is kept first: its law, unlike a member's, is not yet tied
-            # to the search's durations, and it converges where a member on its path does not (app4)
-            if not any(self.same_path(start, other) for other in starts):
-                starts.append(start)
-        starts = starts[::-1]
+        starts = self.starts(front_X, front_F)
         for start in starts:
             track = _Track(start)
             r, r2 = self.solve("min_time", track), None
             if r is None:  # the fixed-time problem is better conditioned: reach the start's own time first
                 r0 = self.solve("min_effort", track, T=start.law.T)
                 r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
-                if r is None:  # still not faster: the track begins at the start's own time
-                    r2 = r0
+                if r is None:  # still not faster: the track begins at the start's own time, and
+                    r2 = r0  # is walked down towards the least time found after the fastest phase
+                    track.descend = True
             if r is None and r2 is None:
                 continue
             if r2 is None:
@@ -244,7 +253,10 @@ class _Refiner:
         t_fast = time.perf_counter() - t0
         if tracks:
             T_min = min(f[0] for f in found)
-            for T in sweep_times(T_min, self.o.span, self.o.points):
+            grid = sweep_times(T_min, self.o.span, self.o.points)
+            for track in (t for t in tracks if t.descend):
+                self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found)
+            for T in grid:
                 active = [t for t in tracks if t.behind < 2]
                 efforts = self.sweep_point(active, T, found)
                 if all(e is None or e is _NOT_YET for e in efforts):  # nothing carried reached T: try the dropped tracks
@@ -278,6 +290,7 @@ class _Track:
         self.last = None
         self.effort = np.inf
         self.behind = 0
+        self.descend = False  # its fastest solves failed: walked down from its own time
 
 
 def refine(problem, front_X, front_F, options: RefineOptions | None = None, progress=None) -> RefineResult:
