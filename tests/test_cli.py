@@ -63,7 +63,7 @@ def test_infeasible_run_exits_3_and_exports_least_violating(tmp_path):
     from wmr_pymoo.world.scenario import SCENARIO_DIR
     text = (SCENARIO_DIR / "app1.toml").read_text()
     import re
-    text = re.sub(r"v_max = [0-9.]+", "v_max = 1e-6", text)  # no path of 1 m is possible at 1 um/s
+    text = re.sub(r"v_max = [0-9.]+", "v_max = 1e-4", text)  # 0.6 m in at most 4 x 12 s needs 12 mm/s, not 0.1
     p = tmp_path / "slow.toml"
     p.write_text(text)
     out = tmp_path / "o"

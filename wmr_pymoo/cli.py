@@ -221,6 +221,32 @@ def cmd_benchmark(args) -> int:
     return benchmark_command(args)
 
 
+def check_options(args) -> None:
+    """The ranges of the numeric options, checked before any work (one line naming the option).
+
+    ``run``: ``--seed`` in [0, 2^63 - 1]; ``--pop``, ``--samples`` and ``--export-samples`` such
+    that the search and the export fit in memory (``validation.require_run_fits``, estimated with the
+    most clearance constraints a scene has, 32); ``animate --fps`` and ``export --rate`` finite, in
+    (0, ``MAX_RATE``]; ``export --index`` >= 0.
+    """
+    from wmr_pymoo.planner import MAX_SEED
+    from wmr_pymoo.validation import require_int, require_number, require_run_fits
+    if args.command == "run":
+        require_int("--seed", args.seed, 0, MAX_SEED)
+        require_run_fits(args.pop, args.samples, 32, args.export_samples,
+                         keys={"pop_size": "--pop", "n_samples": "--samples", "export_samples": "--export-samples"})
+    elif args.command == "animate":
+        require_number("--fps", args.fps, 0.0, MAX_RATE, "frames/s", low_open=True)
+    elif args.command == "export":
+        require_number("--rate", args.rate, 0.0, MAX_RATE, "samples/s", low_open=True)
+        if args.index is not None:
+            require_int("--index", args.index, 0)
+
+
+#: Most frames per second of ``animate`` and samples per second of ``export`` (a 1 kHz control loop).
+MAX_RATE = 1000.0
+
+
 def use_file_backend() -> None:
     """Draw with matplotlib's non-interactive Agg backend: ``wmr-plan`` only writes figure files.
 
@@ -235,6 +261,7 @@ def main(argv=None) -> int:
     use_file_backend()
     args = build_parser().parse_args(argv)
     try:
+        check_options(args)
         return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce,
                 "animate": cmd_animate, "export": cmd_export, "benchmark": cmd_benchmark}[args.command](args)
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback

@@ -23,10 +23,13 @@ from wmr_pymoo.indicators import afmf
 from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel, TrajectorySamples
 from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.refine import MODES as REFINE_MODES, RefineOptions, RefineResult, refine as refine_front
-from wmr_pymoo.validation import require_int
+from wmr_pymoo.validation import plain, require_int, require_run_fits
 
 #: The refinement mode of ``plan`` and ``wmr-plan run`` unless told otherwise.
 DEFAULT_REFINE = "full"
+
+#: Largest seed ``plan`` takes: a signed 64-bit integer (summary.json, NumPy arrays of seeds).
+MAX_SEED = 2**63 - 1
 
 #: ``verify`` re-checks on a grid this many times denser than the model's.
 VERIFY_FACTOR = 20
@@ -77,6 +80,8 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     algorithm : {"nsga2", "hmode"}
         The paper preset of that algorithm (``wmr_pymoo.algorithms.registry.PRESETS``).
     pop_size, n_gen, seed : int
+        ``pop_size >= 5``, ``n_gen >= 1``, ``0 <= seed <= MAX_SEED``; a population whose search
+        cannot fit in memory is refused before any work (``validation.require_run_fits``).
     n_samples : int
         Samples per trajectory during optimization.
     clearance : {"auto", "per_obstacle", "worst"}
@@ -91,9 +96,11 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     """
     require_int("pop_size", pop_size, 5)
     require_int("n_gen", n_gen, 1)
-    if refine not in REFINE_MODES:
-        raise ValueError(f"refine: expected one of {', '.join(REFINE_MODES)}, got {refine!r}")
+    require_int("seed", seed, 0, MAX_SEED)
+    if not isinstance(refine, str) or refine not in REFINE_MODES:
+        raise ValueError(f"refine: expected one of {', '.join(REFINE_MODES)}, got {plain(refine)}")
     problem = WMRProblem(scenario, n_samples=n_samples, clearance=clearance)
+    require_run_fits(pop_size, problem.model.m * problem.scene.segments, len(problem.scene.obstacles))
     algo = make_preset(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
     extra = {"callback": callback} if callback is not None else {}

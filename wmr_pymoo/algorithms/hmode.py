@@ -258,10 +258,10 @@ class HMODE(GeneticAlgorithm):
         (node 1 gets the best-ranked).  If NP is not divisible by the number of nodes
         the first ``NP % n_nodes`` nodes get one member more.
     F_range : (float, float)
-        ``0 <= low <= high``; ``K`` and ``F`` are drawn independently from
-        ``U[low, high]`` every generation.  Paper: (0.3, 0.9).
-    max_retries : int >= 0
-        Re-draws of an out-of-bounds mutant before the bounce-back fallback.
+        ``0 <= low <= high <= 2`` (``MAX_SCALING_FACTOR``: DE's F is taken in [0, 2]); ``K`` and
+        ``F`` are drawn independently from ``U[low, high]`` every generation.  Paper: (0.3, 0.9).
+    max_retries : int in [0, 100]
+        Re-draws of an out-of-bounds mutant before the bounce-back fallback (``MAX_RETRIES``).
     sampling : pymoo Sampling or {"corridor", "uniform"}, optional
         Initial population (a name as in ``make_sampling``).  Default ``DefaultSampling()``: the sampling the problem names in
         ``problem.default_sampling`` (``CorridorSampling`` for a ``WMRProblem``), else pymoo's

@@ -18,6 +18,7 @@ from pymoo.operators.mutation.pm import PM
 from wmr_pymoo.algorithms.hmode import HMODE
 from wmr_pymoo.algorithms.output import PlanningOutput
 from wmr_pymoo.operators.sampling import make_sampling
+from wmr_pymoo.validation import require_int, require_number
 
 __all__ = ["HMODE_PAPER_CR", "NSGA2_PAPER", "PAPER_N_GEN", "PAPER_POP_SIZE", "hmode_paper", "nsga2_paper"]
 
@@ -25,6 +26,8 @@ __all__ = ["HMODE_PAPER_CR", "NSGA2_PAPER", "PAPER_N_GEN", "PAPER_POP_SIZE", "hm
 PAPER_N_GEN = 100
 #: Population of both algorithms in the paper.
 PAPER_POP_SIZE = 100
+#: Smallest population of ``nsga2_paper`` and of ``make_algorithm``: a binary tournament needs two.
+MIN_POP_SIZE = 2
 
 #: The paper's NSGA-II operators (Section 3.1.1), with the names ``wmr-plan run`` writes to
 #: ``summary.json``.
@@ -41,18 +44,23 @@ def nsga2_paper(pop_size: int = PAPER_POP_SIZE, sampling=None, crossover_prob: f
 
     Parameters
     ----------
-    pop_size : int
+    pop_size : int >= 2
     sampling : {"corridor", "uniform"}, pymoo Sampling or None
         Initial population (see ``wmr_pymoo.operators.sampling.make_sampling``); default None: the
         problem's own (``DefaultSampling``: corridor paths on a ``WMRProblem``, uniform elsewhere).
-    crossover_prob, mutation_prob_var : float, optional
+    crossover_prob, mutation_prob_var : float in [0, 1], optional
         SBX probability and PM probability per variable instead of the paper's 0.7 and 0.01
         (the parameter study of the paper's Table I varies them).
 
+    Raises ``ValueError`` (one line naming the parameter) for a value outside these ranges.
+
     Its progress (``verbose=True``) is ``PlanningOutput``: pymoo's columns and ``min T``.
     """
+    pop_size = require_int("pop_size", pop_size, MIN_POP_SIZE)
     cp = NSGA2_PAPER["crossover_prob"] if crossover_prob is None else crossover_prob
     mp = NSGA2_PAPER["mutation_prob_var"] if mutation_prob_var is None else mutation_prob_var
+    cp = require_number("crossover_prob", cp, 0.0, 1.0)
+    mp = require_number("mutation_prob_var", mp, 0.0, 1.0)
     return NSGA2(pop_size=pop_size, sampling=make_sampling(sampling),
                  crossover=SBX(prob=cp, eta=NSGA2_PAPER["crossover_eta"]),
                  mutation=PM(prob_var=mp, eta=NSGA2_PAPER["mutation_eta"]), output=PlanningOutput())

@@ -14,10 +14,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from wmr_pymoo.algorithms.presets import (HMODE_PAPER_CR, NSGA2_PAPER, PAPER_POP_SIZE, hmode_paper,
+from wmr_pymoo.algorithms.presets import (HMODE_PAPER_CR, MIN_POP_SIZE, NSGA2_PAPER, PAPER_POP_SIZE, hmode_paper,
                                           nsga2_paper)
 from wmr_pymoo.extras import missing_extra
 from wmr_pymoo.operators.sampling import make_sampling
+from wmr_pymoo.validation import plain, require_int
 
 __all__ = ["ALGORITHMS", "PRESETS", "AlgorithmSpec", "make_algorithm", "make_preset", "missing_requirement"]
 
@@ -165,17 +166,18 @@ def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling=None):
     ----------
     name : str
         A key of ``ALGORITHMS``.
-    pop_size : int
+    pop_size : int >= 2
     sampling : {"corridor", "uniform"}, pymoo Sampling or None
         Initial population (``make_sampling``; None: ``DefaultSampling``, the problem's own).
     """
-    if name not in ALGORITHMS:
-        raise ValueError(f"unknown algorithm {name!r}; valid names are {', '.join(ALGORITHMS)}")
+    if not isinstance(name, str) or name not in ALGORITHMS:
+        raise ValueError(f"unknown algorithm {plain(name)}; valid names are {', '.join(ALGORITHMS)}")
+    pop_size = require_int("pop_size", pop_size, MIN_POP_SIZE)
     return ALGORITHMS[name].factory(pop_size, make_sampling(sampling))
 
 
 def make_preset(name: str, pop_size: int = PAPER_POP_SIZE, sampling=None):
     """The paper preset ``"nsga2"`` or ``"hmode"`` (``PRESETS``), as ``wmr-plan run`` builds it."""
-    if name not in PRESETS:
-        raise ValueError(f"algorithm: expected one of {', '.join(PRESETS)}, got {name!r}")
+    if not isinstance(name, str) or name not in PRESETS:
+        raise ValueError(f"algorithm: expected one of {', '.join(PRESETS)}, got {plain(name)}")
     return make_algorithm(PRESETS[name], pop_size, sampling)

@@ -7,17 +7,21 @@ eq. (19)-(20) for the torques of the right and left wheels.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-import math
 
 import numpy as np
 
+from wmr_pymoo.validation import require_quantity
 
-def _require_positive(owner: str, **values: float) -> None:
+#: The physical quantity (``wmr_pymoo.validation.RANGES``) of each parameter: its accepted range.
+_QUANTITY = {"mass": "mass", "wheel_radius": "robot_length", "half_track": "robot_length",
+            "inertia": "inertia", "tau_max": "tau_max", "radius": "robot_length",
+            "v_max": "v_max", "a_max": "a_max", "j_max": "j_max"}
+
+
+def _require_in_range(owner: str, **values: float) -> None:
+    """Each value a finite number within the physical range of its quantity; else ``ValueError``."""
     for key, value in values.items():
-        if not isinstance(value, (int, float)) or isinstance(value, bool):
-            raise ValueError(f"{owner}.{key}: expected a number, got {value!r}")
-        if not math.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{owner}.{key}: must be a positive finite number, got {value!r}")
+        require_quantity(f"{owner}.{key}", value, _QUANTITY[key])
 
 
 @dataclass(frozen=True)
@@ -51,7 +55,7 @@ class RobotParams:
     radius: float = 0.16
 
     def __post_init__(self) -> None:
-        _require_positive("robot", **{f.name: getattr(self, f.name) for f in fields(self)})
+        _require_in_range("robot", **{f.name: getattr(self, f.name) for f in fields(self)})
 
     @property
     def k_linear(self) -> float:
@@ -83,7 +87,7 @@ class Limits:
     j_max: float
 
     def __post_init__(self) -> None:
-        _require_positive("limits", v_max=self.v_max, a_max=self.a_max, j_max=self.j_max)
+        _require_in_range("limits", v_max=self.v_max, a_max=self.a_max, j_max=self.j_max)
 
 
 def wheel_torques(robot: RobotParams, vdot: np.ndarray, omegadot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

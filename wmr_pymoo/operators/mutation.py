@@ -92,8 +92,17 @@ def variant_code(name: str) -> int:
         ) from None
 
 
+#: Largest DE scaling factor K, F accepted: DE's F is taken in [0, 2] (Storn and Price 1997); with
+#: a larger one the mutants land mostly outside the bounds and only re-draws and bounce-back remain.
+MAX_SCALING_FACTOR = 2.0
+#: Most re-draws of an out-of-bounds mutant (each draws the random indices anew; default 3).
+MAX_RETRIES = 100
+
+
 def check_variants(variants) -> tuple:
     """``variants`` (a name or a sequence of names of :data:`VARIANTS`) as a non-empty tuple; else ``ValueError``."""
+    if not isinstance(variants, (str, list, tuple)):
+        raise ValueError(f"variants must be a DE variant name or a sequence of them, got variants={variants!r}")
     variants = (variants,) if isinstance(variants, str) else tuple(variants)
     if len(variants) == 0:
         raise ValueError("variants must name at least one DE variant, got ()")
@@ -103,20 +112,21 @@ def check_variants(variants) -> tuple:
 
 
 def check_F_range(F_range) -> tuple:
-    """``(low, high)`` as floats with ``0 <= low <= high < inf``; else ``ValueError`` naming the value."""
+    """``(low, high)`` as floats with ``0 <= low <= high <= MAX_SCALING_FACTOR``; else ``ValueError`` naming the value."""
     try:
         lo, hi = (float(v) for v in F_range)
     except (TypeError, ValueError):
         raise ValueError(f"F_range must be a pair (low, high), got F_range={F_range!r}") from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo <= hi):
-        raise ValueError(f"F_range must satisfy 0 <= low <= high < inf, got F_range={F_range!r}")
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo <= hi <= MAX_SCALING_FACTOR):
+        raise ValueError(f"F_range must satisfy 0 <= low <= high <= {MAX_SCALING_FACTOR:g}, got F_range={F_range!r}")
     return lo, hi
 
 
 def check_max_retries(max_retries) -> int:
-    """``max_retries`` as an int if it is an integer >= 0 (not a bool); else ``ValueError``."""
-    if isinstance(max_retries, bool) or not isinstance(max_retries, (int, np.integer)) or max_retries < 0:
-        raise ValueError(f"max_retries must be an integer >= 0, got max_retries={max_retries!r}")
+    """``max_retries`` as an int if it is an integer in ``[0, MAX_RETRIES]`` (not a bool); else ``ValueError``."""
+    if isinstance(max_retries, bool) or not isinstance(max_retries, (int, np.integer)) \
+            or not 0 <= max_retries <= MAX_RETRIES:
+        raise ValueError(f"max_retries must be an integer in [0, {MAX_RETRIES}], got max_retries={max_retries!r}")
     return int(max_retries)
 
 

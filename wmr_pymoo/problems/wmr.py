@@ -5,8 +5,14 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from wmr_pymoo.problems.trajectory import CLEARANCE_FLOOR, LIMIT_MARGIN, Trajectory, TrajectoryModel
+from wmr_pymoo.validation import (EVAL_BYTES_PER_OBSTACLE, EVAL_BYTES_PER_SAMPLE, fail, require_finite_rows,
+                                  require_int, require_memory, require_within)
 from wmr_pymoo.world.scenario import load_scenario
 from wmr_pymoo.world.scene import Scene
+
+
+#: Most samples per trajectory (a million: 0.3 GB per evaluated trajectory at the measured 330 B each).
+MAX_SAMPLES = 10**6
 
 
 class WMRProblem(Problem):
@@ -38,7 +44,19 @@ class WMRProblem(Problem):
     the initial population that ``DefaultSampling`` (the default of ``HMODE``, ``hmode_paper`` and
     ``nsga2_paper``) uses, since uniform points in the bounds are almost never feasible; and
     ``objective_names = ("T", "effort")``, the names of the progress columns (``PlanningOutput``).
+
+    ``evaluate`` refuses, with a one-line ``ValueError`` naming the row and column, a decision
+    vector with NaN or inf or outside ``[xl, xu]`` (beyond a relative 1e-9 of the range): outside
+    the bounds a segment duration can be negative and the travel time T < 0, so clipping silently
+    would evaluate another point than the one given.  pymoo's operators keep their offspring within
+    the bounds (SBX, PM, DE's bounce-back), as pymoo's convention asks of them.  Should a scene at
+    the edge of the accepted ranges still give a non-finite F or G, that row is made infeasible with
+    finite values (``NONFINITE_F``, ``NONFINITE_G``) and counted in ``n_nonfinite``: NaN never
+    reaches the optimizer's sorting.
     """
+
+    #: Objectives and constraints a non-finite evaluation is replaced with (infeasible, dominated).
+    NONFINITE_F, NONFINITE_G = 1e300, 1e10
 
     #: The initial population ``DefaultSampling`` draws for this problem (``make_sampling`` name).
     default_sampling = "corridor"
@@ -48,6 +66,8 @@ class WMRProblem(Problem):
     def __init__(self, scenario, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN,
                  clearance: str = "auto", clearance_floor: float | None = CLEARANCE_FLOOR, **kwargs):
         scene = scenario if isinstance(scenario, Scene) else load_scenario(scenario)
+        require_int("n_samples", n_samples, 5, MAX_SAMPLES)
+        self.n_nonfinite = 0
         self.scene = scene
         self.model = TrajectoryModel(scene, n_samples, limit_margin, clearance_floor=clearance_floor,
                                      clearance=clearance)
@@ -59,8 +79,21 @@ class WMRProblem(Problem):
         return self.model.constraint_names
 
     def _evaluate(self, x, out, *args, **kwargs):
+        x = require_finite_rows("X", x)
+        if x.ndim != 2 or x.shape[1] != self.n_var:
+            fail("X", f"expected shape (n, {self.n_var})", f"shape {x.shape}")
+        require_within("X", x, self.xl, self.xu)
+        per_sample = EVAL_BYTES_PER_SAMPLE + EVAL_BYTES_PER_OBSTACLE * min(len(self.scene.obstacles), 32)
+        require_memory("X", f"{len(x)} rows", len(x) * self.model.m * self.scene.segments * per_sample,
+                       f"evaluating {len(x)} trajectories")
         ev = self.model.evaluate(x)
-        out["F"], out["G"] = ev.F, ev.G
+        F, G = ev.F, ev.G
+        bad = ~(np.all(np.isfinite(F), axis=1) & np.all(np.isfinite(G), axis=1))
+        if np.any(bad):
+            self.n_nonfinite += int(bad.sum())
+            F, G = F.copy(), G.copy()
+            F[bad], G[bad] = self.NONFINITE_F, self.NONFINITE_G
+        out["F"], out["G"] = F, G
 
     def trajectory(self, x) -> Trajectory:
         """The trajectory of one decision vector, to be sampled at any times."""

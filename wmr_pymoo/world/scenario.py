@@ -8,14 +8,17 @@ and the value.
 """
 from __future__ import annotations
 
-import math
+from collections import Counter
 from pathlib import Path
+import re
 import tomllib
 
 import numpy as np
 
 from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.validation import (MAX_SEGMENTS, MIN_TRAVEL, RANGES, plain, require_int, require_number,
+                                  require_string)
 from wmr_pymoo.world.geometry import (CircleObstacle, PolygonObstacle, is_convex_ccw, polygon_area,
                                       rectangle_vertices)
 from wmr_pymoo.world.scene import Scene
@@ -23,6 +26,24 @@ from wmr_pymoo.world.scene import Scene
 #: The shipped scenario files (package data).
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+#: Largest scenario file read, bytes (a 20,000-obstacle file is about 2 MB).
+MAX_FILE_BYTES = 32 * 2**20
+
+#: The physical quantity (a key of ``validation.RANGES``) of each numeric scenario key, with the
+#: indices left out, and whether the file gives it in its ``length_unit`` (else in SI).
+KEY_QUANTITY = {
+    "workspace.x": ("coordinate", True), "workspace.y": ("coordinate", True),
+    "start": ("coordinate", True), "goal": ("coordinate", True), "goal_velocity": ("velocity", True),
+    "robot.mass": ("mass", False), "robot.wheel_radius": ("robot_length", False),
+    "robot.half_track": ("robot_length", False), "robot.radius": ("robot_length", False),
+    "robot.inertia": ("inertia", False), "robot.tau_max": ("tau_max", False),
+    "limits.v_max": ("v_max", False), "limits.a_max": ("a_max", False), "limits.j_max": ("j_max", False),
+    "timing.segment_duration": ("duration", False), "path.weights": ("weight", False),
+    "obstacles.center": ("coordinate", True), "obstacles.vertices": ("coordinate", True),
+    "obstacles.offset": ("coordinate", True), "obstacles.velocity": ("velocity", True),
+    "obstacles.radius": ("size", True), "obstacles.size": ("size", True),
+    "obstacles.angle": ("angle", False), "obstacles.scale": ("scale", False),
+}
 
 
 class ScenarioError(ValueError):
@@ -49,7 +70,7 @@ def load_scenario(name_or_path) -> Scene:
     """Load and validate a scenario by shipped name or path; raises ``ScenarioError``."""
     path = resolve_scenario(name_or_path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(_read_text(path))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -57,14 +78,33 @@ def load_scenario(name_or_path) -> Scene:
     return _ScenarioReader(path, data).scene()
 
 
+def _read_text(path: Path) -> str:
+    """The text of a regular file of at most ``MAX_FILE_BYTES`` (never a device such as /dev/zero)."""
+    if not path.is_file():
+        raise ScenarioError(f"{path}: not a regular file")
+    with open(path, "rb") as f:
+        raw = f.read(MAX_FILE_BYTES + 1)
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: larger than {MAX_FILE_BYTES // 2**20} MiB: not a scenario file")
+    return raw.decode("utf-8")
+
+
 class _ScenarioReader:
     """Reads one parsed TOML file into a ``Scene``; every check fails with a ``ScenarioError``."""
 
     def __init__(self, path: Path, data: dict):
         self.path, self.data = path, data
+        self.unit_name, self.unit = "m", 1.0  # until length_unit is read
 
     def fail(self, key: str, msg: str, value) -> None:
-        raise ScenarioError(f"{self.path}: {key}: {msg} (got {value!r})")
+        raise ScenarioError(f"{self.path}: {key}: {msg} (got {plain(value)})")
+
+    def checked(self, check, *args, **kwargs):
+        """A ``validation`` check whose ``ValueError`` becomes this file's ``ScenarioError``."""
+        try:
+            return check(*args, **kwargs)
+        except ValueError as exc:
+            raise ScenarioError(f"{self.path}: {exc}") from None
 
     def get(self, table: dict, key: str, where: str, default=None, required=True):
         if key not in table:
@@ -74,15 +114,15 @@ class _ScenarioReader:
         return table[key]
 
     def number(self, value, key: str, positive=False, nonneg=False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(key, "expected a number", value)
-        if not math.isfinite(value):
-            self.fail(key, "must be finite", value)
-        if positive and value <= 0:
-            self.fail(key, "must be positive", value)
-        if nonneg and value < 0:
-            self.fail(key, "must be non-negative", value)
-        return float(value)
+        """A finite number, within the physical range of its key (``KEY_QUANTITY``) if it has one."""
+        quantity, is_length = KEY_QUANTITY.get(re.sub(r"\[\d+\]", "", key), (None, False))
+        if quantity is None:
+            low = 0.0 if (positive or nonneg) else None
+            return self.checked(require_number, key, value, low, None, low_open=positive)
+        low, high, unit = RANGES[quantity]
+        if is_length:  # the range in the file's length unit
+            low, high, unit = low / self.unit, high / self.unit, unit.replace("m", self.unit_name, 1)
+        return self.checked(require_number, key, value, low, high, unit)
 
     def vector(self, value, key: str, n=2) -> np.ndarray:
         if not isinstance(value, list) or len(value) != n:
@@ -118,13 +158,14 @@ class _ScenarioReader:
         for prefix in ("workspace.", "limits.", "timing.", "path."):
             if isinstance(d.get(prefix[:-1]), dict):
                 self.check_keys(d[prefix[:-1]], prefix, self.KNOWN[prefix])
-        name = self.get(d, "name", "", default=self.path.stem, required=False)
-        if not isinstance(name, str) or not name:
-            self.fail("name", "expected a non-empty string", name)
-        unit_name = self.get(d, "length_unit", "", default="m", required=False)
-        if unit_name not in UNITS:
-            self.fail("length_unit", f"expected one of {sorted(UNITS)}", unit_name)
+        name = self.checked(require_string, "name",
+                            self.get(d, "name", "", default=self.path.stem, required=False))
+        description = self.checked(require_string, "description", d.get("description", ""),
+                                   allow_empty=True)
+        unit_name = self.checked(require_string, "length_unit",
+                                 self.get(d, "length_unit", "", default="m", required=False), sorted(UNITS))
         unit = UNITS[unit_name]
+        self.unit_name, self.unit = unit_name, unit
 
         rob = self.table("robot", required=False)
         known = {"mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius"}
@@ -140,10 +181,11 @@ class _ScenarioReader:
         ws = self.table("workspace")
         xs = self.vector(self.get(ws, "x", "workspace."), "workspace.x") * unit
         ys = self.vector(self.get(ws, "y", "workspace."), "workspace.y") * unit
-        if xs[1] <= xs[0]:
-            self.fail("workspace.x", "expected [min, max] with min < max", ws["x"])
-        if ys[1] <= ys[0]:
-            self.fail("workspace.y", "expected [min, max] with min < max", ws["y"])
+        lo, hi, _ = RANGES["extent"]
+        for key, (a, b) in (("workspace.x", xs), ("workspace.y", ys)):
+            if not lo <= b - a <= hi:
+                self.fail(key, f"expected [min, max] with {lo / unit:g} <= max - min <= {hi / unit:g} {unit_name}",
+                          ws[key.split(".")[1]])
         workspace = (xs[0], xs[1], ys[0], ys[1])
 
         start = self.vector(self.get(d, "start", ""), "start") * unit
@@ -152,8 +194,7 @@ class _ScenarioReader:
 
         path = self.table("path", required=False)
         segments = self.get(path, "segments", "path.", 4, False)
-        if isinstance(segments, bool) or not isinstance(segments, int) or segments < 1:
-            self.fail("path.segments", "expected a positive integer", segments)
+        segments = self.checked(require_int, "path.segments", segments, 1, MAX_SEGMENTS)
         weights = self.get(path, "weights", "path.", None, False)
         if weights is None:
             weights = repeat_segment_weights(segments)
@@ -164,7 +205,7 @@ class _ScenarioReader:
 
         timing = self.table("timing")
         db = self.vector(self.get(timing, "segment_duration", "timing."), "timing.segment_duration")
-        if db[0] <= 0 or db[1] <= db[0]:
+        if db[1] <= db[0]:
             self.fail("timing.segment_duration", "expected [min, max] with 0 < min < max (s)",
                       timing["segment_duration"])
 
@@ -174,15 +215,14 @@ class _ScenarioReader:
         obstacles = []
         for i, ob in enumerate(raw):
             obstacles.extend(self.obstacle(ob, i, unit))
-        names = [o.name for o in obstacles]
-        for n in names:
-            if names.count(n) > 1:
-                self.fail("obstacles", "obstacle names must be unique", n)
+        repeated = [n for n, k in Counter(o.name for o in obstacles).items() if k > 1]  # linear in obstacles
+        if repeated:
+            self.fail("obstacles", "obstacle names must be unique", repeated[0])
 
         scene = Scene(name=name, robot=robot, limits=limits, workspace=workspace, start=start, goal=goal,
                       goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
                       weights=tuple(weights), duration_bounds=(db[0], db[1]),
-                      description=str(d.get("description", "")), source=str(self.path))
+                      description=description, source=str(self.path))
         self.check_endpoints(scene, unit)
         return scene
 
@@ -194,6 +234,8 @@ class _ScenarioReader:
         if not isinstance(name, str) or not name:
             self.fail(where + "name", "expected a non-empty string", name)
         kind = self.get(ob, "kind", where)
+        if not isinstance(kind, str):
+            self.fail(where + "kind", "expected 'rectangle', 'polygon', 'circle' or 'mesh'", kind)
         if kind in self.OBSTACLE_KEYS:
             self.check_keys(ob, where, {"name", "kind", "velocity"} | self.OBSTACLE_KEYS[kind])
         velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
@@ -244,6 +286,8 @@ class _ScenarioReader:
         for key, p in (("start", scene.start), ("goal", scene.goal)):
             if not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
                 self.fail(key, "lies outside the workspace", (p / unit).tolist())
+        if not np.any(scene.goal_velocity) and np.hypot(*(scene.goal - scene.start)) < MIN_TRAVEL:
+            self.fail("goal", f"is within {MIN_TRAVEL:g} m of the start: nothing to plan", (scene.goal / unit).tolist())
         R = scene.robot.radius
         for ob in scene.obstacles:
             d = float(ob.signed_distance(scene.start[None])[0])

@@ -6,12 +6,14 @@ segments and weights, the duration bounds); ``scenario.py`` makes one from a TOM
 """
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.validation import MAX_SPANS, RANGES, fail, require_int, require_quantity, require_string
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +50,33 @@ class Scene:
     description: str = ""
     source: str = ""
 
+    def __post_init__(self) -> None:
+        """Validate a scene however it was made (a scenario file checks the same ranges first)."""
+        require_string("name", self.name)
+        require_string("description", self.description, allow_empty=True)
+        require_string("source", self.source, allow_empty=True)
+        if not isinstance(self.robot, RobotParams):
+            fail("robot", "expected a RobotParams", self.robot)
+        if not isinstance(self.limits, Limits):
+            fail("limits", "expected a Limits", self.limits)
+        ws = _numbers("workspace", self.workspace, 4, "coordinate")
+        lo, hi, _ = RANGES["extent"]
+        for key, a, b in (("workspace x", ws[0], ws[1]), ("workspace y", ws[2], ws[3])):
+            if not lo <= b - a <= hi:
+                fail("workspace", f"expected (x_min, x_max, y_min, y_max) with {lo:g} <= {key} extent <= {hi:g} m",
+                     self.workspace)
+        object.__setattr__(self, "workspace", tuple(ws))
+        for key, quantity in (("start", "coordinate"), ("goal", "coordinate"), ("goal_velocity", "velocity")):
+            object.__setattr__(self, key, np.array(_numbers(key, getattr(self, key), 2, quantity)))
+        _check_obstacles(self.obstacles)
+        segments = require_int("segments", self.segments, 1, MAX_SPANS)
+        weights = _numbers("weights", self.weights, segments + 3, "weight")
+        object.__setattr__(self, "weights", tuple(weights))
+        h = _numbers("duration_bounds", self.duration_bounds, 2, "duration")
+        if not h[0] < h[1]:
+            fail("duration_bounds", "expected (h_min, h_max) with h_min < h_max (s)", self.duration_bounds)
+        object.__setattr__(self, "duration_bounds", tuple(h))
+
     def goal_at(self, T):
         """Goal position at time(s) T, shape (..., 2)."""
         return self.goal + np.asarray(T, dtype=float)[..., None] * self.goal_velocity
@@ -69,3 +98,37 @@ class Scene:
                 "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max},
                 "start": self.start.tolist(), "goal": self.goal.tolist(),
                 "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles}
+
+
+def _numbers(key: str, values, n: int, quantity: str) -> list:
+    """``n`` numbers within ``RANGES[quantity]`` as floats; else the one-line ``ValueError``."""
+    if isinstance(values, np.ndarray):
+        values = values.tolist() if values.ndim == 1 else values
+    if not isinstance(values, (list, tuple)) or len(values) != n:
+        fail(key, f"expected {n} numbers", values)
+    return [require_quantity(f"{key}[{i}]", v, quantity) for i, v in enumerate(values)]
+
+
+def _check_obstacles(obstacles) -> None:
+    """Obstacles as a tuple with unique names, finite coordinates and velocities in range; linear time."""
+    if not isinstance(obstacles, tuple):
+        fail("obstacles", "expected a tuple of obstacles", obstacles)
+    repeated = [n for n, k in Counter(getattr(o, "name", None) for o in obstacles).items() if k > 1]
+    if repeated:
+        fail("obstacles", "obstacle names must be unique", repeated[0])
+    lo, hi, _ = RANGES["coordinate"]
+    vlo, vhi, _ = RANGES["velocity"]
+    for i, ob in enumerate(obstacles):
+        kind = getattr(ob, "kind", None)
+        if kind not in ("polygon", "circle"):
+            fail(f"obstacles[{i}]", "expected a PolygonObstacle or CircleObstacle", ob)
+        require_string(f"obstacles[{i}].name", ob.name)
+        key = f"obstacles[{i}].{'vertices' if kind == 'polygon' else 'center'}"
+        points = np.asarray(ob.vertices if kind == "polygon" else ob.center, dtype=float)
+        if not (np.all(np.isfinite(points)) and np.all((lo <= points) & (points <= hi))):
+            fail(key, f"expected finite coordinates in [{lo:g}, {hi:g}] m", points)
+        v = np.asarray(ob.velocity, dtype=float)
+        if v.shape != (2,) or not np.all(np.isfinite(v) & (vlo <= v) & (v <= vhi)):
+            fail(f"obstacles[{i}].velocity", f"expected 2 numbers in [{vlo:g}, {vhi:g}] m/s", v)
+        if kind == "circle":
+            require_quantity(f"obstacles[{i}].radius", ob.radius, "size")

@@ -52,6 +52,10 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
     if workers is not None and workers < 0:
         raise ValueError(f"--workers must be >= 0, got {workers}")
     runs, skipped = build_grid(probs, algs, range(1, n_seeds + 1), budget)
+    runs_dir = Path(runs_dir) if runs_dir else Path(out) / "runs"
+    if report and not run and not any((runs_dir / spec.relpath).exists() for spec in runs):
+        raise ValueError(f"--report-only: no result files of this grid in {runs_dir} "
+                         "(run 'wmr-plan benchmark' without --report-only first, or give --runs)")
     no_eaf = missing_extra("moocore", "The report's attainment surfaces") if report else ""
     if no_eaf:  # said before the runs start; the report is written without that figure
         print(f"note: {no_eaf}", file=stream)
@@ -59,7 +63,6 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
     for a, p, why in skipped:
         print(f"not run: {a} on {p}: {why}", file=stream)
     out = Path(out)
-    runs_dir = Path(runs_dir) if runs_dir else out / "runs"
     counts = {}
     if run:
         from wmr_pymoo.experiments.benchmark.runner import run_grid
