@@ -100,7 +100,8 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     if not isinstance(refine, str) or refine not in REFINE_MODES:
         raise ValueError(f"refine: expected one of {', '.join(REFINE_MODES)}, got {plain(refine)}")
     problem = WMRProblem(scenario, n_samples=n_samples, clearance=clearance)
-    require_run_fits(pop_size, problem.model.m * problem.scene.segments, len(problem.scene.obstacles))
+    require_run_fits(pop_size, n_samples, len(problem.scene.obstacles),
+                     evaluated_samples=problem.model.m * problem.scene.segments)
     algo = make_preset(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
     extra = {"callback": callback} if callback is not None else {}

@@ -188,7 +188,7 @@ def require_memory(key: str, value, nbytes: float, what: str, limit: float | Non
 
 
 def require_run_fits(pop_size: int, n_samples: int, n_obstacles: int, export_samples: int | None = None,
-                     keys: dict | None = None) -> None:
+                     keys: dict | None = None, evaluated_samples: int | None = None) -> None:
     """Refuse, before any work, a run whose largest arrays cannot fit in memory (``memory_limit``).
 
     Estimated: the survival's and duplicate check's (2 pop)^2 float pair matrices over parents and
@@ -196,14 +196,16 @@ def require_run_fits(pop_size: int, n_samples: int, n_obstacles: int, export_sam
     evaluation, pop x n_samples x (``EVAL_BYTES_PER_SAMPLE`` + ``EVAL_BYTES_PER_OBSTACLE`` per
     obstacle, at most 32: beyond, one worst-obstacle constraint); the export of ``export_samples``.
     ``keys`` maps ``pop_size``, ``n_samples``, ``export_samples`` to the names the user gave them
-    (``--pop``, ...).
+    (``--pop``, ...); ``evaluated_samples``: the samples the model really takes per trajectory
+    (``n_samples`` rounded to odd per segment), if known.
     """
     keys = {"pop_size": "pop_size", "n_samples": "n_samples", "export_samples": "export_samples", **(keys or {})}
     require_memory(keys["pop_size"], pop_size, 8.0 * (2.0 * pop_size) ** 2,
                    "the survival's pair matrices over parents and offspring")
     per_sample = EVAL_BYTES_PER_SAMPLE + EVAL_BYTES_PER_OBSTACLE * min(n_obstacles, 32)
-    require_memory(keys["n_samples"], n_samples, float(pop_size) * n_samples * per_sample,
-                   f"evaluating {pop_size} trajectories of {n_samples} samples")
+    n_eval = n_samples if evaluated_samples is None else evaluated_samples
+    require_memory(keys["n_samples"], n_samples, float(pop_size) * n_eval * per_sample,
+                   f"evaluating {pop_size} trajectories of {n_eval} samples")
     if export_samples is not None:
         require_memory(keys["export_samples"], export_samples, export_samples * EXPORT_BYTES_PER_SAMPLE,
                        f"sampling the exported trajectory {export_samples} times")

@@ -313,3 +313,26 @@ def test_hmode_mating_is_a_de_mating_for_other_pymoo_algorithms():
     assert few.algorithm.evaluator.n_eval == 40 + 4 * 10
     with pytest.raises(ValueError, match="CR=1.5"):
         HMODEMating(CR=1.5)
+
+
+@pytest.mark.parametrize("kwargs, text", [
+    (dict(variants=None), r"variants must be a DE variant name or a sequence of them, got variants=None"),
+    (dict(F_range=(0.3, 1e300)), r"F_range must satisfy 0 <= low <= high <= 2"),
+    (dict(max_retries=10 ** 9), r"max_retries must be an integer in \[0, 100\]"),
+])
+def test_hmode_unbounded_or_missing_parameters_raise_value_error(kwargs, text):
+    # before: variants=None raised TypeError; F_range and max_retries had no upper bound (a run hung)
+    with pytest.raises(ValueError, match=text):
+        HMODE(**kwargs)
+
+
+def test_presets_and_registry_refuse_bad_population_sizes():
+    from wmr_pymoo.algorithms.presets import nsga2_paper
+    from wmr_pymoo.algorithms.registry import make_algorithm
+    with pytest.raises(ValueError, match=r"^pop_size: expected an integer >= 2 \(got 0\)"):
+        nsga2_paper(pop_size=0)
+    with pytest.raises(ValueError, match=r"^crossover_prob: expected a number in \[0, 1\] \(got 1.5\)"):
+        nsga2_paper(crossover_prob=1.5)
+    with pytest.raises(ValueError, match=r"^pop_size: expected an integer >= 2 \(got 0\)"):
+        make_algorithm("nsga3", pop_size=0)
+    assert nsga2_paper(pop_size=2).pop_size == 2

@@ -80,3 +80,18 @@ def test_bad_robot_parameters(kw, key):
 def test_bad_limits():
     with pytest.raises(ValueError, match="limits.j_max"):
         Limits(1.0, 1.0, 0.0)
+
+
+@pytest.mark.parametrize("kw,key", [({"wheel_radius": 1e308}, "robot.wheel_radius"), ({"tau_max": 1e-300}, "robot.tau_max"),
+                                    ({"tau_max": 1e308}, "robot.tau_max"), ({"inertia": 1e300}, "robot.inertia"),
+                                    ({"mass": True}, "robot.mass")])
+def test_extreme_robot_parameters_are_refused(kw, key):
+    # before: accepted, and the objectives became NaN or inf (issue 13, items 10-11)
+    with pytest.raises(ValueError, match=rf"^{key}: expected a number"):
+        RobotParams(**kw)
+
+
+def test_extreme_limits_are_refused_and_the_range_ends_accepted():
+    with pytest.raises(ValueError, match=r"^limits.v_max: expected a number in \[0.0001, 100\] m/s \(got 1e\+300\)"):
+        Limits(1e300, 1.0, 1.0)
+    assert Limits(1e-4, 1e3, 1e5).j_max == 1e5

@@ -68,3 +68,43 @@ def test_limit_margin_shifts_kinematic_constraints_by_its_log():
     G1 = WMRProblem("app1").evaluate(X, return_values_of=["G"])
     np.testing.assert_allclose(G1[:, :4] - G0[:, :4], np.log(1.01), rtol=1e-9)
     np.testing.assert_array_equal(G1[:, 4:], G0[:, 4:])
+
+
+def test_evaluate_refuses_nan_and_out_of_bounds_rows():
+    # before: NaN F and G came back (and T < 0 for a negative duration) (issue 13, item 12)
+    p = WMRProblem("app1")
+    X = (p.xl + p.xu)[None] / 2 * np.ones((3, 1))
+    X[1, 4] = np.nan
+    with pytest.raises(ValueError, match=r"^X\[1, 4\]: expected finite values \(1 are not\) \(got nan\)"):
+        p.evaluate(X)
+    X[1, 4] = p.xl[4]
+    X[2, -1] = -1.0  # a segment duration below its bound 4 s
+    with pytest.raises(ValueError, match=rf"^X\[2, {p.n_var - 1}\]: outside the bounds \[4.0, 12.0\]"):
+        p.evaluate(X)
+    X[2, -1] = p.xu[-1]
+    F = p.evaluate(X, return_values_of=["F"])
+    assert np.all(np.isfinite(F)) and F[2, 0] == pytest.approx(X[2, -4:].sum())  # T = sum of durations
+
+
+def test_a_non_finite_evaluation_reaches_the_optimizer_as_infeasible(monkeypatch):
+    from wmr_pymoo.problems.trajectory import Evaluation
+    p = WMRProblem("app1")
+    real = p.model.evaluate
+
+    def with_nan(X):
+        ev = real(X)
+        F, G = ev.F.copy(), ev.G.copy()
+        F[0, 1], G[1, 0] = np.nan, np.inf
+        return Evaluation(F=F, G=G)
+
+    monkeypatch.setattr(p.model, "evaluate", with_nan)
+    X = np.repeat(((p.xl + p.xu) / 2)[None], 3, axis=0)
+    F, G = p.evaluate(X, return_values_of=["F", "G"])
+    assert np.all(np.isfinite(F)) and np.all(np.isfinite(G)) and p.n_nonfinite == 2
+    assert F[0].tolist() == [p.NONFINITE_F] * 2 and np.all(G[:2] == p.NONFINITE_G)  # infeasible, dominated
+    np.testing.assert_array_equal(F[2], real(X[2:]).F[0])
+
+
+def test_n_samples_is_bounded():
+    with pytest.raises(ValueError, match=r"^n_samples: expected an integer in \[5, 1000000\] \(got 10000000\)"):
+        WMRProblem("app1", n_samples=10 ** 7)

@@ -45,8 +45,10 @@ def mesh_footprint(path: Path) -> np.ndarray:
         raise ValueError(f"mesh file {path} does not exist")
     try:
         mesh = trimesh.load(path, force="mesh")
+    except ImportError:  # trimesh guesses a text encoding with an optional module: not a mesh it reads
+        raise ValueError(f"cannot read mesh {path}: not a mesh file trimesh can read (STL, OBJ, PLY, OFF, GLB, ...)") from None
     except Exception as exc:  # trimesh raises many types for unreadable files
-        raise ValueError(f"cannot read mesh {path}: {exc}") from None
+        raise ValueError(f"cannot read mesh {path}: {' '.join(str(exc).split())[:200]}") from None
     pts = np.asarray(mesh.vertices, dtype=float)[:, :2]
     if len(pts) < 3:
         raise ValueError(f"mesh {path} has fewer than 3 vertices")

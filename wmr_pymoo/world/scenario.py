@@ -289,15 +289,40 @@ class _ScenarioReader:
         if not np.any(scene.goal_velocity) and np.hypot(*(scene.goal - scene.start)) < MIN_TRAVEL:
             self.fail("goal", f"is within {MIN_TRAVEL:g} m of the start: nothing to plan", (scene.goal / unit).tolist())
         R = scene.robot.radius
-        for ob in scene.obstacles:
+        static_goal = not np.any(scene.goal_velocity)
+        centers, rho = _bounding_discs(scene.obstacles)
+        near = np.linalg.norm(centers - scene.start, axis=1) - rho < R
+        if static_goal:
+            near |= np.linalg.norm(centers - scene.goal, axis=1) - rho < R
+        for k in np.flatnonzero(near):  # the exact distance only where the bounding disc is near
+            ob = scene.obstacles[k]
             d = float(ob.signed_distance(scene.start[None])[0])
             if d < R:
                 self.fail("start", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}' at t = 0",
                           (scene.start / unit).tolist())
-            if not np.any(ob.velocity) and not np.any(scene.goal_velocity):
+            if not np.any(ob.velocity) and static_goal:
                 if float(ob.signed_distance(scene.goal[None])[0]) < R:
                     self.fail("goal", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}'",
                               (scene.goal / unit).tolist())
+
+
+def _bounding_discs(obstacles) -> tuple[np.ndarray, np.ndarray]:
+    """Centre (n, 2) and radius (n,) of a disc around each obstacle, m, in a few array operations."""
+    n = len(obstacles)
+    centers, rho = np.zeros((n, 2)), np.zeros(n)
+    circles = [k for k, ob in enumerate(obstacles) if ob.kind == "circle"]
+    polygons = [k for k, ob in enumerate(obstacles) if ob.kind != "circle"]
+    if circles:
+        centers[circles] = [obstacles[k].center for k in circles]
+        rho[circles] = [obstacles[k].radius for k in circles]
+    if polygons:
+        verts = [obstacles[k].vertices for k in polygons]
+        starts = np.cumsum([0] + [len(v) for v in verts[:-1]])
+        V = np.concatenate(verts)
+        lo, hi = np.minimum.reduceat(V, starts, axis=0), np.maximum.reduceat(V, starts, axis=0)
+        centers[polygons] = 0.5 * (lo + hi)
+        rho[polygons] = 0.5 * np.linalg.norm(hi - lo, axis=1)
+    return centers, rho
 
 
 def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0) -> Scene:
@@ -341,6 +366,9 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
     pts = np.vstack([np.atleast_2d(p) for p in pts])
     pad = margin + robot.radius
     lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
-    return Scene(name=str(data.get("name", "scene")), robot=robot, limits=limits,
-                 workspace=(lo[0], hi[0], lo[1], hi[1]), start=start, goal=goal, goal_velocity=goal_velocity,
-                 obstacles=tuple(obstacles), source=source)
+    try:
+        return Scene(name=str(data.get("name", "scene")), robot=robot, limits=limits,
+                     workspace=(lo[0], hi[0], lo[1], hi[1]), start=start, goal=goal, goal_velocity=goal_velocity,
+                     obstacles=tuple(obstacles), source=source)
+    except ValueError as exc:  # the Scene's range checks
+        raise ScenarioError(f"{source}: {exc}") from None

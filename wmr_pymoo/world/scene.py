@@ -59,6 +59,7 @@ class Scene:
             fail("robot", "expected a RobotParams", self.robot)
         if not isinstance(self.limits, Limits):
             fail("limits", "expected a Limits", self.limits)
+        _check_obstacles(self.obstacles)
         ws = _numbers("workspace", self.workspace, 4, "coordinate")
         lo, hi, _ = RANGES["extent"]
         for key, a, b in (("workspace x", ws[0], ws[1]), ("workspace y", ws[2], ws[3])):
@@ -68,7 +69,6 @@ class Scene:
         object.__setattr__(self, "workspace", tuple(ws))
         for key, quantity in (("start", "coordinate"), ("goal", "coordinate"), ("goal_velocity", "velocity")):
             object.__setattr__(self, key, np.array(_numbers(key, getattr(self, key), 2, quantity)))
-        _check_obstacles(self.obstacles)
         segments = require_int("segments", self.segments, 1, MAX_SPANS)
         weights = _numbers("weights", self.weights, segments + 3, "weight")
         object.__setattr__(self, "weights", tuple(weights))
@@ -118,17 +118,38 @@ def _check_obstacles(obstacles) -> None:
         fail("obstacles", "obstacle names must be unique", repeated[0])
     lo, hi, _ = RANGES["coordinate"]
     vlo, vhi, _ = RANGES["velocity"]
-    for i, ob in enumerate(obstacles):
-        kind = getattr(ob, "kind", None)
+    kinds = [getattr(ob, "kind", None) for ob in obstacles]
+    for i, kind in enumerate(kinds):
         if kind not in ("polygon", "circle"):
-            fail(f"obstacles[{i}]", "expected a PolygonObstacle or CircleObstacle", ob)
-        require_string(f"obstacles[{i}].name", ob.name)
+            fail(f"obstacles[{i}]", "expected a PolygonObstacle or CircleObstacle", obstacles[i])
+        if not isinstance(obstacles[i].name, str) or not obstacles[i].name:
+            require_string(f"obstacles[{i}].name", obstacles[i].name)
+    # one array check over all obstacles; the loop below only names the first offender
+    points = [_floats(ob.vertices if k == "polygon" else ob.center) for ob, k in zip(obstacles, kinds)]
+    vel = [_floats(ob.velocity) for ob in obstacles]
+    radii = np.concatenate([_floats(ob.radius) if k == "circle" else np.ones(1) for ob, k in zip(obstacles, kinds)]
+                           + [np.zeros(0)])
+    rlo, rhi, _ = RANGES["size"]
+    P = np.concatenate(points) if points else np.zeros(0)
+    Vv = np.concatenate(vel) if vel else np.zeros(0)
+    if (np.all(np.isfinite(P) & (lo <= P) & (P <= hi)) and len(Vv) == 2 * len(vel)
+            and np.all(np.isfinite(Vv) & (vlo <= Vv) & (Vv <= vhi)) and len(radii) == len(kinds)
+            and np.all((rlo <= radii) & (radii <= rhi))):
+        return
+    for i, (ob, kind) in enumerate(zip(obstacles, kinds)):
         key = f"obstacles[{i}].{'vertices' if kind == 'polygon' else 'center'}"
-        points = np.asarray(ob.vertices if kind == "polygon" else ob.center, dtype=float)
-        if not (np.all(np.isfinite(points)) and np.all((lo <= points) & (points <= hi))):
-            fail(key, f"expected finite coordinates in [{lo:g}, {hi:g}] m", points)
-        v = np.asarray(ob.velocity, dtype=float)
+        if not np.all(np.isfinite(points[i]) & (lo <= points[i]) & (points[i] <= hi)):
+            fail(key, f"expected finite coordinates in [{lo:g}, {hi:g}] m", points[i])
+        v = vel[i]
         if v.shape != (2,) or not np.all(np.isfinite(v) & (vlo <= v) & (v <= vhi)):
             fail(f"obstacles[{i}].velocity", f"expected 2 numbers in [{vlo:g}, {vhi:g}] m/s", v)
         if kind == "circle":
             require_quantity(f"obstacles[{i}].radius", ob.radius, "size")
+
+
+def _floats(value) -> np.ndarray:
+    """``value`` as a flat float array; NaN (refused by the range checks) if it is not numbers."""
+    try:
+        return np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return np.full(1, np.nan)
