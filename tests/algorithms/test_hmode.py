@@ -336,3 +336,11 @@ def test_presets_and_registry_refuse_bad_population_sizes():
     with pytest.raises(ValueError, match=r"^pop_size: expected an integer >= 2 \(got 0\)"):
         make_algorithm("nsga3", pop_size=0)
     assert nsga2_paper(pop_size=2).pop_size == 2
+
+
+def test_numpy_values_are_printed_plainly_in_messages():
+    # the "(got np.float64(-1.0))": NumPy 2 scalars print with their type unless made plain
+    with pytest.raises(ValueError, match=r"got CR=1\.5$"):
+        HMODE(CR=np.float64(1.5))
+    with pytest.raises(ValueError, match=r"got pop_size=3$"):
+        HMODE(pop_size=np.int64(3))

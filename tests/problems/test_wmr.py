@@ -108,3 +108,24 @@ def test_a_non_finite_evaluation_reaches_the_optimizer_as_infeasible(monkeypatch
 def test_n_samples_is_bounded():
     with pytest.raises(ValueError, match=r"^n_samples: expected an integer in \[5, 1000000\] \(got 10000000\)"):
         WMRProblem("app1", n_samples=10 ** 7)
+
+
+def test_a_scene_at_the_ends_of_every_range_evaluates_finitely():
+    # docs/validation.md: inside the accepted ranges the float arithmetic cannot overflow.  Worst ends:
+    # largest torque per angular acceleration (r I / (2 b) = 100 * 1e9 / 2e-3), smallest tau_max,
+    # largest coordinates, shortest durations, extreme weight ratios; cusps from coincident points.
+    from wmr_pymoo.model.robot import Limits, RobotParams
+    from wmr_pymoo.world.geometry import CircleObstacle
+    from wmr_pymoo.world.scene import Scene
+    robot = RobotParams(mass=1e6, wheel_radius=100.0, half_track=1e-3, inertia=1e9, tau_max=1e-6, radius=1e-3)
+    scene = Scene(name="ends", robot=robot, limits=Limits(1e-4, 1e-4, 1e-4), workspace=(-1e5, 1e5, -1e5, 1e5),
+                  start=np.array([-1e5, -1e5]), goal=np.array([1e5, 1e5]),
+                  obstacles=(CircleObstacle("c", np.zeros(2), 5e4),), duration_bounds=(1e-3, 1e5),
+                  weights=(1e-3, 1e3) * 3 + (1e-3,))
+    p = WMRProblem(scene)
+    X = np.random.default_rng(0).uniform(p.xl, p.xu, (400, p.n_var))
+    X[:200, -4:] = 1e-3
+    X[200:300, 0:4] = X[200:300, 2:6]  # coincident control points: a cusp
+    F, G = p.evaluate(X, return_values_of=["F", "G"])
+    assert p.n_nonfinite == 0 and np.all(np.isfinite(F)) and np.all(np.isfinite(G))
+    assert F[:, 1].max() < 1e100  # far from the float64 limit 1.8e308

@@ -169,3 +169,12 @@ def test_scene_json_with_bad_values_is_one_line():
     data["obstacles"][0]["vertices"][0][0] = 1e200
     with pytest.raises(ScenarioError, match=r"^scene.json: obstacles\[0\]\.vertices: expected finite coordinates"):
         scene_from_json(data)
+
+
+def test_an_unreadable_mesh_is_one_line_without_an_import_error(tmp_path):
+    # before: "No module named 'charset_normalizer'" (trimesh guessing the encoding of a text file)
+    (tmp_path / "noise.stl").write_bytes(bytes(range(256)) * 3)
+    text = BASE.replace('kind = "rectangle"\ncenter = [2.5, 2.5]\nsize = [1.0, 1.0]', 'kind = "mesh"\nfile = "noise.stl"')
+    path, msg = _error(tmp_path, text)
+    assert msg.startswith(f"{path}: obstacles[0].file: cannot read mesh ") and "No module named" not in msg
+    assert "\n" not in msg and len(msg) < 400

@@ -47,6 +47,7 @@ from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check
                                           draw_scaling_factors, generate_mutants, n_random_indices, variant_code)
 from wmr_pymoo.operators.sampling import make_sampling
 from wmr_pymoo.operators.selection import constrained_first_front
+from wmr_pymoo.validation import plain
 
 __all__ = ["HMODE", "HMODEMating", "assign_nodes", "hmode_trials", "sorted_order"]
 
@@ -82,7 +83,7 @@ def assign_nodes(n_pop, n_nodes, mode, random_state, order=None):
     elif mode == "sorted":
         perm = np.arange(n_pop) if order is None else np.asarray(order, dtype=np.intp)
     else:
-        raise ValueError(f"unknown node_assignment {mode!r}; use 'random' or 'sorted'")
+        raise ValueError(f"unknown node_assignment {plain(mode)}; use 'random' or 'sorted'")
     sizes = np.full(n_nodes, n_pop // n_nodes)
     sizes[: n_pop % n_nodes] += 1
     node = np.empty(n_pop, dtype=np.intp)
@@ -196,7 +197,7 @@ class HMODEMating(InfillCriterion):
         self.F_range = check_F_range(F_range)
         if node_assignment not in ("random", "sorted"):
             raise ValueError(
-                f"node_assignment must be 'random' or 'sorted', got node_assignment={node_assignment!r}"
+                f"node_assignment must be 'random' or 'sorted', got node_assignment={plain(node_assignment)}"
             )
         self.max_retries = check_max_retries(max_retries)
         self.node_assignment = node_assignment
@@ -310,7 +311,7 @@ class HMODE(GeneticAlgorithm):
         if isinstance(pop_size, bool) or not isinstance(pop_size, (int, np.integer)) or pop_size < need:
             raise ValueError(
                 f"pop_size must be an integer >= {need} for variants {variants} "
-                f"(distinct random indices and one member per node), got pop_size={pop_size!r}"
+                f"(distinct random indices and one member per node), got pop_size={plain(pop_size)}"
             )
 
         super().__init__(

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from wmr_pymoo.validation import plain
+
 __all__ = ["binomial_crossover", "check_CR"]
 
 
@@ -10,7 +12,7 @@ def check_CR(CR) -> float:
     """``CR`` as a float if it is a number in [0, 1] (not a bool); else ``ValueError`` naming it."""
     if isinstance(CR, bool) or not isinstance(CR, (int, float, np.integer, np.floating)) \
             or not (0.0 <= float(CR) <= 1.0):
-        raise ValueError(f"CR must be a number in [0, 1], got CR={CR!r}")
+        raise ValueError(f"CR must be a number in [0, 1], got CR={plain(CR)}")
     return float(CR)
 
 

@@ -15,6 +15,7 @@ from pymoo.core.population import Population
 from pymoo.util import default_random_state
 
 from wmr_pymoo.operators.selection import constrained_first_front, draw_best_indices, draw_distinct_indices
+from wmr_pymoo.validation import plain
 
 __all__ = [
     "DEFAULT_VARIANTS",
@@ -102,7 +103,7 @@ MAX_RETRIES = 100
 def check_variants(variants) -> tuple:
     """``variants`` (a name or a sequence of names of :data:`VARIANTS`) as a non-empty tuple; else ``ValueError``."""
     if not isinstance(variants, (str, list, tuple)):
-        raise ValueError(f"variants must be a DE variant name or a sequence of them, got variants={variants!r}")
+        raise ValueError(f"variants must be a DE variant name or a sequence of them, got variants={plain(variants)}")
     variants = (variants,) if isinstance(variants, str) else tuple(variants)
     if len(variants) == 0:
         raise ValueError("variants must name at least one DE variant, got ()")
@@ -116,9 +117,9 @@ def check_F_range(F_range) -> tuple:
     try:
         lo, hi = (float(v) for v in F_range)
     except (TypeError, ValueError):
-        raise ValueError(f"F_range must be a pair (low, high), got F_range={F_range!r}") from None
+        raise ValueError(f"F_range must be a pair (low, high), got F_range={plain(F_range)}") from None
     if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo <= hi <= MAX_SCALING_FACTOR):
-        raise ValueError(f"F_range must satisfy 0 <= low <= high <= {MAX_SCALING_FACTOR:g}, got F_range={F_range!r}")
+        raise ValueError(f"F_range must satisfy 0 <= low <= high <= {MAX_SCALING_FACTOR:g}, got F_range={plain(F_range)}")
     return lo, hi
 
 
@@ -126,7 +127,7 @@ def check_max_retries(max_retries) -> int:
     """``max_retries`` as an int if it is an integer in ``[0, MAX_RETRIES]`` (not a bool); else ``ValueError``."""
     if isinstance(max_retries, bool) or not isinstance(max_retries, (int, np.integer)) \
             or not 0 <= max_retries <= MAX_RETRIES:
-        raise ValueError(f"max_retries must be an integer in [0, {MAX_RETRIES}], got max_retries={max_retries!r}")
+        raise ValueError(f"max_retries must be an integer in [0, {MAX_RETRIES}], got max_retries={plain(max_retries)}")
     return int(max_retries)
 
 
