@@ -58,3 +58,17 @@ def test_extreme_robot_value_in_a_file_gives_exactly_one_line(tmp_path):
     assert r.stderr == (f"wmr-plan: error: {path}: robot.tau_max: expected a number in [1e-06, 1e+06] N*m "
                         "(got 1e+308)\n")
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("argv,key", [
+    (["run", "app1", "--refine-points", "1000000000"], "--refine-points: expected an integer in [1, 10000]"),
+    (["run", "app1", "--refine-starts", "1000000"], "--refine-starts: expected an integer in [1, 1000]"),
+    (["animate", "nowhere", "--max-frames", "1000000000"], "--max-frames: expected an integer in [1, 10000]"),
+    (["reproduce", "--workers", "1000000"], "--workers: expected an integer in [0, 1024]"),
+    (["benchmark", "--workers", "1000000"], "--workers: expected an integer in [0, 1024]"),
+])
+def test_work_size_options_are_bounded(argv, key, capsys):
+    # siblings of the memory cases: 10^9 sweep times alone are 8 GB, 10^6 workers are processes
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"wmr-plan: error: {key}") and err.count("\n") == 1, err

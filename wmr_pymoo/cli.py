@@ -346,8 +346,10 @@ def check_options(args) -> None:
 
     ``run``: ``--seed`` in [0, 2^63 - 1]; ``--pop``, ``--samples`` and ``--export-samples`` such
     that the search and the export fit in memory (``validation.require_run_fits``, estimated with the
-    most clearance constraints a scene has, 32); ``animate --fps`` and ``export --rate`` finite, in
-    (0, ``MAX_RATE``]; ``export --index`` >= 0.
+    most clearance constraints a scene has, 32); ``--refine-starts`` and ``--refine-points`` at most
+    ``MAX_REFINE_STARTS`` and ``MAX_REFINE_POINTS``; ``animate --fps`` and ``export --rate`` finite,
+    in (0, ``MAX_RATE``]; ``animate --max-frames`` at most ``MAX_FRAMES``; ``export --index`` >= 0;
+    ``reproduce --workers`` and ``benchmark --workers`` at most ``MAX_WORKERS``.
     """
     from wmr_pymoo.planner import MAX_SEED
     from wmr_pymoo.validation import require_int, require_number, require_run_fits
@@ -355,8 +357,13 @@ def check_options(args) -> None:
         require_int("--seed", args.seed, 0, MAX_SEED)
         require_run_fits(args.pop, args.samples, 32, args.export_samples,
                          keys={"pop_size": "--pop", "n_samples": "--samples", "export_samples": "--export-samples"})
+        require_int("--refine-starts", args.refine_starts, 1, MAX_REFINE_STARTS)
+        require_int("--refine-points", args.refine_points, 1, MAX_REFINE_POINTS)
+    elif args.command in ("reproduce", "benchmark") and args.workers is not None:
+        require_int("--workers", args.workers, 0, MAX_WORKERS)
     elif args.command == "animate":
         require_number("--fps", args.fps, 0.0, MAX_RATE, "frames/s", low_open=True)
+        require_int("--max-frames", args.max_frames, 1, MAX_FRAMES)
     elif args.command == "export":
         require_number("--rate", args.rate, 0.0, MAX_RATE, "samples/s", low_open=True)
         if args.index is not None:
@@ -365,6 +372,13 @@ def check_options(args) -> None:
 
 #: Most frames per second of ``animate`` and samples per second of ``export`` (a 1 kHz control loop).
 MAX_RATE = 1000.0
+#: Most frames of an animation: 10,000 are 17 minutes at 10 frames/s, each drawn by matplotlib.
+MAX_FRAMES = 10_000
+#: Most starts and sweep times of the refinement (each start is a chain of NLP solves; the defaults
+#: are a few): beyond, a run would take days, and 10^9 sweep times alone fill 8 GB.
+MAX_REFINE_STARTS, MAX_REFINE_POINTS = 1000, 10_000
+#: Most worker processes of ``reproduce`` and ``benchmark`` on this machine.
+MAX_WORKERS = 1024
 
 
 def use_file_backend() -> None:
