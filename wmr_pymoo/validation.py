@@ -187,6 +187,12 @@ def require_memory(key: str, value, nbytes: float, what: str, limit: float | Non
                   f"(at most {format_bytes(limit)})", value)
 
 
+def require_population_fits(key: str, pop_size: int) -> None:
+    """Refuse a population whose survival's (2 pop)^2 float pair matrices (parents and offspring)
+    cannot fit in memory: pymoo's NSGA-II asked for 74.5 GiB at pop 100,000."""
+    require_memory(key, pop_size, 8.0 * (2.0 * pop_size) ** 2, "the survival's pair matrices over parents and offspring")
+
+
 def require_run_fits(pop_size: int, n_samples: int, n_obstacles: int, export_samples: int | None = None,
                      keys: dict | None = None, evaluated_samples: int | None = None) -> None:
     """Refuse, before any work, a run whose largest arrays cannot fit in memory (``memory_limit``).
@@ -200,8 +206,7 @@ def require_run_fits(pop_size: int, n_samples: int, n_obstacles: int, export_sam
     (``n_samples`` rounded to odd per segment), if known.
     """
     keys = {"pop_size": "pop_size", "n_samples": "n_samples", "export_samples": "export_samples", **(keys or {})}
-    require_memory(keys["pop_size"], pop_size, 8.0 * (2.0 * pop_size) ** 2,
-                   "the survival's pair matrices over parents and offspring")
+    require_population_fits(keys["pop_size"], pop_size)
     per_sample = EVAL_BYTES_PER_SAMPLE + EVAL_BYTES_PER_OBSTACLE * min(n_obstacles, 32)
     n_eval = n_samples if evaluated_samples is None else evaluated_samples
     require_memory(keys["n_samples"], n_samples, float(pop_size) * n_eval * per_sample,

@@ -344,3 +344,14 @@ def test_numpy_values_are_printed_plainly_in_messages():
         HMODE(CR=np.float64(1.5))
     with pytest.raises(ValueError, match=r"got pop_size=3$"):
         HMODE(pop_size=np.int64(3))
+
+
+def test_algorithms_refuse_a_population_that_cannot_fit_at_construction():
+    # (2 pop)^2 doubles of pair matrices: 298 GiB at pop 100,000 (pymoo's NSGA-II asked for 74.5 GiB
+    # of them before the MemoryError)
+    from wmr_pymoo.algorithms.presets import nsga2_paper
+    from wmr_pymoo.algorithms.registry import make_algorithm
+    for build in (lambda: HMODE(pop_size=100_000), lambda: nsga2_paper(pop_size=100_000),
+                  lambda: make_algorithm("spea2", 100_000)):
+        with pytest.raises(ValueError, match=r"^pop_size: too large: .* 298\.0 GiB of memory"):
+            build()

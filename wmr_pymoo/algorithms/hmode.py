@@ -47,7 +47,7 @@ from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check
                                           draw_scaling_factors, generate_mutants, n_random_indices, variant_code)
 from wmr_pymoo.operators.sampling import make_sampling
 from wmr_pymoo.operators.selection import constrained_first_front
-from wmr_pymoo.validation import plain
+from wmr_pymoo.validation import plain, require_population_fits
 
 __all__ = ["HMODE", "HMODEMating", "assign_nodes", "hmode_trials", "sorted_order"]
 
@@ -313,6 +313,7 @@ class HMODE(GeneticAlgorithm):
                 f"pop_size must be an integer >= {need} for variants {variants} "
                 f"(distinct random indices and one member per node), got pop_size={plain(pop_size)}"
             )
+        require_population_fits("pop_size", int(pop_size))
 
         super().__init__(
             pop_size=int(pop_size),

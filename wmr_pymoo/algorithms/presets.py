@@ -18,7 +18,7 @@ from pymoo.operators.mutation.pm import PM
 from wmr_pymoo.algorithms.hmode import HMODE
 from wmr_pymoo.algorithms.output import PlanningOutput
 from wmr_pymoo.operators.sampling import make_sampling
-from wmr_pymoo.validation import require_int, require_number
+from wmr_pymoo.validation import require_int, require_number, require_population_fits
 
 __all__ = ["HMODE_PAPER_CR", "NSGA2_PAPER", "PAPER_N_GEN", "PAPER_POP_SIZE", "hmode_paper", "nsga2_paper"]
 
@@ -57,6 +57,7 @@ def nsga2_paper(pop_size: int = PAPER_POP_SIZE, sampling=None, crossover_prob: f
     Its progress (``verbose=True``) is ``PlanningOutput``: pymoo's columns and ``min T``.
     """
     pop_size = require_int("pop_size", pop_size, MIN_POP_SIZE)
+    require_population_fits("pop_size", pop_size)
     cp = NSGA2_PAPER["crossover_prob"] if crossover_prob is None else crossover_prob
     mp = NSGA2_PAPER["mutation_prob_var"] if mutation_prob_var is None else mutation_prob_var
     cp = require_number("crossover_prob", cp, 0.0, 1.0)

@@ -18,7 +18,7 @@ from wmr_pymoo.algorithms.presets import (HMODE_PAPER_CR, MIN_POP_SIZE, NSGA2_PA
                                           nsga2_paper)
 from wmr_pymoo.extras import missing_extra
 from wmr_pymoo.operators.sampling import make_sampling
-from wmr_pymoo.validation import plain, require_int
+from wmr_pymoo.validation import plain, require_int, require_population_fits
 
 __all__ = ["ALGORITHMS", "PRESETS", "AlgorithmSpec", "make_algorithm", "make_preset", "missing_requirement"]
 
@@ -173,6 +173,7 @@ def make_algorithm(name: str, pop_size: int = PAPER_POP_SIZE, sampling=None):
     if not isinstance(name, str) or name not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {plain(name)}; valid names are {', '.join(ALGORITHMS)}")
     pop_size = require_int("pop_size", pop_size, MIN_POP_SIZE)
+    require_population_fits("pop_size", pop_size)
     return ALGORITHMS[name].factory(pop_size, make_sampling(sampling))
 
 
