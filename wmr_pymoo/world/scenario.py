@@ -40,6 +40,7 @@ KEY_QUANTITY = {
     "limits.v_max": ("v_max", False), "limits.a_max": ("a_max", False), "limits.j_max": ("j_max", False),
     "timing.segment_duration": ("duration", False), "path.weights": ("weight", False),
     "obstacles.center": ("coordinate", True), "obstacles.vertices": ("coordinate", True),
+    "obstacles.holes": ("coordinate", True),
     "obstacles.offset": ("coordinate", True), "obstacles.velocity": ("velocity", True),
     "obstacles.radius": ("size", True), "obstacles.size": ("size", True),
     "obstacles.angle": ("angle", False), "obstacles.scale": ("scale", False),
@@ -242,9 +243,7 @@ class _ScenarioReader:
         if not isinstance(name, str) or not name:
             self.fail(where + "name", "expected a non-empty string", name)
         kind = self.get(ob, "kind", where)
-        if not isinstance(kind, str):
-            self.fail(where + "kind", "expected 'rectangle', 'polygon', 'circle' or 'mesh'", kind)
-        if kind in self.OBSTACLE_KEYS:
+        if isinstance(kind, str) and kind in self.OBSTACLE_KEYS:  # any other kind ends in the last line's message
             self.check_keys(ob, where, {"name", "kind", "velocity"} | self.OBSTACLE_KEYS[kind])
         velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
         if kind == "circle":
