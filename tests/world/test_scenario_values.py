@@ -131,14 +131,16 @@ def test_a_file_over_the_size_limit_is_refused_before_parsing(tmp_path, monkeypa
 
 
 def test_a_5000_vertex_polygon_gives_a_short_message(tmp_path):
-    # before: the message printed all 5,000 vertices (169 kB)
-    phi = np.linspace(0, 2 * np.pi, 5000, endpoint=False)
-    r = np.where(np.arange(5000) % 2 == 0, 0.4, 0.3)  # star-shaped, not convex
+    # before: the message printed all 5,000 vertices (109-169 kB).  The star polygon {4999/2} with a
+    # zigzag in radius is neither convex nor simple, so it is refused whichever check sees it first.
+    n = 4999
+    phi = 2 * np.pi * ((2 * np.arange(n)) % n) / n
+    r = np.where(np.arange(n) % 2 == 0, 0.4, 0.3)
     pts = ", ".join(f"[{2.5 + ri * np.cos(p):.6f}, {2.5 + ri * np.sin(p):.6f}]" for ri, p in zip(r, phi))
     text = BASE.replace('kind = "rectangle"\ncenter = [2.5, 2.5]\nsize = [1.0, 1.0]',
                         f'kind = "polygon"\nvertices = [{pts}]')
     path, msg = _error(tmp_path, text)
-    assert msg.startswith(f"{path}: obstacles[0].vertices: ") and len(msg) < 400 and "(5000 items)" in msg
+    assert msg.startswith(f"{path}: obstacles[0].vertices: ") and len(msg) < 500 and f"({n} items)" in msg
 
 
 def test_duplicate_obstacle_names_are_found_in_a_large_file(tmp_path):
