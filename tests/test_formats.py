@@ -108,3 +108,12 @@ def test_an_output_that_cannot_be_written_is_refused_first(run_dir, tmp_path, ca
     err = capsys.readouterr().err
     assert "--output" in err and message in err and len(err.strip().splitlines()) == 1
     assert sorted(p.name for p in tmp_path.rglob("*")) == ["folder"]
+
+
+def test_sample_times_refuse_more_samples_than_memory_holds():
+    # 1e8 s (1,000 segments of the longest 1e5 s) at 1 kHz: 1e11 samples at 1,100 B each, 100 TB
+    from wmr_pymoo.validation import EXPORT_BYTES_PER_SAMPLE, format_bytes
+    with pytest.raises(ValueError) as err:
+        sample_times(1e8, 1000.0)
+    assert str(err.value).startswith("--rate: too large: 100000000001 samples of 1e+08 s would need "
+                                     f"{format_bytes((1e11 + 1) * EXPORT_BYTES_PER_SAMPLE)}")

@@ -25,6 +25,7 @@ import numpy as np
 from wmr_pymoo.export import atomic_write_text, check_output_file, format_float, json_text, write_csv
 from wmr_pymoo.planner import verify
 from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
+from wmr_pymoo.validation import EXPORT_BYTES_PER_SAMPLE, require_memory
 from wmr_pymoo.world.scenario import scene_from_json
 
 FORMATS = ("ros-yaml", "ros-json", "wheels")
@@ -71,6 +72,7 @@ def sample_times(T: float, rate: float) -> np.ndarray:
     if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
         raise ValueError(f"--rate: expected a positive number of samples per second, got {rate!r}")
     n = int(math.floor(T * rate + 1e-9))
+    require_memory("--rate", rate, (n + 1) * EXPORT_BYTES_PER_SAMPLE, f"{n + 1} samples of {T:g} s")
     t = np.arange(n + 1) / rate
     return t if t[-1] == T else np.append(t[t < T], T)
 
