@@ -63,6 +63,8 @@ CASES = [
     ('name = "t"', "name = 5", "name", "expected a string (got 5)"),
     ("size = [1.0, 1.0]", "size = [1.0, 1.0]\nangle = 1e300", "obstacles[0].angle", "(got 1e+300)"),
     ("size = [1.0, 1.0]", "size = [1.0, 1e-9]", "obstacles[0].size[1]", "(got 1e-09)"),
+    # item 14: the value printed plainly (main printed "(got np.float64(-1.0))")
+    ("size = [1.0, 1.0]", "size = [1.0, -1.0]", "obstacles[0].size[1]", "(got -1.0)"),
     ("size = [1.0, 1.0]", "size = [1.0, 1.0]\nvelocity = [1e5, 0.0]", "obstacles[0].velocity[0]",
      "(got 100000.0)"),
 ]
