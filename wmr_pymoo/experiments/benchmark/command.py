@@ -53,6 +53,12 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
     if workers is not None and workers < 0:
         raise ValueError(f"--workers must be >= 0, got {workers}")
     runs, skipped = build_grid(probs, algs, range(1, n_seeds + 1), budget)
+    runs_dir = Path(runs_dir) if runs_dir else Path(out) / "runs"
+    if runs_dir.exists() and not runs_dir.is_dir():
+        raise ValueError(f"--runs: {runs_dir} is a file, expected a folder")
+    if report and not run and not any((runs_dir / spec.relpath).exists() for spec in runs):
+        raise ValueError(f"--report-only: no result files of this grid in {runs_dir} "
+                         "(run 'wmr-plan benchmark' without --report-only first, or give --runs)")
     no_eaf = missing_extra("moocore", "The report's attainment surfaces") if report else ""
     if no_eaf:  # said before the runs start; the report is written without that figure
         print(f"note: {no_eaf}", file=stream)
@@ -60,9 +66,6 @@ def run_benchmark(problems="all", algorithms="all", seeds=None, full=False, budg
     for a, p, why in skipped:
         print(f"not run: {a} on {p}: {why}", file=stream)
     out = Path(out)
-    runs_dir = Path(runs_dir) if runs_dir else out / "runs"
-    if runs_dir.exists() and not runs_dir.is_dir():
-        raise ValueError(f"--runs: {runs_dir} is a file, expected a folder")
     # the folder is checked and locked before the first run; it keeps what it holds (the benchmark resumes)
     with run_folder(out, owns=("*",), marker="REPORT.md"):
         return _run_and_report(runs, skipped, probs, algs, n_seeds, budget, workers, scheduler, out, runs_dir,
