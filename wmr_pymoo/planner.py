@@ -69,7 +69,7 @@ class PlanResult:
 
 
 def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_gen: int = PAPER_N_GEN,
-         seed: int = 1, n_samples: int = 100, sampling="corridor", verbose: bool = False,
+         seed: int = 1, n_samples: int = 100, sampling=None, verbose: bool = False,
          callback=None, clearance: str = "auto", refine: str = DEFAULT_REFINE,
          refine_options: RefineOptions | None = None, progress=None) -> PlanResult:
     """Search, refine, and select the best compromise (highest average fuzzy membership).
@@ -102,6 +102,8 @@ def plan(scenario, algorithm: str = "nsga2", pop_size: int = PAPER_POP_SIZE, n_g
     problem = WMRProblem(scenario, n_samples=n_samples, clearance=clearance)
     require_run_fits(pop_size, n_samples, len(problem.scene.obstacles),
                      evaluated_samples=problem.model.m * problem.scene.segments)
+    if sampling is None:  # the scene's own initial population (routes; the shipped applications: corridor)
+        sampling = problem.default_sampling
     algo = make_preset(algorithm, pop_size, sampling)
     t0 = time.perf_counter()
     extra = {"callback": callback} if callback is not None else {}

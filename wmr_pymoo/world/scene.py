@@ -34,6 +34,20 @@ class Scene:
         Control-point weights, ``segments + 3`` of them.
     duration_bounds : tuple (h_min, h_max)
         Bounds of each segment's duration, s.
+    start_heading, goal_heading : float or None
+        Heading (rad, from the x axis) the robot leaves the start and reaches the goal with; None
+        leaves it free.  ``TrajectoryModel`` puts the second and the second-to-last control points
+        on the heading rays, so the trajectory meets them exactly.
+    sampling : {"routes", "corridor", "uniform"}
+        The search's initial population unless told otherwise (``WMRProblem.default_sampling``):
+        ``"routes"`` (default) along the map's distinct routes, ``"corridor"`` around the straight
+        start-goal segment (the shipped paper applications).
+    segments_auto : bool
+        True when ``segments`` was chosen from the routes (``path.segments = "auto"``).
+    between_samples : {"adaptive", "margin"}
+        How the search shows a trajectory collision-free between its samples: ``"adaptive"``
+        (default) subdivides the sample intervals where the margin decides, ``"margin"`` keeps the
+        coarse margin at every sample (the shipped paper applications, whose results it keeps).
     """
 
     name: str
@@ -49,6 +63,11 @@ class Scene:
     duration_bounds: tuple = (0.5, 50.0)
     description: str = ""
     source: str = ""
+    start_heading: float | None = None
+    goal_heading: float | None = None
+    between_samples: str = "adaptive"
+    sampling: str = "routes"
+    segments_auto: bool = False
 
     def __post_init__(self) -> None:
         """Validate a scene however it was made (a scenario file checks the same ranges first)."""
@@ -81,6 +100,22 @@ class Scene:
         """Goal position at time(s) T, shape (..., 2)."""
         return self.goal + np.asarray(T, dtype=float)[..., None] * self.goal_velocity
 
+    def heading_ray(self, which: str) -> tuple[np.ndarray, float]:
+        """The ray on which the heading control point of ``which`` ("start" or "goal") lies: its unit
+        direction (along the start heading from the start; against the goal heading from the goal at
+        t = 0) and its length inside the workspace box, m."""
+        heading = getattr(self, f"{which}_heading")
+        sign, p = (1.0, self.start) if which == "start" else (-1.0, self.goal)
+        e = sign * np.array([np.cos(heading), np.sin(heading)])
+        x0, x1, y0, y1 = self.workspace
+        length = np.inf
+        for k, (lo, hi) in enumerate(((x0, x1), (y0, y1))):
+            if e[k] > 1e-15:
+                length = min(length, (hi - p[k]) / e[k])
+            elif e[k] < -1e-15:
+                length = min(length, (lo - p[k]) / e[k])
+        return e, float(max(length, 0.0))
+
     def to_json(self) -> dict:
         """The ``scene.json`` schema (SI units)."""
         obstacles = []
@@ -100,7 +135,16 @@ class Scene:
                           "inertia": r.inertia, "tau_max": r.tau_max, "radius": r.radius},
                 "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max},
                 "start": self.start.tolist(), "goal": self.goal.tolist(),
-                "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles}
+                "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles,
+                "start_heading": _optional_float(self.start_heading),
+                "goal_heading": _optional_float(self.goal_heading),
+                "path": {"segments": int(self.segments), "segments_auto": bool(self.segments_auto),
+                         "weights": [float(w) for w in self.weights], "between_samples": self.between_samples,
+                         "sampling": self.sampling}}
+
+
+def _optional_float(value):
+    return None if value is None else float(value)
 
 
 def _numbers(key: str, values, n: int, quantity: str) -> list:
