@@ -72,8 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="samples of the compromise trajectory in best.csv (default 2000)")
     run.add_argument("--samples", type=_positive_int, default=100,
                      help="samples per trajectory during optimization (default 100)")
-    run.add_argument("--sampling", default="corridor", choices=["corridor", "uniform"],
-                     help="initial population (default corridor; uniform is the paper's)")
+    run.add_argument("--sampling", default=None, choices=["routes", "corridor", "uniform"],
+                     help="initial population (default: the scenario's path.sampling, routes for a new "
+                          "scenario, corridor for app1-app5; uniform is the paper's)")
     run.add_argument("--clearance", default="auto", choices=["auto", "per_obstacle", "worst"],
                      help="clearance constraints: one per obstacle or one for the worst obstacle "
                           "(default auto: per obstacle up to 32 obstacles)")
@@ -341,6 +342,46 @@ def cmd_benchmark(args) -> int:
     return benchmark_command(args)
 
 
+def check_options(args) -> None:
+    """The ranges of the numeric options, checked before any work (one line naming the option).
+
+    ``run``: ``--seed`` in [0, 2^63 - 1]; ``--pop``, ``--samples`` and ``--export-samples`` such
+    that the search and the export fit in memory (``validation.require_run_fits``, estimated with the
+    most clearance constraints a scene has, 32); ``--refine-starts`` and ``--refine-points`` at most
+    ``MAX_REFINE_STARTS`` and ``MAX_REFINE_POINTS``; ``animate --fps`` and ``export --rate`` finite,
+    in (0, ``MAX_RATE``]; ``animate --max-frames`` at most ``MAX_FRAMES``; ``export --index`` >= 0;
+    ``reproduce --workers`` and ``benchmark --workers`` at most ``MAX_WORKERS``.
+    """
+    from wmr_pymoo.planner import MAX_SEED
+    from wmr_pymoo.validation import require_int, require_number, require_run_fits
+    if args.command == "run":
+        require_int("--seed", args.seed, 0, MAX_SEED)
+        require_run_fits(args.pop, args.samples, 32, args.export_samples,
+                         keys={"pop_size": "--pop", "n_samples": "--samples", "export_samples": "--export-samples"})
+        require_int("--refine-starts", args.refine_starts, 1, MAX_REFINE_STARTS)
+        require_int("--refine-points", args.refine_points, 1, MAX_REFINE_POINTS)
+    elif args.command in ("reproduce", "benchmark") and args.workers is not None:
+        require_int("--workers", args.workers, 0, MAX_WORKERS)
+    elif args.command == "animate":
+        require_number("--fps", args.fps, 0.0, MAX_RATE, "frames/s", low_open=True)
+        require_int("--max-frames", args.max_frames, 1, MAX_FRAMES)
+    elif args.command == "export":
+        require_number("--rate", args.rate, 0.0, MAX_RATE, "samples/s", low_open=True)
+        if args.index is not None:
+            require_int("--index", args.index, 0)
+
+
+#: Most frames per second of ``animate`` and samples per second of ``export`` (a 1 kHz control loop).
+MAX_RATE = 1000.0
+#: Most frames of an animation: 10,000 are 17 minutes at 10 frames/s, each drawn by matplotlib.
+MAX_FRAMES = 10_000
+#: Most starts and sweep times of the refinement (each start is a chain of NLP solves; the defaults
+#: are a few): beyond, a run would take days, and 10^9 sweep times alone fill 8 GB.
+MAX_REFINE_STARTS, MAX_REFINE_POINTS = 1000, 10_000
+#: Most worker processes of ``reproduce`` and ``benchmark`` on this machine.
+MAX_WORKERS = 1024
+
+
 def use_file_backend() -> None:
     """Draw with matplotlib's non-interactive Agg backend: ``wmr-plan`` only writes figure files.
 
@@ -355,6 +396,7 @@ def main(argv=None) -> int:
     use_file_backend()
     args = build_parser().parse_args(argv)
     try:
+        check_options(args)
         return {"run": cmd_run, "list": cmd_list, "show": cmd_show, "reproduce": cmd_reproduce,
                 "animate": cmd_animate, "export": cmd_export, "benchmark": cmd_benchmark}[args.command](args)
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback

@@ -7,8 +7,9 @@ places the free control points near the straight start-goal segment instead, spr
 and draws the durations uniformly; the optimizer then bends the paths around the obstacles.
 
 A problem can name the initial population that suits it in a ``default_sampling`` attribute (a
-name for ``make_sampling`` or a pymoo ``Sampling``): ``WMRProblem.default_sampling`` is
-``"corridor"``.  ``DefaultSampling`` uses it, and pymoo's uniform ``FloatRandomSampling`` for
+name for ``make_sampling`` or a pymoo ``Sampling``): a ``WMRProblem`` names its scene's
+``sampling``, ``"routes"`` (``operators/routes.RouteSampling``, along the map's distinct routes) for
+a new scene and ``"corridor"`` for the shipped paper applications.  ``DefaultSampling`` uses it, and pymoo's uniform ``FloatRandomSampling`` for
 problems that name none; ``HMODE``, ``hmode_paper`` and ``nsga2_paper`` start from it unless given
 a sampling, so ``minimize(WMRProblem("app1"), HMODE(), ...)`` starts from corridor paths and
 ``minimize(get_problem("zdt1"), HMODE(), ...)`` from uniform points, as before.
@@ -19,10 +20,10 @@ import numpy as np
 from pymoo.core.sampling import Sampling
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
-__all__ = ["SAMPLING_NAMES", "CorridorSampling", "DefaultSampling", "corridor_sample", "make_sampling"]
+__all__ = ["SAMPLING_NAMES", "CorridorSampling", "DefaultSampling", "corridor_sample", "encode_paths", "make_sampling"]
 
 #: The names ``make_sampling`` knows.
-SAMPLING_NAMES = ("corridor", "uniform")
+SAMPLING_NAMES = ("corridor", "uniform", "routes")
 
 
 def corridor_sample(n: int, start, goal, n_free: int, lateral: float, xl, xu, n_dur: int,
@@ -90,8 +91,30 @@ class CorridorSampling(Sampling):
                              f"problem.model); {type(problem).__name__} has none: use sampling='uniform' "
                              f"or DefaultSampling()")
         dist = float(np.linalg.norm(scene.goal - scene.start))
-        return corridor_sample(n_samples, scene.start, scene.goal, model.n_free,
-                               self.lateral * dist, problem.xl, problem.xu, scene.segments, random_state)
+        if not getattr(model, "rays", None):
+            return corridor_sample(n_samples, scene.start, scene.goal, model.n_free,
+                                   self.lateral * dist, problem.xl, problem.xu, scene.segments, random_state)
+        x0, x1, y0, y1 = scene.workspace
+        n_xy = 2 * model.n_free
+        xl = np.concatenate([np.tile([x0, y0], model.n_free), problem.xl[model.n_coord:]])
+        xu = np.concatenate([np.tile([x1, y1], model.n_free), problem.xu[model.n_coord:]])
+        X = corridor_sample(n_samples, scene.start, scene.goal, model.n_free, self.lateral * dist, xl, xu,
+                            scene.segments, random_state)
+        return encode_paths(model, X[:, :n_xy].reshape(n_samples, -1, 2), X[:, n_xy:])
+
+
+def encode_paths(model, points: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Decision vectors of ``model`` (a ``TrajectoryModel``) for free control points (n, S + 1, 2) and
+    durations (n, S).  A scene heading fixes the direction of its control point: the drawn point is
+    put on the heading ray at the distance of its projection (its mirror image if it lies behind)."""
+    n = len(points)
+    ctrl = np.empty((n, points.shape[1] + 2, 2))
+    ctrl[:, 0], ctrl[:, 1:-1] = model.scene.start, points
+    ctrl[:, -1] = model.scene.goal_at(h.sum(axis=1))
+    for which, (i, e) in getattr(model, "rays", {}).items():
+        end = ctrl[:, 0] if which == "start" else ctrl[:, -1]
+        ctrl[:, i + 1] = end + np.abs(np.sum((ctrl[:, i + 1] - end) * e, axis=-1))[:, None] * e
+    return model.encode(ctrl, h)
 
 
 class DefaultSampling(Sampling):
@@ -120,14 +143,17 @@ class DefaultSampling(Sampling):
 
 
 def make_sampling(sampling="corridor"):
-    """A pymoo Sampling from a name ("corridor", "uniform"), ``None`` (``DefaultSampling``: what the problem
-    names) or a Sampling instance (returned as is)."""
+    """A pymoo Sampling from a name ("corridor", "uniform", "routes"), ``None`` (``DefaultSampling``: what
+    the problem names) or a Sampling instance (returned as is)."""
     if sampling is None:
         return DefaultSampling()
     if sampling == "corridor":
         return CorridorSampling()
     if sampling == "uniform":
         return FloatRandomSampling()
+    if sampling == "routes":
+        from wmr_pymoo.operators.routes import RouteSampling  # it builds on this module
+        return RouteSampling()
     if isinstance(sampling, str):
-        raise ValueError(f"sampling: expected 'corridor' or 'uniform', got {sampling!r}")
+        raise ValueError(f"sampling: expected 'corridor', 'uniform' or 'routes', got {sampling!r}")
     return sampling

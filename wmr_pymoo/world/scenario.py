@@ -8,8 +8,10 @@ and the value.
 """
 from __future__ import annotations
 
-import math
+from collections import Counter
+from dataclasses import replace
 from pathlib import Path
+import re
 import tomllib
 import warnings
 
@@ -17,6 +19,8 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
+from wmr_pymoo.validation import (MAX_SEGMENTS, MIN_TRAVEL, RANGES, plain, require_int, require_number,
+                                  require_string)
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, RegionObstacle, rectangle_vertices
 from wmr_pymoo.world.polygons import PolygonError, polygon_obstacle
 from wmr_pymoo.world.scene import Scene
@@ -24,6 +28,25 @@ from wmr_pymoo.world.scene import Scene
 #: The shipped scenario files (package data).
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+#: Largest scenario file read, bytes (a 20,000-obstacle file is about 2 MB).
+MAX_FILE_BYTES = 32 * 2**20
+
+#: The physical quantity (a key of ``validation.RANGES``) of each numeric scenario key, with the
+#: indices left out, and whether the file gives it in its ``length_unit`` (else in SI).
+KEY_QUANTITY = {
+    "workspace.x": ("coordinate", True), "workspace.y": ("coordinate", True),
+    "start": ("coordinate", True), "goal": ("coordinate", True), "goal_velocity": ("velocity", True),
+    "robot.mass": ("mass", False), "robot.wheel_radius": ("robot_length", False),
+    "robot.half_track": ("robot_length", False), "robot.radius": ("robot_length", False),
+    "robot.inertia": ("inertia", False), "robot.tau_max": ("tau_max", False),
+    "limits.v_max": ("v_max", False), "limits.a_max": ("a_max", False), "limits.j_max": ("j_max", False),
+    "timing.segment_duration": ("duration", False), "path.weights": ("weight", False),
+    "obstacles.center": ("coordinate", True), "obstacles.vertices": ("coordinate", True),
+    "obstacles.holes": ("coordinate", True),
+    "obstacles.offset": ("coordinate", True), "obstacles.velocity": ("velocity", True),
+    "obstacles.radius": ("size", True), "obstacles.size": ("size", True),
+    "obstacles.angle": ("angle", False), "obstacles.scale": ("scale", False),
+}
 
 
 class ScenarioError(ValueError):
@@ -63,7 +86,7 @@ def load_scenario(name_or_path) -> Scene:
     """Load and validate a scenario by shipped name or path; raises ``ScenarioError``."""
     path = resolve_scenario(name_or_path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(_read_text(path))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -71,14 +94,33 @@ def load_scenario(name_or_path) -> Scene:
     return _ScenarioReader(path, data).scene()
 
 
+def _read_text(path: Path) -> str:
+    """The text of a regular file of at most ``MAX_FILE_BYTES`` (never a device such as /dev/zero)."""
+    if not path.is_file():
+        raise ScenarioError(f"{path}: not a regular file")
+    with open(path, "rb") as f:
+        raw = f.read(MAX_FILE_BYTES + 1)
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: larger than {MAX_FILE_BYTES // 2**20} MiB: not a scenario file")
+    return raw.decode("utf-8")
+
+
 class _ScenarioReader:
     """Reads one parsed TOML file into a ``Scene``; every check fails with a ``ScenarioError``."""
 
     def __init__(self, path: Path, data: dict):
         self.path, self.data = path, data
+        self.unit_name, self.unit = "m", 1.0  # until length_unit is read
 
     def fail(self, key: str, msg: str, value) -> None:
-        raise ScenarioError(f"{self.path}: {key}: {msg} (got {value!r})")
+        raise ScenarioError(f"{self.path}: {key}: {msg} (got {plain(value)})")
+
+    def checked(self, check, *args, **kwargs):
+        """A ``validation`` check whose ``ValueError`` becomes this file's ``ScenarioError``."""
+        try:
+            return check(*args, **kwargs)
+        except ValueError as exc:
+            raise ScenarioError(f"{self.path}: {exc}") from None
 
     def warn(self, key: str, msg: str) -> None:
         """A ``ScenarioWarning`` located at the scenario file (one line: no source line is shown)."""
@@ -92,15 +134,15 @@ class _ScenarioReader:
         return table[key]
 
     def number(self, value, key: str, positive=False, nonneg=False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(key, "expected a number", value)
-        if not math.isfinite(value):
-            self.fail(key, "must be finite", value)
-        if positive and value <= 0:
-            self.fail(key, "must be positive", value)
-        if nonneg and value < 0:
-            self.fail(key, "must be non-negative", value)
-        return float(value)
+        """A finite number, within the physical range of its key (``KEY_QUANTITY``) if it has one."""
+        quantity, is_length = KEY_QUANTITY.get(re.sub(r"\[\d+\]", "", key), (None, False))
+        if quantity is None:
+            low = 0.0 if (positive or nonneg) else None
+            return self.checked(require_number, key, value, low, None, low_open=positive)
+        low, high, unit = RANGES[quantity]
+        if is_length:  # the range in the file's length unit
+            low, high, unit = low / self.unit, high / self.unit, unit.replace("m", self.unit_name, 1)
+        return self.checked(require_number, key, value, low, high, unit)
 
     def vector(self, value, key: str, n=2) -> np.ndarray:
         if not isinstance(value, list) or len(value) != n:
@@ -118,9 +160,9 @@ class _ScenarioReader:
         return value
 
     KNOWN = {"": {"name", "description", "length_unit", "start", "goal", "goal_velocity", "robot", "limits",
-                  "workspace", "path", "timing", "obstacles"},
+                  "workspace", "path", "timing", "obstacles", "start_heading", "goal_heading"},
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max"}, "timing.": {"segment_duration"},
-             "path.": {"segments", "weights"}}
+             "path.": {"segments", "weights", "between_samples", "sampling"}}
     OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
                      "polygon": {"vertices", "holes"}, "mesh": {"file", "scale", "offset", "z_max"},
                      "occupancy_grid": {"file", "unknown"}}
@@ -137,13 +179,14 @@ class _ScenarioReader:
         for prefix in ("workspace.", "limits.", "timing.", "path."):
             if isinstance(d.get(prefix[:-1]), dict):
                 self.check_keys(d[prefix[:-1]], prefix, self.KNOWN[prefix])
-        name = self.get(d, "name", "", default=self.path.stem, required=False)
-        if not isinstance(name, str) or not name:
-            self.fail("name", "expected a non-empty string", name)
-        unit_name = self.get(d, "length_unit", "", default="m", required=False)
-        if unit_name not in UNITS:
-            self.fail("length_unit", f"expected one of {sorted(UNITS)}", unit_name)
+        name = self.checked(require_string, "name",
+                            self.get(d, "name", "", default=self.path.stem, required=False))
+        description = self.checked(require_string, "description", d.get("description", ""),
+                                   allow_empty=True)
+        unit_name = self.checked(require_string, "length_unit",
+                                 self.get(d, "length_unit", "", default="m", required=False), sorted(UNITS))
         unit = UNITS[unit_name]
+        self.unit_name, self.unit = unit_name, unit
 
         rob = self.table("robot", required=False)
         known = {"mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius"}
@@ -159,20 +202,33 @@ class _ScenarioReader:
         ws = self.table("workspace")
         xs = self.vector(self.get(ws, "x", "workspace."), "workspace.x") * unit
         ys = self.vector(self.get(ws, "y", "workspace."), "workspace.y") * unit
-        if xs[1] <= xs[0]:
-            self.fail("workspace.x", "expected [min, max] with min < max", ws["x"])
-        if ys[1] <= ys[0]:
-            self.fail("workspace.y", "expected [min, max] with min < max", ws["y"])
+        lo, hi, _ = RANGES["extent"]
+        for key, (a, b) in (("workspace.x", xs), ("workspace.y", ys)):
+            if not lo <= b - a <= hi:
+                self.fail(key, f"expected [min, max] with {lo / unit:g} <= max - min <= {hi / unit:g} {unit_name}",
+                          ws[key.split(".")[1]])
         workspace = (xs[0], xs[1], ys[0], ys[1])
 
         start = self.vector(self.get(d, "start", ""), "start") * unit
         goal = self.vector(self.get(d, "goal", ""), "goal") * unit
         goal_velocity = self.vector(self.get(d, "goal_velocity", "", [0.0, 0.0], False), "goal_velocity") * unit
+        headings = {}
+        for key in ("start_heading", "goal_heading"):  # rad, the robot's heading when it leaves / arrives
+            value = self.get(d, key, "", None, False)
+            headings[key] = None if value is None else self.number(value, key)
 
         path = self.table("path", required=False)
-        segments = self.get(path, "segments", "path.", 4, False)
-        if isinstance(segments, bool) or not isinstance(segments, int) or segments < 1:
-            self.fail("path.segments", "expected a positive integer", segments)
+        segments = self.get(path, "segments", "path.", "auto", False)
+        auto = isinstance(segments, str) and segments == "auto"
+        if auto:
+            segments = 4  # until the routes are known (below)
+            if "weights" in path:
+                self.fail("path.weights", "give path.segments as a number with explicit weights", path["weights"])
+        else:
+            segments = self.checked(require_int, "path.segments", segments, 1, MAX_SEGMENTS)
+        sampling = self.get(path, "sampling", "path.", "routes", False)
+        if not isinstance(sampling, str) or sampling not in ("routes", "corridor", "uniform"):
+            self.fail("path.sampling", "expected 'routes', 'corridor' or 'uniform'", sampling)
         weights = self.get(path, "weights", "path.", None, False)
         if weights is None:
             weights = repeat_segment_weights(segments)
@@ -181,9 +237,13 @@ class _ScenarioReader:
                 self.fail("path.weights", f"expected a list of {segments + 3} weights (segments + 3)", weights)
             weights = tuple(self.number(w, f"path.weights[{i}]", positive=True) for i, w in enumerate(weights))
 
+        between = self.get(path, "between_samples", "path.", "adaptive", False)
+        if between not in ("adaptive", "margin"):
+            self.fail("path.between_samples", "expected 'adaptive' or 'margin'", between)
+
         timing = self.table("timing")
         db = self.vector(self.get(timing, "segment_duration", "timing."), "timing.segment_duration")
-        if db[0] <= 0 or db[1] <= db[0]:
+        if db[1] <= db[0]:
             self.fail("timing.segment_duration", "expected [min, max] with 0 < min < max (s)",
                       timing["segment_duration"])
 
@@ -193,16 +253,24 @@ class _ScenarioReader:
         obstacles = []
         for i, ob in enumerate(raw):
             obstacles.extend(self.obstacle(ob, i, unit))
-        names = [o.name for o in obstacles]
-        for n in names:
-            if names.count(n) > 1:
-                self.fail("obstacles", "obstacle names must be unique", n)
+        repeated = [n for n, k in Counter(o.name for o in obstacles).items() if k > 1]  # linear in obstacles
+        if repeated:
+            self.fail("obstacles", "obstacle names must be unique", repeated[0])
 
         scene = Scene(name=name, robot=robot, limits=limits, workspace=workspace, start=start, goal=goal,
                       goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
                       weights=tuple(weights), duration_bounds=(db[0], db[1]),
-                      description=str(d.get("description", "")), source=str(self.path))
+                      description=description, source=str(self.path),
+                      between_samples=between, sampling=sampling, **headings)
         self.check_endpoints(scene, unit)
+        if auto:
+            from wmr_pymoo.world.routes import auto_segments
+            S = auto_segments(scene)
+            scene = replace(scene, segments=S, weights=repeat_segment_weights(S), segments_auto=True)
+        for key, value in headings.items():
+            if value is not None and scene.heading_ray(key[:-len("_heading")])[1] <= 0.01 * robot.radius:
+                self.fail(key, "the heading ray leaves the workspace at once (no room to leave or arrive "
+                               "with this heading)", value)
         return scene
 
     def obstacle(self, ob, i: int, unit: float) -> list:
@@ -213,7 +281,7 @@ class _ScenarioReader:
         if not isinstance(name, str) or not name:
             self.fail(where + "name", "expected a non-empty string", name)
         kind = self.get(ob, "kind", where)
-        if kind in self.OBSTACLE_KEYS:
+        if isinstance(kind, str) and kind in self.OBSTACLE_KEYS:  # any other kind ends in the last line's message
             self.check_keys(ob, where, {"name", "kind", "velocity"} | self.OBSTACLE_KEYS[kind])
         velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
         if kind == "circle":
@@ -298,19 +366,46 @@ class _ScenarioReader:
             if room < R:
                 self.fail(key, f"the workspace leaves no room for the robot footprint (radius {R} m) there: "
                                f"{room:.6g} m to the workspace's edge", (p / unit).tolist())
-        for i, ob in enumerate(scene.obstacles):
+        if not np.any(scene.goal_velocity) and np.hypot(*(scene.goal - scene.start)) < MIN_TRAVEL:
+            self.fail("goal", f"is within {MIN_TRAVEL:g} m of the start: nothing to plan", (scene.goal / unit).tolist())
+        for ob in scene.obstacles:
             if not np.any(ob.velocity) and _box_gap(ob, scene.workspace) > R:
                 self.warn("obstacles", f"obstacle '{ob.name}' lies wholly outside the workspace (farther than "
                                        f"the footprint radius {R} m from it): it can never be met")
-        for ob in scene.obstacles:
+        static_goal = not np.any(scene.goal_velocity)
+        centers, rho = _bounding_discs(scene.obstacles)
+        near = np.linalg.norm(centers - scene.start, axis=1) - rho < R
+        if static_goal:
+            near |= np.linalg.norm(centers - scene.goal, axis=1) - rho < R
+        for k in np.flatnonzero(near):  # the exact distance only where the bounding disc is near
+            ob = scene.obstacles[k]
             d = float(ob.signed_distance(scene.start[None])[0])
             if d < R:
                 self.fail("start", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}' at t = 0",
                           (scene.start / unit).tolist())
-            if not np.any(ob.velocity) and not np.any(scene.goal_velocity):
+            if not np.any(ob.velocity) and static_goal:
                 if float(ob.signed_distance(scene.goal[None])[0]) < R:
                     self.fail("goal", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}'",
                               (scene.goal / unit).tolist())
+
+
+def _bounding_discs(obstacles) -> tuple[np.ndarray, np.ndarray]:
+    """Centre (n, 2) and radius (n,) of a disc around each obstacle, m, in a few array operations."""
+    n = len(obstacles)
+    centers, rho = np.zeros((n, 2)), np.zeros(n)
+    circles = [k for k, ob in enumerate(obstacles) if ob.kind == "circle"]
+    polygons = [k for k, ob in enumerate(obstacles) if ob.kind != "circle"]
+    if circles:
+        centers[circles] = [obstacles[k].center for k in circles]
+        rho[circles] = [obstacles[k].radius for k in circles]
+    if polygons:
+        verts = [obstacles[k].vertices for k in polygons]
+        starts = np.cumsum([0] + [len(v) for v in verts[:-1]])
+        V = np.concatenate(verts)
+        lo, hi = np.minimum.reduceat(V, starts, axis=0), np.maximum.reduceat(V, starts, axis=0)
+        centers[polygons] = 0.5 * (lo + hi)
+        rho[polygons] = 0.5 * np.linalg.norm(hi - lo, axis=1)
+    return centers, rho
 
 
 def _box_gap(ob, workspace) -> float:
@@ -345,6 +440,13 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
         start = np.asarray(need(data, "start"), dtype=float).reshape(2)
         goal = np.asarray(need(data, "goal"), dtype=float).reshape(2)
         goal_velocity = np.asarray(data.get("goal_velocity", [0.0, 0.0]), dtype=float).reshape(2)
+        extra = {k: None if data.get(k) is None else float(data[k]) for k in ("start_heading", "goal_heading")}
+        path = data.get("path") or {}
+        if "segments" in path:  # scene.json of this version: the path's layout and its check
+            extra.update(segments=int(path["segments"]), weights=tuple(float(w) for w in path["weights"]),
+                         segments_auto=bool(path.get("segments_auto", False)),
+                         sampling=str(path.get("sampling", "corridor")))
+        extra["between_samples"] = str(path.get("between_samples", "margin"))
         obstacles = []
         for i, ob in enumerate(need(data, "obstacles")):
             kind = need(ob, "kind", f"obstacles[{i}].")
@@ -375,6 +477,9 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
     pts = np.vstack([np.atleast_2d(p) for p in pts])
     pad = margin + robot.radius
     lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
-    return Scene(name=str(data.get("name", "scene")), robot=robot, limits=limits,
-                 workspace=(lo[0], hi[0], lo[1], hi[1]), start=start, goal=goal, goal_velocity=goal_velocity,
-                 obstacles=tuple(obstacles), source=source)
+    try:
+        return Scene(name=str(data.get("name", "scene")), robot=robot, limits=limits,
+                     workspace=(lo[0], hi[0], lo[1], hi[1]), start=start, goal=goal, goal_velocity=goal_velocity,
+                     obstacles=tuple(obstacles), source=source, **extra)
+    except ValueError as exc:  # the Scene's range checks
+        raise ScenarioError(f"{source}: {exc}") from None
