@@ -172,14 +172,15 @@ def test_plan_in_the_small_flat_is_collision_free_against_the_cells(seed):
     occ = cell_centres(grid, grid.occupied)
     h = 0.5 * grid.resolution
     cells = shapely.union_all(shapely.box(occ[:, 0] - h, occ[:, 1] - h, occ[:, 0] + h, occ[:, 1] + h))  # GEOS
+    shapely.prepare(cells)  # dwithin on a prepared polygon: 0.01 s per trajectory, against 0.3 s for distance
     r = plan(scene, seed=seed, refine="none")
     assert r.feasible and r.trajectories
     for traj in r.trajectories:
         assert verify(traj)["feasible"]
         s = traj.sample(n=3000)
         xy = np.column_stack([s.x, s.y])
-        # independent of the obstacles: GEOS's distance to the union of the occupied squares
-        assert shapely.distance(cells, shapely.points(xy)).min() >= scene.robot.radius - 1e-9
+        # independent of the obstacles: no sample within R of GEOS's union of the occupied squares
+        assert not shapely.dwithin(cells, shapely.points(xy), scene.robot.radius - 1e-9).any()
 
 
 def test_a_png_map_reads_as_the_same_pgm(tmp_path):
