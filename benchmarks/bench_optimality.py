@@ -36,6 +36,7 @@ import time
 
 import numpy as np
 
+from wmr_pymoo.experiments.executor import limit_threads, run_tasks
 from wmr_pymoo.export import atomic_write_text, write_json
 from wmr_pymoo.indicators import hypervolume
 from wmr_pymoo.planner import plan, verify
@@ -91,6 +92,13 @@ def run(name: str, seed: int, mode: str) -> dict:
     return rec
 
 
+def _task(item) -> dict:
+    name, seed, mode = item
+    rec = run(name, seed, mode)
+    rec["scene"] = Path(name).stem
+    return rec
+
+
 def fmt(x, spec=".3f"):
     return "–" if x is None else format(x, spec)
 
@@ -129,19 +137,24 @@ def main(argv=None) -> int:
     ap.add_argument("--modes", default="none,full")
     ap.add_argument("--scenes", default="", help="'extra': also the scenes of benchmarks/scenes/*.toml")
     ap.add_argument("--out-name", default="optimality")
+    ap.add_argument("--workers", type=int, default=0,
+                    help="0 (default): the runs one after the other in this process; N: on N worker processes "
+                         "(wmr_pymoo.experiments.executor; each run stays on one core, its CPU time is its own)")
     args = ap.parse_args(argv)
     names = [a for a in args.apps.split(",") if a]
     if args.scenes == "extra":
         names += [str(p) for p in sorted(SCENE_DIR.glob("*.toml"))]
-    records = []
-    for name in names:
-        for seed in range(1, args.seeds + 1):
-            for mode in args.modes.split(","):
-                rec = run(name, seed, mode)
-                rec["scene"] = Path(name).stem
-                records.append(rec)
-                print(f"{rec['scene']} seed {seed} {mode}: min T {fmt(rec.get('min_T'))} HV {fmt(rec.get('hv_ratio'))} "
-                      f"effort {fmt(rec.get('effort_ratio_attained_median'), '.2f')} cpu {rec['cpu']:.1f}s", flush=True)
+    items = [(name, seed, mode) for name in names for seed in range(1, args.seeds + 1) for mode in args.modes.split(",")]
+    done = {}
+    if args.workers:
+        limit_threads()
+    for item, rec, error in run_tasks(_task, items, workers=args.workers):
+        if error is not None:
+            raise error
+        done[item] = rec
+        print(f"{rec['scene']} seed {rec['seed']} {rec['mode']}: min T {fmt(rec.get('min_T'))} HV {fmt(rec.get('hv_ratio'))} "
+              f"effort {fmt(rec.get('effort_ratio_attained_median'), '.2f')} cpu {rec['cpu']:.1f}s", flush=True)
+    records = [done[item] for item in items]
     command = "python benchmarks/bench_optimality.py " + " ".join(argv if argv is not None else sys.argv[1:])
     RESULTS.mkdir(exist_ok=True)
     write_json(RESULTS / f"{args.out_name}.json", {"command": command.strip(), "records": records})

@@ -19,7 +19,12 @@ class StopAfter:
 
 
 def test_stop_ends_the_refinement_and_keeps_what_was_refined(block_scene, small_refine):
-    k = 3  # the first start's minimum-time and least-effort solves, and one more
+    # k: the solves the unstopped refinement needs for its first point, plus one
+    counter, first = StopAfter(10 ** 9), []
+    plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full", refine_options=replace(small_refine, stop=counter),
+         progress=lambda line: first.append(counter.calls) if "refine: fastest" in line and not first else None)
+    assert first, "the unstopped refinement found no point"
+    k = first[0] + 1
     stop = StopAfter(k)
     stopped = plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full",
                    refine_options=replace(small_refine, stop=stop))

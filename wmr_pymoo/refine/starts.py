@@ -1,4 +1,5 @@
-"""Starting trajectories of the refinement: front members of the evolutionary search, straight lines.
+"""Starting trajectories of the refinement: front members of the evolutionary search, straight lines,
+routes through the map.
 
 Every start is put on the refinement's path structure exactly: the NURBS of the decision vector is
 knot-refined to ``factor`` times as many spans (``nurbs.refine_spans``) and its time law split the
@@ -12,6 +13,7 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import refine_spans
 from wmr_pymoo.model.timelaw import PiecewiseLaw
+from wmr_pymoo.operators.routes import route_control_points
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,6 +54,16 @@ def straight_line(scene, factor: int, T: float) -> Start:
             ctrl[i] = end + max(min(step, 0.5 * room), 1e-3 * step) * e
     ctrl_r, _ = refine_spans(ctrl, scene.weights, factor)
     return Start("straight line", ctrl_r, PiecewiseLaw.from_durations(np.full(S, T / S)).split(factor))
+
+
+def from_route(scene, curve, route, factor: int, T: float) -> Start:
+    """A start along a route of ``world.routes.find_routes``: the refined path's free control points
+    fitted to the route's polyline (``operators.routes.route_control_points``), the last one at the
+    goal where it is at T, under the paper's law on equal durations of total T."""
+    free = route_control_points(route.points, curve)
+    ctrl = np.vstack([scene.start, free, scene.goal_at(T)])
+    S = scene.segments
+    return Start(f"route {route.length:.3g} m", ctrl, PiecewiseLaw.from_durations(np.full(S, T / S)).split(factor))
 
 
 def spread_members(F: np.ndarray, k: int) -> list[int]:

@@ -4,7 +4,8 @@
 
 1. **Starts.**  Up to ``options.starts`` members of the evolutionary front, spread along it, each on
    the refined path structure exactly (``starts.py``); in ``full`` mode also the straight line from
-   the start to the goal, which turns nowhere.
+   the start to the goal, which turns nowhere, and up to ``options.routes`` routes through the map
+   (``world.routes``) in homotopy classes no other start is in.
 2. **Fastest.**  From each start the NLP (``nlp.py``) finds the least travel time T* (geometry fixed
    in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
    minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
@@ -32,7 +33,9 @@ import numpy as np
 from wmr_pymoo.indicators import non_dominated_mask
 from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
 from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
-from wmr_pymoo.refine.starts import Start, from_decision_vector, refined_weights, spread_members, straight_line
+from wmr_pymoo.refine.starts import (Start, from_decision_vector, from_route, refined_weights, spread_members,
+                                     straight_line)
+from wmr_pymoo.world.routes import find_routes, homotopy_refs, winding_angles
 
 MODES = ("none", "retime", "full")
 
@@ -63,6 +66,9 @@ class RefineOptions:
         NLP samples per span (odd).
     starts : int
         Front members used as starts.
+    routes : int
+        ``full`` mode: routes through the map (``world.routes.find_routes``) added as starts, each in
+        a homotopy class no other start is in (0: none).
     points : int
         Travel times of the sweep (besides the starts' fastest).
     span : float
@@ -83,6 +89,7 @@ class RefineOptions:
     degree: int = 5
     m: int = 13
     starts: int = 2
+    routes: int = 1
     points: int = 12
     span: float = 2.5
     dense: int = 8
@@ -93,7 +100,7 @@ class RefineOptions:
     def __post_init__(self):
         if self.mode not in ("retime", "full"):
             raise ValueError(f"refine mode: expected 'retime' or 'full', got {self.mode!r}")
-        for key, low in (("factor", 1), ("degree", 5), ("m", 5), ("starts", 1), ("points", 1), ("dense", 1),
+        for key, low in (("factor", 1), ("degree", 5), ("m", 5), ("starts", 1), ("routes", 0), ("points", 1), ("dense", 1),
                          ("max_tightenings", 0), ("max_iter", 1)):
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
@@ -183,7 +190,36 @@ class _Refiner:
         if o.mode == "full":
             T0 = float(front_F[:, 0].min()) if len(front_F) else float(np.sum(self.scene.duration_bounds))
             starts.append(straight_line(self.scene, o.factor, T0))
+            if o.routes > 0:
+                starts += self.route_starts(starts, T0)
         return starts
+
+    def route_starts(self, starts, T0: float) -> list:
+        """Up to ``routes`` starts along routes through the map whose homotopy class (winding angles
+        around every fixed obstacle, ``world.routes``) differs from every other start's: the ways
+        round the obstacles that the search's front did not take."""
+        refs = homotopy_refs(self.scene)
+        if len(refs) == 0:
+            return []
+        u = np.linspace(0.0, self.model.curve.n_spans, 200)
+
+        def signature(ctrl):
+            return winding_angles(self.model.curve.evaluate_at(ctrl, u, order=0)[0], refs)
+
+        seen = [signature(st.ctrl) for st in starts]
+        chord = float(np.linalg.norm(self.scene.goal - self.scene.start))
+        out = []
+        for route in find_routes(self.scene, k=self.o.routes + len(starts)):
+            sig = winding_angles(route.points, refs)
+            if any(np.max(np.abs(sig - other)) < np.pi for other in seen):
+                continue
+            T = T0 * max(1.0, route.length / chord) if chord > 0 else T0
+            start = from_route(self.scene, self.model.curve, route, self.o.factor, T)
+            out.append(start)
+            seen.append(signature(start.ctrl))
+            if len(out) == self.o.routes:
+                break
+        return out
 
     def same_path(self, a, b) -> bool:
         """Whether two trajectories (starts or solutions) run along the same path: within one footprint

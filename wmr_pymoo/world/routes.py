@@ -31,7 +31,8 @@ import heapq
 
 import numpy as np
 
-__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "route_graph", "winding_angles"]
+__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "homotopy_refs", "route_graph",
+           "winding_angles"]
 
 #: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
 INFLATION = 0.1
@@ -234,6 +235,13 @@ def winding_angles(points: np.ndarray, refs: np.ndarray) -> np.ndarray:
     ang = np.arctan2(rel[..., 1], rel[..., 0])
     step = np.diff(ang, axis=0)
     return np.sum((step + np.pi) % (2 * np.pi) - np.pi, axis=0)
+
+
+def homotopy_refs(scene) -> np.ndarray:
+    """One interior point (m, 2) per fixed obstacle of a scene: ``winding_angles`` around them tell
+    two paths with the same ends apart (the same class exactly when every angle agrees)."""
+    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    return np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
 
 
 def find_routes(scene, k: int = 4) -> tuple:

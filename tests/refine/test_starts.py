@@ -1,0 +1,34 @@
+"""Route starts of the refinement: a way round the obstacles that no other start takes."""
+from dataclasses import replace
+
+import numpy as np
+
+from wmr_pymoo.problems.wmr import WMRProblem
+from wmr_pymoo.refine.starts import from_route
+from wmr_pymoo.refine.sweep import _Refiner
+from wmr_pymoo.world.routes import find_routes, homotopy_refs, winding_angles
+
+
+def test_route_starts_take_the_ways_round_that_no_other_start_takes(block_scene, small_refine):
+    refiner = _Refiner(WMRProblem(block_scene), replace(small_refine, routes=2))
+    curve = refiner.model.curve
+    routes = find_routes(block_scene, k=4)
+    # below the box, or above box and disc (the 0.2 m gap between them is narrower than the footprint)
+    assert len(routes) == 2
+    refs = homotopy_refs(block_scene)
+    u = np.linspace(0.0, curve.n_spans, 400)
+
+    def signature(start):
+        return winding_angles(curve.evaluate_at(start.ctrl, u, order=0)[0], refs)
+
+    given = from_route(block_scene, curve, routes[0], small_refine.factor, 20.0)
+    # the fitted NURBS stays in its route's class: the same winding angles to within pi/2
+    assert np.max(np.abs(signature(given) - routes[0].winding)) < np.pi / 2
+    assert np.allclose(given.ctrl[0], block_scene.start) and np.allclose(given.ctrl[-1], block_scene.goal)
+    added = refiner.route_starts([given], 20.0)
+    assert len(added) == 1  # two asked for, one class left
+    s = signature(added[0])
+    assert np.max(np.abs(s - signature(given))) > np.pi  # another class: some angle differs by over half a turn
+    assert np.max(np.abs(s - routes[1].winding)) < np.pi / 2  # the other route's
+    assert refiner.route_starts([given, added[0]], 20.0) == []  # every class taken: nothing added
+    assert all(s.law.T > 0 and s.law.n_spans == curve.n_spans for s in added)
