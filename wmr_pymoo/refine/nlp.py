@@ -9,9 +9,10 @@ durations h and the inner Bernstein coefficients.  Every span is sampled at m fi
 
 * the speed, |p''|, |p'''| and both wheel torques stay within their limits reduced by relative
   margins (parameters, raised by the caller when a dense re-check finds a violation between samples);
-* the footprint keeps its radius, plus the distance it can cover between samples
-  (dt/2 v_max + a_max dt^2/8 + dt/2 |v_obs|), plus an extra margin, from every obstacle at the
-  sample's time (obstacles move at constant velocity);
+* the footprint keeps its radius, plus the distance it can cover within dt/2 of the sample
+  (dt/2 times the largest speed at the sample and its neighbours + a_max dt^2/8 + dt/2 |v_obs|),
+  plus an extra margin, from every obstacle at the sample's time (obstacles move at constant
+  velocity; the caller's dense re-check raises the margin where this bound fell short);
 
 with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
 junctions and u' = u'' = 0 at both ends (rest, zero torque).  A scene's start and goal headings
@@ -40,7 +41,7 @@ import numpy as np
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.problems.trajectory import HEADING_MIN_DISTANCE
-from wmr_pymoo.world.geometry import CircleObstacle, rectangle_frame
+from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 
 #: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
 #: every solve starts.
@@ -162,7 +163,8 @@ class TrajectoryNLP:
         self.scene, self.S, self.d, self.m = scene, int(n_spans), int(degree), int(m)
         self.weights = np.asarray(weights, dtype=float)
         self.free_geometry = bool(free_geometry)
-        self.obstacles = tuple(scene.obstacles if obstacles is None else obstacles)
+        # a non-convex obstacle enters as its convex parts, each part a constraint
+        self.obstacles = convex_pieces(scene.obstacles if obstacles is None else obstacles)
         self.max_iter = int(max_iter)
         self.P = bernstein_to_power(self.d)
         self.x_local = np.linspace(0.0, 1.0, self.m)
