@@ -35,6 +35,7 @@ from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
 from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
 from wmr_pymoo.refine.starts import (Start, from_decision_vector, from_route, refined_weights, spread_members,
                                      straight_line)
+from wmr_pymoo.world.geometry import convex_pieces
 from wmr_pymoo.world.routes import find_routes, homotopy_refs, winding_angles
 
 MODES = ("none", "retime", "full")
@@ -45,6 +46,13 @@ T_SLACK = 1e-3
 #: In the sweep, a start whose effort exceeds this many times the best start's at two travel times in
 #: a row is not carried further (its neighbours of the front are another start's).
 PRUNE_FACTOR = 2.0
+
+#: Scenes with more convex obstacle pieces than this give the NLP only the pieces near the starts'
+#: paths (``_Refiner.nlp_obstacles``): the shipped applications (at most 9) keep all of theirs.
+MAX_NLP_PIECES = 16
+
+#: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
+NEAR_PIECES = 6.0
 
 #: ``sweep_point``'s entry for a track whose own fastest time lies above the sweep time.
 _NOT_YET = "not yet"
@@ -144,8 +152,8 @@ class _Refiner:
         self.model = TrajectoryModel(scene, n_samples=S * options.m, clearance=layout, spans=(S, self.weights))
         self.check_model = TrajectoryModel(scene, n_samples=S * (options.dense * (options.m - 1) + 1),
                                            limit_margin=0.0, clearance=layout, spans=(S, self.weights))
-        self.nlp = TrajectoryNLP(scene, S, self.weights, degree=options.degree, m=options.m,
-                                 free_geometry=options.mode == "full", max_iter=options.max_iter)
+        self.S = S
+        self.nlp = None  # built for the starts (``build_nlp``)
         self.n_solves = 0
         self.n_checks_failed = 0
         self.stopped = False
@@ -246,6 +254,27 @@ class _Refiner:
             self.progress(f"  refine: {track.start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
         return efforts
 
+    def nlp_obstacles(self, starts) -> tuple:
+        """The obstacles' convex pieces the NLP constrains.  Up to ``MAX_NLP_PIECES`` pieces: all of
+        them.  Beyond (maps, meshes, clutter): every moving piece and every fixed piece within
+        ``NEAR_PIECES`` footprint radii, or a quarter of the start-goal distance if that is more, of
+        some start's path; the dense check still judges every result against every obstacle."""
+        pieces = convex_pieces(self.scene.obstacles)
+        if len(pieces) <= MAX_NLP_PIECES or not starts:
+            return pieces
+        R = self.scene.robot.radius
+        near = max(NEAR_PIECES * R, 0.25 * float(np.linalg.norm(self.scene.goal - self.scene.start)))
+        u = np.linspace(0.0, self.model.curve.n_spans, 400)
+        P = np.concatenate([self.model.curve.evaluate_at(st.ctrl, u, order=0)[0] for st in starts])
+        return tuple(ob for ob in pieces
+                     if np.any(ob.velocity) or float(np.min(ob.signed_distance(P))) < near)
+
+    def build_nlp(self, starts) -> None:
+        o = self.o
+        self.nlp = TrajectoryNLP(self.scene, self.S, self.weights, degree=o.degree, m=o.m,
+                                 free_geometry=o.mode == "full", obstacles=self.nlp_obstacles(starts),
+                                 max_iter=o.max_iter)
+
     def descend(self, track, times, found) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
         down, each warm-started from the one above, until one fails (a continuation towards the
@@ -264,6 +293,7 @@ class _Refiner:
         found = []  # (T, effort, ctrl, law, start name)
         tracks = []
         starts = self.starts(front_X, front_F)
+        self.build_nlp(starts)
         for start in starts:
             track = _Track(start)
             r, r2 = self.solve("min_time", track), None
@@ -312,6 +342,7 @@ class _Refiner:
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed, "n_found": len(found),
+                "nlp_pieces": len(self.nlp.obstacles), "pieces": len(convex_pieces(self.scene.obstacles)),
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
 
