@@ -61,7 +61,7 @@ def compare(F: np.ndarray, ref: np.ndarray) -> dict:
     """min T, HV ratio and effort-at-equal-T ratios of a front F (n, 2) against a reference front."""
     F = F[np.argsort(F[:, 0])]
     ideal, nadir = ref.min(axis=0), ref.max(axis=0)
-    hv_ref = hypervolume(ref, ideal, nadir)
+    spans = bool(np.all(nadir > ideal))  # a one-point reference has no box to normalize by: no HV
     attained, between = [], []
     for T_r, E_r in ref:
         if T_r < F[0, 0]:
@@ -70,7 +70,7 @@ def compare(F: np.ndarray, ref: np.ndarray) -> dict:
         between.append(float(np.exp(np.interp(T_r, F[:, 0], np.log(F[:, 1])))) / E_r)
     stat = lambda v, f: float(f(v)) if v else None
     return {"min_T": float(F[0, 0]), "min_T_ratio": float(F[0, 0] / ref[:, 0].min()),
-            "hv_ratio": float(hypervolume(F, ideal, nadir) / hv_ref),
+            "hv_ratio": float(hypervolume(F, ideal, nadir) / hypervolume(ref, ideal, nadir)) if spans else None,
             "effort_ratio_attained_median": stat(attained, statistics.median),
             "effort_ratio_attained_max": stat(attained, max),
             "effort_ratio_between_median": stat(between, statistics.median),
@@ -86,7 +86,7 @@ def run(name: str, seed: int, mode: str) -> dict:
            "n_checked": int(sum(checks)), "front": r.F.tolist(),
            "search_time": r.summary["stages"]["search"]["time"],
            "refine_time": r.summary["stages"].get("refine", {}).get("time", 0.0)}
-    ref = reference_front(name)
+    ref = reference_front(Path(name).stem)  # a shipped name, or a scene file beside its reference
     if ref is not None and len(r.F):
         rec.update(compare(r.F, ref))
     return rec

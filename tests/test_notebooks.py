@@ -2,6 +2,7 @@
 WMR_FAST=1 budgets, Jupyter's inline backend) and show a figure wherever they draw one."""
 import importlib.util
 from pathlib import Path
+import shutil
 
 import nbformat
 import pytest
@@ -55,6 +56,7 @@ def test_notebook_runs_and_shows_its_figures_inline(path, tmp_path):
     nb = nbformat.read(path, as_version=4)
     for c in _code_cells(nb):
         c.outputs, c.execution_count = [], None
+    shutil.copytree(path.parent / "maps", tmp_path / "maps")  # what the notebooks read beside them
     _execute_module().execute(nb, tmp_path, fast=True)  # the inline backend: MPLBACKEND is not passed on
     cells = _code_cells(nb)
     assert not [o for c in cells for o in c.outputs if o.output_type == "error"]
