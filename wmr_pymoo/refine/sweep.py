@@ -153,6 +153,7 @@ class _Refiner:
         self.check_model = TrajectoryModel(scene, n_samples=S * (options.dense * (options.m - 1) + 1),
                                            limit_margin=0.0, clearance=layout, spans=(S, self.weights))
         self.S = S
+        self.pieces = convex_pieces(scene.obstacles)
         self.nlp = None  # built for the starts (``build_nlp``)
         self.n_solves = 0
         self.n_checks_failed = 0
@@ -259,7 +260,7 @@ class _Refiner:
         them.  Beyond (maps, meshes, clutter): every moving piece and every fixed piece within
         ``NEAR_PIECES`` footprint radii, or a quarter of the start-goal distance if that is more, of
         some start's path; the dense check still judges every result against every obstacle."""
-        pieces = convex_pieces(self.scene.obstacles)
+        pieces = self.pieces
         if len(pieces) <= MAX_NLP_PIECES or not starts:
             return pieces
         R = self.scene.robot.radius
@@ -342,7 +343,7 @@ class _Refiner:
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed, "n_found": len(found),
-                "nlp_pieces": len(self.nlp.obstacles), "pieces": len(convex_pieces(self.scene.obstacles)),
+                "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
 

@@ -15,8 +15,25 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+class _MovingVertices:
+    """What a polygon and a region share: a vertex ring (the shell, for a region) at t = 0, m, that
+    translates at ``velocity``, m/s."""
+
+    @property
+    def bounding_radius(self) -> float:
+        return float(np.max(np.linalg.norm(self.vertices - self.centroid, axis=1)))
+
+    @property
+    def centroid(self) -> np.ndarray:
+        return self.vertices.mean(axis=0)
+
+    def at(self, t: float) -> np.ndarray:
+        """Vertices (a region's shell) at time t, shape (n, 2)."""
+        return self.vertices + t * self.velocity
+
+
 @dataclass(frozen=True, eq=False)
-class PolygonObstacle:
+class PolygonObstacle(_MovingVertices):
     """A convex polygon translating at constant velocity.
 
     Parameters
@@ -33,20 +50,8 @@ class PolygonObstacle:
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
     kind = "polygon"
 
-    @property
-    def bounding_radius(self) -> float:
-        return float(np.max(np.linalg.norm(self.vertices - self.centroid, axis=1)))
-
-    @property
-    def centroid(self) -> np.ndarray:
-        return self.vertices.mean(axis=0)
-
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         return polygon_signed_distance(self.vertices, points)
-
-    def at(self, t: float) -> np.ndarray:
-        """Vertices at time t, shape (n, 2)."""
-        return self.vertices + t * self.velocity
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,7 +81,7 @@ class CircleObstacle:
 
 
 @dataclass(frozen=True, eq=False)
-class RegionObstacle:
+class RegionObstacle(_MovingVertices):
     """A simple polygon with holes, possibly non-convex, translating at constant velocity.
 
     Build it with ``polygons.polygon_obstacle``, which validates the rings and computes the parts.
@@ -102,20 +107,8 @@ class RegionObstacle:
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
     kind = "polygon"
 
-    @property
-    def bounding_radius(self) -> float:
-        return float(np.max(np.linalg.norm(self.vertices - self.centroid, axis=1)))
-
-    @property
-    def centroid(self) -> np.ndarray:
-        return self.vertices.mean(axis=0)
-
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         return region_signed_distance((self.vertices, *self.holes), points)
-
-    def at(self, t: float) -> np.ndarray:
-        """Shell vertices at time t, shape (n, 2)."""
-        return self.vertices + t * self.velocity
 
 
 def convex_pieces(obstacles) -> tuple:
