@@ -8,6 +8,8 @@ import pytest
 from wmr_pymoo.world.geometry import polygon_signed_distance
 from wmr_pymoo.world.scenario import ScenarioError, list_scenarios, load_scenario
 
+from scenario_texts import BASE
+
 APPS = ["app1", "app2", "app3", "app4", "app5"]
 
 # paper Section 5, converted to metres
@@ -63,27 +65,6 @@ def _write(tmp_path, text, name="bad.toml"):
     p = tmp_path / name
     p.write_text(text)
     return p
-
-
-BASE = """name = "t"
-length_unit = "m"
-start = [1.0, 1.0]
-goal = [4.0, 4.0]
-[workspace]
-x = [0.0, 5.0]
-y = [0.0, 5.0]
-[limits]
-v_max = 0.5
-a_max = 0.5
-j_max = 0.5
-[timing]
-segment_duration = [0.5, 10.0]
-[[obstacles]]
-name = "box"
-kind = "rectangle"
-center = [2.5, 2.5]
-size = [1.0, 1.0]
-"""
 
 
 @pytest.mark.parametrize("old,new,key,value", [

@@ -9,25 +9,8 @@ import pytest
 from wmr_pymoo.world import scenario as scenario_module
 from wmr_pymoo.world.scenario import ScenarioError, load_scenario
 
-BASE = """name = "t"
-length_unit = "m"
-start = [1.0, 1.0]
-goal = [4.0, 4.0]
-[workspace]
-x = [0.0, 5.0]
-y = [0.0, 5.0]
-[limits]
-v_max = 0.5
-a_max = 0.5
-j_max = 0.5
-[timing]
-segment_duration = [0.5, 10.0]
-[[obstacles]]
-name = "box"
-kind = "rectangle"
-center = [2.5, 2.5]
-size = [1.0, 1.0]
-"""
+from scenario_texts import BASE
+
 ROBOT = "\n[robot]\n"
 
 
