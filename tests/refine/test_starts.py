@@ -2,9 +2,10 @@
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from wmr_pymoo.problems.wmr import WMRProblem
-from wmr_pymoo.refine.starts import from_route
+from wmr_pymoo.refine.starts import from_route, rest_to_rest_time
 from wmr_pymoo.refine.sweep import _Refiner
 from wmr_pymoo.world.routes import find_routes, homotopy_refs, winding_angles
 
@@ -53,3 +54,57 @@ def test_the_nlp_takes_the_pieces_near_the_starts_paths_in_a_cluttered_scene(blo
     assert names == expected and {"box", "disc"} <= names and not any(n.startswith("far") for n in names)
     # with few pieces every one is kept
     assert len(_Refiner(WMRProblem(block_scene), small_refine).nlp_obstacles([start])) == 2
+
+
+def _double_s(length, v_max, a_max, j_max, T):
+    """Integrate the symmetric jerk-limited profile whose duration ``rest_to_rest_time`` gives,
+    reconstructed independently: jerk +j, 0, -j on the ramp (plateau where a_max binds), cruise,
+    mirrored ramp down; returns the distance covered, the final speed and the peak speed and |a|."""
+    from scipy.optimize import brentq
+
+    def ramp_phases(v):
+        tj = min(a_max / j_max, np.sqrt(v / j_max))
+        return tj, v / (j_max * tj) - tj  # jerk phase, constant-acceleration phase
+
+    def ramp_distance(v):
+        tj, ta = ramp_phases(v)
+        return v * (2 * tj + ta) / 2
+
+    v_peak = v_max if 2 * ramp_distance(v_max) <= length else brentq(
+        lambda v: 2 * ramp_distance(v) - length, 1e-12, v_max)
+    tj, ta = ramp_phases(v_peak)
+    cruise = (length - 2 * ramp_distance(v_peak)) / v_peak
+    phases = [(tj, j_max), (ta, 0.0), (tj, -j_max), (cruise, 0.0), (tj, -j_max), (ta, 0.0), (tj, j_max)]
+    assert sum(d for d, _ in phases) == pytest.approx(T, rel=1e-9)
+    x = v = a = 0.0
+    peak_v = peak_a = 0.0
+    n = 20000
+    for d, jerk in phases:  # exact piecewise-cubic integration, sub-stepped for the peaks
+        dt = d / n
+        for _ in range(n):
+            x += v * dt + a * dt ** 2 / 2 + jerk * dt ** 3 / 6
+            v += a * dt + jerk * dt ** 2 / 2
+            a += jerk * dt
+            peak_v, peak_a = max(peak_v, v), max(peak_a, abs(a))
+    return x, v, peak_v, peak_a
+
+
+@pytest.mark.parametrize("length, v_max, a_max, j_max", [
+    (10.0, 0.13, 0.05, 0.05),   # cruises at v_max, a_max reached (app2's limits)
+    (3.0, 0.3, 0.2, 0.5),       # cruises, a_max reached
+    (0.05, 1.0, 1.0, 1.0),      # short: neither v_max nor a_max reached
+    (0.5, 1.0, 0.3, 1.0),       # a_max reached, v_max not
+])
+def test_rest_to_rest_time_is_a_double_s_profile_that_covers_the_length(length, v_max, a_max, j_max):
+    T = rest_to_rest_time(length, v_max, a_max, j_max)
+    x, v, peak_v, peak_a = _double_s(length, v_max, a_max, j_max, T)
+    assert x == pytest.approx(length, rel=1e-6) and abs(v) < 1e-9
+    assert peak_v <= v_max * (1 + 1e-9) and peak_a <= a_max * (1 + 1e-9)
+
+
+def test_rest_to_rest_time_of_a_pure_jerk_profile_is_analytic():
+    # neither speed nor acceleration binds: +j for tau, -j for tau, mirrored: L = 2 j tau^3, T = 4 tau
+    L, j = 1e-3, 2.0
+    assert rest_to_rest_time(L, 100.0, 100.0, j) == pytest.approx(4 * (L / (2 * j)) ** (1 / 3), rel=1e-9)
+    # long enough to cruise: T = L / v + v / a + a / j
+    assert rest_to_rest_time(100.0, 1.0, 0.5, 2.0) == pytest.approx(100.0 + 2.0 + 0.25, rel=1e-12)

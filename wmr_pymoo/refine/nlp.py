@@ -327,6 +327,10 @@ class TrajectoryNLP:
             if warm:
                 opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
                              "ipopt.warm_start_bound_push": 1e-7, "ipopt.warm_start_mult_bound_push": 1e-7})
+            other = self._solvers.get(not warm)
+            if other is not None:  # the same NLP: its derivatives (most of the build time) are shared
+                opts.update({key: other.get_function(name) for key, name in
+                             (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f"))})
             self._solvers[warm] = ca.nlpsol("warm" if warm else "cold", "ipopt", nlp, opts)
         return self._solvers[warm]
 

@@ -8,6 +8,7 @@ same way (``PiecewiseLaw.split``), so the start is the very trajectory the searc
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -37,6 +38,49 @@ def from_decision_vector(model, x, factor: int, name: str) -> Start:
     ctrl, h = model.decode(np.asarray(x, dtype=float)[None])
     ctrl_r, _ = refine_spans(ctrl[0], model.scene.weights, factor)
     return Start(name, ctrl_r, PiecewiseLaw.from_durations(h[0]).split(factor))
+
+
+#: A straight-line or route start runs this many times slower than the least rest-to-rest time of its
+#: length (``rest_to_rest_time``): fast enough to pass ahead of what moves, with room for the turns.
+START_SLOWDOWN = 1.1
+
+
+def rest_to_rest_time(length: float, v_max: float, a_max: float, j_max: float) -> float:
+    """The least time to travel ``length`` along a straight line from rest to rest under speed,
+    acceleration and jerk limits (the jerk-limited "double S" profile, symmetric: accelerate, cruise,
+    decelerate).  A lower bound on the travel time of any path at least that long."""
+    length = float(length)
+    if length <= 0.0:
+        return 0.0
+
+    def ramp(v):  # duration and distance of the ramp from rest to speed v
+        Tr = 2.0 * math.sqrt(v / j_max) if v * j_max < a_max ** 2 else v / a_max + a_max / j_max
+        return Tr, 0.5 * v * Tr
+
+    Tr, dr = ramp(v_max)
+    if 2.0 * dr <= length:
+        return (length - 2.0 * dr) / v_max + 2.0 * Tr
+    low, high = 0.0, v_max  # the peak speed: both ramps cover the length exactly
+    for _ in range(80):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if 2.0 * ramp(mid)[1] < length else (low, mid)
+    return 2.0 * ramp(0.5 * (low + high))[0]
+
+
+def start_time(scene, length: float) -> float:
+    """The travel time of a straight-line or route start of that path length: ``START_SLOWDOWN`` times
+    the least rest-to-rest time, with the acceleration also bounded by the wheel torques'."""
+    lim, robot = scene.limits, scene.robot
+    a_max = min(lim.a_max, robot.tau_max / robot.k_linear) if robot.k_linear > 0 else lim.a_max
+    return START_SLOWDOWN * rest_to_rest_time(length, lim.v_max, a_max, lim.j_max)
+
+
+def straight_line_time(scene) -> float:
+    """``start_time`` of the straight line to the goal where it is then (a fixed point: the goal may move)."""
+    T = start_time(scene, float(np.linalg.norm(scene.goal - scene.start)))
+    for _ in range(20):
+        T = start_time(scene, float(np.linalg.norm(scene.goal_at(T) - scene.start)))
+    return T
 
 
 def straight_line(scene, factor: int, T: float) -> Start:

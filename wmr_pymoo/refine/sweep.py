@@ -34,7 +34,7 @@ from wmr_pymoo.indicators import non_dominated_mask
 from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
 from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
 from wmr_pymoo.refine.starts import (Start, from_decision_vector, from_route, refined_weights, spread_members,
-                                     straight_line)
+                                     straight_line, straight_line_time)
 from wmr_pymoo.world.geometry import convex_pieces
 from wmr_pymoo.world.routes import find_routes, homotopy_refs, winding_angles
 
@@ -50,6 +50,10 @@ PRUNE_FACTOR = 2.0
 #: Scenes with more convex obstacle pieces than this give the NLP only the pieces near the starts'
 #: paths (``_Refiner.nlp_obstacles``): the shipped applications (at most 9) keep all of theirs.
 MAX_NLP_PIECES = 16
+
+#: Two tracks whose efforts agree to this relative tolerance at two sweep times in a row are one
+#: trade-off: only the better is carried on (``_Refiner.drop_twins``).
+TWIN_EFFORT = 0.02
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
@@ -157,6 +161,7 @@ class _Refiner:
         self.nlp = None  # built for the starts (``build_nlp``)
         self.n_solves = 0
         self.n_checks_failed = 0
+        self.n_restarts = 0
         self.stopped = False
 
     def check(self, ctrl, law):
@@ -198,7 +203,7 @@ class _Refiner:
                   for i in spread_members(front_F, o.starts)]
         if o.mode == "full":
             T0 = float(front_F[:, 0].min()) if len(front_F) else float(np.sum(self.scene.duration_bounds))
-            starts.append(straight_line(self.scene, o.factor, T0))
+            starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
             if o.routes > 0:
                 starts += self.route_starts(starts, T0)
         return starts
@@ -246,10 +251,18 @@ class _Refiner:
                 efforts.append(_NOT_YET)
                 continue
             r = self.solve("min_effort", track, T=T, warm=track.last)
+            if r is not None and r[1][1] > track.effort:  # stuck above its effort at a lower time (a
+                # slower trajectory needs less effort, unless moving obstacles say otherwise): the
+                # start itself, re-timed to T
+                cold = self.solve("min_effort", track, T=T)
+                self.n_restarts += 1
+                if cold is not None and cold[1][1] < r[1][1]:
+                    r = cold
             if r is None:
                 efforts.append(None)
                 continue
             track.last, F = r
+            track.effort = float(F[1])
             efforts.append(float(F[1]))
             found.append((F[0], F[1], track.last.ctrl, track.last.law, track.start.name))
             self.progress(f"  refine: {track.start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
@@ -276,18 +289,40 @@ class _Refiner:
                                  free_geometry=o.mode == "full", obstacles=self.nlp_obstacles(starts),
                                  max_iter=o.max_iter)
 
+    @staticmethod
+    def drop_twins(tracks) -> None:
+        """Of two tracks whose efforts agreed to ``TWIN_EFFORT`` at each of the last two sweep times,
+        the one with the higher effort now is dropped: they have found the same trade-off, and
+        carrying both only doubles the solves."""
+        for a in tracks:
+            for b in tracks:
+                if a is b or a.behind >= 2 or b.behind >= 2 or len(a.efforts) < 2 or len(b.efforts) < 2:
+                    continue
+                pairs = list(zip(a.efforts[-2:], b.efforts[-2:]))
+                if all(x is not None and y is not None and abs(x - y) <= TWIN_EFFORT * min(x, y) for x, y in pairs):
+                    (a if a.efforts[-1] > b.efforts[-1] else b).behind = 2
+
     def descend(self, track, times, found) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
         down, each warm-started from the one above, until one fails (a continuation towards the
         least time for a start whose minimum-time solve did not converge)."""
-        warm = track.last
+        warm = None
         for T in np.sort(times[times < track.last.law.T * (1.0 - T_SLACK)])[::-1]:
-            r = self.solve("min_effort", track, T=T, warm=warm)
+            r = self.solve("min_effort", track, T=T, warm=track.last if warm is None else warm)
             if r is None:
-                return
+                break
             warm, F = r
             found.append((F[0], F[1], warm.ctrl, warm.law, track.start.name))
             self.progress(f"  refine: {track.start.name} (down): T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+        if warm is None:
+            return
+        # from the lowest point reached, the least time may lie lower still
+        r = self.solve("min_time", track, warm=warm)
+        if r is not None and r[1][0] < warm.law.T * (1.0 - T_SLACK):
+            r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
+            sol, F = r2 if r2 is not None else r
+            found.append((F[0], F[1], sol.ctrl, sol.law, track.start.name))
+            self.progress(f"  refine: {track.start.name} (down, fastest): T = {F[0]:.3f} s, effort = {F[1]:.4g}")
 
     def run(self, front_X, front_F) -> RefineResult:
         t0 = time.perf_counter()
@@ -321,8 +356,12 @@ class _Refiner:
         if tracks:
             T_min = min(f[0] for f in found)
             grid = sweep_times(T_min, self.o.span, self.o.points)
-            for track in (t for t in tracks if t.descend):
-                self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found)
+            for track in tracks:  # a track slower than the fastest is walked down to the times below it
+                self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]) if track.descend else grid,
+                             found)
+            if min(f[0] for f in found) < T_min * (1.0 - T_SLACK):  # a walk down went past the fastest
+                T_min = min(f[0] for f in found)
+                grid = sweep_times(T_min, self.o.span, self.o.points)
             for T in grid:
                 active = [t for t in tracks if t.behind < 2]
                 efforts = self.sweep_point(active, T, found)
@@ -336,13 +375,16 @@ class _Refiner:
                     # twice running is dropped
                     if e is not _NOT_YET:
                         track.behind = track.behind + 1 if (e is None or e > PRUNE_FACTOR * best) else 0
+                    track.efforts.append(e if isinstance(e, float) else None)
+                self.drop_twins(active)
         F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
         keep = np.flatnonzero(non_dominated_mask(F)) if len(F) else np.empty(0, int)
         keep = keep[np.argsort(F[keep, 0], kind="stable")]
         trajectories = [Trajectory.from_law(self.model, found[i][2], found[i][3]) for i in keep]
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
-                "n_checks_failed": self.n_checks_failed, "n_found": len(found),
+                "n_checks_failed": self.n_checks_failed,
+                "n_restarts": self.n_restarts, "n_found": len(found),
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
@@ -359,6 +401,7 @@ class _Track:
         self.effort = np.inf
         self.behind = 0
         self.descend = False  # its fastest solves failed: walked down from its own time
+        self.efforts = []  # its effort at each sweep time it was carried to (None: failed or not yet)
 
 
 def refine(problem, front_X, front_F, options: RefineOptions | None = None, progress=None) -> RefineResult:
