@@ -10,7 +10,8 @@ durations h and the inner Bernstein coefficients.  Every span is sampled at m fi
 * the speed, |p''|, |p'''| and both wheel torques stay within their limits reduced by relative
   margins (parameters, raised by the caller when a dense re-check finds a violation between samples);
 * the footprint keeps its radius, plus the distance it can cover within dt/2 of the sample
-  (dt/2 times the largest speed at the sample and its neighbours + a_max dt^2/8 + dt/2 |v_obs|),
+  (dt/2 times a smooth upper bound of the largest speed at the sample and its neighbours
+  + a_max dt^2/8 + dt/2 |v_obs|),
   plus an extra margin, from every obstacle at the sample's time (obstacles move at constant
   velocity; the caller's dense re-check raises the margin where this bound fell short);
 
@@ -51,7 +52,7 @@ DEFAULT_MARGINS = (0.01, 0.01, 0.01, 0.01, 0.0)
 #: 1e-5 (instead of IPOPT's 1e-8) gave the same fronts to the figures reported on app1-app5 at about
 #: 0.7 of the iterations (the checks and the front do not need more digits than that).
 IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-5,
-                 "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 5, "ipopt.mu_strategy": "adaptive"}
+                 "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 5, "ipopt.constr_viol_tol": 1e-8, "ipopt.mu_strategy": "adaptive"}
 
 #: A result that IPOPT did not certify optimal (iteration cap, acceptable level not reached) is still
 #: a usable trajectory when it meets every constraint row to this absolute violation: the caller's
@@ -74,6 +75,9 @@ def _single_threaded_blas() -> None:
 
 
 _single_threaded_blas()
+
+#: Smoothing of the largest of neighbouring speeds in the clearance reach, relative to v_max.
+_SMOOTH_MAX = 1e-3
 
 #: Smoothing of the square roots in the distances (m^2): keeps their derivatives finite at zero.
 _EPS2 = 1e-14
@@ -100,6 +104,8 @@ class Solution:
     x: np.ndarray  # the NLP's variables
     lam_x: np.ndarray
     lam_g: np.ndarray
+    weight: float = 1.0  # the objective's weight in the solve (the multipliers scale with it)
+    violation: float = 0.0  # the largest violation of a row or bound at the result
 
 
 def _signed_distance(obstacle, px, py, t):
@@ -225,7 +231,13 @@ class TrajectoryNLP:
         # within dt/2 of a sample the robot moves at most dt/2 times the larger speed at the ends of
         # the interval, plus a_max dt^2 / 8: the larger of the sample's two intervals decides
         v = sp * s1
-        v_near = [ca.fmax(v[max(k - 1, 0)], ca.fmax(v[k], v[min(k + 1, m - 1)])) for k in range(m)]
+        e2 = (_SMOOTH_MAX * lim.v_max) ** 2
+
+        def upper(x, y):  # a smooth upper bound of max(x, y) (by at most _SMOOTH_MAX v_max / 2): where
+            # neighbouring speeds are nearly equal (cruising) a max would switch, and stall IPOPT
+            return 0.5 * (x + y + ca.sqrt((x - y) ** 2 + e2))
+
+        v_near = [upper(v[max(k - 1, 0)], upper(v[k], v[min(k + 1, m - 1)])) for k in range(m)]
         reach = 0.5 * dt * ca.vertcat(*v_near) + lim.a_max * dt * dt / 8.0
         for ob in self.obstacles:
             speed = float(np.linalg.norm(ob.velocity))
@@ -282,11 +294,13 @@ class TrajectoryNLP:
                     add(c * diff[1] - s_ * diff[0], 0.0, 0.0)  # parallel to the heading (linear)
                     add(c * diff[0] + s_ * diff[1], HEADING_MIN_DISTANCE * sc.robot.radius, np.inf)  # forward
         self._effort = ca.sum2(efforts)
+
         self._T = T
         self._g = ca.vertcat(*g)
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
         self._x = ca.vertcat(*([ca.vec(V_var)] if self.free_geometry else []), h, ca.vec(b_in))
         self._p = ca.vertcat(T_target, ca.vec(V_par), margins)
+        self._effort_function = ca.Function("effort", [self._x, self._p], [self._effort])
         self.n_free = n_free
 
     # ---------------------------------------------------------------- packing
@@ -346,26 +360,31 @@ class TrajectoryNLP:
         if kind == "min_effort" and not (T is not None and T > 0):
             raise ValueError(f"T: min_effort needs a positive travel time, got {T!r}")
         V_fixed = np.asarray(ctrl, dtype=float)[1:-1]
-        weights = [1.0, 1e-6] if kind == "min_time" else [0.0, 1.0]
-        p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), np.asarray(margins, float), weights])
+        nx = self._x.shape[0]
+        k = 2 * self.n_free if self.free_geometry else 0
+        if warm is not None:
+            x0 = warm.x.copy()
+        else:
+            x0 = self.pack(ctrl, law)
+        if T is not None:  # stretch the durations to the target time
+            x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
+        p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), np.asarray(margins, float)])
+        weight = 1.0
+        if kind == "min_effort":  # the effort scaled to about 1 at the start: slow motion has efforts of
+            # 1e-4 and less, which the barrier terms would otherwise drown
+            weight = 1.0 / float(np.clip(float(self._effort_function(x0, p)), 1e-8, 1e8))
+        p = np.concatenate([p, [1.0, 1e-6] if kind == "min_time" else [0.0, weight]])
         lbg = np.concatenate([self._lbg, [-np.inf if kind == "min_time" else 0.0]])
         ubg = np.concatenate([self._ubg, [np.inf if kind == "min_time" else 0.0]])
-        nx = self._x.shape[0]
         lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
-        k = 2 * self.n_free if self.free_geometry else 0
         lbx[k:k + self.S] = 1e-3  # durations
         lbx[k + self.S:], ubx[k + self.S:] = 0.0, 1.0  # Bernstein coefficients of an increasing xi in [0, 1]
         if warm is not None:
-            x0 = warm.x.copy()
-            if T is not None:  # stretch the durations to the target time
-                x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
-            lam_g = warm.lam_g
+            ratio = weight / warm.weight  # the multipliers of the warm point, for this objective weight
             solver = self._solver(True)
-            out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, lam_x0=warm.lam_x, lam_g0=lam_g)
+            out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, lam_x0=warm.lam_x * ratio,
+                         lam_g0=warm.lam_g * ratio)
         else:
-            x0 = self.pack(ctrl, law)
-            if T is not None:
-                x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
             solver = self._solver(False)
             out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         stats = solver.stats()
@@ -376,4 +395,4 @@ class TrajectoryNLP:
         ctrl_out, law_out = self.unpack(x, V_fixed)
         return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=str(stats["return_status"]),
                         iterations=int(stats["iter_count"]), x=x, lam_x=np.array(out["lam_x"]).ravel(),
-                        lam_g=np.array(out["lam_g"]).ravel())
+                        lam_g=np.array(out["lam_g"]).ravel(), weight=weight, violation=violation)

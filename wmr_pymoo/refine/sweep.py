@@ -174,16 +174,18 @@ class _Refiner:
         shortfall = float(max(0.0, G[4:].max() * R)) if G.size > 4 else 0.0
         return ev.F[0], ok, np.exp(np.maximum(G[:4], 0.0)), shortfall
 
-    def solve(self, kind, track: "_Track", T=None, warm=None):
-        """Solve from a track's start (or warm from ``warm``), check densely, raise the margins of
-        what failed and solve again; the (solution, dense objectives) or None.  The track keeps the
+    def solve(self, kind, track: "_Track", T=None, warm=None, origin=None):
+        """Solve from a track's start (or from ``origin``, a trajectory with ``ctrl`` and ``law``; or
+        warm from ``warm``, variables and multipliers), check densely, raise the margins of what
+        failed and solve again; the (solution, dense objectives) or None.  The track keeps the
         margins that passed, so its next point starts from them."""
+        origin = track.start if origin is None else origin
         margins = track.margins.copy()
         for _ in range(self.o.max_tightenings + 1):
             if self.stopped or (self.o.stop is not None and self.o.stop()):
                 self.stopped = True
                 return None
-            sol = self.nlp.solve(kind, track.start.ctrl, track.start.law, T=T, margins=margins, warm=warm)
+            sol = self.nlp.solve(kind, origin.ctrl, origin.law, T=T, margins=margins, warm=warm)
             self.n_solves += 1
             if not sol.success:
                 return None
@@ -251,6 +253,9 @@ class _Refiner:
                 efforts.append(_NOT_YET)
                 continue
             r = self.solve("min_effort", track, T=T, warm=track.last)
+            if r is None:  # the multipliers of the last point misled it: from its trajectory alone
+                r = self.solve("min_effort", track, T=T, origin=track.last)
+                self.n_restarts += 1
             if r is not None and r[1][1] > track.effort:  # stuck above its effort at a lower time (a
                 # slower trajectory needs less effort, unless moving obstacles say otherwise): the
                 # start itself, re-timed to T
