@@ -44,8 +44,10 @@ each: the least T, then the least effort at that T.  The sweep: 14 travel times 
 all starts to 2.5 times it; every start's track is carried upward from its own least T (each solve
 started from the track's previous point, time-rescaled), and a planner member's track also downward
 from the member's own T (another local branch).  Tracks that end on the same least-T trajectory are
-swept once.  The reference front is the non-dominated set of every point that passed the dense
-re-check.  A local method: like the planner's, a better optimum may exist.
+swept once.  Last, at each travel time of the planner's front (at or above the least T), the least
+effort is solved from the two front points around it (nearest below and above in T), so that the
+reference is compared with the planner at equal T without interpolation.  The reference front is the
+non-dominated set of every point that passed the dense re-check.  A local method: like the planner's, a better optimum may exist.
 
 Usage::
 
@@ -495,7 +497,7 @@ def planner_front(scenario, cache=None):
 
 
 def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, straight=(1.5, 3.0), cache=None,
-                    log=print):
+                    at_planner_times=True, log=print):
     """(front (n, 2), every checked point (m, 3) with the track index, facts)."""
     scene = load_scenario(scenario)
     F_plan, samples, plan_cpu = planner_front(scenario, cache)
@@ -523,7 +525,7 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
         if Tp is not None:  # reproduce the planner's member first: least effort at its own T
             first = solve_checked(ocp, tr, G, Tp, log)
             if first is not None:
-                found.append((first[0].T, first[1], len(tracks)))
+                found.append((first[0].T, first[1], len(tracks), first[0]))
                 tr.anchor = (first[0], first[2], dict(tr.margins))
                 tr.reproduced = (Tp, Ep, first[1])
                 log(f"  [{tr.name}] planner T={Tp:.4f} effort={Ep:.6g}; OCP at that T: effort {first[1]:.6g} "
@@ -532,7 +534,7 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
         if r is None and first is None:  # least effort at the guess's own T, then the least T from it
             first = solve_checked(ocp, tr, G, G.T, log)
             if first is not None:
-                found.append((first[0].T, first[1], len(tracks)))
+                found.append((first[0].T, first[1], len(tracks), first[0]))
                 r = solve_checked(ocp, tr, first[0], None, log)
         if r is None and first is None:
             log(f"  [{tr.name}] no feasible point: dropped")
@@ -544,7 +546,7 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
                 best = r2
         tr.guess, tr.lam = best[0], best[2]
         tr.Tmin = best[0].T
-        found.append((best[0].T, best[1], len(tracks)))
+        found.append((best[0].T, best[1], len(tracks), best[0]))
         tracks.append(tr)
     if not tracks:
         return np.zeros((0, 2)), np.zeros((0, 3)), {"cpu": time.process_time() - c0, "plan_cpu": plan_cpu,
@@ -566,7 +568,7 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
         r = solve_checked(ocp, tr, G.rescaled(Tj), Tj, log)
         if r is None:
             return None
-        found.append((Tj, r[1], tracks.index(tr)))
+        found.append((Tj, r[1], tracks.index(tr), r[0]))
         return r[0], r[2], dict(tr.margins)
 
     # upward from each track's least T
@@ -592,7 +594,25 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
             if nxt is None:
                 break
             state = nxt
-    P = np.array(found).reshape(-1, 3)
+    # at each of the planner's travel times: the least effort from the two front points around it
+    if at_planner_times:
+        done = np.array([f[0] for f in found])
+        for Tp in np.unique(F_plan[:, 0]):
+            if Tp < T0 or np.any(np.abs(done - Tp) <= 1e-6 * Tp):
+                continue
+            Fc = np.array([f[:2] for f in found])
+            nd = np.flatnonzero(non_dominated_mask(Fc))
+            below = [i for i in nd if Fc[i, 0] < Tp]
+            above = [i for i in nd if Fc[i, 0] > Tp]
+            picks = ([max(below, key=lambda i: Fc[i, 0])] if below else []) + \
+                    ([min(above, key=lambda i: Fc[i, 0])] if above else [])
+            for i in picks:
+                tr = tracks[found[i][2]]
+                tr.margins = default_margins()
+                r = solve_checked(ocp, tr, found[i][3].rescaled(Tp), Tp, log)
+                if r is not None:
+                    found.append((Tp, r[1], found[i][2], r[0]))
+    P = np.array([f[:3] for f in found]).reshape(-1, 3)
     F = P[:, :2]
     front = F[non_dominated_mask(F)]
     front = front[np.argsort(front[:, 0])]
