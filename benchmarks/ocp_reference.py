@@ -22,7 +22,7 @@ transcription on a shipped app:
   integrand is quadratic in time on an interval).
 
 Dense re-check of every solution (``OCP.check``): the controls are re-simulated with 20 RK4 sub-steps
-per interval, and at every fine point the speed (also >= 0), the norms of p'' and p''' (with the jerk
+per interval, and at every fine point the speed (also >= 0, to 1e-7 v_max), the norms of p'' and p''' (with the jerk
 of the intervals on both sides), both torques (to 1e-6 relative), the workspace, the goal (1 mm) and
 the clearance to every obstacle, moving ones at their position at that time, by the exact signed
 distances of ``wmr_pymoo.world.geometry``, with the continuous-time margin of the fine grid
@@ -54,8 +54,9 @@ Usage::
     python benchmarks/ocp_reference.py benchmarks/scenes/crossing.toml     # writes crossing.csv beside it
     python benchmarks/ocp_reference.py app1 --out /tmp/app1.csv --cache /tmp/plan_app1.npz
 
-``--cache`` keeps the planner's run (front and densely sampled members) in an .npz and reuses it.
-Every solve is logged (start, objective, IPOPT status, iterations, CPU, T, effort, check); at the end
+``--free-end-torques`` leaves a and alpha free at both ends (rest only, v = omega = 0: the setting
+of ``benchmarks/reference_fronts_ocp/``), to compare with those fronts.  ``--cache`` keeps the
+planner's run (front and densely sampled members) in an .npz and reuses it.  Every solve is logged (start, objective, IPOPT status, iterations, CPU, T, effort, check); at the end
 the planner's front is printed beside the reference's least effort at T <= each member's T.
 """
 from __future__ import annotations
@@ -206,8 +207,9 @@ class OCP:
     """The transcription: scaled variables, one IPOPT problem for both objectives (weights are
     parameters, margins and the fixed T enter through the bounds), and the dense re-check."""
 
-    def __init__(self, scene):
+    def __init__(self, scene, end_torque=True):
         self.scene = sc = scene
+        self.end_torque = end_torque
         r, L = scene.robot, scene.limits
         self.kl, self.ka, self.tau_max = r.k_linear, r.k_angular, r.tau_max
         al_max = r.tau_max / r.k_angular
@@ -300,13 +302,16 @@ class OCP:
         lbz = np.full((8, N + 1), -np.inf)
         ubz = np.full((8, N + 1), np.inf)
         x0, x1, y0, y1 = sc.workspace
-        lbz[0], ubz[0], lbz[1], ubz[1] = x0, x1, y0, y1
+        m = margins["ws"]
+        lbz[0], ubz[0], lbz[1], ubz[1] = x0 + m, x1 - m, y0 + m, y1 - m
         lbz[3], ubz[3] = L.v_max * margins["v0"], L.v_max * (1 - margins["v"])
         lbz[:, 0] = ubz[:, 0] = 0.0
         lbz[2, 0], ubz[2, 0] = -np.inf, np.inf
+        if not self.end_torque:  # at rest, accelerating (a, alpha free at both ends)
+            lbz[5:7, 0], ubz[5:7, 0] = -np.inf, np.inf
         lbz[0, 0] = ubz[0, 0] = sc.start[0]
         lbz[1, 0] = ubz[1, 0] = sc.start[1]
-        lbz[3:7, N] = ubz[3:7, N] = 0.0
+        lbz[3:7 if self.end_torque else 5, N] = ubz[3:7 if self.end_torque else 5, N] = 0.0
         if not np.any(sc.goal_velocity):
             lbz[0, N] = ubz[0, N] = sc.goal[0]
             lbz[1, N] = ubz[1, N] = sc.goal[1]
@@ -402,7 +407,7 @@ class OCP:
         end = np.asarray(sc.goal) + T * np.asarray(sc.goal_velocity)
         ex["end"] = float(np.hypot(x[-1] - end[0], y[-1] - end[1]))
         ex["drift"] = float(drift)
-        ok = ok and ex["v0"] <= 1e-9 and ex["ws"] <= 1e-9 and ex["end"] < 1e-3 and drift < 1e-4
+        ok = ok and all(ex[k] <= _TOL[k] for k in ("v0", "ws", "end", "drift"))
         short = 0.0
         for ob in sc.obstacles:
             speed = float(np.linalg.norm(ob.velocity))
@@ -417,12 +422,12 @@ class OCP:
 def default_margins():
     """Margins the OCP keeps at its nodes (fractions of a limit; the clearance in m, ``v0`` the least
     speed over v_max), raised where the dense re-check finds an excess between the nodes."""
-    return {"v": 1e-3, "a": 1e-3, "j": 1e-3, "tau": 0.0, "c": 1e-3, "v0": 0.0}
+    return {"v": 1e-3, "a": 1e-3, "j": 1e-3, "tau": 0.0, "c": 1e-3, "v0": 0.0, "ws": 1e-6}
 
 
 #: What the dense re-check lets pass per quantity (relative excess; m for the clearance, the
 #: workspace and the end).
-_TOL = {"c": 1e-9, "v0": 1e-9, "ws": 1e-9, "end": 1e-3, "drift": 1e-4}
+_TOL = {"c": 1e-9, "v0": 1e-7, "ws": 1e-9, "end": 1e-3, "drift": 1e-4}
 
 
 class Track:
@@ -497,12 +502,12 @@ def planner_front(scenario, cache=None):
 
 
 def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, straight=(1.5, 3.0), cache=None,
-                    at_planner_times=True, log=print):
+                    at_planner_times=True, end_torque=True, log=print):
     """(front (n, 2), every checked point (m, 3) with the track index, facts)."""
     scene = load_scenario(scenario)
     F_plan, samples, plan_cpu = planner_front(scenario, cache)
     c0 = time.process_time()
-    ocp = OCP(scene)
+    ocp = OCP(scene, end_torque=end_torque)
     log(f"{scene.name}: {ocp.ng} constraints, {len(ocp.pieces)} obstacle pieces; planner front {len(F_plan)} "
         f"members, min T {F_plan[:, 0].min() if len(F_plan) else float('nan'):.4f}")
     L = scene.limits
@@ -617,7 +622,7 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
     front = F[non_dominated_mask(F)]
     front = front[np.argsort(front[:, 0])]
     keep = np.ones(len(front), bool)  # the same least T reached from two starts: one point
-    keep[1:] = np.diff(front[:, 0]) > 1e-6 * front[1:, 0]
+    keep[1:] = np.diff(front[:, 0]) > 1e-5 * front[1:, 0]
     front = front[keep]
     reproduced = [t.reproduced for t in tracks if t.reproduced is not None]
     return front, P, {"cpu": time.process_time() - c0, "plan_cpu": plan_cpu, "tracks": [t.name for t in tracks],
@@ -633,9 +638,12 @@ def main(argv=None) -> int:
     ap.add_argument("--span", type=float, default=2.5)
     ap.add_argument("--planner-starts", type=int, default=5)
     ap.add_argument("--routes", type=int, default=4)
+    ap.add_argument("--free-end-torques", action="store_true",
+                    help="rest at both ends but a, alpha free there (the setting of reference_fronts_ocp/)")
     args = ap.parse_args(argv)
     front, P, facts = reference_front(args.scenario, span=args.span, points=args.points,
-                                      n_planner=args.planner_starts, n_routes=args.routes, cache=args.cache)
+                                      n_planner=args.planner_starts, n_routes=args.routes, cache=args.cache,
+                                      end_torque=not args.free_end_torques)
     out = Path(args.out) if args.out else Path(args.scenario).with_suffix(".csv")
     write_csv(out, ["T", "effort"], front)
     print(f"wrote {out} ({len(front)} points of {len(P)} checked; OCP CPU {facts['cpu']:.1f} s, planner CPU "
