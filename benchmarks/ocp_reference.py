@@ -15,17 +15,20 @@ transcription on a shipped app:
   middle), |tau_r|, |tau_l| <= tau_max with tau = (m r / 2) a +- (r I / (2 b)) alpha (linear in time
   on an interval, so exact at the nodes); the robot's centre inside the workspace box (the planner's
   paths are); the footprint's clearance to every convex piece of every obstacle at the node's time
-  (closed forms: disc, box in its frame, convex polygon) at least R;
+  (closed forms: disc, box in its frame, convex polygon) at least R plus the re-check's fine-grid
+  margin (below, about 1 mm); the speed, p'' and p''' limits with a margin of 0.1 % and the
+  clearance with 1 mm more to start (``default_margins``), raised where the re-check fails;
 * rest at both ends with zero torque, as the planner's trajectories (v = omega = a = alpha = 0), the
   goal where it is at T; headings only where the scene fixes them; no path parameterization;
 * effort = integral of (tau_r^2 + tau_l^2) / tau_max^2 dt as the extra state (exact under RK4: the
   integrand is quadratic in time on an interval).
 
 Dense re-check of every solution (``OCP.check``): the controls are re-simulated with 20 RK4 sub-steps
-per interval, and at every fine point the speed (also >= 0, to 1e-7 v_max), the norms of p'' and p''' (with the jerk
-of the intervals on both sides), both torques (to 1e-6 relative), the workspace, the goal (1 mm) and
-the clearance to every obstacle, moving ones at their position at that time, by the exact signed
-distances of ``wmr_pymoo.world.geometry``, with the continuous-time margin of the fine grid
+per interval, and at every fine point the speed (also >= 0, to 1e-7 v_max), the norms of p'' and
+p''' (with the jerk of the intervals on both sides), both torques (to 1e-6 relative), the
+workspace, the goal (1 mm) and the clearance to every obstacle, moving ones at their position at
+that time, by the exact signed distances of ``wmr_pymoo.world.geometry``, with the continuous-time
+margin of the fine grid
 (R + (dt/2)(v + |v_obs|) + a_max dt^2/8: no contact between fine points either).  Where it fails, the
 margin of each limit that failed is raised at the nodes by 1.5 x the excess found and the point is
 solved again (up to 4 times), else dropped.  (The earlier version of this script enforced the limits
@@ -47,7 +50,8 @@ from the member's own T (another local branch).  Tracks that end on the same lea
 swept once.  Last, at each travel time of the planner's front (at or above the least T), the least
 effort is solved from the two front points around it (nearest below and above in T), so that the
 reference is compared with the planner at equal T without interpolation.  The reference front is the
-non-dominated set of every point that passed the dense re-check.  A local method: like the planner's, a better optimum may exist.
+non-dominated set of every point that passed the dense re-check.  A local method: like the
+planner's, a better optimum may exist.
 
 Usage::
 
@@ -56,7 +60,8 @@ Usage::
 
 ``--free-end-torques`` leaves a and alpha free at both ends (rest only, v = omega = 0: the setting
 of ``benchmarks/reference_fronts_ocp/``), to compare with those fronts.  ``--cache`` keeps the
-planner's run (front and densely sampled members) in an .npz and reuses it.  Every solve is logged (start, objective, IPOPT status, iterations, CPU, T, effort, check); at the end
+planner's run (front and densely sampled members) in an .npz and reuses it.  Every solve is logged
+(start, objective, IPOPT status, iterations, CPU, T, effort, check); at the end
 the planner's front is printed beside the reference's least effort at T <= each member's T.
 """
 from __future__ import annotations
@@ -167,7 +172,8 @@ def straight_guess(scene, T):
     t = np.linspace(0.0, T, 20 * N + 1)
     s0, s1, s2 = _smoothstep(t / T)
     r = scene.robot
-    return guess_from_samples("straight", t, p0[0] + d[0] * s0, p0[1] + d[1] * s0, np.full_like(t, math.atan2(d[1], d[0])),
+    heading = np.full_like(t, math.atan2(d[1], d[0]))
+    return guess_from_samples("straight", t, p0[0] + d[0] * s0, p0[1] + d[1] * s0, heading,
                               L * s1 / T, 0 * t, L * s2 / T**2, 0 * t, r.k_linear, r.k_angular, r.tau_max)
 
 
@@ -520,7 +526,8 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
         starts[-1][0].name = f"straight x{f}"
     routes = find_routes(scene, k=n_routes) if n_routes else ()
     for j, rt in enumerate(routes):
-        Tg = 1.5 * rt.length / L.v_max + 2 * math.sqrt(max(rt.bends, 1) * 1.0 / (scene.robot.tau_max / scene.robot.k_angular))
+        # 1.5 x its length at full speed, plus turning 1 rad per bend at the largest angular acceleration
+        Tg = 1.5 * rt.length / L.v_max + 2 * math.sqrt(max(rt.bends, 1) * scene.robot.k_angular / scene.robot.tau_max)
         starts.append((polyline_guess(scene, f"route{j}", rt.points, Tg, 2 * scene.robot.radius), None, None))
     log(f"  {len(routes)} routes: " + ", ".join(f"{rt.length:.3f} m / {rt.bends} bends" for rt in routes))
     tracks, found = [], []
