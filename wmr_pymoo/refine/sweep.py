@@ -55,6 +55,10 @@ MAX_NLP_PIECES = 16
 #: trade-off: only the better is carried on (``_Refiner.drop_twins``).
 TWIN_EFFORT = 0.02
 
+#: A failed minimum-time solve that stopped within this violation of every row is where the
+#: fixed-time rescue of its start begins.
+RESCUE_VIOLATION = 1e-2
+
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
 
@@ -162,6 +166,7 @@ class _Refiner:
         self.n_solves = 0
         self.n_checks_failed = 0
         self.n_restarts = 0
+        self.failed = None  # the last solve that failed (its Solution)
         self.stopped = False
 
     def check(self, ctrl, law):
@@ -188,6 +193,7 @@ class _Refiner:
             sol = self.nlp.solve(kind, origin.ctrl, origin.law, T=T, margins=margins, warm=warm)
             self.n_solves += 1
             if not sol.success:
+                self.failed = sol
                 return None
             F, ok, excess, shortfall = self.check(sol.ctrl, sol.law)
             if ok:
@@ -337,9 +343,17 @@ class _Refiner:
         self.build_nlp(starts)
         for start in starts:
             track = _Track(start)
+            self.failed = None
             r, r2 = self.solve("min_time", track), None
-            if r is None:  # the fixed-time problem is better conditioned: reach the start's own time first
-                r0 = self.solve("min_effort", track, T=start.law.T)
+            if r is None:  # the fixed-time problem is better conditioned: reach a fixed time first,
+                # where the failed solve stopped if it stopped nearly feasible and slower than the
+                # start (whose own time may lie below the least), from that point; else (or should
+                # that fail) the start's own time, from the start
+                stop, r0 = self.failed, None
+                if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
+                    r0 = self.solve("min_effort", track, T=stop.law.T, origin=stop)
+                if r0 is None:
+                    r0 = self.solve("min_effort", track, T=start.law.T)
                 r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
                 if r is None:  # still not faster: the track begins at the start's own time, and
                     r2 = r0  # is walked down towards the least time found after the fastest phase
