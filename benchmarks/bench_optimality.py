@@ -106,7 +106,8 @@ def fmt(x, spec=".3f"):
 def render(records: list, command: str) -> str:
     lines = ["# Optimality of the planner's fronts", "",
              f"Made by `{command}` ({time.strftime('%Y-%m-%d')}); see the script's docstring for every measure.",
-             "Reference: the independent optimal-control fronts of `benchmarks/reference_fronts_ocp/`.", "",
+             "References: app1–app5, the independent optimal-control fronts of `benchmarks/reference_fronts_ocp/`; "
+             "the scenes of `benchmarks/scenes/`, the fronts beside them (`NAME.csv`, made by `benchmarks/ocp_reference.py`).", "",
              "| scene | seed | refine | min T (s) | min T / ref | HV ratio | effort / ref at equal T, attained: median (worst) "
              "| between members: median (worst) | front (checked) | wall s | CPU s |",
              "|---|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|"]
