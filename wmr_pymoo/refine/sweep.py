@@ -4,19 +4,25 @@
 
 1. **Starts.**  Up to ``options.starts`` members of the evolutionary front, spread along it, each on
    the refined path structure exactly (``starts.py``); in ``full`` mode also the straight line from
-   the start to the goal, which turns nowhere, and up to ``options.routes`` routes through the map
-   (``world.routes``) in homotopy classes no other start is in.
+   the start to the goal, which turns nowhere, in 1.1 times its least rest-to-rest time
+   (``starts.straight_line_time``: fast enough to pass ahead of what moves), and up to
+   ``options.routes`` routes through the map (``world.routes``) in homotopy classes no other start
+   is in.
 2. **Fastest.**  From each start the NLP (``nlp.py``) finds the least travel time T* (geometry fixed
    in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
    minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
    Should the minimum-time solve fail from the start, the least effort at the start's own travel time
    (a better-conditioned problem) is solved first and the minimum-time solve warm-started from it;
-   should that fail too, the start's track begins at its own travel time and is walked down the
-   sweep's times below it (least effort, each solve warm-started from the one above) until a solve
-   fails.
-3. **Sweep.**  The epsilon-constraint sweep: at travel times from the fastest start's T* up to
+   should that fail too, the start's track begins at its own travel time.  Every track slower than
+   the fastest is then walked down the sweep's times below it (least effort, each solve
+   warm-started from the one above) until a solve fails, and its least time solved for again from
+   the lowest point reached.
+3. **Sweep.**  The epsilon-constraint sweep: at travel times from the least T* found up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
-   carried along (warm-started from its last point) and the least effort at that T is solved for.
+   carried along (warm-started from its last point) and the least effort at that T is solved for;
+   a failed warm solve is retried from the last trajectory without its multipliers, one whose
+   effort rose above the track's at the lower time before is retried from the start re-timed, and
+   of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is carried on.
 4. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
    NLP's samples, against the limits themselves and the clearance with the between-samples margin
    (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
@@ -106,7 +112,7 @@ class RefineOptions:
     m: int = 13
     starts: int = 2
     routes: int = 1
-    points: int = 12
+    points: int = 18
     span: float = 2.5
     dense: int = 8
     max_tightenings: int = 3
