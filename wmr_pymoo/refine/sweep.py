@@ -61,6 +61,11 @@ MAX_NLP_PIECES = 16
 #: trade-off: only the better is carried on (``_Refiner.drop_twins``).
 TWIN_EFFORT = 0.02
 
+#: A warm sweep solve whose effort rose by more than this fraction above the track's effort at the
+#: sweep time before is solved again from the start re-timed (a plateau, as behind a moving
+#: obstacle, is not a reason to).
+RESTART_RISE = 0.1
+
 #: A failed minimum-time solve that stopped within this violation of every row is where the
 #: fixed-time rescue of its start begins.
 RESCUE_VIOLATION = 1e-2
@@ -268,9 +273,9 @@ class _Refiner:
             if r is None:  # the multipliers of the last point misled it: from its trajectory alone
                 r = self.solve("min_effort", track, T=T, origin=track.last)
                 self.n_restarts += 1
-            if r is not None and r[1][1] > track.effort:  # stuck above its effort at a lower time (a
-                # slower trajectory needs less effort, unless moving obstacles say otherwise): the
-                # start itself, re-timed to T
+            if r is not None and r[1][1] > (1.0 + RESTART_RISE) * track.effort:  # stuck above its effort at
+                # a lower time (a slower trajectory needs less effort, unless moving obstacles say
+                # otherwise): the start itself, re-timed to T
                 cold = self.solve("min_effort", track, T=T)
                 self.n_restarts += 1
                 if cold is not None and cold[1][1] < r[1][1]:
