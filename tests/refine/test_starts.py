@@ -108,3 +108,19 @@ def test_rest_to_rest_time_of_a_pure_jerk_profile_is_analytic():
     assert rest_to_rest_time(L, 100.0, 100.0, j) == pytest.approx(4 * (L / (2 * j)) ** (1 / 3), rel=1e-9)
     # long enough to cruise: T = L / v + v / a + a / j
     assert rest_to_rest_time(100.0, 1.0, 0.5, 2.0) == pytest.approx(100.0 + 2.0 + 0.25, rel=1e-12)
+
+
+def test_twin_tracks_keep_the_lower_effort_only_when_they_agree_at_two_sweep_times():
+    from types import SimpleNamespace
+
+    from wmr_pymoo.refine.sweep import TWIN_EFFORT
+
+    def track(efforts):
+        return SimpleNamespace(efforts=list(efforts), behind=0)
+
+    close = 1.0 + TWIN_EFFORT / 2  # agree to within the tolerance
+    a, b = track([1.0, 0.5]), track([close, 0.5 * close])
+    c = track([1.0 * close, None])  # failed at the last sweep time: no agreement there
+    d = track([2.0, 0.5])  # agrees at the last time only
+    _Refiner.drop_twins([a, b, c, d])
+    assert [t.behind for t in (a, b, c, d)] == [0, 2, 0, 0]

@@ -313,7 +313,8 @@ class _Refiner:
 
     @staticmethod
     def drop_twins(tracks) -> None:
-        """Of two tracks whose efforts agreed to ``TWIN_EFFORT`` at each of the last two sweep times,
+        """Of two tracks whose efforts agreed to ``TWIN_EFFORT`` at each of the last two sweep times
+        (``_Track.efforts`` has one entry per sweep time for every track),
         the one with the higher effort now is dropped: they have found the same trade-off, and
         carrying both only doubles the solves."""
         for a in tracks:
@@ -405,6 +406,9 @@ class _Refiner:
                     # twice running is dropped
                     if e is not _NOT_YET:
                         track.behind = track.behind + 1 if (e is None or e > PRUNE_FACTOR * best) else 0
+                at_T = {id(track): e for track, e in zip(active, efforts)}
+                for track in tracks:  # one entry per sweep time for every track: the lists stay aligned
+                    e = at_T.get(id(track))
                     track.efforts.append(e if isinstance(e, float) else None)
                 self.drop_twins(active)
         F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
