@@ -294,7 +294,6 @@ class TrajectoryNLP:
                     add(c * diff[1] - s_ * diff[0], 0.0, 0.0)  # parallel to the heading (linear)
                     add(c * diff[0] + s_ * diff[1], HEADING_MIN_DISTANCE * sc.robot.radius, np.inf)  # forward
         self._effort = ca.sum2(efforts)
-
         self._T = T
         self._g = ca.vertcat(*g)
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)

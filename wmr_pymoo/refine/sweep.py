@@ -262,6 +262,12 @@ class _Refiner:
         pb = self.model.curve.evaluate_at(b.ctrl, u, order=0)[0]
         return bool(np.max(np.linalg.norm(pa - pb, axis=1)) < self.scene.robot.radius)
 
+    def record(self, found, F, sol, name, label) -> None:
+        """Add a checked solution (dense objectives F) of the start called ``name`` to ``found``, and
+        report it as ``label``."""
+        found.append((F[0], F[1], sol.ctrl, sol.law, name))
+        self.progress(f"  refine: {label}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+
     def sweep_point(self, tracks, T, found) -> list:
         """The least effort at T of each track, warm-started from its last point (None where it fails)."""
         efforts = []
@@ -286,8 +292,7 @@ class _Refiner:
             track.last, F = r
             track.effort = float(F[1])
             efforts.append(float(F[1]))
-            found.append((F[0], F[1], track.last.ctrl, track.last.law, track.start.name))
-            self.progress(f"  refine: {track.start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+            self.record(found, F, track.last, track.start.name, track.start.name)
         return efforts
 
     def nlp_obstacles(self, starts) -> tuple:
@@ -327,16 +332,16 @@ class _Refiner:
 
     def descend(self, track, times, found) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
-        down, each warm-started from the one above, until one fails (a continuation towards the
-        least time for a start whose minimum-time solve did not converge)."""
+        down, each warm-started from the one above, until one fails, then the least time from the
+        lowest point reached (a continuation towards the least time for a track slower than the
+        fastest, or whose minimum-time solve did not converge)."""
         warm = None
         for T in np.sort(times[times < track.last.law.T * (1.0 - T_SLACK)])[::-1]:
             r = self.solve("min_effort", track, T=T, warm=track.last if warm is None else warm)
             if r is None:
                 break
             warm, F = r
-            found.append((F[0], F[1], warm.ctrl, warm.law, track.start.name))
-            self.progress(f"  refine: {track.start.name} (down): T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+            self.record(found, F, warm, track.start.name, f"{track.start.name} (down)")
         if warm is None:
             return
         # from the lowest point reached, the least time may lie lower still
@@ -344,8 +349,7 @@ class _Refiner:
         if r is not None and r[1][0] < warm.law.T * (1.0 - T_SLACK):
             r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             sol, F = r2 if r2 is not None else r
-            found.append((F[0], F[1], sol.ctrl, sol.law, track.start.name))
-            self.progress(f"  refine: {track.start.name} (down, fastest): T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+            self.record(found, F, sol, track.start.name, f"{track.start.name} (down, fastest)")
 
     def run(self, front_X, front_F) -> RefineResult:
         t0 = time.perf_counter()
@@ -376,8 +380,7 @@ class _Refiner:
                 r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             track.last, F = r2 if r2 is not None else r
             track.effort = F[1]
-            found.append((F[0], F[1], track.last.ctrl, track.last.law, start.name))
-            self.progress(f"  refine: fastest from {start.name}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
+            self.record(found, F, track.last, start.name, f"fastest from {start.name}")
             twin = next((t for t in tracks if self.same_path(t.last, track.last)), None)
             if twin is None:
                 tracks.append(track)
@@ -435,7 +438,7 @@ class _Track:
         self.effort = np.inf
         self.behind = 0
         self.descend = False  # its fastest solves failed: walked down from its own time
-        self.efforts = []  # its effort at each sweep time it was carried to (None: failed or not yet)
+        self.efforts = []  # its effort at each sweep time (None: failed, not yet reached, or not carried)
 
 
 def refine(problem, front_X, front_F, options: RefineOptions | None = None, progress=None) -> RefineResult:
