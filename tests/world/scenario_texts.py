@@ -1,6 +1,7 @@
-"""Scenario texts the scenario tests edit (``BASE.replace(...)``): one box between start and goal."""
+"""Scenario texts the scenario tests edit (``BASE.replace(...)``): ``HEADER`` an empty 5 m square
+with start and goal, ``BASE`` the same with one box between them."""
 
-BASE = """name = "t"
+HEADER = """name = "t"
 length_unit = "m"
 start = [1.0, 1.0]
 goal = [4.0, 4.0]
@@ -13,7 +14,9 @@ a_max = 0.5
 j_max = 0.5
 [timing]
 segment_duration = [0.5, 10.0]
-[[obstacles]]
+"""
+
+BASE = HEADER + """[[obstacles]]
 name = "box"
 kind = "rectangle"
 center = [2.5, 2.5]

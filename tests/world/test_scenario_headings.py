@@ -6,19 +6,7 @@ import pytest
 
 from wmr_pymoo.world.scenario import ScenarioError, load_scenario, scene_from_json
 
-BASE = """name = "t"
-start = [1.0, 1.0]
-goal = [4.0, 4.0]
-[workspace]
-x = [0.0, 5.0]
-y = [0.0, 5.0]
-[limits]
-v_max = 0.5
-a_max = 0.5
-j_max = 0.5
-[timing]
-segment_duration = [0.5, 10.0]
-"""
+from scenario_texts import HEADER as BASE  # no obstacle: only the headings decide
 
 
 def _load(tmp_path, extra):
