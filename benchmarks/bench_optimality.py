@@ -19,6 +19,7 @@ Usage::
 
     python benchmarks/bench_optimality.py                        # app1-app5, seeds 1-3, none + full
     python benchmarks/bench_optimality.py --apps app1 --seeds 1 --modes full --scenes extra
+    python benchmarks/bench_optimality.py --modes full,full-m9 --out-name optimality_samples  # 9 NLP samples per span
 
 Writes ``benchmarks/results/optimality.md`` and ``optimality.json`` (full precision; every front).
 ``--scenes extra`` adds the generality scenes of ``benchmarks/scenes/`` (no reference front: their
@@ -40,6 +41,7 @@ from wmr_pymoo.experiments.executor import limit_threads, run_tasks
 from wmr_pymoo.export import atomic_write_text, write_json
 from wmr_pymoo.indicators import hypervolume
 from wmr_pymoo.planner import plan, verify
+from wmr_pymoo.refine import RefineOptions
 
 HERE = Path(__file__).resolve().parent
 REFERENCE_DIR = HERE / "reference_fronts_ocp"
@@ -78,8 +80,12 @@ def compare(F: np.ndarray, ref: np.ndarray) -> dict:
 
 
 def run(name: str, seed: int, mode: str) -> dict:
+    """One ``plan`` call; ``mode`` is a refine mode, or ``full-mN``: ``full`` with N NLP samples per span."""
+    options = None
+    if mode.startswith("full-m"):
+        options, mode = RefineOptions(m=int(mode[len("full-m"):])), mode
     t0, c0 = time.perf_counter(), time.process_time()
-    r = plan(name, seed=seed, refine=mode)
+    r = plan(name, seed=seed, refine="full" if options is not None else mode, refine_options=options)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     checks = [verify(t)["feasible"] for t in r.trajectories]
     rec = {"scene": name, "seed": seed, "mode": mode, "wall": wall, "cpu": cpu, "n_front": len(r.F),

@@ -63,6 +63,9 @@ def test_extreme_robot_value_in_a_file_gives_exactly_one_line(tmp_path):
 @pytest.mark.parametrize("argv,key", [
     (["run", "app1", "--refine-points", "1000000000"], "--refine-points: expected an integer in [1, 10000]"),
     (["run", "app1", "--refine-starts", "1000000"], "--refine-starts: expected an integer in [1, 1000]"),
+    (["run", "app1", "--refine-samples", "1001"], "--refine-samples: expected an integer in [5, 101]"),
+    (["run", "app1", "--refine-samples", "3"], "--refine-samples: expected an integer in [5, 101]"),
+    (["run", "app1", "--refine-samples", "10"], "--refine-samples: expected an odd integer (got 10)"),
     (["animate", "nowhere", "--max-frames", "1000000000"], "--max-frames: expected an integer in [1, 10000]"),
     (["reproduce", "--workers", "1000000"], "--workers: expected an integer in [0, 1024]"),
     (["benchmark", "--workers", "1000000"], "--workers: expected an integer in [0, 1024]"),

@@ -363,13 +363,15 @@ def test_a_shipped_name_is_the_shipped_scenario_whatever_the_folder_holds(tmp_pa
 def test_ctrl_c_in_the_refinement_keeps_what_was_refined(tmp_path):
     out = tmp_path / "o"
     cmd = [sys.executable, "-m", "wmr_pymoo.cli", "run", "app1", "--pop", "40", "--gen", "15", "--refine", "full",
-           "--refine-starts", "1", "--refine-points", "6", "--export-samples", "100", "--out", str(out)]
+           "--refine-starts", "1", "--refine-points", "6", "--refine-samples", "7", "--export-samples", "100",
+           "--out", str(out)]
     code, stdout, err = _interrupt_after(cmd, "refine: fastest from", tmp_path)  # after the first refined point
     assert code == 130 and "Traceback" not in err
     s = json.loads((out / "summary.json").read_text())
     assert s["interrupted"] is True and s["interrupted_stage"] == "refinement" and s["generations_done"] == 15
     refine = s["stages"]["refine"]
     assert refine["interrupted"] is True and refine["n_found"] >= 1
+    assert refine["options"]["m"] == 7 and refine["options"]["points"] == 6  # the options given, recorded
     assert s["front_layout"]["kind"] == "piecewise"  # the refined front, not the search's
     front = np.loadtxt(out / "front.csv", delimiter=",", skiprows=1, ndmin=2)
     # the final front is the refined points found before the stop that passed the dense re-check

@@ -85,6 +85,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"members of the search's front the refinement starts from (default {RefineOptions.starts})")
     run.add_argument("--refine-points", type=_positive_int, default=RefineOptions.points,
                      help=f"travel times of the refinement's sweep (default {RefineOptions.points})")
+    run.add_argument("--refine-samples", type=_positive_int, default=RefineOptions.m,
+                     help=f"NLP samples per span of the refinement, odd (default {RefineOptions.m}; 9 is about "
+                          "2-2.7x faster on app1-app5, with up to 1.2x the effort: docs/measurements.md)")
     run.add_argument("--export-front", action="store_true",
                      help="also write every member of the final front, sampled like best.csv, to front_samples/K.csv")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")
@@ -205,7 +208,7 @@ def cmd_run(args) -> int:
                       n_samples=args.samples, sampling=args.sampling, clearance=args.clearance,
                       callback=callback, refine=args.refine,
                       refine_options=RefineOptions(starts=args.refine_starts, points=args.refine_points,
-                                                   stop=interrupt),
+                                                   m=args.refine_samples, stop=interrupt),
                       progress=None if args.quiet else (lambda line: print(line, flush=True)))
         stopped = interrupt.requested  # a Ctrl-C while writing changes nothing: the set is complete
         if stopped:
@@ -348,18 +351,21 @@ def check_options(args) -> None:
     ``run``: ``--seed`` in [0, 2^63 - 1]; ``--pop``, ``--samples`` and ``--export-samples`` such
     that the search and the export fit in memory (``validation.require_run_fits``, estimated with the
     most clearance constraints a scene has, 32); ``--refine-starts`` and ``--refine-points`` at most
-    ``MAX_REFINE_STARTS`` and ``MAX_REFINE_POINTS``; ``animate --fps`` and ``export --rate`` finite,
-    in (0, ``MAX_RATE``]; ``animate --max-frames`` at most ``MAX_FRAMES``; ``export --index`` >= 0;
+    ``MAX_REFINE_STARTS`` and ``MAX_REFINE_POINTS``, ``--refine-samples`` odd, in [5,
+    ``MAX_REFINE_SAMPLES``]; ``animate --fps`` and ``export --rate`` finite, in (0, ``MAX_RATE``]; ``animate --max-frames`` at most ``MAX_FRAMES``; ``export --index`` >= 0;
     ``reproduce --workers`` and ``benchmark --workers`` at most ``MAX_WORKERS``.
     """
     from wmr_pymoo.planner import MAX_SEED
-    from wmr_pymoo.validation import require_int, require_number, require_run_fits
+    from wmr_pymoo.validation import fail, require_int, require_number, require_run_fits
     if args.command == "run":
         require_int("--seed", args.seed, 0, MAX_SEED)
         require_run_fits(args.pop, args.samples, 32, args.export_samples,
                          keys={"pop_size": "--pop", "n_samples": "--samples", "export_samples": "--export-samples"})
         require_int("--refine-starts", args.refine_starts, 1, MAX_REFINE_STARTS)
         require_int("--refine-points", args.refine_points, 1, MAX_REFINE_POINTS)
+        require_int("--refine-samples", args.refine_samples, 5, MAX_REFINE_SAMPLES)
+        if args.refine_samples % 2 == 0:  # both ends of every span are samples, and Simpson's rule needs an odd count
+            fail("--refine-samples", "expected an odd integer", args.refine_samples)
     elif args.command in ("reproduce", "benchmark") and args.workers is not None:
         require_int("--workers", args.workers, 0, MAX_WORKERS)
     elif args.command == "animate":
@@ -378,6 +384,9 @@ MAX_FRAMES = 10_000
 #: Most starts and sweep times of the refinement (each start is a chain of NLP solves; the defaults
 #: are a few): beyond, a run would take days, and 10^9 sweep times alone fill 8 GB.
 MAX_REFINE_STARTS, MAX_REFINE_POINTS = 1000, 10_000
+#: Most NLP samples per span of the refinement (the default is 13): a bound on the work, as the two
+#: above, since the NLP's rows grow in proportion.
+MAX_REFINE_SAMPLES = 101
 #: Most worker processes of ``reproduce`` and ``benchmark`` on this machine.
 MAX_WORKERS = 1024
 

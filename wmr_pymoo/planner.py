@@ -162,6 +162,7 @@ def _finish(result: PlanResult, mode: str, options: RefineOptions | None, progre
         t0 = time.perf_counter()
         result.refined = refine_front(problem, starts_X, starts_F, options, progress=progress)
         summary["stages"]["refine"] = {"time": time.perf_counter() - t0, "front": result.refined.F.tolist(),
+                                       "options": {k: v for k, v in options.__dict__.items() if k != "stop"},
                                        **{k: v for k, v in result.refined.info.items() if k != "time"}}
         if result.refined.trajectories:
             trajectories, F = result.refined.trajectories, result.refined.F
