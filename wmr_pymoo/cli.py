@@ -86,8 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--refine-points", type=_positive_int, default=RefineOptions.points,
                      help=f"travel times of the refinement's sweep (default {RefineOptions.points})")
     run.add_argument("--refine-samples", type=_positive_int, default=RefineOptions.m,
-                     help=f"NLP samples per span of the refinement, odd (default {RefineOptions.m}; 9 is about "
-                          "2-2.7x faster on app1-app5, with up to 1.2x the effort: docs/measurements.md)")
+                     help=f"NLP samples per span of the refinement, odd (default {RefineOptions.m}; 9 took 0.40-0.96x "
+                          "the CPU time on app1-app5, with up to 1.14x the effort: docs/measurements.md)")
     run.add_argument("--export-front", action="store_true",
                      help="also write every member of the final front, sampled like best.csv, to front_samples/K.csv")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")
