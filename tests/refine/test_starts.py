@@ -124,23 +124,3 @@ def test_twin_tracks_keep_the_lower_effort_only_when_they_agree_at_two_sweep_tim
     d = track([2.0, 0.5])  # agrees at the last time only
     _Refiner.drop_twins([a, b, c, d])
     assert [t.behind for t in (a, b, c, d)] == [0, 2, 0, 0]
-
-
-def test_a_track_trails_when_above_the_best_at_the_last_time_it_was_solved():
-    from types import SimpleNamespace
-
-    from wmr_pymoo.refine.sweep import LEAD_MARGIN
-
-    def track(efforts):
-        return SimpleNamespace(efforts=list(efforts))
-
-    above, within = 1.0 + 2 * LEAD_MARGIN, 1.0 + LEAD_MARGIN / 2
-    best = track([1.0, 0.5, 0.25])
-    far = track([above, 0.5 * above, None])  # last solved at the second time, above the best there
-    near = track([above, 0.5 * within, None])  # within the margin at its last solved time
-    fresh = track([None, None, None])  # never solved: not trailing (its fastest lies above these times)
-    tracks = [best, far, near, fresh]
-    assert [_Refiner.trailing(t, tracks) for t in tracks] == [False, True, False, False]
-    # the comparison is at that time: the best track's later, lower effort does not count against it
-    late = track([within, None])
-    assert not _Refiner.trailing(late, [track([1.0, 0.5]), late])

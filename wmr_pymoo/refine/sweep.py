@@ -22,9 +22,7 @@
    carried along (warm-started from its last point) and the least effort at that T is solved for;
    a failed warm solve is retried from the last trajectory without its multipliers, one whose
    effort rose above the track's at the lower time before is retried from the start re-timed, and
-   of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is carried on; a
-   track more than ``LEAD_MARGIN`` above the best at the last time it was solved is solved only at
-   every third sweep time (``PROBE_SKIPS``) until it is within the margin again.
+   of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is carried on.
 4. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
    NLP's samples, against the limits themselves and the clearance with the between-samples margin
    (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
@@ -71,13 +69,6 @@ RESTART_RISE = 0.1
 #: A failed minimum-time solve that stopped within this violation of every row is where the
 #: fixed-time rescue of its start begins.
 RESCUE_VIOLATION = 1e-2
-
-#: In the sweep, a track whose effort exceeded the best track's by more than this fraction, at the
-#: last sweep time it was solved at, is *trailing*: it is solved only after ``PROBE_SKIPS`` sweep times
-#: skipped (tracks cross, so it is not dropped; but a trade-off it does not lead needs no solve at
-#: every time).
-LEAD_MARGIN = 0.05
-PROBE_SKIPS = 2
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
@@ -326,17 +317,6 @@ class _Refiner:
                                  max_iter=o.max_iter)
 
     @staticmethod
-    def trailing(track, tracks) -> bool:
-        """Whether a track's effort, at the last sweep time it was solved at, exceeded the least effort
-        any track found there by more than ``LEAD_MARGIN``."""
-        solved = [i for i, e in enumerate(track.efforts) if e is not None]
-        if not solved:
-            return False
-        i = solved[-1]
-        best = min(t.efforts[i] for t in tracks if len(t.efforts) > i and t.efforts[i] is not None)
-        return track.efforts[i] > (1.0 + LEAD_MARGIN) * best
-
-    @staticmethod
     def drop_twins(tracks) -> None:
         """Of two tracks whose efforts agreed to ``TWIN_EFFORT`` at each of the last two sweep times
         (``_Track.efforts`` has one entry per sweep time for every track),
@@ -417,16 +397,11 @@ class _Refiner:
                 T_min = min(f[0] for f in found)
                 grid = sweep_times(T_min, self.o.span, self.o.points)
             for T in grid:
-                carried = [t for t in tracks if t.behind < 2]
-                active = [t for t in carried if t.skipped >= PROBE_SKIPS or not self.trailing(t, tracks)]
-                waiting = [t for t in carried if t not in active]  # trailing: solved at every third time
-                for track in carried:
-                    track.skipped = 0 if track in active else track.skipped + 1
+                active = [t for t in tracks if t.behind < 2]
                 efforts = self.sweep_point(active, T, found)
-                if all(e is None or e is _NOT_YET for e in efforts):  # nothing solved reached T: try the
-                    # waiting and the dropped tracks
-                    others = waiting + [t for t in tracks if t.behind >= 2]
-                    for track, e in zip(others, self.sweep_point(others, T, found)):
+                if all(e is None or e is _NOT_YET for e in efforts):  # nothing carried reached T: try the dropped tracks
+                    dropped = [t for t in tracks if t.behind >= 2]
+                    for track, e in zip(dropped, self.sweep_point(dropped, T, found)):
                         track.behind = 0 if isinstance(e, float) else track.behind
                     continue
                 best = min(e for e in efforts if isinstance(e, float))
@@ -462,7 +437,6 @@ class _Track:
         self.last = None
         self.effort = np.inf
         self.behind = 0
-        self.skipped = 0  # sweep times skipped in a row while trailing (``_Refiner.trailing``)
         self.descend = False  # its fastest solves failed: walked down from its own time
         self.efforts = []  # its effort at each sweep time (None: failed, not yet reached, or not carried)
 
