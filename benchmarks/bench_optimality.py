@@ -81,9 +81,7 @@ def compare(F: np.ndarray, ref: np.ndarray) -> dict:
 
 def run(name: str, seed: int, mode: str) -> dict:
     """One ``plan`` call; ``mode`` is a refine mode, or ``full-mN``: ``full`` with N NLP samples per span."""
-    options = None
-    if mode.startswith("full-m"):
-        options, mode = RefineOptions(m=int(mode[len("full-m"):])), mode
+    options = RefineOptions(m=int(mode[len("full-m"):])) if mode.startswith("full-m") else None
     t0, c0 = time.perf_counter(), time.process_time()
     r = plan(name, seed=seed, refine="full" if options is not None else mode, refine_options=options)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0

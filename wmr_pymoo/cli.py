@@ -352,7 +352,8 @@ def check_options(args) -> None:
     that the search and the export fit in memory (``validation.require_run_fits``, estimated with the
     most clearance constraints a scene has, 32); ``--refine-starts`` and ``--refine-points`` at most
     ``MAX_REFINE_STARTS`` and ``MAX_REFINE_POINTS``, ``--refine-samples`` odd, in [5,
-    ``MAX_REFINE_SAMPLES``]; ``animate --fps`` and ``export --rate`` finite, in (0, ``MAX_RATE``]; ``animate --max-frames`` at most ``MAX_FRAMES``; ``export --index`` >= 0;
+    ``MAX_REFINE_SAMPLES``]; ``animate --fps`` and ``export --rate`` finite, in (0, ``MAX_RATE``];
+    ``animate --max-frames`` at most ``MAX_FRAMES``; ``export --index`` >= 0;
     ``reproduce --workers`` and ``benchmark --workers`` at most ``MAX_WORKERS``.
     """
     from wmr_pymoo.planner import MAX_SEED
