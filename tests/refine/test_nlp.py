@@ -90,6 +90,31 @@ def test_min_effort_at_fixed_time_is_near_the_cubic_profile_bound(nlp):
     assert bound <= effort <= 1.1 * bound
 
 
+def test_give_up_stops_a_solve_whose_effort_must_exceed_the_limit(nlp):
+    # every rest-to-rest motion over D in time T has effort >= the cubic bound (the torques' linear
+    # part alone gives it, on any path at least D long): with a limit of half the bound, IPOPT cannot
+    # reach a solution without an iterate above the limit, so it must be stopped there
+    T = 30.0
+    k = RobotParams().k_linear
+    bound = 2 * k * k * 12 * D * D / T ** 3
+    start = straight_line(nlp.scene, 2, T)
+    model = TrajectoryModel(nlp.scene, n_samples=8 * 401, limit_margin=0.0, spans=(8, nlp.weights))
+    effort0 = model.evaluate_law(start.ctrl, start.law).F[0, 1]
+    plain = nlp.solve("min_effort", start.ctrl, start.law, T=T)
+    stopped = nlp.solve("min_effort", start.ctrl, start.law, T=T, give_up=0.5 * bound / effort0)
+    assert plain.success and not plain.gave_up
+    assert stopped.gave_up and stopped.status == "User_Requested_Stop"
+    assert stopped.iterations <= plain.iterations  # the same iterates up to the first above the limit
+    # a limit no iterate reaches changes nothing: the same iterates, bit for bit
+    same = nlp.solve("min_effort", start.ctrl, start.law, T=T, give_up=1e12)
+    assert not same.gave_up and same.iterations == plain.iterations
+    np.testing.assert_array_equal(same.x, plain.x)
+    # and the minimum-time problem, whose objective is the time, ignores it
+    fast = nlp.solve("min_time", start.ctrl, start.law)
+    fast_g = nlp.solve("min_time", start.ctrl, start.law, give_up=1e-9)
+    assert not fast_g.gave_up and fast_g.law.T == fast.law.T
+
+
 def test_solutions_are_rest_to_rest_and_increasing(nlp):
     start = straight_line(nlp.scene, 2, 25.0)
     sol = nlp.solve("min_effort", start.ctrl, start.law, T=25.0)

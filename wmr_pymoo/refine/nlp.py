@@ -106,6 +106,39 @@ class Solution:
     lam_g: np.ndarray
     weight: float = 1.0  # the objective's weight in the solve (the multipliers scale with it)
     violation: float = 0.0  # the largest violation of a row or bound at the result
+    gave_up: bool = False  # stopped by ``give_up``: the effort rose too far above the start's
+
+
+class _GiveUp(ca.Callback):
+    """IPOPT's iteration callback: asks IPOPT to stop once the objective exceeds ``limit``
+    (``TrajectoryNLP.solve``'s ``give_up``; infinite: never)."""
+
+    def __init__(self, n_x: int, n_g: int, n_p: int):
+        ca.Callback.__init__(self)
+        self._sizes = {"x": n_x, "lam_x": n_x, "f": 1, "g": n_g, "lam_g": n_g, "lam_p": n_p}
+        self._f = ca.nlpsol_out().index("f")
+        self.limit = np.inf
+        self.fired = False
+        self.construct("give_up", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "stop"
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self._sizes[ca.nlpsol_out(i)], 1)
+
+    def eval(self, arg):
+        self.fired = self.fired or float(arg[self._f]) > self.limit
+        return [1 if self.fired else 0]
 
 
 def _signed_distance(obstacle, px, py, t):
@@ -179,6 +212,7 @@ class TrajectoryNLP:
         self.quad = q / (3.0 * (self.m - 1))
         self._build()
         self._solvers = {}
+        self._give_up = {}  # the iteration callback of each solver
 
     # ---------------------------------------------------------------- the expressions
     def _span_function(self) -> ca.Function:
@@ -340,6 +374,9 @@ class TrajectoryNLP:
             if warm:
                 opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
                              "ipopt.warm_start_bound_push": 1e-7, "ipopt.warm_start_mult_bound_push": 1e-7})
+            n_p = self._p.shape[0] + 2
+            self._give_up[warm] = _GiveUp(self._x.shape[0], self._g.shape[0] + 1, n_p)
+            opts["iteration_callback"] = self._give_up[warm]
             other = self._solvers.get(not warm)
             if other is not None:  # the same NLP: its derivatives (most of the build time) are shared
                 opts.update({key: other.get_function(name) for key, name in
@@ -348,11 +385,14 @@ class TrajectoryNLP:
         return self._solvers[warm]
 
     def solve(self, kind: str, ctrl: np.ndarray, law: PiecewiseLaw, T: float | None = None,
-              margins=DEFAULT_MARGINS, warm: Solution | None = None) -> Solution:
+              margins=DEFAULT_MARGINS, warm: Solution | None = None, give_up: float | None = None) -> Solution:
         """Solve ``"min_time"`` or ``"min_effort"`` (at travel time T) from a starting trajectory.
 
         With ``warm`` (a previous ``Solution`` of this NLP) the solver starts from its variables and
-        multipliers (interior-point warm start); otherwise from ``ctrl`` and ``law``.
+        multipliers (interior-point warm start); otherwise from ``ctrl`` and ``law``.  With
+        ``give_up`` (``min_effort`` only), IPOPT is stopped at the first iterate whose effort exceeds
+        ``give_up`` times the starting trajectory's (stretched to T); the result is then marked
+        ``gave_up`` and is a success only if it meets every row (``FEASIBLE_TOL``).
         """
         if kind not in ("min_time", "min_effort"):
             raise ValueError(f"kind: expected 'min_time' or 'min_effort', got {kind!r}")
@@ -368,23 +408,27 @@ class TrajectoryNLP:
         if T is not None:  # stretch the durations to the target time
             x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
         p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), np.asarray(margins, float)])
-        weight = 1.0
+        weight, limit = 1.0, np.inf
         if kind == "min_effort":  # the effort scaled to about 1 at the start: slow motion has efforts of
             # 1e-4 and less, which the barrier terms would otherwise drown
-            weight = 1.0 / float(np.clip(float(self._effort_function(x0, p)), 1e-8, 1e8))
+            effort0 = float(self._effort_function(x0, p))
+            weight = 1.0 / float(np.clip(effort0, 1e-8, 1e8))
+            if give_up is not None:  # the objective at which IPOPT is stopped
+                limit = give_up * weight * effort0
         p = np.concatenate([p, [1.0, 1e-6] if kind == "min_time" else [0.0, weight]])
         lbg = np.concatenate([self._lbg, [-np.inf if kind == "min_time" else 0.0]])
         ubg = np.concatenate([self._ubg, [np.inf if kind == "min_time" else 0.0]])
         lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
         lbx[k:k + self.S] = 1e-3  # durations
         lbx[k + self.S:], ubx[k + self.S:] = 0.0, 1.0  # Bernstein coefficients of an increasing xi in [0, 1]
+        solver = self._solver(warm is not None)
+        callback = self._give_up[warm is not None]
+        callback.limit, callback.fired = limit, False
         if warm is not None:
             ratio = weight / warm.weight  # the multipliers of the warm point, for this objective weight
-            solver = self._solver(True)
             out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, lam_x0=warm.lam_x * ratio,
                          lam_g0=warm.lam_g * ratio)
         else:
-            solver = self._solver(False)
             out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         stats = solver.stats()
         x = np.array(out["x"]).ravel()
@@ -394,4 +438,5 @@ class TrajectoryNLP:
         ctrl_out, law_out = self.unpack(x, V_fixed)
         return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=str(stats["return_status"]),
                         iterations=int(stats["iter_count"]), x=x, lam_x=np.array(out["lam_x"]).ravel(),
-                        lam_g=np.array(out["lam_g"]).ravel(), weight=weight, violation=violation)
+                        lam_g=np.array(out["lam_g"]).ravel(), weight=weight, violation=violation,
+                        gave_up=callback.fired)

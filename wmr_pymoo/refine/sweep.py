@@ -66,6 +66,14 @@ TWIN_EFFORT = 0.02
 #: obstacle, is not a reason to).
 RESTART_RISE = 0.1
 
+#: A sweep solve warm-started from a track's point at a lower travel time is stopped once its effort
+#: exceeds this many times its start's (``TrajectoryNLP.solve``'s ``give_up``).  The start is that
+#: point stretched from T' to T, whose effort is the point's times (T'/T)^3 exactly (time scaling), so
+#: an iterate above the limit is dominated by the point itself while T/T' < 100^(1/3) = 4.6 (the sweep
+#: spans 2.5); the solves it stops are the ones that diverge (on app4, past a moving obstacle:
+#: violations of 1e2-1e6 after 80 iterations, each iteration dearer as the regularization grows).
+GIVE_UP = 100.0
+
 #: A failed minimum-time solve that stopped within this violation of every row is where the
 #: fixed-time rescue of its start begins.
 RESCUE_VIOLATION = 1e-2
@@ -177,6 +185,7 @@ class _Refiner:
         self.n_solves = 0
         self.n_checks_failed = 0
         self.n_restarts = 0
+        self.n_given_up = 0
         self.failed = None  # the last solve that failed (its Solution)
         self.stopped = False
 
@@ -190,19 +199,21 @@ class _Refiner:
         shortfall = float(max(0.0, G[4:].max() * R)) if G.size > 4 else 0.0
         return ev.F[0], ok, np.exp(np.maximum(G[:4], 0.0)), shortfall
 
-    def solve(self, kind, track: "_Track", T=None, warm=None, origin=None):
+    def solve(self, kind, track: "_Track", T=None, warm=None, origin=None, give_up=None):
         """Solve from a track's start (or from ``origin``, a trajectory with ``ctrl`` and ``law``; or
         warm from ``warm``, variables and multipliers), check densely, raise the margins of what
         failed and solve again; the (solution, dense objectives) or None.  The track keeps the
-        margins that passed, so its next point starts from them."""
+        margins that passed, so its next point starts from them.  ``give_up``: see
+        ``TrajectoryNLP.solve``."""
         origin = track.start if origin is None else origin
         margins = track.margins.copy()
         for _ in range(self.o.max_tightenings + 1):
             if self.stopped or (self.o.stop is not None and self.o.stop()):
                 self.stopped = True
                 return None
-            sol = self.nlp.solve(kind, origin.ctrl, origin.law, T=T, margins=margins, warm=warm)
+            sol = self.nlp.solve(kind, origin.ctrl, origin.law, T=T, margins=margins, warm=warm, give_up=give_up)
             self.n_solves += 1
+            self.n_given_up += sol.gave_up
             if not sol.success:
                 self.failed = sol
                 return None
@@ -275,9 +286,9 @@ class _Refiner:
             if T <= track.last.law.T * (1.0 + T_SLACK):  # not yet reached: neither a result nor a failure
                 efforts.append(_NOT_YET)
                 continue
-            r = self.solve("min_effort", track, T=T, warm=track.last)
+            r = self.solve("min_effort", track, T=T, warm=track.last, give_up=GIVE_UP)
             if r is None:  # the multipliers of the last point misled it: from its trajectory alone
-                r = self.solve("min_effort", track, T=T, origin=track.last)
+                r = self.solve("min_effort", track, T=T, origin=track.last, give_up=GIVE_UP)
                 self.n_restarts += 1
             if r is not None and r[1][1] > (1.0 + RESTART_RISE) * track.effort:  # stuck above its effort at
                 # a lower time (a slower trajectory needs less effort, unless moving obstacles say
@@ -421,7 +432,7 @@ class _Refiner:
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed,
-                "n_restarts": self.n_restarts, "n_found": len(found),
+                "n_restarts": self.n_restarts, "n_given_up": self.n_given_up, "n_found": len(found),
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
