@@ -20,9 +20,11 @@
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the least T* found up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for;
-   a failed warm solve is retried from the last trajectory without its multipliers, one whose
-   effort rose above the track's at the lower time before is retried from the start re-timed, and
-   of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is carried on.
+   both warm solves are stopped once their effort passes ``GIVE_UP`` times their start's (such an
+   iterate is dominated by the track's last point); a failed warm solve is retried from the last
+   trajectory without its multipliers, one whose effort rose above the track's at the lower time
+   before is retried from the start re-timed, and of two tracks that found the same efforts
+   (``TWIN_EFFORT``) only the better is carried on.
 4. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
    NLP's samples, against the limits themselves and the clearance with the between-samples margin
    (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
