@@ -20,11 +20,12 @@
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the least T* found up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for;
-   both warm solves are stopped once their effort passes ``GIVE_UP`` times their start's (such an
-   iterate is dominated by the track's last point); a failed warm solve is retried from the last
-   trajectory without its multipliers, one whose effort rose above the track's at the lower time
-   before is retried from the start re-timed, and of two tracks that found the same efforts
-   (``TWIN_EFFORT``) only the better is carried on.
+   both solves from the last point (with its multipliers and without) are stopped once their
+   effort passes ``GIVE_UP`` times their start's (such an iterate is dominated by the track's last
+   point); a failed warm solve is retried from the last trajectory without its multipliers, one
+   whose effort rose above the track's at the lower time before is retried from the start
+   re-timed, and of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is
+   carried on.
 4. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
    NLP's samples, against the limits themselves and the clearance with the between-samples margin
    (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
@@ -68,12 +69,13 @@ TWIN_EFFORT = 0.02
 #: obstacle, is not a reason to).
 RESTART_RISE = 0.1
 
-#: A sweep solve warm-started from a track's point at a lower travel time is stopped once its effort
-#: exceeds this many times its start's (``TrajectoryNLP.solve``'s ``give_up``).  The start is that
+#: A sweep solve from a track's point at a lower travel time (with its multipliers or without) is
+#: stopped once its effort exceeds this many times its start's (``TrajectoryNLP.solve``'s ``give_up``).  The start is that
 #: point stretched from T' to T, whose effort is the point's times (T'/T)^3 exactly (time scaling), so
 #: an iterate above the limit is dominated by the point itself while T/T' < 100^(1/3) = 4.6 (the sweep
 #: spans 2.5); the solves it stops are the ones that diverge (on app4, past a moving obstacle:
 #: violations of 1e2-1e6 after 80 iterations, each iteration dearer as the regularization grows).
+#: The re-solves after a failed dense check start from that solve's result and keep the factor.
 GIVE_UP = 100.0
 
 #: A failed minimum-time solve that stopped within this violation of every row is where the
