@@ -374,8 +374,7 @@ class TrajectoryNLP:
             if warm:
                 opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
                              "ipopt.warm_start_bound_push": 1e-7, "ipopt.warm_start_mult_bound_push": 1e-7})
-            n_p = self._p.shape[0] + 2
-            self._give_up[warm] = _GiveUp(self._x.shape[0], self._g.shape[0] + 1, n_p)
+            self._give_up[warm] = _GiveUp(*(nlp[key].shape[0] for key in ("x", "g", "p")))
             opts["iteration_callback"] = self._give_up[warm]
             other = self._solvers.get(not warm)
             if other is not None:  # the same NLP: its derivatives (most of the build time) are shared
