@@ -20,6 +20,11 @@ Usage::
     python benchmarks/bench_optimality.py                        # app1-app5, seeds 1-3, none + full
     python benchmarks/bench_optimality.py --apps app1 --seeds 1 --modes full --scenes extra
     python benchmarks/bench_optimality.py --modes full,full-m9 --out-name optimality_samples  # 9 NLP samples per span
+    python benchmarks/bench_optimality.py --modes full,full-p18-f0 --out-name optimality_fill  # 18 sweep times, no copies
+
+A mode ``full-<settings>`` is ``full`` with ``RefineOptions`` changed: ``m9`` (9 NLP samples per span),
+``p18`` (18 sweep times), ``f0`` (no time-scaled copies; ``f0.05``: a copy every 5 % of T_min),
+joined by ``-``.
 
 Writes ``benchmarks/results/optimality.md`` and ``optimality.json`` (full precision; every front).
 ``--scenes extra`` adds the generality scenes of ``benchmarks/scenes/`` (no reference front: their
@@ -79,14 +84,31 @@ def compare(F: np.ndarray, ref: np.ndarray) -> dict:
             "effort_ratio_between_max": stat(between, max), "n_reference_points_compared": len(attained)}
 
 
+#: The settings of a mode ``full-...`` (see the docstring): letter, ``RefineOptions`` field, type.
+MODE_SETTINGS = {"m": ("m", int), "p": ("points", int), "f": ("fill", float)}
+
+
+def mode_options(mode: str):
+    """The ``RefineOptions`` of a mode ``full-<settings>``, or None for a plain refine mode."""
+    if not mode.startswith("full-"):
+        return None
+    fields = {}
+    for token in mode[len("full-"):].split("-"):
+        key, kind = MODE_SETTINGS[token[0]]
+        fields[key] = kind(token[1:])
+    return RefineOptions(**fields)
+
+
 def run(name: str, seed: int, mode: str) -> dict:
-    """One ``plan`` call; ``mode`` is a refine mode, or ``full-mN``: ``full`` with N NLP samples per span."""
-    options = RefineOptions(m=int(mode[len("full-m"):])) if mode.startswith("full-m") else None
+    """One ``plan`` call; ``mode`` is a refine mode, or ``full-<settings>`` (see the docstring)."""
+    options = mode_options(mode)
     t0, c0 = time.perf_counter(), time.process_time()
     r = plan(name, seed=seed, refine="full" if options is not None else mode, refine_options=options)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     checks = [verify(t)["feasible"] for t in r.trajectories]
+    info = r.summary["stages"].get("refine", {})
     rec = {"scene": name, "seed": seed, "mode": mode, "wall": wall, "cpu": cpu, "n_front": len(r.F),
+           "n_solves": info.get("n_solves"), "n_copies_kept": info.get("n_copies_kept"),
            "n_checked": int(sum(checks)), "front": r.F.tolist(),
            "search_time": r.summary["stages"]["search"]["time"],
            "refine_time": r.summary["stages"].get("refine", {}).get("time", 0.0)}

@@ -25,8 +25,17 @@
    point); a failed warm solve is retried from the last trajectory without its multipliers, one
    whose effort rose above the track's at the lower time before is retried from the start
    re-timed, and of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is
-   carried on.
-4. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
+   carried on.  Where all of that fails, the step is halved once: the track is carried to the
+   time halfway from its last point, and from there to the sweep time.
+4. **Time-scaled copies.**  Between two neighbours of the front, T_i < T_j, copies of member i
+   slowed down to times spaced at most ``options.fill`` T_min apart (the same path and local time
+   laws, every duration stretched by T / T_i: speeds fall as T_i / T, accelerations and torques as
+   (T_i / T)^2, the effort exactly as (T_i / T)^3; a moving goal moves the last control point, and
+   the one before it with a goal heading, to where the goal is at T).  Each copy is checked like
+   any NLP result (moving obstacles may now be in the way) and kept only if it passes: the front
+   then holds a trajectory every few per cent of T_min at no NLP solve, so fewer sweep times are
+   needed for the same trade-offs.
+5. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
    NLP's samples, against the limits themselves and the clearance with the between-samples margin
    (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
    by the excess found and the point is solved again (``options.max_tightenings`` times), else it
@@ -40,6 +49,7 @@ import time
 import numpy as np
 
 from wmr_pymoo.indicators import non_dominated_mask
+from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
 from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
 from wmr_pymoo.refine.starts import (Start, from_decision_vector, from_route, refined_weights, spread_members,
@@ -77,6 +87,12 @@ RESTART_RISE = 0.1
 #: violations of 1e2-1e6 after 80 iterations, each iteration dearer as the regularization grows).
 #: The re-solves after a failed dense check start from that solve's result and keep the factor.
 GIVE_UP = 100.0
+
+#: After the sweep, a gap of the front is solved in its middle when the faster neighbour slowed to
+#: the slower neighbour's time needs more than this many times the slower neighbour's effort
+#: (``_Refiner.split_gaps``): the time-scaled copies then leave the front that far above its
+#: trade-offs, at worst.
+GAP_RATIO = 1.25
 
 #: A failed minimum-time solve that stopped within this violation of every row is where the
 #: fixed-time rescue of its start begins.
@@ -118,6 +134,10 @@ class RefineOptions:
         Re-solves with raised margins before a point is dropped.
     max_iter : int
         IPOPT's iteration cap per solve.
+    fill : float
+        Time-scaled copies of front members fill every gap of the front wider than ``fill`` times
+        the least travel time found, after solves in the gaps that they would leave far above the
+        front (``GAP_RATIO``); 0: neither.
     stop : callable, optional
         Asked before each solve; once it returns True no more solves are made and what was refined
         so far is the result (``info["interrupted"]``): how ``wmr-plan run`` stops on Ctrl-C.
@@ -129,11 +149,12 @@ class RefineOptions:
     m: int = 13
     starts: int = 2
     routes: int = 1
-    points: int = 18
+    points: int = 9
     span: float = 2.5
     dense: int = 8
     max_tightenings: int = 3
     max_iter: int = 160
+    fill: float = 0.02
     stop: object = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
@@ -148,6 +169,9 @@ class RefineOptions:
             raise ValueError(f"refine m: expected an odd number of samples per span, got {self.m!r}")
         if not (isinstance(self.span, (int, float)) and np.isfinite(self.span) and self.span > 1.0):
             raise ValueError(f"refine span: expected a number > 1, got {self.span!r}")
+        if isinstance(self.fill, bool) or not (isinstance(self.fill, (int, float)) and np.isfinite(self.fill)
+                                               and self.fill >= 0.0):
+            raise ValueError(f"refine fill: expected a number >= 0, got {self.fill!r}")
 
 
 @dataclass
@@ -190,6 +214,9 @@ class _Refiner:
         self.n_checks_failed = 0
         self.n_restarts = 0
         self.n_given_up = 0
+        self.n_split = 0  # solves in gaps of the front (``split_gaps``)
+        self.n_halved = 0  # sweep steps halved after a failure (``sweep_point``)
+        self.n_copies = 0  # time-scaled copies checked (``fill_in``)
         self.failed = None  # the last solve that failed (its Solution)
         self.stopped = False
 
@@ -277,38 +304,124 @@ class _Refiner:
         pb = self.model.curve.evaluate_at(b.ctrl, u, order=0)[0]
         return bool(np.max(np.linalg.norm(pa - pb, axis=1)) < self.scene.robot.radius)
 
-    def record(self, found, F, sol, name, label) -> None:
+    def record(self, found, F, sol, track, label) -> None:
         """Add a checked solution (dense objectives F) of the start called ``name`` to ``found``, and
         report it as ``label``."""
-        found.append((F[0], F[1], sol.ctrl, sol.law, name))
+        found.append((F[0], F[1], sol.ctrl, sol.law, track.start.name, sol, track))
         self.progress(f"  refine: {label}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
 
+    def carry(self, track, T):
+        """The least effort at T of a track, from its last point: warm-started (its variables and
+        multipliers), else from its trajectory alone, else (or should the effort have risen by more
+        than ``RESTART_RISE``) from the start re-timed; the (solution, dense objectives) or None."""
+        r = self.solve("min_effort", track, T=T, warm=track.last, give_up=GIVE_UP)
+        if r is None:  # the multipliers of the last point misled it: from its trajectory alone
+            r = self.solve("min_effort", track, T=T, origin=track.last, give_up=GIVE_UP)
+            self.n_restarts += 1
+        if r is not None and r[1][1] > (1.0 + RESTART_RISE) * track.effort:  # stuck above its effort at
+            # a lower time (a slower trajectory needs less effort, unless moving obstacles say
+            # otherwise): the start itself, re-timed to T
+            cold = self.solve("min_effort", track, T=T)
+            self.n_restarts += 1
+            if cold is not None and cold[1][1] < r[1][1]:
+                r = cold
+        return r
+
+    def advance(self, track, r, found, label) -> float:
+        """Make a solve's result the track's last point, record it; its effort."""
+        track.last, F = r
+        track.effort = float(F[1])
+        self.record(found, F, track.last, track, label)
+        return track.effort
+
     def sweep_point(self, tracks, T, found) -> list:
-        """The least effort at T of each track, warm-started from its last point (None where it fails)."""
+        """The least effort at T of each track, carried from its last point (``carry``; None where
+        it fails).  Where that fails, the step is halved once: the track is carried to the time
+        halfway and from there to T."""
         efforts = []
         for track in tracks:
             if T <= track.last.law.T * (1.0 + T_SLACK):  # not yet reached: neither a result nor a failure
                 efforts.append(_NOT_YET)
                 continue
-            r = self.solve("min_effort", track, T=T, warm=track.last, give_up=GIVE_UP)
-            if r is None:  # the multipliers of the last point misled it: from its trajectory alone
-                r = self.solve("min_effort", track, T=T, origin=track.last, give_up=GIVE_UP)
-                self.n_restarts += 1
-            if r is not None and r[1][1] > (1.0 + RESTART_RISE) * track.effort:  # stuck above its effort at
-                # a lower time (a slower trajectory needs less effort, unless moving obstacles say
-                # otherwise): the start itself, re-timed to T
-                cold = self.solve("min_effort", track, T=T)
-                self.n_restarts += 1
-                if cold is not None and cold[1][1] < r[1][1]:
-                    r = cold
-            if r is None:
-                efforts.append(None)
-                continue
-            track.last, F = r
-            track.effort = float(F[1])
-            efforts.append(float(F[1]))
-            self.record(found, F, track.last, track.start.name, track.start.name)
+            r = self.carry(track, T)
+            if r is None and not self.stopped:
+                half = self.carry(track, 0.5 * (track.last.law.T + T))
+                self.n_halved += 1
+                if half is not None:
+                    self.advance(track, half, found, f"{track.start.name} (half step)")
+                    r = self.carry(track, T)
+            efforts.append(None if r is None else self.advance(track, r, found, track.start.name))
         return efforts
+
+    def slowed(self, ctrl, law, T):
+        """The trajectory (ctrl, law) slowed down to the travel time T >= its own: the same path and
+        local time laws, every duration times T / law.T.  Where the goal moves, the path is sheared
+        to where the goal is at T: control point i moves by w_i times the goal's displacement, w_i
+        rising linearly from 0 at the start to 1 at the goal (0 for the first two and 1 for the last
+        two with a start or goal heading, whose directions then stay as they were), so the path bends
+        no more than a straight line's shear does."""
+        law = PiecewiseLaw(law.h * (T / law.T), law.A)
+        if np.any(self.scene.goal_velocity != 0.0):
+            shift = self.scene.goal_at(law.T) - ctrl[-1]
+            n = len(ctrl)
+            first = 1 if self.scene.start_heading is not None else 0
+            last = n - 2 if self.scene.goal_heading is not None else n - 1
+            w = np.clip((np.arange(n) - first) / (last - first), 0.0, 1.0)
+            ctrl = ctrl + w[:, None] * shift
+        return ctrl, law
+
+    def fill_in(self, found, keep) -> list:
+        """Checked time-scaled copies of the front members ``keep`` (indices into ``found``, sorted
+        by travel time): each gap between neighbours wider than ``fill`` T_min gets copies of the
+        faster neighbour at evenly spaced times, as few as leave no gap wider."""
+        out = []
+        if self.o.fill <= 0.0 or len(keep) < 2:
+            return out
+        step = self.o.fill * found[keep[0]][0]
+        for i, j in zip(keep[:-1], keep[1:]):
+            T_i, T_j = found[i][0], found[j][0]
+            n = int(np.ceil((T_j - T_i) / step)) - 1
+            for T in T_i + (T_j - T_i) * np.arange(1, n + 1) / (n + 1):
+                if self.stopped or (self.o.stop is not None and self.o.stop()):
+                    self.stopped = True
+                    return out
+                ctrl, law = self.slowed(found[i][2], found[i][3], T)
+                F, ok, _, _ = self.check(ctrl, law)
+                self.n_copies += 1
+                if ok:
+                    out.append((F[0], F[1], ctrl, law, f"{found[i][4]}, slowed", None, None))
+        return out
+
+    def split_gaps(self, found, T_min) -> None:
+        """Solve in the middle of every gap of the front that the faster neighbour's time-scaled
+        copy does not fill: where that copy, slowed to the slower neighbour's time, needs more than
+        ``GAP_RATIO`` times the slower neighbour's effort (the front falls faster there than slowing
+        down does, as where the geometry changes or a moving goal shears every copy), carried from
+        the faster neighbour (``carry``); again on the new gaps, at most ``points`` solves in all.
+        Gaps no wider than the copies' spacing are left alone."""
+        budget, tried = self.o.points, set()
+        while budget > 0 and not self.stopped:
+            _, keep = _front(found)
+            gaps = []
+            for i, j in zip(keep[:-1], keep[1:]):
+                (T_i, E_i, ctrl, law, _, sol, track), (T_j, E_j) = found[i], found[j][:2]
+                if sol is None or (i, j) in tried or T_j - T_i <= max(self.o.fill, 1e-3) * T_min:
+                    continue
+                tried.add((i, j))
+                F, ok, _, _ = self.check(*self.slowed(ctrl, law, T_j))
+                if (F[1] if ok else E_i) > GAP_RATIO * E_j:
+                    gaps.append((i, 0.5 * (T_i + T_j)))
+            if not gaps:
+                return
+            for i, T in gaps[:budget]:
+                sol, track = found[i][5], found[i][6]
+                probe = _Track(track.start)
+                probe.last, probe.effort, probe.margins = sol, float(found[i][1]), track.margins
+                r = self.carry(probe, T)
+                self.n_split += 1
+                budget -= 1
+                if r is not None:
+                    self.advance(probe, r, found, f"{track.start.name} (gap)")
 
     def nlp_obstacles(self, starts) -> tuple:
         """The obstacles' convex pieces the NLP constrains.  Up to ``MAX_NLP_PIECES`` pieces: all of
@@ -356,7 +469,7 @@ class _Refiner:
             if r is None:
                 break
             warm, F = r
-            self.record(found, F, warm, track.start.name, f"{track.start.name} (down)")
+            self.record(found, F, warm, track, f"{track.start.name} (down)")
         if warm is None:
             return
         # from the lowest point reached, the least time may lie lower still
@@ -364,7 +477,7 @@ class _Refiner:
         if r is not None and r[1][0] < warm.law.T * (1.0 - T_SLACK):
             r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             sol, F = r2 if r2 is not None else r
-            self.record(found, F, sol, track.start.name, f"{track.start.name} (down, fastest)")
+            self.record(found, F, sol, track, f"{track.start.name} (down, fastest)")
 
     def run(self, front_X, front_F) -> RefineResult:
         t0 = time.perf_counter()
@@ -395,7 +508,7 @@ class _Refiner:
                 r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             track.last, F = r2 if r2 is not None else r
             track.effort = F[1]
-            self.record(found, F, track.last, start.name, f"fastest from {start.name}")
+            self.record(found, F, track.last, track, f"fastest from {start.name}")
             twin = next((t for t in tracks if self.same_path(t.last, track.last)), None)
             if twin is None:
                 tracks.append(track)
@@ -429,17 +542,34 @@ class _Refiner:
                     e = at_T.get(id(track))
                     track.efforts.append(e if isinstance(e, float) else None)
                 self.drop_twins(active)
-        F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
-        keep = np.flatnonzero(non_dominated_mask(F)) if len(F) else np.empty(0, int)
-        keep = keep[np.argsort(F[keep, 0], kind="stable")]
+        if found and self.o.fill > 0.0:
+            self.split_gaps(found, min(f[0] for f in found))
+        t_copies = time.perf_counter()
+        F, keep = _front(found)
+        copies = self.fill_in(found, keep)
+        n_solved = len(found)
+        if copies:
+            found = found + copies
+            F, keep = _front(found)
+        t_copies = time.perf_counter() - t_copies
         trajectories = [Trajectory.from_law(self.model, found[i][2], found[i][3]) for i in keep]
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed,
-                "n_restarts": self.n_restarts, "n_given_up": self.n_given_up, "n_found": len(found),
+                "n_restarts": self.n_restarts, "n_given_up": self.n_given_up,
+                "n_halved": self.n_halved, "n_split": self.n_split, "n_found": n_solved,
+                "n_copies": self.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
+
+
+def _front(found) -> tuple:
+    """Objectives (n, 2) of the trajectories found, and the indices of their non-dominated ones
+    sorted by travel time."""
+    F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
+    keep = np.flatnonzero(non_dominated_mask(F)) if len(F) else np.empty(0, int)
+    return F, keep[np.argsort(F[keep, 0], kind="stable")]
 
 
 class _Track:
