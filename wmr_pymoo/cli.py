@@ -88,6 +88,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--refine-samples", type=_positive_int, default=RefineOptions.m,
                      help=f"NLP samples per span of the refinement, odd (default {RefineOptions.m}; 9 took 0.40-0.96x "
                           "the CPU time on app1-app5, with up to 1.14x the effort: docs/measurements.md)")
+    run.add_argument("--refine-fill", type=float, default=RefineOptions.fill,
+                     help=f"spacing of the time-scaled copies that fill the refined front's gaps, as a fraction of "
+                          f"its least travel time (default {RefineOptions.fill}; 0: no copies, and no solves in "
+                          "the gaps they would leave)")
     run.add_argument("--export-front", action="store_true",
                      help="also write every member of the final front, sampled like best.csv, to front_samples/K.csv")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")
@@ -208,7 +212,8 @@ def cmd_run(args) -> int:
                       n_samples=args.samples, sampling=args.sampling, clearance=args.clearance,
                       callback=callback, refine=args.refine,
                       refine_options=RefineOptions(starts=args.refine_starts, points=args.refine_points,
-                                                   m=args.refine_samples, stop=interrupt),
+                                                   m=args.refine_samples, fill=args.refine_fill,
+                                                   stop=interrupt),
                       progress=None if args.quiet else (lambda line: print(line, flush=True)))
         stopped = interrupt.requested  # a Ctrl-C while writing changes nothing: the set is complete
         if stopped:
@@ -352,7 +357,7 @@ def check_options(args) -> None:
     that the search and the export fit in memory (``validation.require_run_fits``, estimated with the
     most clearance constraints a scene has, 32); ``--refine-starts`` and ``--refine-points`` at most
     ``MAX_REFINE_STARTS`` and ``MAX_REFINE_POINTS``, ``--refine-samples`` odd, in [5,
-    ``MAX_REFINE_SAMPLES``]; ``animate --fps`` and ``export --rate`` finite, in (0, ``MAX_RATE``];
+    ``MAX_REFINE_SAMPLES``], ``--refine-fill`` 0 or in [``MIN_REFINE_FILL``, 1]; ``animate --fps`` and ``export --rate`` finite, in (0, ``MAX_RATE``];
     ``animate --max-frames`` at most ``MAX_FRAMES``; ``export --index`` >= 0;
     ``reproduce --workers`` and ``benchmark --workers`` at most ``MAX_WORKERS``.
     """
@@ -367,6 +372,9 @@ def check_options(args) -> None:
         require_int("--refine-samples", args.refine_samples, 5, MAX_REFINE_SAMPLES)
         if args.refine_samples % 2 == 0:  # both ends of every span are samples, and Simpson's rule needs an odd count
             fail("--refine-samples", "expected an odd integer", args.refine_samples)
+        fill = require_number("--refine-fill", args.refine_fill, 0.0, 1.0)
+        if 0.0 < fill < MIN_REFINE_FILL:  # a copy every 1e-9 T_min: 10^9 dense checks
+            fail("--refine-fill", f"expected 0 (no copies) or a number in [{MIN_REFINE_FILL:g}, 1]", args.refine_fill)
     elif args.command in ("reproduce", "benchmark") and args.workers is not None:
         require_int("--workers", args.workers, 0, MAX_WORKERS)
     elif args.command == "animate":
@@ -388,6 +396,9 @@ MAX_REFINE_STARTS, MAX_REFINE_POINTS = 1000, 10_000
 #: Most NLP samples per span of the refinement (the default is 13): a bound on the work, as the two
 #: above, since the NLP's rows grow in proportion.
 MAX_REFINE_SAMPLES = 101
+#: Least spacing of the refinement's time-scaled copies, over T_min (the default is 0.02): the sweep
+#: spans 1.5 T_min, so at most 1,500 copies, each a dense check of a few milliseconds.
+MIN_REFINE_FILL = 1e-3
 #: Most worker processes of ``reproduce`` and ``benchmark`` on this machine.
 MAX_WORKERS = 1024
 

@@ -66,3 +66,20 @@ def test_front_table_rebuilds_every_member(planned):
 def test_the_refinement_is_reproducible(planned, block_scene, small_refine):
     again = plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full", refine_options=small_refine)
     assert again.F.tolist() == planned["full"].F.tolist()
+
+
+@pytest.mark.parametrize("mode", ["retime", "full"])
+def test_time_scaled_copies_fill_every_gap_of_the_front(planned, mode):
+    refined = planned[mode].refined
+    F, names = refined.F, refined.info["starts_of_front"]
+    assert refined.info["n_copies_kept"] > 0 and sum(n.endswith(", slowed") for n in names) > 0
+    # no moving obstacle and a fixed goal: every copy passes its check (a slower copy of a checked
+    # trajectory is within every limit, on the same path), so no gap is wider than the spacing
+    assert np.diff(F[:, 0]).max() <= refined.options.fill * F[0, 0] * (1.0 + 1e-9)
+    # every copy is the solved member before it slowed down: its effort times (T_i / T)^3
+    parent = None
+    for (T, E), name in zip(F, names):
+        if name.endswith(", slowed"):
+            assert E == pytest.approx(parent[1] * (parent[0] / T) ** 3, rel=1e-9)
+        else:
+            parent = (T, E)
