@@ -86,8 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--refine-points", type=_positive_int, default=RefineOptions.points,
                      help=f"travel times of the refinement's sweep (default {RefineOptions.points})")
     run.add_argument("--refine-samples", type=_positive_int, default=RefineOptions.m,
-                     help=f"NLP samples per span of the refinement, odd (default {RefineOptions.m}; 9 took 0.40-0.96x "
-                          "the CPU time on app1-app5, with up to 1.14x the effort: docs/measurements.md)")
+                     help=f"NLP samples per span of the refinement, odd (default {RefineOptions.m}; 9 took 0.47-0.78x "
+                          "the CPU time on app1-app5, with up to 1.12x the effort: docs/measurements.md)")
     run.add_argument("--refine-fill", type=float, default=RefineOptions.fill,
                      help=f"spacing of the time-scaled copies that fill the refined front's gaps, as a fraction of "
                           f"its least travel time (default {RefineOptions.fill}; 0: no copies, and no solves in "

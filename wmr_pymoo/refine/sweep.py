@@ -27,11 +27,14 @@
    re-timed, and of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is
    carried on.  Where all of that fails, the step is halved once: the track is carried to the
    time halfway from its last point, and from there to the sweep time.
-4. **Time-scaled copies.**  Between two neighbours of the front, T_i < T_j, copies of member i
+4. **Gaps, then time-scaled copies.**  A gap of the front between neighbours T_i < T_j where
+   member i slowed down to T_j (below) needs more than ``GAP_RATIO`` times member j's effort is
+   solved in its middle, carried from member i (at most ``options.points`` such solves).  Then,
+   between every two neighbours of the front, copies of member i
    slowed down to times spaced at most ``options.fill`` T_min apart (the same path and local time
    laws, every duration stretched by T / T_i: speeds fall as T_i / T, accelerations and torques as
-   (T_i / T)^2, the effort exactly as (T_i / T)^3; a moving goal moves the last control point, and
-   the one before it with a goal heading, to where the goal is at T).  Each copy is checked like
+   (T_i / T)^2, the effort exactly as (T_i / T)^3; where the goal moves, the path is sheared to
+   where the goal is at T, ``_Refiner.slowed``).  Each copy is checked like
    any NLP result (moving obstacles may now be in the way) and kept only if it passes: the front
    then holds a trajectory every few per cent of T_min at no NLP solve, so fewer sweep times are
    needed for the same trade-offs.
