@@ -79,6 +79,11 @@ def test_a_slowed_copy_is_sheared_to_a_moving_goal_and_keeps_both_headings():
     ref = refiner(replace(scene, start_heading=None, goal_heading=None))
     ctrl3, _ = ref.slowed(ctrl, law, 52.0)
     np.testing.assert_allclose(ctrl3 - ctrl, np.outer(np.arange(n) / (n - 1), shift), atol=1e-14)
+    # retime keeps the search's paths: only the goal point moves, as the NLP moves it
+    ref = refiner(scene, mode="retime")
+    ctrl4, _ = ref.slowed(ctrl, law, 52.0)
+    np.testing.assert_array_equal(ctrl4[:-1], ctrl[:-1])
+    np.testing.assert_allclose(ctrl4[-1], scene.goal_at(52.0), atol=1e-14)
 
 
 def test_fill_in_spaces_the_copies_and_keeps_only_those_that_pass():

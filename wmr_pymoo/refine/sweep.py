@@ -308,8 +308,8 @@ class _Refiner:
         return bool(np.max(np.linalg.norm(pa - pb, axis=1)) < self.scene.robot.radius)
 
     def record(self, found, F, sol, track, label) -> None:
-        """Add a checked solution (dense objectives F) of the start called ``name`` to ``found``, and
-        report it as ``label``."""
+        """Add a checked solution (dense objectives F) of a track to ``found`` (with the solution and
+        the track, which a solve in a gap after it starts from), and report it as ``label``."""
         found.append((F[0], F[1], sol.ctrl, sol.law, track.start.name, sol, track))
         self.progress(f"  refine: {label}: T = {F[0]:.3f} s, effort = {F[1]:.4g}")
 
@@ -358,18 +358,22 @@ class _Refiner:
 
     def slowed(self, ctrl, law, T):
         """The trajectory (ctrl, law) slowed down to the travel time T >= its own: the same path and
-        local time laws, every duration times T / law.T.  Where the goal moves, the path is sheared
-        to where the goal is at T: control point i moves by w_i times the goal's displacement, w_i
-        rising linearly from 0 at the start to 1 at the goal (0 for the first two and 1 for the last
-        two with a start or goal heading, whose directions then stay as they were), so the path bends
-        no more than a straight line's shear does."""
+        local time laws, every duration times T / law.T.  Where the goal moves, the path must end
+        where the goal is at T: in ``full`` mode the control polygon is sheared, control point i
+        moved by w_i times the goal's displacement, w_i rising linearly in i from 0 at the start to
+        1 at the goal (0 for the first two and 1 for the last two with a start or goal heading, whose
+        directions then stay as they were); in ``retime`` mode, whose paths are the search's, only
+        the last control point moves, as in the NLP."""
         law = PiecewiseLaw(law.h * (T / law.T), law.A)
         if np.any(self.scene.goal_velocity != 0.0):
             shift = self.scene.goal_at(law.T) - ctrl[-1]
             n = len(ctrl)
-            first = 1 if self.scene.start_heading is not None else 0
-            last = n - 2 if self.scene.goal_heading is not None else n - 1
-            w = np.clip((np.arange(n) - first) / (last - first), 0.0, 1.0)
+            if self.o.mode == "retime":
+                w = (np.arange(n) == n - 1).astype(float)
+            else:
+                first = 1 if self.scene.start_heading is not None else 0
+                last = n - 2 if self.scene.goal_heading is not None else n - 1
+                w = np.clip((np.arange(n) - first) / (last - first), 0.0, 1.0)
             ctrl = ctrl + w[:, None] * shift
         return ctrl, law
 
