@@ -171,7 +171,15 @@ def main(argv=None) -> int:
     names = [a for a in args.apps.split(",") if a]
     if args.scenes == "extra":
         names += [str(p) for p in sorted(SCENE_DIR.glob("*.toml"))]
-    items = [(name, seed, mode) for name in names for seed in range(1, args.seeds + 1) for mode in args.modes.split(",")]
+    modes = args.modes.split(",")
+    for mode in modes:  # every mode is read before any run: one line naming the bad one
+        try:
+            if mode_options(mode) is None and mode not in ("none", "retime", "full"):
+                raise ValueError("not a refine mode")
+        except (KeyError, ValueError, IndexError) as exc:
+            ap.error(f"--modes: {mode!r} is not none, retime, full or full-<settings> "
+                     f"(settings m<int>, p<int>, f<number>, joined by '-'): {exc}")
+    items = [(name, seed, mode) for name in names for seed in range(1, args.seeds + 1) for mode in modes]
     done = {}
     if args.workers:
         limit_threads()
