@@ -46,7 +46,7 @@ from wmr_pymoo.experiments.executor import limit_threads, run_tasks
 from wmr_pymoo.export import atomic_write_text, write_json
 from wmr_pymoo.indicators import hypervolume
 from wmr_pymoo.planner import plan, verify
-from wmr_pymoo.refine import RefineOptions
+from wmr_pymoo.refine import MODES as REFINE_MODES, RefineOptions
 
 HERE = Path(__file__).resolve().parent
 REFERENCE_DIR = HERE / "reference_fronts_ocp"
@@ -111,7 +111,7 @@ def run(name: str, seed: int, mode: str) -> dict:
            "n_solves": info.get("n_solves"), "n_copies_kept": info.get("n_copies_kept"),
            "n_checked": int(sum(checks)), "front": r.F.tolist(),
            "search_time": r.summary["stages"]["search"]["time"],
-           "refine_time": r.summary["stages"].get("refine", {}).get("time", 0.0)}
+           "refine_time": info.get("time", 0.0)}
     ref = reference_front(Path(name).stem)  # a shipped name, or a scene file beside its reference
     if ref is not None and len(r.F):
         rec.update(compare(r.F, ref))
@@ -174,7 +174,7 @@ def main(argv=None) -> int:
     modes = args.modes.split(",")
     for mode in modes:  # every mode is read before any run: one line naming the bad one
         try:
-            if mode_options(mode) is None and mode not in ("none", "retime", "full"):
+            if mode_options(mode) is None and mode not in REFINE_MODES:
                 raise ValueError("not a refine mode")
         except (KeyError, ValueError, IndexError) as exc:
             ap.error(f"--modes: {mode!r} is not none, retime, full or full-<settings> "

@@ -223,6 +223,11 @@ class _Refiner:
         self.failed = None  # the last solve that failed (its Solution)
         self.stopped = False
 
+    def stop_asked(self) -> bool:
+        """Whether the refinement is to stop (``options.stop`` said so, now or before)."""
+        self.stopped = self.stopped or (self.o.stop is not None and bool(self.o.stop()))
+        return self.stopped
+
     def check(self, ctrl, law):
         """Objectives on the dense grid, whether every limit and clearance holds there, and per-limit
         excess ratios (speed, acceleration, jerk, torque) and the clearance shortfall (m)."""
@@ -242,8 +247,7 @@ class _Refiner:
         origin = track.start if origin is None else origin
         margins = track.margins.copy()
         for _ in range(self.o.max_tightenings + 1):
-            if self.stopped or (self.o.stop is not None and self.o.stop()):
-                self.stopped = True
+            if self.stop_asked():
                 return None
             sol = self.nlp.solve(kind, origin.ctrl, origin.law, T=T, margins=margins, warm=warm, give_up=give_up)
             self.n_solves += 1
@@ -389,8 +393,7 @@ class _Refiner:
             T_i, T_j = found[i][0], found[j][0]
             n = int(np.ceil((T_j - T_i) / step)) - 1
             for T in T_i + (T_j - T_i) * np.arange(1, n + 1) / (n + 1):
-                if self.stopped or (self.o.stop is not None and self.o.stop()):
-                    self.stopped = True
+                if self.stop_asked():
                     return out
                 ctrl, law = self.slowed(found[i][2], found[i][3], T)
                 F, ok, _, _ = self.check(ctrl, law)
@@ -513,9 +516,7 @@ class _Refiner:
                 continue
             if r2 is None:
                 r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
-            track.last, F = r2 if r2 is not None else r
-            track.effort = F[1]
-            self.record(found, F, track.last, track, f"fastest from {start.name}")
+            self.advance(track, r2 if r2 is not None else r, found, f"fastest from {start.name}")
             twin = next((t for t in tracks if self.same_path(t.last, track.last)), None)
             if twin is None:
                 tracks.append(track)
