@@ -23,6 +23,7 @@ Usage::
     python benchmarks/bench_optimality.py --modes full,full-p18-f0 --out-name optimality_fill  # 18 sweep times, no copies
 
 A mode ``full-<settings>`` is ``full`` with ``RefineOptions`` changed: ``m9`` (9 NLP samples per span),
+``n1`` (one member of the search's front as a start, not 2),
 ``p18`` (18 sweep times), ``f0`` (no time-scaled copies; ``f0.05``: a copy every 5 % of T_min),
 joined by ``-``.
 
@@ -85,7 +86,7 @@ def compare(F: np.ndarray, ref: np.ndarray) -> dict:
 
 
 #: The settings of a mode ``full-...`` (see the docstring): letter, ``RefineOptions`` field, type.
-MODE_SETTINGS = {"m": ("m", int), "p": ("points", int), "f": ("fill", float)}
+MODE_SETTINGS = {"m": ("m", int), "n": ("starts", int), "p": ("points", int), "f": ("fill", float)}
 
 
 def mode_options(mode: str):
