@@ -88,43 +88,43 @@ class _Problem:
                 "g": ca.vertcat(nlp._g, nlp._T - nlp._p[0])}
 
 
-def _ipopt(problems, options):
+def _nlpsol_runs(problems, make):
+    """Solve each problem with the CasADi ``nlpsol`` that ``make(problem)`` builds (one per NLP)."""
     solvers = {}
     for pr in problems:
         if id(pr.nlp) not in solvers:
-            base = pr.nlp._solver(True)
-            opts = dict(N.IPOPT_OPTIONS, **{"ipopt.max_iter": pr.nlp.max_iter // 2, "expand": True,
-                                            "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
-                                            "ipopt.warm_start_bound_push": 1e-7,
-                                            "ipopt.warm_start_mult_bound_push": 1e-7})
-            opts.update({key: base.get_function(name) for key, name in
-                         (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f"))})
-            opts.update(options)
-            solvers[id(pr.nlp)] = ca.nlpsol("replay", "ipopt", pr.nlp_dict(), opts)
-        s = solvers[id(pr.nlp)]
-        t = time.process_time()
-        out = s(x0=pr.x0, p=pr.p, lbx=pr.lbx, ubx=pr.ubx, lbg=pr.lbg, ubg=pr.ubg, lam_g0=pr.lam_g0, lam_x0=pr.lam_x0)
-        cpu = time.process_time() - t
-        st = s.stats()
-        yield np.array(out["x"]).ravel(), cpu, st["iter_count"], st["return_status"]
-
-
-def _casadi_sqp(problems, options):
-    solvers = {}
-    for pr in problems:
-        if id(pr.nlp) not in solvers:
-            opts = {"qpsol": "qpoases", "expand": True, "print_header": False, "print_iteration": False,
-                    "print_status": False, "print_time": False, "hessian_approximation": "exact",
-                    "convexify_strategy": "regularize", "max_iter": 50, "tol_pr": 1e-8, "tol_du": 1e-5,
-                    "error_on_fail": False, "qpsol_options": {"error_on_fail": False}}
-            opts.update(options)
-            solvers[id(pr.nlp)] = ca.nlpsol("sqp", "sqpmethod", pr.nlp_dict(), opts)
+            solvers[id(pr.nlp)] = make(pr)
         s = solvers[id(pr.nlp)]
         t = time.process_time()
         out = s(x0=pr.x0, p=pr.p, lbx=pr.lbx, ubx=pr.ubx, lbg=pr.lbg, ubg=pr.ubg, lam_g0=pr.lam_g0, lam_x0=pr.lam_x0)
         cpu = time.process_time() - t
         st = s.stats()
         yield np.array(out["x"]).ravel(), cpu, st["iter_count"], st.get("return_status", "?")
+
+
+def _ipopt(problems, options):
+    def make(pr):
+        base = pr.nlp._solver(True)
+        opts = dict(N.IPOPT_OPTIONS, **{"ipopt.max_iter": pr.nlp.max_iter // 2, "expand": True,
+                                        "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                                        "ipopt.warm_start_bound_push": 1e-7,
+                                        "ipopt.warm_start_mult_bound_push": 1e-7})
+        opts.update({key: base.get_function(name) for key, name in
+                     (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f"))})
+        opts.update(options)
+        return ca.nlpsol("replay", "ipopt", pr.nlp_dict(), opts)
+    return _nlpsol_runs(problems, make)
+
+
+def _casadi_sqp(problems, options):
+    def make(pr):
+        opts = {"qpsol": "qpoases", "expand": True, "print_header": False, "print_iteration": False,
+                "print_status": False, "print_time": False, "hessian_approximation": "exact",
+                "convexify_strategy": "regularize", "max_iter": 50, "tol_pr": 1e-8, "tol_du": 1e-5,
+                "error_on_fail": False, "qpsol_options": {"error_on_fail": False}}
+        opts.update(options)
+        return ca.nlpsol("sqp", "sqpmethod", pr.nlp_dict(), opts)
+    return _nlpsol_runs(problems, make)
 
 
 def _sqp(problems, options):
