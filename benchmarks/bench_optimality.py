@@ -178,8 +178,9 @@ def main(argv=None) -> int:
             if mode_options(mode) is None and mode not in REFINE_MODES:
                 raise ValueError("not a refine mode")
         except (KeyError, ValueError, IndexError) as exc:
+            settings = ", ".join(f"{key}<{'int' if kind is int else 'number'}>" for key, (_, kind) in MODE_SETTINGS.items())
             ap.error(f"--modes: {mode!r} is not none, retime, full or full-<settings> "
-                     f"(settings m<int>, p<int>, f<number>, joined by '-'): {exc}")
+                     f"(settings {settings}, joined by '-'): {exc}")
     items = [(name, seed, mode) for name in names for seed in range(1, args.seeds + 1) for mode in modes]
     done = {}
     if args.workers:

@@ -59,19 +59,10 @@ class _Problem:
 
     def __init__(self, nlp, entry):
         self.nlp, self.entry = nlp, entry
-        warm, T = entry["warm"], entry["T"]
-        k = 2 * nlp.n_free if nlp.free_geometry else 0
-        self.x0 = warm.x.copy()
-        self.x0[k:k + nlp.S] *= T / self.x0[k:k + nlp.S].sum()
-        self.p_model = np.concatenate([[T], np.asarray(entry["ctrl"], float)[1:-1].T.ravel(),
-                                       np.asarray(entry["margins"], float)])
-        weight = 1.0 / float(np.clip(float(nlp._effort_function(self.x0, self.p_model)), 1e-8, 1e8))
-        self.p = np.concatenate([self.p_model, [0.0, weight]])
-        self.lbg, self.ubg = np.concatenate([nlp._lbg, [0.0]]), np.concatenate([nlp._ubg, [0.0]])
-        n = nlp._x.shape[0]
-        self.lbx, self.ubx = np.full(n, -np.inf), np.full(n, np.inf)
-        self.lbx[k:k + nlp.S] = 1e-3
-        self.lbx[k + nlp.S:], self.ubx[k + nlp.S:] = 0.0, 1.0
+        warm = entry["warm"]
+        self.x0, self.p, self.lbx, self.ubx, self.lbg, self.ubg, weight, _ = nlp.pose(
+            "min_effort", entry["ctrl"], entry["law"], T=entry["T"], margins=entry["margins"], warm=warm)
+        self.p_model = self.p[:-2]  # without the objective's weights
         self.lam_g0, self.lam_x0 = warm.lam_g * weight / warm.weight, warm.lam_x * weight / warm.weight
 
     def effort(self, x) -> float:
@@ -80,12 +71,6 @@ class _Problem:
     def violation(self, x) -> float:
         g = np.array(self.nlp._solver(True).get_function("nlp_g")(x, self.p)).ravel()
         return float(np.max(np.concatenate([[0.0], self.lbg - g, g - self.ubg, self.lbx - x, x - self.ubx])))
-
-    def nlp_dict(self):
-        nlp = self.nlp
-        w = ca.MX.sym("w", 2)
-        return {"x": nlp._x, "p": ca.vertcat(nlp._p, w), "f": w[0] * nlp._T + w[1] * nlp._effort,
-                "g": ca.vertcat(nlp._g, nlp._T - nlp._p[0])}
 
 
 def _nlpsol_runs(problems, make):
@@ -105,14 +90,11 @@ def _nlpsol_runs(problems, make):
 def _ipopt(problems, options):
     def make(pr):
         base = pr.nlp._solver(True)
-        opts = dict(N.IPOPT_OPTIONS, **{"ipopt.max_iter": pr.nlp.max_iter // 2, "expand": True,
-                                        "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
-                                        "ipopt.warm_start_bound_push": 1e-7,
-                                        "ipopt.warm_start_mult_bound_push": 1e-7})
+        opts = dict(N.IPOPT_OPTIONS, **N.WARM_OPTIONS, **{"ipopt.max_iter": pr.nlp.max_iter // 2, "expand": True})
         opts.update({key: base.get_function(name) for key, name in
                      (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f"))})
         opts.update(options)
-        return ca.nlpsol("replay", "ipopt", pr.nlp_dict(), opts)
+        return ca.nlpsol("replay", "ipopt", pr.nlp.problem(), opts)
     return _nlpsol_runs(problems, make)
 
 
@@ -123,7 +105,7 @@ def _casadi_sqp(problems, options):
                 "convexify_strategy": "regularize", "max_iter": 50, "tol_pr": 1e-8, "tol_du": 1e-5,
                 "error_on_fail": False, "qpsol_options": {"error_on_fail": False}}
         opts.update(options)
-        return ca.nlpsol("sqp", "sqpmethod", pr.nlp_dict(), opts)
+        return ca.nlpsol("sqp", "sqpmethod", pr.nlp.problem(), opts)
     return _nlpsol_runs(problems, make)
 
 

@@ -54,6 +54,10 @@ DEFAULT_MARGINS = (0.01, 0.01, 0.01, 0.01, 0.0)
 IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-5,
                  "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 5, "ipopt.constr_viol_tol": 1e-8, "ipopt.mu_strategy": "adaptive"}
 
+#: IPOPT's settings for a solve warm-started from a previous solution (its variables and multipliers).
+WARM_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4, "ipopt.warm_start_bound_push": 1e-7,
+                "ipopt.warm_start_mult_bound_push": 1e-7}
+
 #: A result that IPOPT did not certify optimal (iteration cap, acceptable level not reached) is still
 #: a usable trajectory when it meets every constraint row to this absolute violation: the caller's
 #: dense re-check decides whether it is kept (it is at worst a feasible, not quite optimal point).
@@ -362,18 +366,21 @@ class TrajectoryNLP:
         return np.vstack([sc.start, V, sc.goal_at(law.T)]), law
 
     # ---------------------------------------------------------------- solving
+    def problem(self) -> dict:
+        """The NLP as CasADi's ``nlpsol`` takes it: objective w_T T + w_E effort with the weights as
+        the last two parameters, and a last row T - T_target whose bounds each call sets."""
+        w = ca.MX.sym("w", 2)
+        return {"x": self._x, "p": ca.vertcat(self._p, w), "f": w[0] * self._T + w[1] * self._effort,
+                "g": ca.vertcat(self._g, self._T - self._p[0])}
+
     def _solver(self, warm: bool):
-        """The IPOPT instance (cold or warm start options): objective w_T T + w_E effort with the
-        weights as parameters, and a last row T - T_target whose bounds each call sets."""
+        """The IPOPT instance of ``problem()`` (cold or warm start options)."""
         if warm not in self._solvers:
-            w = ca.MX.sym("w", 2)
-            f = w[0] * self._T + w[1] * self._effort
-            nlp = {"x": self._x, "p": ca.vertcat(self._p, w), "f": f, "g": ca.vertcat(self._g, self._T - self._p[0])}
+            nlp = self.problem()
             opts = dict(IPOPT_OPTIONS, **{"ipopt.max_iter": self.max_iter // 2 if warm else self.max_iter,
                                           "expand": True})
             if warm:
-                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
-                             "ipopt.warm_start_bound_push": 1e-7, "ipopt.warm_start_mult_bound_push": 1e-7})
+                opts.update(WARM_OPTIONS)
             self._give_up[warm] = _GiveUp(*(nlp[key].shape[0] for key in ("x", "g", "p")))
             opts["iteration_callback"] = self._give_up[warm]
             other = self._solvers.get(not warm)
@@ -383,20 +390,11 @@ class TrajectoryNLP:
             self._solvers[warm] = ca.nlpsol("warm" if warm else "cold", "ipopt", nlp, opts)
         return self._solvers[warm]
 
-    def solve(self, kind: str, ctrl: np.ndarray, law: PiecewiseLaw, T: float | None = None,
-              margins=DEFAULT_MARGINS, warm: Solution | None = None, give_up: float | None = None) -> Solution:
-        """Solve ``"min_time"`` or ``"min_effort"`` (at travel time T) from a starting trajectory.
-
-        With ``warm`` (a previous ``Solution`` of this NLP) the solver starts from its variables and
-        multipliers (interior-point warm start); otherwise from ``ctrl`` and ``law``.  With
-        ``give_up`` (``min_effort`` only), IPOPT is stopped at the first iterate whose effort exceeds
-        ``give_up`` times the starting trajectory's (stretched to T); the result is then marked
-        ``gave_up`` and is a success only if it meets every row (``FEASIBLE_TOL``).
-        """
-        if kind not in ("min_time", "min_effort"):
-            raise ValueError(f"kind: expected 'min_time' or 'min_effort', got {kind!r}")
-        if kind == "min_effort" and not (T is not None and T > 0):
-            raise ValueError(f"T: min_effort needs a positive travel time, got {T!r}")
+    def pose(self, kind: str, ctrl: np.ndarray, law: PiecewiseLaw, T: float | None = None,
+             margins=DEFAULT_MARGINS, warm: Solution | None = None, give_up: float | None = None) -> tuple:
+        """The solver's inputs for ``solve`` (same arguments): the start x0 (durations stretched to T),
+        the parameters p, the bounds lbx, ubx, lbg, ubg, the objective's weight and the objective at
+        which ``give_up`` stops IPOPT (infinite: never)."""
         V_fixed = np.asarray(ctrl, dtype=float)[1:-1]
         nx = self._x.shape[0]
         k = 2 * self.n_free if self.free_geometry else 0
@@ -420,6 +418,23 @@ class TrajectoryNLP:
         lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
         lbx[k:k + self.S] = 1e-3  # durations
         lbx[k + self.S:], ubx[k + self.S:] = 0.0, 1.0  # Bernstein coefficients of an increasing xi in [0, 1]
+        return x0, p, lbx, ubx, lbg, ubg, weight, limit
+
+    def solve(self, kind: str, ctrl: np.ndarray, law: PiecewiseLaw, T: float | None = None,
+              margins=DEFAULT_MARGINS, warm: Solution | None = None, give_up: float | None = None) -> Solution:
+        """Solve ``"min_time"`` or ``"min_effort"`` (at travel time T) from a starting trajectory.
+
+        With ``warm`` (a previous ``Solution`` of this NLP) the solver starts from its variables and
+        multipliers (interior-point warm start); otherwise from ``ctrl`` and ``law``.  With
+        ``give_up`` (``min_effort`` only), IPOPT is stopped at the first iterate whose effort exceeds
+        ``give_up`` times the starting trajectory's (stretched to T); the result is then marked
+        ``gave_up`` and is a success only if it meets every row (``FEASIBLE_TOL``).
+        """
+        if kind not in ("min_time", "min_effort"):
+            raise ValueError(f"kind: expected 'min_time' or 'min_effort', got {kind!r}")
+        if kind == "min_effort" and not (T is not None and T > 0):
+            raise ValueError(f"T: min_effort needs a positive travel time, got {T!r}")
+        x0, p, lbx, ubx, lbg, ubg, weight, limit = self.pose(kind, ctrl, law, T, margins, warm, give_up)
         solver = self._solver(warm is not None)
         callback = self._give_up[warm is not None]
         callback.limit, callback.fired = limit, False
@@ -434,7 +449,7 @@ class TrajectoryNLP:
         g = np.array(out["g"]).ravel()
         violation = float(np.max(np.concatenate([[0.0], lbg - g, g - ubg, lbx - x, x - ubx])))
         ok = bool(stats["success"]) or (np.all(np.isfinite(x)) and violation <= FEASIBLE_TOL)
-        ctrl_out, law_out = self.unpack(x, V_fixed)
+        ctrl_out, law_out = self.unpack(x, np.asarray(ctrl, dtype=float)[1:-1])
         return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=str(stats["return_status"]),
                         iterations=int(stats["iter_count"]), x=x, lam_x=np.array(out["lam_x"]).ravel(),
                         lam_g=np.array(out["lam_g"]).ravel(), weight=weight, violation=violation,
