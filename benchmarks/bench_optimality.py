@@ -13,7 +13,9 @@ its README says how it was computed: direct multiple shooting, CasADi + IPOPT, m
   a trajectory of the front reaches it) and, for comparison, log-linear interpolation between the
   front's members (*between members*); the median and the worst over the reference points;
 * **checks**: how many front members pass the dense re-check (``planner.verify``, 20x denser);
-* **time**: wall and CPU seconds of the whole ``plan`` call (search + refinement), one process.
+* **time**: wall and CPU seconds of the whole ``plan`` call (search + refinement), one process; the CPU
+  includes the C compiler's when the refinement compiled its derivatives (``compile_cpu``: 0 when
+  they were found in the cache, ``refine/native.py``).
 
 Usage::
 
@@ -36,6 +38,7 @@ modes of one run.
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 import statistics
 import sys
@@ -100,15 +103,22 @@ def mode_options(mode: str):
     return RefineOptions(**fields)
 
 
+def _children_cpu() -> float:
+    t = os.times()
+    return t.children_user + t.children_system
+
+
 def run(name: str, seed: int, mode: str) -> dict:
     """One ``plan`` call; ``mode`` is a refine mode, or ``full-<settings>`` (see the docstring)."""
     options = mode_options(mode)
-    t0, c0 = time.perf_counter(), time.process_time()
+    t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
     r = plan(name, seed=seed, refine="full" if options is not None else mode, refine_options=options)
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    compile_cpu = _children_cpu() - k0  # the C compiler's, when the refinement's derivatives were compiled
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0 + compile_cpu
     checks = [verify(t)["feasible"] for t in r.trajectories]
     info = r.summary["stages"].get("refine", {})
-    rec = {"scene": name, "seed": seed, "mode": mode, "wall": wall, "cpu": cpu, "n_front": len(r.F),
+    rec = {"scene": name, "seed": seed, "mode": mode, "wall": wall, "cpu": cpu, "compile_cpu": compile_cpu,
+           "derivatives": info.get("derivatives"), "n_front": len(r.F),
            "n_solves": info.get("n_solves"), "n_copies_kept": info.get("n_copies_kept"),
            "n_checked": int(sum(checks)), "front": r.F.tolist(),
            "search_time": r.summary["stages"]["search"]["time"],

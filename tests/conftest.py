@@ -1,7 +1,15 @@
 """Shared fixtures: a 2-worker local Dask cluster, a hand-made population with the paper's DE
 formulas for the operator and HMODE tests, and a small scene with light refinement settings."""
+import os
+
 import numpy as np
 import pytest
+
+# The refinement compiles its NLP's derivatives to C, once per NLP and machine (refine/native.py): a
+# few seconds each, which the suite's many small NLPs would spend again on every fresh machine.  The
+# suite evaluates them with CasADi instead (the same values: tests/refine/test_nlp.py), but for the
+# tests of the compiled path, which turn it on.
+os.environ.setdefault("WMR_PYMOO_COMPILE", "0")
 
 
 @pytest.fixture(scope="module")

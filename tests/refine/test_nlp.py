@@ -1,5 +1,6 @@
 """The refinement NLP against analytic optima of a straight rest-to-rest motion, and its invariants."""
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -165,3 +166,65 @@ def test_sweep_times_are_dense_near_the_fastest():
     T = sweep_times(10.0, 2.5, 4)
     np.testing.assert_allclose(T, 10.0 * (1 + 1.5 * (np.arange(1, 5) / 4) ** 2))
     assert np.all(np.diff(np.diff(T)) > 0)  # the steps grow away from T_min
+
+
+def _derivative_nlp():
+    """An NLP with every kind of row: a moving disc, a rectangle, a triangle, a moving goal and a
+    start heading."""
+    from wmr_pymoo.world.geometry import PolygonObstacle
+    obstacles = [CircleObstacle("disc", np.array([1.0, -0.8]), 0.15, np.array([0.0, 0.1])),
+                 PolygonObstacle("box", np.array([[0.5, 0.4], [0.9, 0.4], [0.9, 0.7], [0.5, 0.7]])),
+                 PolygonObstacle("tri", np.array([[1.4, -0.6], [1.8, -0.5], [1.5, -0.3]]))]
+    base = open_field(obstacles)
+    scene = Scene(name="field", robot=base.robot, limits=base.limits, workspace=base.workspace, start=base.start,
+                  goal=base.goal, obstacles=base.obstacles, goal_velocity=np.array([0.01, 0.02]), start_heading=0.3)
+    return TrajectoryNLP(scene, n_spans=4, weights=refined_weights(scene, 1), m=5)
+
+
+def test_span_assembled_derivatives_equal_the_derivatives_of_the_whole_nlp(tmp_path, monkeypatch):
+    # the Hessian and the Jacobian that IPOPT is given are assembled span by span (through the affine
+    # map to each span's local inputs); CasADi's differentiation of the whole NLP at once is the
+    # independent reference, at a random point with random multipliers
+    import casadi as ca
+    nlp = _derivative_nlp()
+    prob = nlp.problem()
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", prob["g"].shape[0])
+    lagrangian = lam_f * prob["f"] + ca.dot(lam_g, prob["g"])
+    reference = ca.Function("ref", [prob["x"], prob["p"], lam_f, lam_g],
+                            [ca.triu(ca.hessian(lagrangian, prob["x"])[0]), prob["g"],
+                             ca.jacobian(prob["g"], prob["x"])]).expand()
+    rng = np.random.default_rng(3)
+    start = straight_line(nlp.scene, 1, 20.0)
+    x = nlp.pack(start.ctrl, start.law) + 0.01 * rng.standard_normal(prob["x"].shape[0])
+    p = np.concatenate([[20.0], start.ctrl[1:-1].T.ravel(), [0.01, 0.02, 0.03, 0.04, 0.05], [0.3, 2.0]])
+    lg = rng.standard_normal(prob["g"].shape[0])
+    H_ref, g_ref, J_ref = (np.array(ca.densify(v)) for v in reference(x, p, 1.7, lg))
+    functions = [(nlp.hessian_function(), nlp.jacobian_function())]
+    monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
+    monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")
+    compiled = nlp._derivatives()  # what the solvers use: compiled C where there is a compiler
+    if shutil.which("cc") or shutil.which("gcc"):
+        assert [f.class_name() for f in compiled] == ["External", "External"]
+    functions.append(compiled)
+    for H_fun, J_fun in functions:
+        H = np.array(ca.densify(H_fun(x, p, 1.7, lg)))
+        np.testing.assert_allclose(H, H_ref, rtol=1e-9, atol=1e-9 * np.abs(H_ref).max())
+        g, J = (np.array(ca.densify(v)) for v in J_fun(x, p))
+        np.testing.assert_allclose(g.ravel(), g_ref.ravel(), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(J, J_ref, rtol=1e-10, atol=1e-10 * np.abs(J_ref).max())
+    assert H_ref[np.tril_indices_from(H_ref, -1)].tolist() == [0.0] * (len(H_ref) * (len(H_ref) - 1) // 2)
+
+
+def test_a_solve_gives_the_same_result_with_compiled_and_with_casadis_derivatives(tmp_path, monkeypatch):
+    # the same least-effort solve, once with the derivatives evaluated by CasADi's virtual machine
+    # (compilation off) and once compiled: the same optimum (IPOPT's tolerance is 1e-5)
+    monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
+    efforts = []
+    for flag in ("0", "1"):
+        monkeypatch.setenv("WMR_PYMOO_COMPILE", flag)
+        nlp = _derivative_nlp()
+        start = straight_line(nlp.scene, 1, 24.0)
+        sol = nlp.solve("min_effort", start.ctrl, start.law, T=24.0)
+        assert sol.success
+        efforts.append(float(nlp._effort_function(sol.x, nlp.pose("min_effort", start.ctrl, start.law, T=24.0)[1][:-2])))
+    assert efforts[1] == pytest.approx(efforts[0], rel=1e-4)

@@ -35,6 +35,7 @@ import math
 
 import ctypes
 import os
+import time
 
 import casadi as ca
 import numpy as np
@@ -42,6 +43,7 @@ import numpy as np
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.problems.trajectory import HEADING_MIN_DISTANCE
+from wmr_pymoo.refine import native
 from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 
 #: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
@@ -216,6 +218,8 @@ class TrajectoryNLP:
         self.quad = q / (3.0 * (self.m - 1))
         self._build()
         self._solvers = {}
+        self._derivs = None  # the Hessian and the Jacobian as the solvers evaluate them (``_derivatives``)
+        self.compiled, self.compile_time = False, 0.0  # whether they are compiled C, and the time it took
         self._give_up = {}  # the iteration callback of each solver
 
     # ---------------------------------------------------------------- the expressions
@@ -303,6 +307,11 @@ class TrajectoryNLP:
         B = ca.vertcat(ca.DM.zeros(1, S), b_in, ca.DM.ones(1, S))  # (d + 1, S)
         t0 = ca.vertcat(0.0, ca.cumsum(h)[:-1]).T
         rows, efforts = self._span_function().map(S)(a, wd, B, h.T, t0, ca.repmat(margins, 1, S))
+        # each span's rows and effort depend on its local inputs z only (the 8 power coefficients of its
+        # path, its d - 1 free Bernstein coefficients, h and t0), which are affine in the variables
+        self._z = ca.horzcat(*[ca.vertcat(ca.vec(a[:, 2 * s:2 * s + 2]), B[1:-1, s], h[s], t0[s]) for s in range(S)])
+        self._wd = wd
+        self._n_span_rows = rows.shape[0]
         n_obs = len(self.obstacles)
         lo = np.concatenate([np.full(3 * m, -np.inf), np.full(2 * m, -1.0), np.zeros(n_obs * m)])
         hi = np.concatenate([np.ones(5 * m), np.full(n_obs * m, np.inf)])
@@ -339,6 +348,81 @@ class TrajectoryNLP:
         self._p = ca.vertcat(T_target, ca.vec(V_par), margins)
         self._effort_function = ca.Function("effort", [self._x, self._p], [self._effort])
         self.n_free = n_free
+
+    # ---------------------------------------------------------------- the Hessian, span by span
+    def _span_hessian(self) -> ca.Function:
+        """The lower triangle of the Hessian of one span's Lagrangian (its rows weighted by lam, its
+        effort by sigma) in the span's local inputs z, as an SX Function (z, wd, margins, lam, sigma)."""
+        d = self.d
+        z = ca.SX.sym("z", 8 + d - 1 + 2)
+        wd, margins, sigma = ca.SX.sym("wd", 4), ca.SX.sym("margins", 5), ca.SX.sym("sigma")
+        b = ca.vertcat(0.0, z[8:8 + d - 1], 1.0)
+        rows, effort = self._span_function()(ca.reshape(z[:8], 4, 2), wd, b, z[-2], z[-1], margins)
+        lam = ca.SX.sym("lam", rows.shape[0])
+        H = ca.hessian(ca.dot(lam, rows) + sigma * effort, z)[0]
+        return ca.Function("span_hess", [z, wd, margins, lam, sigma], [ca.tril(H)])
+
+    def _span_inputs(self):
+        """Symbols (x, p) of ``problem()``'s variables and parameters, the spans' local inputs Z
+        (nz, S) in them, and the constant Jacobian L (nz S, nx) of vec(Z) in x (Z is affine in x)."""
+        nx, np_ = self._x.shape[0], self._p.shape[0]
+        x, p = ca.MX.sym("x", nx), ca.MX.sym("p", np_ + 2)
+        L = ca.jacobian(ca.vec(self._z), self._x)
+        if ca.depends_on(L, ca.vertcat(self._x, self._p)):
+            raise AssertionError("the spans' inputs are not affine in the variables")
+        L = ca.sparsify(ca.Function("L", [self._x, self._p], [L])(np.zeros(nx), np.zeros(np_)))
+        Z = ca.reshape(ca.Function("z", [self._x, self._p], [ca.vec(self._z)])(x, p[:np_]), self._z.shape[0], self.S)
+        return x, p, Z, L
+
+    def _rest(self):
+        """The rows after the spans' (junctions, ends, headings, and the last row T - T_target of
+        ``problem()``) as an SX Function of (x, p without the objective's weights)."""
+        nr = self._n_span_rows * self.S
+        return ca.Function("rest", [self._x, self._p], [ca.vertcat(self._g[nr:], self._T - self._p[0])]).expand()
+
+    def hessian_function(self) -> ca.Function:
+        """The upper triangle of the Hessian of ``problem()``'s Lagrangian, (x, p, lam_f, lam_g), as
+        IPOPT takes it: assembled from the spans' Hessians in their local inputs (``_span_hessian``,
+        mapped over the spans) through the constant map L from the variables to those inputs, plus the
+        Hessian of the other rows (the junctions' continuity).  The same matrix as CasADi's own
+        Hessian of the expanded NLP, in fewer operations, and small enough as C code to compile."""
+        x, p, Z, L = self._span_inputs()
+        nx, np_, ng = self._x.shape[0], self._p.shape[0], self._g.shape[0] + 1
+        S, nz, nr = self.S, self._z.shape[0], self._n_span_rows
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
+        sigma = lam_f * p[np_ + 1]  # the objective is w_T T + w_E effort
+        Hm = self._span_hessian().map(S)(Z, self._wd, ca.repmat(p[np_ - 5:np_], 1, S),
+                                          ca.reshape(lam_g[:nr * S], nr, S), sigma)
+        H = ca.MX(nx, nx)
+        for s in range(S):
+            Hs = Hm[:, s * nz:(s + 1) * nz]
+            Hs = Hs + Hs.T - ca.diag(ca.diag(Hs))
+            Ls = L[s * nz:(s + 1) * nz, :]
+            H += ca.mtimes(Ls.T, ca.mtimes(Hs, Ls))
+        rest = self._rest()
+        xs, ps, ls = ca.SX.sym("x", nx), ca.SX.sym("p", np_), ca.SX.sym("lam", ng - nr * S)
+        rest_hess = ca.Function("rest_hess", [xs, ps, ls], [ca.hessian(ca.dot(ls, rest(xs, ps)), xs)[0]])
+        H += rest_hess(x, p[:np_], lam_g[nr * S:])
+        return ca.Function("hess_lag", [x, p, lam_f, lam_g], [ca.triu(H)],
+                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+
+    def jacobian_function(self) -> ca.Function:
+        """``problem()``'s rows g and their Jacobian, (x, p) -> (g, jac_g_x), as IPOPT takes them:
+        each span's rows and their Jacobian in its local inputs (mapped over the spans) times the
+        constant map L, then the other rows'."""
+        x, p, Z, L = self._span_inputs()
+        np_, S, nz = self._p.shape[0], self.S, self._z.shape[0]
+        zs, wd, margins = ca.SX.sym("z", nz), ca.SX.sym("wd", 4), ca.SX.sym("margins", 5)
+        rows, _ = self._span_function()(ca.reshape(zs[:8], 4, 2), wd, ca.vertcat(0.0, zs[8:nz - 2], 1.0),
+                                        zs[-2], zs[-1], margins)
+        span_jac = ca.Function("span_jac", [zs, wd, margins], [rows, ca.jacobian(rows, zs)])
+        R, Jm = span_jac.map(S)(Z, self._wd, ca.repmat(p[np_ - 5:np_], 1, S))
+        rest = self._rest()
+        xs, ps = ca.SX.sym("x", x.shape[0]), ca.SX.sym("p", np_)
+        rest_jac = ca.Function("rest_jac", [xs, ps], [rest(xs, ps), ca.jacobian(rest(xs, ps), xs)])
+        g_rest, J_rest = rest_jac(x, p[:np_])
+        J = ca.vertcat(*[ca.mtimes(Jm[:, s * nz:(s + 1) * nz], L[s * nz:(s + 1) * nz, :]) for s in range(S)], J_rest)
+        return ca.Function("jac_g", [x, p], [ca.vertcat(ca.vec(R), g_rest), J], ["x", "p"], ["g", "jac_g_x"])
 
     # ---------------------------------------------------------------- packing
     def pack(self, ctrl: np.ndarray, law: PiecewiseLaw) -> np.ndarray:
@@ -384,11 +468,27 @@ class TrajectoryNLP:
             self._give_up[warm] = _GiveUp(*(nlp[key].shape[0] for key in ("x", "g", "p")))
             opts["iteration_callback"] = self._give_up[warm]
             other = self._solvers.get(not warm)
-            if other is not None:  # the same NLP: its derivatives (most of the build time) are shared
-                opts.update({key: other.get_function(name) for key, name in
-                             (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f"))})
+            if other is not None:  # the same NLP: its derivatives are shared
+                opts["grad_f"] = other.get_function("nlp_grad_f")
+            opts["hess_lag"], opts["jac_g"] = self._derivatives()
             self._solvers[warm] = ca.nlpsol("warm" if warm else "cold", "ipopt", nlp, opts)
         return self._solvers[warm]
+
+    def _derivatives(self) -> tuple:
+        """``hessian_function()`` and ``jacobian_function()`` as the solvers evaluate them: compiled to
+        C (``native.shared_library``; cached, some seconds the first time) unless no compiler is
+        found, then by CasADi's virtual machine (the same values, 5-10 times slower)."""
+        if self._derivs is None:
+            H, J = self.hessian_function(), self.jacobian_function()
+            gen = ca.CodeGenerator("derivatives.c", {"with_header": False})
+            gen.add(H)
+            gen.add(J)
+            t0 = time.perf_counter()
+            path = native.shared_library(gen.dump(), "derivatives")
+            self.compile_time = time.perf_counter() - t0  # wall time (compiling or finding it in the cache)
+            self.compiled = path is not None
+            self._derivs = (H, J) if path is None else (ca.external(H.name(), path), ca.external(J.name(), path))
+        return self._derivs
 
     def pose(self, kind: str, ctrl: np.ndarray, law: PiecewiseLaw, T: float | None = None,
              margins=DEFAULT_MARGINS, warm: Solution | None = None, give_up: float | None = None) -> tuple:

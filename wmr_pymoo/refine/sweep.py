@@ -568,6 +568,7 @@ class _Refiner:
                 "n_halved": self.n_halved, "n_split": self.n_split, "n_found": n_solved,
                 "n_copies": self.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
+                "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time,
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info)
 

@@ -1,0 +1,76 @@
+"""Compile generated C code to a shared library once, and keep it in a cache for later runs.
+
+The refinement NLP's exact Hessian is generated as C by CasADi (``nlp.py``) and evaluated about
+three times faster compiled than by CasADi's virtual machine.  ``shared_library(source)`` returns
+the path of the library built from ``source``: from the cache when a run before built the same
+source with the same compiler and flags, else compiled now (a few seconds) and stored.  When no C
+compiler is found or the compilation fails, it returns None and the caller keeps CasADi's own
+evaluation: the results are the same, only slower.
+
+The cache is the directory ``$WMR_PYMOO_CACHE`` if that is set, else ``$XDG_CACHE_HOME/wmr_pymoo``
+(``~/.cache/wmr_pymoo``); each library is named by the SHA-256 of its source, compiler and flags,
+and is written under a temporary name and renamed into place, so runs at the same time never load
+a half-written file.  ``WMR_PYMOO_COMPILE=0`` turns compilation off.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import tempfile
+
+#: Compiler flags.  -O0: the generated functions are one straight block of 10^5 statements, which
+#: gcc compiles in 3-4 s at -O0 and in 50 s or more at -O1 (for 1.6 times the speed).
+FLAGS = ("-Og", "-shared", "-fPIC")
+
+#: A compilation that takes longer than this (s) is abandoned (the caller falls back).
+TIMEOUT = 300.0
+
+
+def cache_dir() -> Path:
+    """The directory of the compiled libraries (see the module docstring)."""
+    if os.environ.get("WMR_PYMOO_CACHE"):
+        return Path(os.environ["WMR_PYMOO_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "wmr_pymoo"
+
+
+def compiler() -> str | None:
+    """The C compiler: ``$CC`` if set, else the first of cc, gcc, clang on the PATH; None if none."""
+    if os.environ.get("WMR_PYMOO_COMPILE", "1").strip() == "0":
+        return None
+    names = [os.environ["CC"]] if os.environ.get("CC") else ["cc", "gcc", "clang"]
+    for name in names:
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def shared_library(source: str, name: str) -> str | None:
+    """The path of a shared library compiled from the C ``source`` (cached), or None.
+
+    ``name`` only labels the file.  None when there is no compiler, compilation is turned off, or
+    the compiler failed or ran past ``TIMEOUT``.
+    """
+    cc = compiler()
+    if cc is None:
+        return None
+    key = hashlib.sha256("\0".join((source, os.path.basename(cc), *FLAGS)).encode()).hexdigest()[:24]
+    directory = cache_dir()
+    target = directory / f"{name}-{key}.so"
+    if target.is_file():
+        return str(target)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=directory, prefix=".build-") as tmp:
+            c_file, lib = Path(tmp) / f"{name}.c", Path(tmp) / f"{name}.so"
+            c_file.write_text(source)
+            subprocess.run([cc, *FLAGS, str(c_file), "-o", str(lib), "-lm"], check=True, timeout=TIMEOUT,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            os.replace(lib, target)  # atomic: another run sees the whole file or none
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return str(target)
