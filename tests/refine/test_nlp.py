@@ -202,7 +202,7 @@ def test_span_assembled_derivatives_equal_the_derivatives_of_the_whole_nlp(tmp_p
     functions = [(nlp.hessian_function(), nlp.jacobian_function())]
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
     monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")
-    compiled = nlp._derivatives()  # what the solvers use: compiled C where there is a compiler
+    compiled = nlp.derivatives()  # what the solvers use: compiled C where there is a compiler
     if shutil.which("cc") or shutil.which("gcc"):
         assert [f.class_name() for f in compiled] == ["External", "External"]
     functions.append(compiled)

@@ -1,7 +1,7 @@
 """Compile generated C code to a shared library once, and keep it in a cache for later runs.
 
-The refinement NLP's exact Hessian is generated as C by CasADi (``nlp.py``) and evaluated about
-three times faster compiled than by CasADi's virtual machine.  ``shared_library(source)`` returns
+The refinement NLP's exact Hessian is generated as C by CasADi (``nlp.py``) and evaluated 4-5 times
+faster compiled than by CasADi's virtual machine.  ``shared_library(source)`` returns
 the path of the library built from ``source``: from the cache when a run before built the same
 source with the same compiler and flags, else compiled now (a few seconds) and stored.  When no C
 compiler is found or the compilation fails, it returns None and the caller keeps CasADi's own
@@ -21,9 +21,10 @@ import shutil
 import subprocess
 import tempfile
 
-#: Compiler flags.  -O0: the generated functions are one straight block of 10^5 statements, which
-#: gcc compiles in 3-4 s at -O0 and in 50 s or more at -O1 (for 1.6 times the speed).
-FLAGS = ("-Og", "-shared", "-fPIC")
+#: Compiler flags.  -O0: the generated functions are one straight block of about 10^5 statements,
+#: which gcc 12 compiles in 3-5 s at -O0, but in 8-48 s at -Og and 50 s or more at -O1 (its register
+#: allocation), for code 2.5 times as fast (the Hessian of app4: 0.7 ms against 2.0).
+FLAGS = ("-O0", "-shared", "-fPIC")
 
 #: A compilation that takes longer than this (s) is abandoned (the caller falls back).
 TIMEOUT = 300.0

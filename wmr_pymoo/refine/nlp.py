@@ -218,7 +218,7 @@ class TrajectoryNLP:
         self.quad = q / (3.0 * (self.m - 1))
         self._build()
         self._solvers = {}
-        self._derivs = None  # the Hessian and the Jacobian as the solvers evaluate them (``_derivatives``)
+        self._derivs = None  # the Hessian and the Jacobian as the solvers evaluate them (``derivatives``)
         self.compiled, self.compile_time = False, 0.0  # whether they are compiled C, and the time it took
         self._give_up = {}  # the iteration callback of each solver
 
@@ -470,14 +470,15 @@ class TrajectoryNLP:
             other = self._solvers.get(not warm)
             if other is not None:  # the same NLP: its derivatives are shared
                 opts["grad_f"] = other.get_function("nlp_grad_f")
-            opts["hess_lag"], opts["jac_g"] = self._derivatives()
+            opts["hess_lag"], opts["jac_g"] = self.derivatives()
             self._solvers[warm] = ca.nlpsol("warm" if warm else "cold", "ipopt", nlp, opts)
         return self._solvers[warm]
 
-    def _derivatives(self) -> tuple:
+    def derivatives(self) -> tuple:
         """``hessian_function()`` and ``jacobian_function()`` as the solvers evaluate them: compiled to
-        C (``native.shared_library``; cached, some seconds the first time) unless no compiler is
-        found, then by CasADi's virtual machine (the same values, 5-10 times slower)."""
+        C (``native.shared_library``; cached, a few seconds the first time) unless no compiler is
+        found, then by CasADi's virtual machine (the same values, about 4 times slower); built at the
+        first call (or the first solve)."""
         if self._derivs is None:
             H, J = self.hessian_function(), self.jacobian_function()
             gen = ca.CodeGenerator("derivatives.c", {"with_header": False})

@@ -54,6 +54,7 @@ import numpy as np
 from wmr_pymoo.indicators import non_dominated_mask
 from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
+from wmr_pymoo.refine import native
 from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
 from wmr_pymoo.refine.starts import (Start, from_decision_vector, from_route, refined_weights, spread_members,
                                      straight_line, straight_line_time)
@@ -453,6 +454,10 @@ class _Refiner:
         self.nlp = TrajectoryNLP(self.scene, self.S, self.weights, degree=o.degree, m=o.m,
                                  free_geometry=o.mode == "full", obstacles=self.nlp_obstacles(starts),
                                  max_iter=o.max_iter)
+        self.nlp.derivatives()
+        if self.nlp.compiled and self.nlp.compile_time > 0.5:  # not found in the cache: say where the time went
+            self.progress(f"  refine: compiled the NLP's derivatives in {self.nlp.compile_time:.1f} s (once per NLP; "
+                          f"cached in {native.cache_dir()})")
 
     @staticmethod
     def drop_twins(tracks) -> None:
