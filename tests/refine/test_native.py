@@ -63,3 +63,9 @@ def test_cache_directory_follows_the_environment(monkeypatch, tmp_path):
     assert native.cache_dir() == tmp_path / "wmr_pymoo"
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path / "x"))
     assert native.cache_dir() == tmp_path / "x"
+
+
+def test_the_documented_off_values_turn_compilation_off(monkeypatch):
+    for value in ("0", "no", "False", " OFF "):
+        monkeypatch.setenv("WMR_PYMOO_COMPILE", value)
+        assert native.compiler() is None

@@ -228,3 +228,17 @@ def test_a_solve_gives_the_same_result_with_compiled_and_with_casadis_derivative
         assert sol.success
         efforts.append(float(nlp._effort_function(sol.x, nlp.pose("min_effort", start.ctrl, start.law, T=24.0)[1][:-2])))
     assert efforts[1] == pytest.approx(efforts[0], rel=1e-4)
+
+
+def test_a_library_that_does_not_load_leaves_the_derivatives_to_casadi(tmp_path, monkeypatch):
+    # a damaged file in the cache (or one built for another machine) must not stop the refinement
+    from wmr_pymoo.refine import native
+    bad = tmp_path / "derivatives-damaged.so"
+    bad.write_text("not a shared library")
+    monkeypatch.setattr(native, "shared_library", lambda source, name: str(bad))
+    nlp = _derivative_nlp()
+    H, J = nlp.derivatives()
+    assert not nlp.compiled
+    assert [f.class_name() for f in (H, J)] != ["External", "External"]
+    start = straight_line(nlp.scene, 1, 24.0)
+    assert nlp.solve("min_effort", start.ctrl, start.law, T=24.0).success

@@ -83,3 +83,35 @@ def test_time_scaled_copies_fill_every_gap_of_the_front(planned, mode):
             assert E == pytest.approx(parent[1] * (parent[0] / T) ** 3, rel=1e-9)
         else:
             parent = (T, E)
+
+
+def test_a_start_whose_fixed_time_rescue_fails_is_solved_slower(block_scene, small_refine, monkeypatch):
+    # every solve from the straight line below RESCUE_SLOWER times its own time fails (as a start
+    # through moving obstacles may): its track must begin at that slower time, from where the
+    # minimum-time solve (warm-started) is solved again
+    from wmr_pymoo import WMRProblem
+    from wmr_pymoo.refine import RefineOptions, refine
+    from wmr_pymoo.refine import sweep as S
+
+    original, calls = S._Refiner.solve, []
+
+    def solve(self, kind, track, T=None, warm=None, origin=None, give_up=None):
+        start = track.start
+        if start.name == "straight line":
+            calls.append((kind, None if T is None else T / start.law.T, warm is not None))
+            if kind == "min_time" and warm is None or kind == "min_effort" and T < 0.99 * S.RESCUE_SLOWER * start.law.T:
+                self.failed = None
+                return None
+        return original(self, kind, track, T=T, warm=warm, origin=origin, give_up=give_up)
+
+    monkeypatch.setattr(S._Refiner, "solve", solve)
+    from dataclasses import replace
+    from wmr_pymoo.world.geometry import CircleObstacle
+    # the block scene with only a disc beside the line: the straight line itself is a fine start
+    problem = WMRProblem(replace(block_scene, obstacles=(CircleObstacle("disc", np.array([1.0, 0.8]), 0.15),)))
+    options = RefineOptions(**{**small_refine.__dict__, "routes": 0})
+    result = refine(problem, np.empty((0, problem.n_var)), np.empty((0, 2)), options)
+    assert calls[:3] == [("min_time", None, False), ("min_effort", 1.0, False),
+                         ("min_effort", pytest.approx(S.RESCUE_SLOWER), False)]
+    assert calls[3] == ("min_time", None, True)  # warm-started from the slower rescue
+    assert len(result.F) > 0 and result.info["starts_of_front"][0] == "straight line"

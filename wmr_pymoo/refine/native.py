@@ -10,13 +10,15 @@ evaluation: the results are the same, only slower.
 The cache is the directory ``$WMR_PYMOO_CACHE`` if that is set, else ``$XDG_CACHE_HOME/wmr_pymoo``
 (``~/.cache/wmr_pymoo``); each library is named by the SHA-256 of its source, compiler and flags,
 and is written under a temporary name and renamed into place, so runs at the same time never load
-a half-written file.  ``WMR_PYMOO_COMPILE=0`` turns compilation off.
+a half-written file.  ``WMR_PYMOO_COMPILE=0`` (or ``no``, ``false``, ``off``) turns compilation off;
+``CC`` names the compiler.
 """
 from __future__ import annotations
 
 import hashlib
 import os
 from pathlib import Path
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -38,9 +40,14 @@ def cache_dir() -> Path:
     return Path(base) / "wmr_pymoo"
 
 
+#: Values of ``WMR_PYMOO_COMPILE`` that turn compilation off (any case).
+OFF = ("0", "no", "false", "off")
+
+
 def compiler() -> str | None:
-    """The C compiler: ``$CC`` if set, else the first of cc, gcc, clang on the PATH; None if none."""
-    if os.environ.get("WMR_PYMOO_COMPILE", "1").strip() == "0":
+    """The C compiler: ``$CC`` if set, else the first of cc, gcc, clang on the PATH; None if none, or
+    if ``WMR_PYMOO_COMPILE`` turns compilation off."""
+    if os.environ.get("WMR_PYMOO_COMPILE", "1").strip().lower() in OFF:
         return None
     names = [os.environ["CC"]] if os.environ.get("CC") else ["cc", "gcc", "clang"]
     for name in names:
@@ -59,7 +66,9 @@ def shared_library(source: str, name: str) -> str | None:
     cc = compiler()
     if cc is None:
         return None
-    key = hashlib.sha256("\0".join((source, os.path.basename(cc), *FLAGS)).encode()).hexdigest()[:24]
+    # the machine too: a home directory shared by machines of other architectures shares the cache
+    key = hashlib.sha256("\0".join((source, os.path.basename(cc), platform.machine(), platform.system(), *FLAGS))
+                         .encode()).hexdigest()[:24]
     directory = cache_dir()
     target = directory / f"{name}-{key}.so"
     if target.is_file():

@@ -487,8 +487,13 @@ class TrajectoryNLP:
             t0 = time.perf_counter()
             path = native.shared_library(gen.dump(), "derivatives")
             self.compile_time = time.perf_counter() - t0  # wall time (compiling or finding it in the cache)
+            self._derivs = (H, J)
+            if path is not None:
+                try:
+                    self._derivs = (ca.external(H.name(), path), ca.external(J.name(), path))
+                except RuntimeError:  # a library that does not load (a damaged cache file): CasADi's
+                    path = None
             self.compiled = path is not None
-            self._derivs = (H, J) if path is None else (ca.external(H.name(), path), ca.external(J.name(), path))
         return self._derivs
 
     def pose(self, kind: str, ctrl: np.ndarray, law: PiecewiseLaw, T: float | None = None,

@@ -11,9 +11,11 @@
 2. **Fastest.**  From each start the NLP (``nlp.py``) finds the least travel time T* (geometry fixed
    in ``retime`` mode, free in ``full`` mode), then the least effort at T* (1 + ``T_SLACK``): the
    minimum-time problem leaves the effort free, so its own optimum is an arbitrary point among many.
-   Should the minimum-time solve fail from the start, the least effort at the start's own travel time
-   (a better-conditioned problem) is solved first and the minimum-time solve warm-started from it;
-   should that fail too, the start's track begins at its own travel time.  Every track slower than
+   Should the minimum-time solve fail from the start, the least effort at a fixed travel time (a
+   better-conditioned problem) is solved first and the minimum-time solve warm-started from it: at
+   the time where the failed solve stopped if it stopped nearly feasible, else at the start's own
+   time, else at ``RESCUE_SLOWER`` times that (more room within the limits); should the minimum-time
+   solve fail again, the start's track begins at that fixed time.  Every track slower than
    the fastest is then walked down the sweep's times below it (least effort, each solve
    warm-started from the one above) until a solve fails, and its least time solved for again from
    the lowest point reached.
@@ -101,6 +103,10 @@ GAP_RATIO = 1.25
 #: A failed minimum-time solve that stopped within this violation of every row is where the
 #: fixed-time rescue of its start begins.
 RESCUE_VIOLATION = 1e-2
+
+#: Where the least effort at a start's own travel time fails too, it is solved at this many times that
+#: time (the last rescue of the fastest phase, step 2).
+RESCUE_SLOWER = 1.5
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
@@ -513,6 +519,9 @@ class _Refiner:
                     r0 = self.solve("min_effort", track, T=stop.law.T, origin=stop)
                 if r0 is None:
                     r0 = self.solve("min_effort", track, T=start.law.T)
+                if r0 is None:  # slower still: the limits leave more room there (speeds fall as 1 / c,
+                    # accelerations and torques as 1 / c^2), as a start through moving obstacles needs
+                    r0 = self.solve("min_effort", track, T=RESCUE_SLOWER * start.law.T)
                 r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
                 if r is None:  # still not faster: the track begins at the start's own time, and
                     r2 = r0  # is walked down towards the least time found after the fastest phase
