@@ -88,7 +88,7 @@ def test_time_scaled_copies_fill_every_gap_of_the_front(planned, mode):
 def test_a_start_whose_fixed_time_rescue_fails_is_solved_slower(block_scene, small_refine, monkeypatch):
     # every solve from the straight line below RESCUE_SLOWER times its own time fails (as a start
     # through moving obstacles may): its track must begin at that slower time, from where the
-    # minimum-time solve (warm-started) is solved again
+    # minimum-time solve (warm-started) is solved again; with the disc fixed, no slower rescue
     from wmr_pymoo import WMRProblem
     from wmr_pymoo.refine import RefineOptions, refine
     from wmr_pymoo.refine import sweep as S
@@ -107,11 +107,17 @@ def test_a_start_whose_fixed_time_rescue_fails_is_solved_slower(block_scene, sma
     monkeypatch.setattr(S._Refiner, "solve", solve)
     from dataclasses import replace
     from wmr_pymoo.world.geometry import CircleObstacle
-    # the block scene with only a disc beside the line: the straight line itself is a fine start
-    problem = WMRProblem(replace(block_scene, obstacles=(CircleObstacle("disc", np.array([1.0, 0.8]), 0.15),)))
+    # the block scene with only a slow disc beside the line (moving, as the rescue needs): the straight
+    # line itself is a fine start
+    disc = CircleObstacle("disc", np.array([1.0, 0.8]), 0.15, np.array([0.0, 0.005]))
+    problem = WMRProblem(replace(block_scene, obstacles=(disc,)))
     options = RefineOptions(**{**small_refine.__dict__, "routes": 0})
     result = refine(problem, np.empty((0, problem.n_var)), np.empty((0, 2)), options)
     assert calls[:3] == [("min_time", None, False), ("min_effort", 1.0, False),
                          ("min_effort", pytest.approx(S.RESCUE_SLOWER), False)]
     assert calls[3] == ("min_time", None, True)  # warm-started from the slower rescue
     assert len(result.F) > 0 and result.info["starts_of_front"][0] == "straight line"
+    calls.clear()
+    fixed = WMRProblem(replace(block_scene, obstacles=(replace(disc, velocity=np.zeros(2)),)))
+    refine(fixed, np.empty((0, fixed.n_var)), np.empty((0, 2)), options)
+    assert calls == [("min_time", None, False), ("min_effort", 1.0, False)]

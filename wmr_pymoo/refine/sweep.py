@@ -14,7 +14,7 @@
    Should the minimum-time solve fail from the start, the least effort at a fixed travel time (a
    better-conditioned problem) is solved first and the minimum-time solve warm-started from it: at
    the time where the failed solve stopped if it stopped nearly feasible, else at the start's own
-   time, else at ``RESCUE_SLOWER`` times that (more room within the limits); should the minimum-time
+   time, else (where obstacles move) at ``RESCUE_SLOWER`` times that; should the minimum-time
    solve fail again, the start's track begins at that fixed time.  Every track slower than
    the fastest is then walked down the sweep's times below it (least effort, each solve
    warm-started from the one above) until a solve fails, and its least time solved for again from
@@ -104,8 +104,10 @@ GAP_RATIO = 1.25
 #: fixed-time rescue of its start begins.
 RESCUE_VIOLATION = 1e-2
 
-#: Where the least effort at a start's own travel time fails too, it is solved at this many times that
-#: time (the last rescue of the fastest phase, step 2).
+#: Where obstacles move and the least effort at a start's own travel time fails too, it is solved at
+#: this many times that time (the last rescue of the fastest phase, step 2).  Not where every obstacle
+#: is fixed: there a start that fails at its own time runs through an obstacle, whatever its time, and
+#: a failed solve costs up to 100 ms per iteration (app1: 20 s more per run).
 RESCUE_SLOWER = 1.5
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
@@ -219,6 +221,7 @@ class _Refiner:
                                            limit_margin=0.0, clearance=layout, spans=(S, self.weights))
         self.S = S
         self.pieces = convex_pieces(scene.obstacles)
+        self.moving = any(np.any(ob.velocity) for ob in self.pieces)  # some obstacle moves
         self.nlp = None  # built for the starts (``build_nlp``)
         self.n_solves = 0
         self.n_checks_failed = 0
@@ -519,8 +522,9 @@ class _Refiner:
                     r0 = self.solve("min_effort", track, T=stop.law.T, origin=stop)
                 if r0 is None:
                     r0 = self.solve("min_effort", track, T=start.law.T)
-                if r0 is None:  # slower still: the limits leave more room there (speeds fall as 1 / c,
-                    # accelerations and torques as 1 / c^2), as a start through moving obstacles needs
+                if r0 is None and self.moving:  # where obstacles move, whether a fixed time is feasible
+                    # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
+                    # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
                     r0 = self.solve("min_effort", track, T=RESCUE_SLOWER * start.law.T)
                 r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
                 if r is None:  # still not faster: the track begins at the start's own time, and
