@@ -168,7 +168,7 @@ def test_sweep_times_are_dense_near_the_fastest():
     assert np.all(np.diff(np.diff(T)) > 0)  # the steps grow away from T_min
 
 
-def _derivative_nlp():
+def _derivative_nlp(free_geometry=True, degree=5):
     """An NLP with every kind of row: a moving disc, a rectangle, a triangle, a moving goal and a
     start heading."""
     from wmr_pymoo.world.geometry import PolygonObstacle
@@ -178,15 +178,17 @@ def _derivative_nlp():
     base = open_field(obstacles)
     scene = Scene(name="field", robot=base.robot, limits=base.limits, workspace=base.workspace, start=base.start,
                   goal=base.goal, obstacles=base.obstacles, goal_velocity=np.array([0.01, 0.02]), start_heading=0.3)
-    return TrajectoryNLP(scene, n_spans=4, weights=refined_weights(scene, 1), m=5)
+    return TrajectoryNLP(scene, n_spans=4, weights=refined_weights(scene, 1), m=5, free_geometry=free_geometry,
+                         degree=degree)
 
 
-def test_span_assembled_derivatives_equal_the_derivatives_of_the_whole_nlp(tmp_path, monkeypatch):
+@pytest.mark.parametrize("free_geometry, degree", [(True, 5), (False, 6)])  # full, and retime with a richer law
+def test_span_assembled_derivatives_equal_the_derivatives_of_the_whole_nlp(tmp_path, monkeypatch, free_geometry, degree):
     # the Hessian and the Jacobian that IPOPT is given are assembled span by span (through the affine
     # map to each span's local inputs); CasADi's differentiation of the whole NLP at once is the
     # independent reference, at a random point with random multipliers
     import casadi as ca
-    nlp = _derivative_nlp()
+    nlp = _derivative_nlp(free_geometry, degree)
     prob = nlp.problem()
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", prob["g"].shape[0])
     lagrangian = lam_f * prob["f"] + ca.dot(lam_g, prob["g"])
