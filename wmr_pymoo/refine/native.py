@@ -8,7 +8,7 @@ compiler is found or the compilation fails, it returns None and the caller keeps
 evaluation: the results are the same, only slower.
 
 The cache is the directory ``$WMR_PYMOO_CACHE`` if that is set, else ``$XDG_CACHE_HOME/wmr_pymoo``
-(``~/.cache/wmr_pymoo``); each library is named by the SHA-256 of its source, compiler and flags,
+(``~/.cache/wmr_pymoo``); each library is named by the SHA-256 of its source, compiler, flags and machine,
 and is written under a temporary name and renamed into place, so runs at the same time never load
 a half-written file.  ``WMR_PYMOO_COMPILE=0`` (or ``no``, ``false``, ``off``) turns compilation off;
 ``CC`` names the compiler.

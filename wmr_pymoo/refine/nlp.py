@@ -481,13 +481,14 @@ class TrajectoryNLP:
         first call (or the first solve)."""
         if self._derivs is None:
             H, J = self.hessian_function(), self.jacobian_function()
-            gen = ca.CodeGenerator("derivatives.c", {"with_header": False})
-            gen.add(H)
-            gen.add(J)
-            t0 = time.perf_counter()
-            path = native.shared_library(gen.dump(), "derivatives")
-            self.compile_time = time.perf_counter() - t0  # wall time (compiling or finding it in the cache)
-            self._derivs = (H, J)
+            self._derivs, path = (H, J), None
+            if native.compiler() is not None:
+                gen = ca.CodeGenerator("derivatives.c", {"with_header": False})
+                gen.add(H)
+                gen.add(J)
+                t0 = time.perf_counter()
+                path = native.shared_library(gen.dump(), "derivatives")
+                self.compile_time = time.perf_counter() - t0  # wall time (compiling, or finding it in the cache)
             if path is not None:
                 try:
                     self._derivs = (ca.external(H.name(), path), ca.external(J.name(), path))
