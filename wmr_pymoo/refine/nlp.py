@@ -306,7 +306,8 @@ class TrajectoryNLP:
         wd = ca.DM(np.stack([M[s] @ self.weights for s in range(S)], axis=1))  # (4, S)
         B = ca.vertcat(ca.DM.zeros(1, S), b_in, ca.DM.ones(1, S))  # (d + 1, S)
         t0 = ca.vertcat(0.0, ca.cumsum(h)[:-1]).T
-        rows, efforts = self._span_function().map(S)(a, wd, B, h.T, t0, ca.repmat(margins, 1, S))
+        self._span = self._span_function()
+        rows, efforts = self._span.map(S)(a, wd, B, h.T, t0, ca.repmat(margins, 1, S))
         # each span's rows and effort depend on its local inputs z only (the 8 power coefficients of its
         # path, its d - 1 free Bernstein coefficients, h and t0), which are affine in the variables
         self._z = ca.horzcat(*[ca.vertcat(ca.vec(a[:, 2 * s:2 * s + 2]), B[1:-1, s], h[s], t0[s]) for s in range(S)])
@@ -350,21 +351,28 @@ class TrajectoryNLP:
         self.n_free = n_free
 
     # ---------------------------------------------------------------- the Hessian, span by span
+    def _local_span(self) -> tuple:
+        """SX symbols of one span's local inputs z (8 path power coefficients, d - 1 free Bernstein
+        coefficients, h, t0), its denominator coefficients wd and the margins, and the span's rows and
+        effort in them."""
+        nz = 8 + self.d - 1 + 2
+        z, wd, margins = ca.SX.sym("z", nz), ca.SX.sym("wd", 4), ca.SX.sym("margins", 5)
+        rows, effort = self._span(ca.reshape(z[:8], 4, 2), wd, ca.vertcat(0.0, z[8:nz - 2], 1.0), z[-2], z[-1], margins)
+        return z, wd, margins, rows, effort
+
     def _span_hessian(self) -> ca.Function:
         """The lower triangle of the Hessian of one span's Lagrangian (its rows weighted by lam, its
         effort by sigma) in the span's local inputs z, as an SX Function (z, wd, margins, lam, sigma)."""
-        d = self.d
-        z = ca.SX.sym("z", 8 + d - 1 + 2)
-        wd, margins, sigma = ca.SX.sym("wd", 4), ca.SX.sym("margins", 5), ca.SX.sym("sigma")
-        b = ca.vertcat(0.0, z[8:8 + d - 1], 1.0)
-        rows, effort = self._span_function()(ca.reshape(z[:8], 4, 2), wd, b, z[-2], z[-1], margins)
+        z, wd, margins, rows, effort = self._local_span()
+        sigma = ca.SX.sym("sigma")
         lam = ca.SX.sym("lam", rows.shape[0])
         H = ca.hessian(ca.dot(lam, rows) + sigma * effort, z)[0]
         return ca.Function("span_hess", [z, wd, margins, lam, sigma], [ca.tril(H)])
 
     def _span_inputs(self):
         """Symbols (x, p) of ``problem()``'s variables and parameters, the spans' local inputs Z
-        (nz, S) in them, and the constant Jacobian L (nz S, nx) of vec(Z) in x (Z is affine in x)."""
+        (nz, S) in them, the constant Jacobian L (nz S, nx) of vec(Z) in x (Z is affine in x), and
+        the margins (the last 5 parameters before the weights) repeated for the S spans."""
         nx, np_ = self._x.shape[0], self._p.shape[0]
         x, p = ca.MX.sym("x", nx), ca.MX.sym("p", np_ + 2)
         L = ca.jacobian(ca.vec(self._z), self._x)
@@ -372,13 +380,15 @@ class TrajectoryNLP:
             raise AssertionError("the spans' inputs are not affine in the variables")
         L = ca.sparsify(ca.Function("L", [self._x, self._p], [L])(np.zeros(nx), np.zeros(np_)))
         Z = ca.reshape(ca.Function("z", [self._x, self._p], [ca.vec(self._z)])(x, p[:np_]), self._z.shape[0], self.S)
-        return x, p, Z, L
+        return x, p, Z, L, ca.repmat(p[np_ - 5:np_], 1, self.S)
 
-    def _rest(self):
-        """The rows after the spans' (junctions, ends, headings, and the last row T - T_target of
-        ``problem()``) as an SX Function of (x, p without the objective's weights)."""
+    def _rest(self) -> tuple:
+        """SX symbols x and p (without the objective's weights) and, in them, the rows after the spans'
+        (junctions, ends, headings, and the last row T - T_target of ``problem()``)."""
         nr = self._n_span_rows * self.S
-        return ca.Function("rest", [self._x, self._p], [ca.vertcat(self._g[nr:], self._T - self._p[0])]).expand()
+        rest = ca.Function("rest", [self._x, self._p], [ca.vertcat(self._g[nr:], self._T - self._p[0])]).expand()
+        xs, ps = ca.SX.sym("x", self._x.shape[0]), ca.SX.sym("p", self._p.shape[0])
+        return xs, ps, rest(xs, ps)
 
     def hessian_function(self) -> ca.Function:
         """The upper triangle of the Hessian of ``problem()``'s Lagrangian, (x, p, lam_f, lam_g), as
@@ -386,22 +396,21 @@ class TrajectoryNLP:
         mapped over the spans) through the constant map L from the variables to those inputs, plus the
         Hessian of the other rows (the junctions' continuity).  The same matrix as CasADi's own
         Hessian of the expanded NLP, in fewer operations, and small enough as C code to compile."""
-        x, p, Z, L = self._span_inputs()
+        x, p, Z, L, margins = self._span_inputs()
         nx, np_, ng = self._x.shape[0], self._p.shape[0], self._g.shape[0] + 1
         S, nz, nr = self.S, self._z.shape[0], self._n_span_rows
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
         sigma = lam_f * p[np_ + 1]  # the objective is w_T T + w_E effort
-        Hm = self._span_hessian().map(S)(Z, self._wd, ca.repmat(p[np_ - 5:np_], 1, S),
-                                          ca.reshape(lam_g[:nr * S], nr, S), sigma)
+        Hm = self._span_hessian().map(S)(Z, self._wd, margins, ca.reshape(lam_g[:nr * S], nr, S), sigma)
         H = ca.MX(nx, nx)
         for s in range(S):
             Hs = Hm[:, s * nz:(s + 1) * nz]
             Hs = Hs + Hs.T - ca.diag(ca.diag(Hs))
             Ls = L[s * nz:(s + 1) * nz, :]
             H += ca.mtimes(Ls.T, ca.mtimes(Hs, Ls))
-        rest = self._rest()
-        xs, ps, ls = ca.SX.sym("x", nx), ca.SX.sym("p", np_), ca.SX.sym("lam", ng - nr * S)
-        rest_hess = ca.Function("rest_hess", [xs, ps, ls], [ca.hessian(ca.dot(ls, rest(xs, ps)), xs)[0]])
+        xs, ps, rest = self._rest()
+        ls = ca.SX.sym("lam", ng - nr * S)
+        rest_hess = ca.Function("rest_hess", [xs, ps, ls], [ca.hessian(ca.dot(ls, rest), xs)[0]])
         H += rest_hess(x, p[:np_], lam_g[nr * S:])
         return ca.Function("hess_lag", [x, p, lam_f, lam_g], [ca.triu(H)],
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
@@ -410,16 +419,13 @@ class TrajectoryNLP:
         """``problem()``'s rows g and their Jacobian, (x, p) -> (g, jac_g_x), as IPOPT takes them:
         each span's rows and their Jacobian in its local inputs (mapped over the spans) times the
         constant map L, then the other rows'."""
-        x, p, Z, L = self._span_inputs()
+        x, p, Z, L, margins = self._span_inputs()
         np_, S, nz = self._p.shape[0], self.S, self._z.shape[0]
-        zs, wd, margins = ca.SX.sym("z", nz), ca.SX.sym("wd", 4), ca.SX.sym("margins", 5)
-        rows, _ = self._span_function()(ca.reshape(zs[:8], 4, 2), wd, ca.vertcat(0.0, zs[8:nz - 2], 1.0),
-                                        zs[-2], zs[-1], margins)
-        span_jac = ca.Function("span_jac", [zs, wd, margins], [rows, ca.jacobian(rows, zs)])
-        R, Jm = span_jac.map(S)(Z, self._wd, ca.repmat(p[np_ - 5:np_], 1, S))
-        rest = self._rest()
-        xs, ps = ca.SX.sym("x", x.shape[0]), ca.SX.sym("p", np_)
-        rest_jac = ca.Function("rest_jac", [xs, ps], [rest(xs, ps), ca.jacobian(rest(xs, ps), xs)])
+        zs, wd, ms, rows, _ = self._local_span()
+        span_jac = ca.Function("span_jac", [zs, wd, ms], [rows, ca.jacobian(rows, zs)])
+        R, Jm = span_jac.map(S)(Z, self._wd, margins)
+        xs, ps, rest = self._rest()
+        rest_jac = ca.Function("rest_jac", [xs, ps], [rest, ca.jacobian(rest, xs)])
         g_rest, J_rest = rest_jac(x, p[:np_])
         J = ca.vertcat(*[ca.mtimes(Jm[:, s * nz:(s + 1) * nz], L[s * nz:(s + 1) * nz, :]) for s in range(S)], J_rest)
         return ca.Function("jac_g", [x, p], [ca.vertcat(ca.vec(R), g_rest), J], ["x", "p"], ["g", "jac_g_x"])
