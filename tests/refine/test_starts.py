@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from wmr_pymoo.problems.wmr import WMRProblem
-from wmr_pymoo.refine.starts import from_route, rest_to_rest_time
+from wmr_pymoo.refine.starts import from_route, rest_to_rest_time, segment_lengths
 from wmr_pymoo.refine.sweep import _Refiner
 from wmr_pymoo.world.routes import find_routes, homotopy_refs, winding_angles
 
@@ -124,3 +124,35 @@ def test_twin_tracks_keep_the_lower_effort_only_when_they_agree_at_two_sweep_tim
     d = track([2.0, 0.5])  # agrees at the last time only
     _Refiner.drop_twins([a, b, c, d])
     assert [t.behind for t in (a, b, c, d)] == [0, 2, 0, 0]
+
+
+def _arc_lengths_by_quadrature(curve, ctrl, segments):
+    """Independent arc lengths of the law's segments: adaptive quadrature of the speed |p'(u)|."""
+    from scipy.integrate import quad
+    per = curve.n_spans / segments
+    speed = lambda u: float(np.linalg.norm(curve.evaluate_at(ctrl, np.array([u]), order=1)[1][0]))
+    pieces = lambda s: [(s * per + k, s * per + min(k + 1, per)) for k in range(int(np.ceil(per)))]
+    return np.array([sum(quad(speed, a, b, epsabs=1e-10, limit=200)[0] for a, b in pieces(s)) for s in range(segments)])
+
+
+def test_segment_lengths_agree_with_the_integral_of_the_path_speed(block_scene, small_refine):
+    refiner = _Refiner(WMRProblem(block_scene), small_refine)
+    curve = refiner.model.curve
+    start = from_route(block_scene, curve, find_routes(block_scene, k=1)[0], small_refine.factor, 20.0)
+    L = segment_lengths(curve, start.ctrl, block_scene.segments)
+    expected = _arc_lengths_by_quadrature(curve, start.ctrl, block_scene.segments)
+    # 200 chords per segment: the chord error is O(h^2) relative, well below 1e-4 on these curves
+    assert L == pytest.approx(expected, rel=1e-4)
+
+
+def test_route_starts_cover_every_segment_of_the_law_at_the_same_mean_speed(block_scene, small_refine):
+    """The paper's law on equal durations would drive a long segment as many times faster as it is
+    longer; the route start's durations are in proportion to its segments' arc lengths."""
+    refiner = _Refiner(WMRProblem(block_scene), small_refine)
+    curve, S = refiner.model.curve, block_scene.segments
+    start = from_route(block_scene, curve, find_routes(block_scene, k=1)[0], small_refine.factor, 20.0)
+    L = _arc_lengths_by_quadrature(curve, start.ctrl, S)
+    assert L.max() > 1.05 * L.min()  # unevenly spread along the route (9 % here): equal durations fail below
+    h = start.law.h.reshape(S, small_refine.factor).sum(axis=1)  # the law's segment durations
+    assert h.sum() == pytest.approx(20.0, rel=1e-12)
+    assert L / h == pytest.approx(np.full(S, L.sum() / 20.0), rel=1e-4)

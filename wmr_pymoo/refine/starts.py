@@ -100,14 +100,28 @@ def straight_line(scene, factor: int, T: float) -> Start:
     return Start("straight line", ctrl_r, PiecewiseLaw.from_durations(np.full(S, T / S)).split(factor))
 
 
+def segment_lengths(curve, ctrl, segments: int) -> np.ndarray:
+    """Arc lengths (m) of the ``segments`` equal parts of a refined path's parameter range (the
+    segments of the paper's law, each ``curve.n_spans / segments`` spans), by 200 chords each."""
+    per = curve.n_spans / segments
+    out = np.empty(segments)
+    for s in range(segments):
+        P = curve.evaluate_at(ctrl, np.linspace(s * per, (s + 1) * per, 201), order=0)[0]
+        out[s] = np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1))
+    return out
+
+
 def from_route(scene, curve, route, factor: int, T: float) -> Start:
     """A start along a route of ``world.routes.find_routes``: the refined path's free control points
     fitted to the route's polyline (``operators.routes.route_control_points``), the last one at the
-    goal where it is at T, under the paper's law on equal durations of total T."""
+    goal where it is at T, under the paper's law with durations in proportion to the segments' arc
+    lengths (total T): the fitted control points are unevenly spread along the route, and equal
+    durations would drive its long segments several times faster than its short ones."""
     free = route_control_points(route.points, curve)
     ctrl = np.vstack([scene.start, free, scene.goal_at(T)])
-    S = scene.segments
-    return Start(f"route {route.length:.3g} m", ctrl, PiecewiseLaw.from_durations(np.full(S, T / S)).split(factor))
+    L = segment_lengths(curve, ctrl, scene.segments)
+    L = np.maximum(L, 1e-3 * L.sum()) if L.sum() > 0.0 else np.ones_like(L)
+    return Start(f"route {route.length:.3g} m", ctrl, PiecewiseLaw.from_durations(T * L / L.sum()).split(factor))
 
 
 def spread_members(F: np.ndarray, k: int) -> list[int]:
