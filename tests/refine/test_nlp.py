@@ -91,6 +91,64 @@ def test_min_effort_at_fixed_time_is_near_the_cubic_profile_bound(nlp):
     assert bound <= effort <= 1.1 * bound
 
 
+def _iterates(nlp, kind, start, T, caps, warm=None):
+    """IPOPT's iterate after j iterations, for each cap j: the same solver (options, derivatives,
+    warm start) without the iteration callback, stopped at j (IPOPT is deterministic): (objective,
+    violation of every row and bound, x) per cap."""
+    import casadi as ca
+
+    from wmr_pymoo.refine.nlp import IPOPT_OPTIONS, WARM_OPTIONS
+    x0, p, lbx, ubx, lbg, ubg, weight, _ = nlp.pose(kind, start.ctrl, start.law, T, warm=warm)
+    H, J = nlp.derivatives()
+    args = dict(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    if warm is not None:
+        args.update(lam_x0=warm.lam_x * weight / warm.weight, lam_g0=warm.lam_g * weight / warm.weight)
+    out = []
+    for cap in caps:
+        opts = dict(IPOPT_OPTIONS, **{"ipopt.max_iter": cap, "expand": True, "hess_lag": H, "jac_g": J})
+        opts.update(WARM_OPTIONS if warm is not None else {})
+        r = ca.nlpsol("raw", "ipopt", nlp.problem(), opts)(**args)
+        x, g = np.array(r["x"]).ravel(), np.array(r["g"]).ravel()
+        out.append((float(r["f"]), float(np.max(np.concatenate([[0.0], lbg - g, g - ubg, lbx - x, x - ubx]))), x))
+    return out
+
+
+def test_an_unconverged_least_effort_solve_returns_its_best_feasible_iterate():
+    from wmr_pymoo.refine.nlp import BEST_ITERATE_GAP, FEASIBLE_TOL
+    scene = open_field([CircleObstacle("disc", np.array([1.0, 0.5]), 0.3)])
+    weights = refined_weights(scene, 2)
+    probe = TrajectoryNLP(scene, n_spans=8, weights=weights, m=11, max_iter=120)
+    first = straight_line(scene, 2, 12.0)
+    warm = probe.solve("min_effort", first.ctrl, first.law, T=12.0)  # a sweep's point at 12 s, carried to 20 s
+    # the first cap whose last iterate misses a row although an earlier one met every row with less
+    # effort than the first iterate and at most BEST_ITERATE_GAP more than the last: where the last
+    # iterate would have been a failure
+    its, cap = _iterates(probe, "min_effort", warm, 20.0, [0], warm=warm), None
+    while cap is None and len(its) <= 40:
+        its += _iterates(probe, "min_effort", warm, 20.0, [len(its)], warm=warm)
+        f_last = its[-1][0]
+        if its[-1][1] > FEASIBLE_TOL and any(f < its[0][0] and f <= (1 + BEST_ITERATE_GAP) * f_last
+                                             and v <= FEASIBLE_TOL for f, v, _ in its[:-1]):
+            cap = len(its) - 1
+    assert cap is not None, "no such cap in the first 40 iterations: choose another case"
+    f0 = its[0][0]
+    _, _, x_best = min((it for it in its[:cap + 1] if it[1] <= FEASIBLE_TOL and it[0] < f0), key=lambda it: it[0])
+    nlp = TrajectoryNLP(scene, n_spans=8, weights=weights, m=11, max_iter=2 * cap)  # warm solves: half the cap
+    sol = nlp.solve("min_effort", warm.ctrl, warm.law, T=20.0, warm=warm)
+    assert sol.iterations == cap and sol.success and sol.status.endswith("(least-objective feasible iterate)")
+    # that iterate: IPOPT's returned point and its callback's iterate agree to about 1e-9, while the
+    # other iterates lie farther from it than 1e-5
+    np.testing.assert_allclose(sol.x, x_best, rtol=1e-7, atol=1e-9)
+    assert min(np.max(np.abs(x - x_best)) for _, _, x in its[:cap + 1] if x is not x_best
+               and np.max(np.abs(x - x_best)) > 0) > 1e-5
+    assert sol.violation <= FEASIBLE_TOL
+    # the minimum-time solve keeps its last iterate, a failure where that misses a row
+    t_its = _iterates(probe, "min_time", warm, None, [cap], warm=warm)
+    fast = nlp.solve("min_time", warm.ctrl, warm.law, warm=warm)
+    np.testing.assert_allclose(fast.x, t_its[0][2], rtol=1e-7, atol=1e-9)
+    assert fast.success == (t_its[0][1] <= FEASIBLE_TOL)
+
+
 def test_give_up_stops_a_solve_whose_effort_must_exceed_the_limit(nlp):
     # every rest-to-rest motion over D in time T has effort >= the cubic bound (the torques' linear
     # part alone gives it, on any path at least D long): with a limit of half the bound, IPOPT cannot

@@ -65,6 +65,11 @@ WARM_OPTIONS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4, "ip
 #: dense re-check decides whether it is kept (it is at worst a feasible, not quite optimal point).
 FEASIBLE_TOL = 1e-7
 
+#: A least-effort solve that IPOPT did not converge returns its feasible iterate of least effort (if
+#: below the start's) when its last iterate's effort is at most this fraction lower: it was converging
+#: there.  Where the last iterate reached much lower, infeasible, the caller's retry may reach that.
+BEST_ITERATE_GAP = 0.01
+
 
 def _single_threaded_blas() -> None:
     """Run the OpenBLAS that CasADi bundles (MUMPS's BLAS) on one thread.
@@ -115,17 +120,24 @@ class Solution:
     gave_up: bool = False  # stopped by ``give_up``: the effort rose too far above the start's
 
 
-class _GiveUp(ca.Callback):
-    """IPOPT's iteration callback: asks IPOPT to stop once the objective exceeds ``limit``
-    (``TrajectoryNLP.solve``'s ``give_up``; infinite: never)."""
+class _Watch(ca.Callback):
+    """IPOPT's iteration callback: keeps the objective of the first iterate (``first``) and the iterate
+    of least objective among those that meet every row to ``FEASIBLE_TOL`` (its variables and
+    multipliers: ``best``), and asks IPOPT to stop once the objective exceeds ``limit``
+    (``TrajectoryNLP.solve``'s ``give_up``; infinite: never).  ``reset`` before each solve."""
 
     def __init__(self, n_x: int, n_g: int, n_p: int):
         ca.Callback.__init__(self)
         self._sizes = {"x": n_x, "lam_x": n_x, "f": 1, "g": n_g, "lam_g": n_g, "lam_p": n_p}
-        self._f = ca.nlpsol_out().index("f")
-        self.limit = np.inf
+        self._index = {key: ca.nlpsol_out().index(key) for key in ("x", "f", "g", "lam_x", "lam_g")}
+        self.reset(np.inf, np.full(n_g, -np.inf), np.full(n_g, np.inf))
+        self.construct("watch", {})
+
+    def reset(self, limit: float, lbg: np.ndarray, ubg: np.ndarray) -> None:
+        self.limit, self.lbg, self.ubg = limit, lbg, ubg
         self.fired = False
-        self.construct("give_up", {})
+        self.first = None
+        self.best = None  # (objective, x, lam_x, lam_g, violation) of the best feasible iterate
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -143,7 +155,14 @@ class _GiveUp(ca.Callback):
         return ca.Sparsity.dense(self._sizes[ca.nlpsol_out(i)], 1)
 
     def eval(self, arg):
-        self.fired = self.fired or float(arg[self._f]) > self.limit
+        f = float(arg[self._index["f"]])
+        self.first = f if self.first is None else self.first
+        self.fired = self.fired or f > self.limit
+        if np.isfinite(f) and (self.best is None or f < self.best[0]):
+            g = np.array(arg[self._index["g"]]).ravel()
+            violation = float(np.max(np.concatenate([[0.0], self.lbg - g, g - self.ubg])))
+            if violation <= FEASIBLE_TOL:
+                self.best = (f, *(np.array(arg[self._index[key]]).ravel() for key in ("x", "lam_x", "lam_g")), violation)
         return [1 if self.fired else 0]
 
 
@@ -220,7 +239,7 @@ class TrajectoryNLP:
         self._solvers = {}
         self._derivs = None  # the Hessian and the Jacobian as the solvers evaluate them (``derivatives``)
         self.compiled, self.compile_time = False, 0.0  # whether they are compiled C, and the time it took
-        self._give_up = {}  # the iteration callback of each solver
+        self._watch = {}  # the iteration callback of each solver
 
     # ---------------------------------------------------------------- the expressions
     def _span_function(self) -> ca.Function:
@@ -471,8 +490,8 @@ class TrajectoryNLP:
                                           "expand": True})
             if warm:
                 opts.update(WARM_OPTIONS)
-            self._give_up[warm] = _GiveUp(*(nlp[key].shape[0] for key in ("x", "g", "p")))
-            opts["iteration_callback"] = self._give_up[warm]
+            self._watch[warm] = _Watch(*(nlp[key].shape[0] for key in ("x", "g", "p")))
+            opts["iteration_callback"] = self._watch[warm]
             other = self._solvers.get(not warm)
             if other is not None:  # the same NLP: its derivatives are shared
                 opts["grad_f"] = other.get_function("nlp_grad_f")
@@ -541,7 +560,11 @@ class TrajectoryNLP:
         multipliers (interior-point warm start); otherwise from ``ctrl`` and ``law``.  With
         ``give_up`` (``min_effort`` only), IPOPT is stopped at the first iterate whose effort exceeds
         ``give_up`` times the starting trajectory's (stretched to T); the result is then marked
-        ``gave_up`` and is a success only if it meets every row (``FEASIBLE_TOL``).
+        ``gave_up``.  A ``min_effort`` solve that IPOPT did not converge (its iteration cap,
+        ``give_up``, a failed restoration) returns the iterate of least effort among those that met
+        every row and bound to ``FEASIBLE_TOL``, if that effort is below the first iterate's and at
+        most ``BEST_ITERATE_GAP`` above the last iterate's; else its last iterate, a success only if
+        that meets every row.
         """
         if kind not in ("min_time", "min_effort"):
             raise ValueError(f"kind: expected 'min_time' or 'min_effort', got {kind!r}")
@@ -549,8 +572,8 @@ class TrajectoryNLP:
             raise ValueError(f"T: min_effort needs a positive travel time, got {T!r}")
         x0, p, lbx, ubx, lbg, ubg, weight, limit = self.pose(kind, ctrl, law, T, margins, warm, give_up)
         solver = self._solver(warm is not None)
-        callback = self._give_up[warm is not None]
-        callback.limit, callback.fired = limit, False
+        watch = self._watch[warm is not None]
+        watch.reset(limit, lbg, ubg)
         if warm is not None:
             ratio = weight / warm.weight  # the multipliers of the warm point, for this objective weight
             out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, lam_x0=warm.lam_x * ratio,
@@ -558,12 +581,22 @@ class TrajectoryNLP:
         else:
             out = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         stats = solver.stats()
-        x = np.array(out["x"]).ravel()
+        x, lam_x, lam_g = (np.array(out[key]).ravel() for key in ("x", "lam_x", "lam_g"))
         g = np.array(out["g"]).ravel()
         violation = float(np.max(np.concatenate([[0.0], lbg - g, g - ubg, lbx - x, x - ubx])))
+        status = str(stats["return_status"])
+        if (kind == "min_effort" and not stats["success"] and watch.best is not None and watch.best[0] < watch.first
+                and watch.best[0] <= (1.0 + BEST_ITERATE_GAP) * float(out["f"])):
+            # not converged (iteration cap, stopped, a failed restoration), but some iterate met every
+            # row with less effort than the start, and the solve ended near it: that feasible iterate of
+            # least effort (the last one, if feasible, was a candidate; the interior-point iterates are
+            # not monotone in the effort)
+            _, bx, blx, blg, bviol = watch.best
+            # onto the variables' bounds, which IPOPT relaxes by 1e-8 during the solve (as its final point)
+            x, lam_x, lam_g, violation = np.clip(bx, lbx, ubx), blx, blg, bviol
+            status += " (least-objective feasible iterate)"
         ok = bool(stats["success"]) or (np.all(np.isfinite(x)) and violation <= FEASIBLE_TOL)
         ctrl_out, law_out = self.unpack(x, np.asarray(ctrl, dtype=float)[1:-1])
-        return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=str(stats["return_status"]),
-                        iterations=int(stats["iter_count"]), x=x, lam_x=np.array(out["lam_x"]).ravel(),
-                        lam_g=np.array(out["lam_g"]).ravel(), weight=weight, violation=violation,
-                        gave_up=callback.fired)
+        return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=status,
+                        iterations=int(stats["iter_count"]), x=x, lam_x=lam_x, lam_g=lam_g, weight=weight,
+                        violation=violation, gave_up=watch.fired)
