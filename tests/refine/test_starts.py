@@ -110,20 +110,75 @@ def test_rest_to_rest_time_of_a_pure_jerk_profile_is_analytic():
     assert rest_to_rest_time(100.0, 1.0, 0.5, 2.0) == pytest.approx(100.0 + 2.0 + 0.25, rel=1e-12)
 
 
-def test_twin_tracks_keep_the_lower_effort_only_when_they_agree_at_two_sweep_times():
+def test_twin_tracks_keep_the_lower_effort_only_when_they_agree_at_two_sweep_times(block_scene, small_refine):
     from types import SimpleNamespace
 
     from wmr_pymoo.refine.sweep import TWIN_EFFORT
 
-    def track(efforts):
-        return SimpleNamespace(efforts=list(efforts), behind=0)
+    refiner = _Refiner(WMRProblem(block_scene), small_refine)
+    # each on its own way round the box (no two of one class): only the effort rule applies
+    refiner.signature = lambda sol: np.array([10.0 * sol.k])  # winding angles 10 rad apart
+
+    def track(efforts, k):
+        return SimpleNamespace(efforts=list(efforts), behind=0, last=SimpleNamespace(k=k))
 
     close = 1.0 + TWIN_EFFORT / 2  # agree to within the tolerance
-    a, b = track([1.0, 0.5]), track([close, 0.5 * close])
-    c = track([1.0 * close, None])  # failed at the last sweep time: no agreement there
-    d = track([2.0, 0.5])  # agrees at the last time only
-    _Refiner.drop_twins([a, b, c, d])
+    a, b = track([1.0, 0.5], 0), track([close, 0.5 * close], 1)
+    c = track([1.0 * close, None], 2)  # failed at the last sweep time: no agreement there
+    d = track([2.0, 0.5], 3)  # agrees at the last time only
+    refiner.drop_redundant([a, b, c, d])
     assert [t.behind for t in (a, b, c, d)] == [0, 2, 0, 0]
+
+
+def _crossing_disc_refiner(block_scene, small_refine):
+    """The block scene with one disc that crosses the straight line x = 1 upwards at T / 2 = 10 s,
+    and the straight line's path on two time laws of T = 20 s: one reaches x = 1 at 4 s (ahead of
+    the disc), the other at 16 s (behind it)."""
+    from wmr_pymoo.model.timelaw import PiecewiseLaw
+    from wmr_pymoo.refine.starts import straight_line
+    from wmr_pymoo.world.geometry import CircleObstacle
+
+    T = 20.0
+    disc = CircleObstacle("disc", np.array([1.0, -1.0]), 0.1, np.array([0.0, 2.0 / T]))
+    scene = replace(block_scene, obstacles=(disc,))
+    refiner = _Refiner(WMRProblem(scene), replace(small_refine, routes=0))
+    line = straight_line(scene, small_refine.factor, T)
+    S = line.law.n_spans  # the path's halves are spans 0 .. S/2 - 1 and S/2 .. S - 1 (x = 1 in between)
+    laws = {}
+    for name, first in (("ahead", 0.2 * T), ("behind", 0.8 * T)):
+        h = np.concatenate([np.full(S // 2, first / (S // 2)), np.full(S // 2, (T - first) / (S // 2))])
+        laws[name] = PiecewiseLaw(h, PiecewiseLaw.from_durations(h).A)
+    return refiner, line.ctrl, laws
+
+
+def test_the_class_of_a_trajectory_tells_which_side_of_a_moving_obstacle_it_passes(block_scene, small_refine):
+    from types import SimpleNamespace
+
+    refiner, ctrl, laws = _crossing_disc_refiner(block_scene, small_refine)
+    sig = {k: refiner.signature(SimpleNamespace(ctrl=ctrl, law=law)) for k, law in laws.items()}
+    # the disc at (1, -1) + (0, 0.1) t, the path (0, 0) -> (2, 0): relative to the disc the robot goes
+    # from (-1, 1) to (1, -1); at 4 s it crosses above the disc (-0.6): clockwise, at 16 s below it (0.6)
+    ends = np.arctan2([1.0, -1.0], [-1.0, 1.0])
+    assert sig["ahead"][0] == pytest.approx(-np.pi, abs=1e-9) and ends[1] - ends[0] == pytest.approx(-np.pi)
+    assert sig["behind"][0] == pytest.approx(np.pi, abs=1e-9)
+
+
+def test_a_track_shadowed_in_its_own_class_is_dropped_one_of_another_class_is_kept(block_scene, small_refine):
+    from types import SimpleNamespace
+
+    refiner, ctrl, laws = _crossing_disc_refiner(block_scene, small_refine)
+
+    def track(efforts, side):
+        return SimpleNamespace(efforts=list(efforts), behind=0, last=SimpleNamespace(ctrl=ctrl, law=laws[side]))
+
+    # higher at both of the last two sweep times (by far more than the twins' tolerance)
+    best, same, other = track([1.0, 0.5], "ahead"), track([1.3, 0.6], "ahead"), track([1.3, 0.6], "behind")
+    refiner.drop_redundant([best, same, other])
+    assert [t.behind for t in (best, same, other)] == [0, 2, 0]
+    # lower at one of the two: kept, whatever its class
+    best, same = track([1.0, 0.5], "ahead"), track([0.9, 0.6], "ahead")
+    refiner.drop_redundant([best, same])
+    assert [t.behind for t in (best, same)] == [0, 0]
 
 
 def _arc_lengths_by_quadrature(curve, ctrl, segments):

@@ -72,6 +72,21 @@ def test_winding_angle_of_a_square_loop_is_a_full_turn():
     assert winding_angles(loop, np.array([[5.0, 5.0]]))[0] == pytest.approx(0.0, abs=1e-12)
 
 
+def test_winding_around_a_moving_point_tells_passing_ahead_from_passing_behind():
+    # the robot runs from (-1, 0) to (1, 0) in 1 s; the point crosses its line at x = 0 from (0, -1) to
+    # (0, 1).  Relative to the point the trajectory starts at (-1, 1) and ends at (1, -1), opposite
+    # directions: it turns by exactly pi one way or the other, clockwise (-pi) when it crosses x = 0
+    # while the point is still below (ahead of it: at t = 1/4), counter-clockwise (+pi) after (at t = 1/2^(1/2))
+    t = np.linspace(0.0, 1.0, 2001)
+    ref, velocity = np.array([[0.0, -1.0]]), np.array([[0.0, 2.0]])
+    ahead = np.column_stack([-1.0 + 2.0 * np.sqrt(t), np.zeros_like(t)])
+    behind = np.column_stack([-1.0 + 2.0 * t ** 2, np.zeros_like(t)])
+    assert winding_angles(ahead, ref, t, velocity)[0] == pytest.approx(-np.pi, abs=1e-9)
+    assert winding_angles(behind, ref, t, velocity)[0] == pytest.approx(np.pi, abs=1e-9)
+    # a point at rest: the angles of the path alone, whatever the timing
+    assert winding_angles(ahead, ref, t, np.zeros((1, 2)))[0] == pytest.approx(winding_angles(ahead, ref)[0], abs=1e-12)
+
+
 def test_auto_segments_follow_the_bends():
     assert auto_segments(scene_with()) == 4  # straight: the paper's four
     square = scene_with(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])))

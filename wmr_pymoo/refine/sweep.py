@@ -61,7 +61,7 @@ from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
 from wmr_pymoo.refine.starts import (Start, from_decision_vector, from_route, refined_weights, spread_members,
                                      straight_line, straight_line_time)
 from wmr_pymoo.world.geometry import convex_pieces
-from wmr_pymoo.world.routes import find_routes, homotopy_refs, winding_angles
+from wmr_pymoo.world.routes import find_routes, homotopy_refs, space_time_refs, winding_angles
 
 MODES = ("none", "retime", "full")
 
@@ -77,7 +77,7 @@ PRUNE_FACTOR = 2.0
 MAX_NLP_PIECES = 16
 
 #: Two tracks whose efforts agree to this relative tolerance at two sweep times in a row are one
-#: trade-off: only the better is carried on (``_Refiner.drop_twins``).
+#: trade-off: only the better is carried on (``_Refiner.drop_redundant``).
 TWIN_EFFORT = 0.02
 
 #: A warm sweep solve whose effort rose by more than this fraction above the track's effort at the
@@ -109,6 +109,14 @@ RESCUE_VIOLATION = 1e-2
 #: is fixed: there a start that fails at its own time runs through an obstacle, whatever its time, and
 #: a failed solve costs up to 100 ms per iteration (app1: 20 s more per run).
 RESCUE_SLOWER = 1.5
+
+#: A start more than this many times slower than the fastest trajectory found from the starts before
+#: it is not solved for its least time (``_Refiner.run``): it is solved at its own time and walked
+#: down the sweep's times from there (``descend``), whose last step is the minimum-time solve from the
+#: lowest point reached.  From so far above, the minimum-time solve must more than halve every
+#: duration while every limit becomes active, and it failed at the iteration cap on app2's and
+#: app3's slowest starts (5-9 s each; docs/measurements.md).
+SLOW_START = 2.0
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
@@ -222,6 +230,7 @@ class _Refiner:
         self.S = S
         self.pieces = convex_pieces(scene.obstacles)
         self.moving = any(np.any(ob.velocity) for ob in self.pieces)  # some obstacle moves
+        self.class_refs = space_time_refs(scene)  # (``signature``)
         self.nlp = None  # built for the starts (``build_nlp``)
         self.n_solves = 0
         self.n_checks_failed = 0
@@ -468,19 +477,41 @@ class _Refiner:
             self.progress(f"  refine: compiled the NLP's derivatives in {self.nlp.compile_time:.1f} s (once per NLP; "
                           f"cached in {native.cache_dir()})")
 
-    @staticmethod
-    def drop_twins(tracks) -> None:
-        """Of two tracks whose efforts agreed to ``TWIN_EFFORT`` at each of the last two sweep times
-        (``_Track.efforts`` has one entry per sweep time for every track),
-        the one with the higher effort now is dropped: they have found the same trade-off, and
-        carrying both only doubles the solves."""
+    def signature(self, sol) -> np.ndarray:
+        """The space-time class of a trajectory: the angles it turns around every obstacle, each
+        obstacle's interior point moving with it (``world.routes.winding_angles`` with times), on
+        33 samples per span."""
+        law = sol.law.local(np.linspace(0.0, 1.0, 33))
+        u = (np.arange(law.t.shape[1])[:, None] + law.xi[0]).ravel()
+        P = self.model.curve.evaluate_at(sol.ctrl, u, order=0)[0]
+        return winding_angles(P, self.class_refs[0], law.t[0].ravel(), self.class_refs[1])
+
+    def drop_redundant(self, tracks) -> None:
+        """Drop (``behind`` = 2) a track that another carried track shadows at each of the last two
+        sweep times (``_Track.efforts`` has one entry per sweep time for every track): both
+        efforts within ``TWIN_EFFORT`` of each other (the same trade-off found twice), or the
+        other's lower while both trajectories are of one space-time class (``signature``: every
+        winding angle within pi), so two local optima of one way round and past the obstacles, the
+        higher carried only to keep losing.  Tracks of other classes stay: where they cross
+        (passing ahead of a moving obstacle, then behind it) the front needs both."""
+        sig = {}
         for a in tracks:
             for b in tracks:
                 if a is b or a.behind >= 2 or b.behind >= 2 or len(a.efforts) < 2 or len(b.efforts) < 2:
                     continue
                 pairs = list(zip(a.efforts[-2:], b.efforts[-2:]))
-                if all(x is not None and y is not None and abs(x - y) <= TWIN_EFFORT * min(x, y) for x, y in pairs):
-                    (a if a.efforts[-1] > b.efforts[-1] else b).behind = 2
+                if not all(x is not None and y is not None for x, y in pairs) or a.efforts[-1] < b.efforts[-1]:
+                    continue  # (a is the higher now)
+                if all(abs(x - y) <= TWIN_EFFORT * min(x, y) for x, y in pairs):
+                    a.behind = 2
+                    continue
+                if not all(x > y for x, y in pairs):
+                    continue
+                for t in (a, b):
+                    if id(t) not in sig:
+                        sig[id(t)] = self.signature(t.last)
+                if np.max(np.abs(sig[id(a)] - sig[id(b)]), initial=0.0) < np.pi:
+                    a.behind = 2
 
     def descend(self, track, times, found) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
@@ -512,11 +543,13 @@ class _Refiner:
         for start in starts:
             track = _Track(start)
             self.failed = None
-            r, r2 = self.solve("min_time", track), None
+            slow = start.law.T > SLOW_START * min((f[0] for f in found), default=np.inf)
+            r, r2 = (None, None) if slow else (self.solve("min_time", track), None)
             if r is None:  # the fixed-time problem is better conditioned: reach a fixed time first,
                 # where the failed solve stopped if it stopped nearly feasible and slower than the
                 # start (whose own time may lie below the least), from that point; else (or should
-                # that fail) the start's own time, from the start
+                # that fail) the start's own time, from the start; a slow start only there, walked
+                # down from it (no minimum-time solve from it: its durations must more than halve)
                 stop, r0 = self.failed, None
                 if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
                     r0 = self.solve("min_effort", track, T=stop.law.T, origin=stop)
@@ -526,7 +559,7 @@ class _Refiner:
                     # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
                     # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
                     r0 = self.solve("min_effort", track, T=RESCUE_SLOWER * start.law.T)
-                r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
+                r = None if r0 is None or slow else self.solve("min_time", track, warm=r0[0])
                 if r is None:  # still not faster: the track begins at the start's own time, and
                     r2 = r0  # is walked down towards the least time found after the fastest phase
                     track.descend = True
@@ -567,7 +600,7 @@ class _Refiner:
                 for track in tracks:  # one entry per sweep time for every track: the lists stay aligned
                     e = at_T.get(id(track))
                     track.efforts.append(e if isinstance(e, float) else None)
-                self.drop_twins(active)
+                self.drop_redundant(active)
         if found and self.o.fill > 0.0:
             self.split_gaps(found, min(f[0] for f in found))
         t_copies = time.perf_counter()

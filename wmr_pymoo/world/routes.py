@@ -232,9 +232,16 @@ def _class_search(nodes: np.ndarray, W: np.ndarray, refs: np.ndarray, k: int):
     return found
 
 
-def winding_angles(points: np.ndarray, refs: np.ndarray) -> np.ndarray:
-    """Total signed angle (rad) the polyline ``points`` (n, 2) turns around each point of ``refs`` (m, 2)."""
-    rel = points[:, None, :] - refs[None]
+def winding_angles(points: np.ndarray, refs: np.ndarray, times=None, velocities=None) -> np.ndarray:
+    """Total signed angle (rad) the polyline ``points`` (n, 2) turns around each point of ``refs`` (m, 2).
+
+    With ``times`` (n,) and ``velocities`` (m, 2), the points are where a trajectory is at those
+    times and each ref moves at its velocity from where it is at t = 0: the angle is then the one
+    the trajectory turns around the moving point (its class in space-time: a trajectory that
+    passes ahead of a moving obstacle and one that passes behind it turn opposite ways).
+    """
+    centres = refs[None] if times is None else refs[None] + np.asarray(times, float)[:, None, None] * velocities[None]
+    rel = points[:, None, :] - centres
     ang = np.arctan2(rel[..., 1], rel[..., 0])
     step = np.diff(ang, axis=0)
     return np.sum((step + np.pi) % (2 * np.pi) - np.pi, axis=0)
@@ -245,6 +252,15 @@ def homotopy_refs(scene) -> np.ndarray:
     two paths with the same ends apart (the same class exactly when every angle agrees)."""
     fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
     return np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
+
+
+def space_time_refs(scene) -> tuple[np.ndarray, np.ndarray]:
+    """One interior point (m, 2) per obstacle of a scene, fixed or moving, where it is at t = 0, and
+    the obstacle's velocity (m, 2): ``winding_angles`` with times around them tell two trajectories
+    with the same ends and the same travel time apart (the same class exactly when every angle agrees)."""
+    refs = np.array([_interior_point(ob) for ob in scene.obstacles]).reshape(-1, 2)
+    velocities = np.array([np.asarray(ob.velocity, float) for ob in scene.obstacles]).reshape(-1, 2)
+    return refs, velocities
 
 
 def find_routes(scene, k: int = 4) -> tuple:
