@@ -211,3 +211,20 @@ def test_route_starts_cover_every_segment_of_the_law_at_the_same_mean_speed(bloc
     h = start.law.h.reshape(S, small_refine.factor).sum(axis=1)  # the law's segment durations
     assert h.sum() == pytest.approx(20.0, rel=1e-12)
     assert L / h == pytest.approx(np.full(S, L.sum() / 20.0), rel=1e-4)
+
+
+def test_tracks_tried_again_after_every_carried_one_failed_keep_their_efforts(block_scene, small_refine):
+    # at the sweep time where the one carried track fails, the dropped track that reaches it is carried
+    # on again, and both efforts lists gain that sweep time's entry (the twin and class rules compare
+    # the last two entries of each list as the same two sweep times)
+    from types import SimpleNamespace
+
+    refiner = _Refiner(WMRProblem(block_scene), small_refine)
+    carried = SimpleNamespace(efforts=[0.9], behind=0, name="carried")
+    dropped = SimpleNamespace(efforts=[None], behind=2, name="dropped")
+    results = {"carried": None, "dropped": 0.5}
+    refiner.sweep_point = lambda tracks, T, found: [results[t.name] for t in tracks]
+    refiner.drop_redundant = lambda tracks: None
+    refiner.sweep_step([carried, dropped], 10.0, [])
+    assert dropped.behind == 0 and carried.behind == 0
+    assert carried.efforts == [0.9, None] and dropped.efforts == [None, 0.5]

@@ -15,7 +15,9 @@
    better-conditioned problem) is solved first and the minimum-time solve warm-started from it: at
    the time where the failed solve stopped if it stopped nearly feasible, else at the start's own
    time, else (where obstacles move) at ``RESCUE_SLOWER`` times that; should the minimum-time
-   solve fail again, the start's track begins at that fixed time.  Every track slower than
+   solve fail again, the start's track begins at that fixed time; so does the track of a start
+   more than ``SLOW_START`` times slower than the fastest found before it, which is not solved for
+   its least time at all.  Every track slower than
    the fastest is then walked down the sweep's times below it (least effort, each solve
    warm-started from the one above) until a solve fails, and its least time solved for again from
    the lowest point reached.
@@ -26,8 +28,9 @@
    effort passes ``GIVE_UP`` times their start's (such an iterate is dominated by the track's last
    point); a failed warm solve is retried from the last trajectory without its multipliers, one
    whose effort rose above the track's at the lower time before is retried from the start
-   re-timed, and of two tracks that found the same efforts (``TWIN_EFFORT``) only the better is
-   carried on.  Where all of that fails, the step is halved once: the track is carried to the
+   re-timed, and of two tracks that found the same efforts (``TWIN_EFFORT``), or whose
+   trajectories are of one space-time class while one's effort stays above the other's, only the
+   better is carried on (``_Refiner.drop_redundant``).  Where all of that fails, the step is halved once: the track is carried to the
    time halfway from its last point, and from there to the sweep time.
 4. **Gaps, then time-scaled copies.**  A gap of the front between neighbours T_i < T_j where
    member i slowed down to T_j (below) needs more than ``GAP_RATIO`` times member j's effort is
@@ -534,6 +537,32 @@ class _Refiner:
             sol, F = r2 if r2 is not None else r
             self.record(found, F, sol, track, f"{track.start.name} (down, fastest)")
 
+    def sweep_step(self, tracks, T, found) -> None:
+        """One sweep time: the tracks carried on are carried to T (``sweep_point``); should none reach
+        it, the dropped ones are tried and those that do are carried on again.  Then each track's
+        effort at T joins its ``efforts`` (None where it has none), a track that failed or was more
+        than ``PRUNE_FACTOR`` times the best twice running is dropped, and so is a redundant one
+        (``drop_redundant``)."""
+        active = [t for t in tracks if t.behind < 2]
+        efforts = self.sweep_point(active, T, found)
+        if all(e is None or e is _NOT_YET for e in efforts):  # nothing carried reached T: try the dropped tracks
+            dropped = [t for t in tracks if t.behind >= 2]
+            revived = self.sweep_point(dropped, T, found)
+            for track, e in zip(dropped, revived):
+                track.behind = 0 if isinstance(e, float) else track.behind
+            active, efforts = active + dropped, efforts + revived
+        else:
+            best = min(e for e in efforts if isinstance(e, float))
+            for track, e in zip(active, efforts):  # a track that failed or was far behind the best
+                # twice running is dropped
+                if e is not _NOT_YET:
+                    track.behind = track.behind + 1 if (e is None or e > PRUNE_FACTOR * best) else 0
+        at_T = {id(track): e for track, e in zip(active, efforts)}
+        for track in tracks:  # one entry per sweep time for every track: the lists stay aligned
+            e = at_T.get(id(track))
+            track.efforts.append(e if isinstance(e, float) else None)
+        self.drop_redundant(active)
+
     def run(self, front_X, front_F) -> RefineResult:
         t0 = time.perf_counter()
         found = []  # (T, effort, ctrl, law, start name)
@@ -584,23 +613,7 @@ class _Refiner:
                 T_min = min(f[0] for f in found)
                 grid = sweep_times(T_min, self.o.span, self.o.points)
             for T in grid:
-                active = [t for t in tracks if t.behind < 2]
-                efforts = self.sweep_point(active, T, found)
-                if all(e is None or e is _NOT_YET for e in efforts):  # nothing carried reached T: try the dropped tracks
-                    dropped = [t for t in tracks if t.behind >= 2]
-                    for track, e in zip(dropped, self.sweep_point(dropped, T, found)):
-                        track.behind = 0 if isinstance(e, float) else track.behind
-                    continue
-                best = min(e for e in efforts if isinstance(e, float))
-                for track, e in zip(active, efforts):  # a track that failed or was far behind the best
-                    # twice running is dropped
-                    if e is not _NOT_YET:
-                        track.behind = track.behind + 1 if (e is None or e > PRUNE_FACTOR * best) else 0
-                at_T = {id(track): e for track, e in zip(active, efforts)}
-                for track in tracks:  # one entry per sweep time for every track: the lists stay aligned
-                    e = at_T.get(id(track))
-                    track.efforts.append(e if isinstance(e, float) else None)
-                self.drop_redundant(active)
+                self.sweep_step(tracks, T, found)
         if found and self.o.fill > 0.0:
             self.split_gaps(found, min(f[0] for f in found))
         t_copies = time.perf_counter()
