@@ -228,3 +228,33 @@ def test_tracks_tried_again_after_every_carried_one_failed_keep_their_efforts(bl
     refiner.sweep_step([carried, dropped], 10.0, [])
     assert dropped.behind == 0 and carried.behind == 0
     assert carried.efforts == [0.9, None] and dropped.efforts == [None, 0.5]
+
+
+def test_a_solve_posed_again_is_answered_without_solving_again(block_scene, small_refine):
+    # the NLP is deterministic: the same inputs (kind, origin, warm start, margins, give-up, T to
+    # REPEAT_T) give the same result, so the second time the first result is returned, a failure too
+    from types import SimpleNamespace
+
+    from wmr_pymoo.refine.sweep import REPEAT_T, _Track
+
+    refiner = _Refiner(WMRProblem(block_scene), small_refine)
+    calls = []
+
+    class NLP:
+        def solve(self, kind, ctrl, law, T=None, margins=None, warm=None, give_up=None):
+            calls.append((kind, T, tuple(margins)))
+            return SimpleNamespace(success=T is not None and T > 5.0, gave_up=False, ctrl=ctrl, law=SimpleNamespace(T=T))
+
+    refiner.nlp = NLP()
+    refiner.check = lambda ctrl, law: (np.array([law.T, 1.0 / law.T]), True, np.ones(4), 0.0)
+    track = _Track(SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=None))
+    first = refiner.solve("min_effort", track, T=10.0)
+    assert refiner.solve("min_effort", track, T=10.0 + 0.1 * REPEAT_T) is first and len(calls) == 1
+    assert refiner.solve("min_effort", track, T=10.0 + 2 * REPEAT_T) is not first and len(calls) == 2
+    assert refiner.solve("min_effort", track, T=4.0) is None
+    failed, refiner.failed = refiner.failed, None
+    assert refiner.solve("min_effort", track, T=4.0) is None and refiner.failed is failed and len(calls) == 3
+    track.margins = track.margins + 0.01  # other margins: another solve
+    assert refiner.solve("min_effort", track, T=10.0) is not first and len(calls) == 4
+    assert refiner.solve("min_time", track) is None and len(calls) == 5  # another kind
+    assert refiner.n_solves == 5 and refiner.n_repeats == 2

@@ -121,6 +121,11 @@ RESCUE_SLOWER = 1.5
 #: app3's slowest starts (5-9 s each; docs/measurements.md).
 SLOW_START = 2.0
 
+#: Two solves whose travel times agree to this (s), and whose other inputs are the same, are one
+#: solve (``_Refiner.solve``): the NLP meets its travel-time row to 1e-8 s, so a time halfway
+#: between two solutions' agrees with itself to about that.
+REPEAT_T = 1e-6
+
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
 
@@ -243,6 +248,8 @@ class _Refiner:
         self.n_halved = 0  # sweep steps halved after a failure (``sweep_point``)
         self.n_copies = 0  # time-scaled copies checked (``fill_in``)
         self.failed = None  # the last solve that failed (its Solution)
+        self.posed = {}  # every solve's inputs and result (``solve``)
+        self.n_repeats = 0  # solves posed again, answered from ``posed``
         self.stopped = False
 
     def stop_asked(self) -> bool:
@@ -265,8 +272,27 @@ class _Refiner:
         warm from ``warm``, variables and multipliers), check densely, raise the margins of what
         failed and solve again; the (solution, dense objectives) or None.  The track keeps the
         margins that passed, so its next point starts from them.  ``give_up``: see
-        ``TrajectoryNLP.solve``."""
+        ``TrajectoryNLP.solve``.
+
+        A solve posed before (the same kind, origin and warm start, margins and give-up, T to
+        ``REPEAT_T`` s) is not made again: its result is returned (the NLP and IPOPT are
+        deterministic), as where a gap solve repeats the halved step of the sweep."""
         origin = track.start if origin is None else origin
+        key = (kind, id(origin), id(warm), None if T is None else round(T / REPEAT_T), give_up, track.margins.tobytes())
+        if key in self.posed:
+            result, margins, failed, _ = self.posed[key]
+            if result is None:
+                self.failed = failed
+            else:
+                track.margins = margins.copy()
+            self.n_repeats += 1
+            return result
+        result = self._solve(kind, track, T, warm, origin, give_up)
+        if not self.stopped:  # (objects of the key kept alive with it: their ids stay theirs)
+            self.posed[key] = (result, track.margins.copy(), self.failed if result is None else None, (origin, warm))
+        return result
+
+    def _solve(self, kind, track, T, warm, origin, give_up):
         margins = track.margins.copy()
         for _ in range(self.o.max_tightenings + 1):
             if self.stop_asked():
@@ -629,7 +655,7 @@ class _Refiner:
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed,
                 "n_restarts": self.n_restarts, "n_given_up": self.n_given_up,
-                "n_halved": self.n_halved, "n_split": self.n_split, "n_found": n_solved,
+                "n_halved": self.n_halved, "n_split": self.n_split, "n_repeats": self.n_repeats, "n_found": n_solved,
                 "n_copies": self.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
                 "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time,
