@@ -34,7 +34,8 @@
    time halfway from its last point, and from there to the sweep time.
 4. **Gaps, then time-scaled copies.**  A gap of the front between neighbours T_i < T_j where
    member i slowed down to T_j (below) needs more than ``GAP_RATIO`` times member j's effort is
-   solved in its middle, carried from member i (at most ``options.points`` such solves).  Then,
+   solved in its middle, carried from member i (at most ``options.points`` such solves; one the
+   sweep made already is answered from it, ``_Refiner.solve``).  Then,
    between every two neighbours of the front, copies of member i
    slowed down to times spaced at most ``options.fill`` T_min apart (the same path and local time
    laws, every duration stretched by T / T_i: speeds fall as T_i / T, accelerations and torques as
