@@ -17,10 +17,11 @@
    time, else (where obstacles move) at ``RESCUE_SLOWER`` times that; should the minimum-time
    solve fail again, the start's track begins at that fixed time; so does the track of a start
    more than ``SLOW_START`` times slower than the fastest found before it, which is not solved for
-   its least time at all.  Every track slower than
-   the fastest is then walked down the sweep's times below it (least effort, each solve
-   warm-started from the one above) until a solve fails, and its least time solved for again from
-   the lowest point reached.
+   its least time at all.  Every track whose least time was not found is then walked
+   down the sweep's times below it (least effort, each solve warm-started from the one above)
+   until a solve fails, and its least time solved for again from the lowest point reached; a slow
+   start's only after the sweep, and only while its points stay within ``PRUNE_FACTOR`` of the
+   front found (``descend``).
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the least T* found up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for;
@@ -129,6 +130,9 @@ REPEAT_T = 1e-6
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
+
+#: IPOPT's statuses of a solve that converged (to its tolerance or to the acceptable level).
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 #: ``sweep_point``'s entry for a track whose own fastest time lies above the sweep time.
 _NOT_YET = "not yet"
@@ -543,18 +547,26 @@ class _Refiner:
                 if np.max(np.abs(sig[id(a)] - sig[id(b)]), initial=0.0) < np.pi:
                     a.behind = 2
 
-    def descend(self, track, times, found) -> None:
+    def descend(self, track, times, found, prune=False) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
         down, each warm-started from the one above, until one fails, then the least time from the
-        lowest point reached (a continuation towards the least time for a track slower than the
-        fastest, or whose minimum-time solve did not converge)."""
-        warm = None
+        lowest point reached (a continuation towards the least time for a track whose minimum-time
+        solve did not converge, or was not made).  With ``prune`` (after the sweep) the walk also
+        stops, without the minimum-time solve, once two points in a row needed more than
+        ``PRUNE_FACTOR`` times the least effort found at their time or faster (the rule that drops
+        a track from the sweep)."""
+        warm, behind = None, 0
         for T in np.sort(times[times < track.last.law.T * (1.0 - T_SLACK)])[::-1]:
             r = self.solve("min_effort", track, T=T, warm=track.last if warm is None else warm)
             if r is None:
                 break
             warm, F = r
+            if prune:
+                best = min((f[1] for f in found if f[0] <= F[0] * (1.0 + T_SLACK)), default=np.inf)
+                behind = behind + 1 if F[1] > PRUNE_FACTOR * best else 0
             self.record(found, F, warm, track, f"{track.start.name} (down)")
+            if behind >= 2:
+                return
         if warm is None:
             return
         # from the lowest point reached, the least time may lie lower still
@@ -618,9 +630,11 @@ class _Refiner:
                 r = None if r0 is None or slow else self.solve("min_time", track, warm=r0[0])
                 if r is None:  # still not faster: the track begins at the start's own time, and
                     r2 = r0  # is walked down towards the least time found after the fastest phase
-                    track.descend = True
             if r is None and r2 is None:
                 continue
+            # walked down unless its least time converged (below a local least time nothing near it is
+            # feasible), a slow start's only after the sweep
+            track.descend, track.slow = r is None or r[0].status not in CONVERGED, slow
             if r2 is None:
                 r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             self.advance(track, r2 if r2 is not None else r, found, f"fastest from {start.name}")
@@ -633,14 +647,17 @@ class _Refiner:
         if tracks:
             T_min = min(f[0] for f in found)
             grid = sweep_times(T_min, self.o.span, self.o.points)
-            for track in tracks:  # a track slower than the fastest is walked down to the times below it
-                self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]) if track.descend else grid,
-                             found)
+            for track in tracks:  # a track whose least time was not found is walked down to the times below it
+                if track.descend and not track.slow:
+                    self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found)
             if min(f[0] for f in found) < T_min * (1.0 - T_SLACK):  # a walk down went past the fastest
                 T_min = min(f[0] for f in found)
                 grid = sweep_times(T_min, self.o.span, self.o.points)
             for T in grid:
                 self.sweep_step(tracks, T, found)
+            for track in tracks:  # slow starts: down from their own time while near the front
+                if track.slow:
+                    self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found, prune=True)
         if found and self.o.fill > 0.0:
             self.split_gaps(found, min(f[0] for f in found))
         t_copies = time.perf_counter()
@@ -682,7 +699,9 @@ class _Track:
         self.last = None
         self.effort = np.inf
         self.behind = 0
-        self.descend = False  # its fastest solves failed: walked down from its own time
+        self.descend = False  # its least time was not found (its minimum-time solves failed or did not
+        # converge): walked down from its own time
+        self.slow = False  # a slow start (``SLOW_START``): walked down only after the sweep
         self.efforts = []  # its effort at each sweep time (None: failed, not yet reached, or not carried)
 
 
