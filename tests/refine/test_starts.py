@@ -259,33 +259,3 @@ def test_a_solve_posed_again_is_answered_without_solving_again(block_scene, smal
     assert refiner.solve("min_time", track) is None and len(calls) == 5  # another kind
     assert refiner.n_solves == 5 and refiner.n_repeats == 2
 
-
-def test_a_slow_start_walked_down_after_the_sweep_stops_two_points_above_twice_the_front(block_scene, small_refine):
-    # the front found by the sweep needs effort 1/T^2; the walk from T = 10 down the times 9 ... 4 finds
-    # 3/T^2 at 9, 8 (above twice the front: the first at 9 does not stop it alone), so it stops after 8,
-    # without its minimum-time solve; without pruning it walks on to its failure at 5, then min_time
-    from types import SimpleNamespace
-
-    from wmr_pymoo.refine.sweep import PRUNE_FACTOR, _Track
-
-    refiner = _Refiner(WMRProblem(block_scene), small_refine)
-    calls = []
-
-    def solve(kind, track, T=None, warm=None, origin=None, give_up=None):
-        calls.append((kind, T))
-        if kind == "min_time" or T < 5.5:
-            return None
-        return SimpleNamespace(law=SimpleNamespace(T=T)), np.array([T, 3.0 / T ** 2])
-
-    refiner.solve = solve
-    refiner.record = lambda found, F, sol, track, label: found.append((F[0], F[1]))
-    front = [(T, 1.0 / T ** 2) for T in (4.0, 6.0, 8.0, 9.0)]
-    assert 3.0 > PRUNE_FACTOR * 1.0  # the walk's points are above twice the front's
-    track = _Track(SimpleNamespace(name="slow"))
-    track.last = SimpleNamespace(law=SimpleNamespace(T=10.0))
-    times = np.array([4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
-    refiner.descend(track, times, list(front), prune=True)
-    assert calls == [("min_effort", 9.0), ("min_effort", 8.0)]
-    calls.clear()
-    refiner.descend(track, times, list(front))
-    assert calls == [("min_effort", T) for T in (9.0, 8.0, 7.0, 6.0, 5.0)] + [("min_time", None)]

@@ -15,13 +15,10 @@
    better-conditioned problem) is solved first and the minimum-time solve warm-started from it: at
    the time where the failed solve stopped if it stopped nearly feasible, else at the start's own
    time, else (where obstacles move) at ``RESCUE_SLOWER`` times that; should the minimum-time
-   solve fail again, the start's track begins at that fixed time; so does the track of a start
-   more than ``SLOW_START`` times slower than the fastest found before it, which is not solved for
-   its least time at all.  Every track whose least time was not found is then walked
-   down the sweep's times below it (least effort, each solve warm-started from the one above)
-   until a solve fails, and its least time solved for again from the lowest point reached; a slow
-   start's only after the sweep, and only while its points stay within ``PRUNE_FACTOR`` of the
-   front found (``descend``).
+   solve fail again, the start's track begins at that fixed time.  Every track whose least time
+   was not found is then walked down the sweep's times below it (least effort, each solve
+   warm-started from the one above) until a solve fails, and its least time solved for again from
+   the lowest point reached (``descend``).
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the least T* found up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for;
@@ -114,14 +111,6 @@ RESCUE_VIOLATION = 1e-2
 #: is fixed: there a start that fails at its own time runs through an obstacle, whatever its time, and
 #: a failed solve costs up to 100 ms per iteration (app1: 20 s more per run).
 RESCUE_SLOWER = 1.5
-
-#: A start more than this many times slower than the fastest trajectory found from the starts before
-#: it is not solved for its least time (``_Refiner.run``): it is solved at its own time and walked
-#: down the sweep's times from there (``descend``), whose last step is the minimum-time solve from the
-#: lowest point reached.  From so far above, the minimum-time solve must more than halve every
-#: duration while every limit becomes active, and it failed at the iteration cap on app2's and
-#: app3's slowest starts (5-9 s each; docs/measurements.md).
-SLOW_START = 2.0
 
 #: Two solves whose travel times agree to this (s), and whose other inputs are the same, are one
 #: solve (``_Refiner.solve``): the NLP meets its travel-time row to 1e-8 s, so a time halfway
@@ -547,26 +536,18 @@ class _Refiner:
                 if np.max(np.abs(sig[id(a)] - sig[id(b)]), initial=0.0) < np.pi:
                     a.behind = 2
 
-    def descend(self, track, times, found, prune=False) -> None:
+    def descend(self, track, times, found) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
         down, each warm-started from the one above, until one fails, then the least time from the
         lowest point reached (a continuation towards the least time for a track whose minimum-time
-        solve did not converge, or was not made).  With ``prune`` (after the sweep) the walk also
-        stops, without the minimum-time solve, once two points in a row needed more than
-        ``PRUNE_FACTOR`` times the least effort found at their time or faster (the rule that drops
-        a track from the sweep)."""
-        warm, behind = None, 0
+        solve did not converge)."""
+        warm = None
         for T in np.sort(times[times < track.last.law.T * (1.0 - T_SLACK)])[::-1]:
             r = self.solve("min_effort", track, T=T, warm=track.last if warm is None else warm)
             if r is None:
                 break
             warm, F = r
-            if prune:
-                best = min((f[1] for f in found if f[0] <= F[0] * (1.0 + T_SLACK)), default=np.inf)
-                behind = behind + 1 if F[1] > PRUNE_FACTOR * best else 0
             self.record(found, F, warm, track, f"{track.start.name} (down)")
-            if behind >= 2:
-                return
         if warm is None:
             return
         # from the lowest point reached, the least time may lie lower still
@@ -611,13 +592,11 @@ class _Refiner:
         for start in starts:
             track = _Track(start)
             self.failed = None
-            slow = start.law.T > SLOW_START * min((f[0] for f in found), default=np.inf)
-            r, r2 = (None, None) if slow else (self.solve("min_time", track), None)
+            r, r2 = self.solve("min_time", track), None
             if r is None:  # the fixed-time problem is better conditioned: reach a fixed time first,
                 # where the failed solve stopped if it stopped nearly feasible and slower than the
                 # start (whose own time may lie below the least), from that point; else (or should
-                # that fail) the start's own time, from the start; a slow start only there, walked
-                # down from it (no minimum-time solve from it: its durations must more than halve)
+                # that fail) the start's own time, from the start
                 stop, r0 = self.failed, None
                 if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
                     r0 = self.solve("min_effort", track, T=stop.law.T, origin=stop)
@@ -627,14 +606,14 @@ class _Refiner:
                     # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
                     # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
                     r0 = self.solve("min_effort", track, T=RESCUE_SLOWER * start.law.T)
-                r = None if r0 is None or slow else self.solve("min_time", track, warm=r0[0])
+                r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
                 if r is None:  # still not faster: the track begins at the start's own time, and
                     r2 = r0  # is walked down towards the least time found after the fastest phase
             if r is None and r2 is None:
                 continue
             # walked down unless its least time converged (below a local least time nothing near it is
-            # feasible), a slow start's only after the sweep
-            track.descend, track.slow = r is None or r[0].status not in CONVERGED, slow
+            # feasible)
+            track.descend = r is None or r[0].status not in CONVERGED
             if r2 is None:
                 r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             self.advance(track, r2 if r2 is not None else r, found, f"fastest from {start.name}")
@@ -648,16 +627,13 @@ class _Refiner:
             T_min = min(f[0] for f in found)
             grid = sweep_times(T_min, self.o.span, self.o.points)
             for track in tracks:  # a track whose least time was not found is walked down to the times below it
-                if track.descend and not track.slow:
+                if track.descend:
                     self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found)
             if min(f[0] for f in found) < T_min * (1.0 - T_SLACK):  # a walk down went past the fastest
                 T_min = min(f[0] for f in found)
                 grid = sweep_times(T_min, self.o.span, self.o.points)
             for T in grid:
                 self.sweep_step(tracks, T, found)
-            for track in tracks:  # slow starts: down from their own time while near the front
-                if track.slow:
-                    self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found, prune=True)
         if found and self.o.fill > 0.0:
             self.split_gaps(found, min(f[0] for f in found))
         t_copies = time.perf_counter()
@@ -701,7 +677,6 @@ class _Track:
         self.behind = 0
         self.descend = False  # its least time was not found (its minimum-time solves failed or did not
         # converge): walked down from its own time
-        self.slow = False  # a slow start (``SLOW_START``): walked down only after the sweep
         self.efforts = []  # its effort at each sweep time (None: failed, not yet reached, or not carried)
 
 
