@@ -118,6 +118,7 @@ class Solution:
     weight: float = 1.0  # the objective's weight in the solve (the multipliers scale with it)
     violation: float = 0.0  # the largest violation of a row or bound at the result
     gave_up: bool = False  # stopped by ``give_up``: the effort rose too far above the start's
+    converged: bool = False  # IPOPT converged (to its tolerance or to the acceptable level)
 
 
 class _Watch(ca.Callback):
@@ -585,6 +586,7 @@ class TrajectoryNLP:
         g = np.array(out["g"]).ravel()
         violation = float(np.max(np.concatenate([[0.0], lbg - g, g - ubg, lbx - x, x - ubx])))
         status = str(stats["return_status"])
+        converged = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
         if (kind == "min_effort" and not stats["success"] and watch.best is not None and watch.best[0] < watch.first
                 and watch.best[0] <= (1.0 + BEST_ITERATE_GAP) * float(out["f"])):
             # not converged (iteration cap, stopped, a failed restoration), but some iterate met every
@@ -599,4 +601,4 @@ class TrajectoryNLP:
         ctrl_out, law_out = self.unpack(x, np.asarray(ctrl, dtype=float)[1:-1])
         return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=status,
                         iterations=int(stats["iter_count"]), x=x, lam_x=lam_x, lam_g=lam_g, weight=weight,
-                        violation=violation, gave_up=watch.fired)
+                        violation=violation, gave_up=watch.fired, converged=converged)

@@ -120,9 +120,6 @@ REPEAT_T = 1e-6
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
 
-#: IPOPT's statuses of a solve that converged (to its tolerance or to the acceptable level).
-CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-
 #: ``sweep_point``'s entry for a track whose own fastest time lies above the sweep time.
 _NOT_YET = "not yet"
 
@@ -613,7 +610,7 @@ class _Refiner:
                 continue
             # walked down unless its least time converged (below a local least time nothing near it is
             # feasible)
-            track.descend = r is None or r[0].status not in CONVERGED
+            track.descend = r is None or not r[0].converged
             if r2 is None:
                 r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
             self.advance(track, r2 if r2 is not None else r, found, f"fastest from {start.name}")

@@ -250,8 +250,8 @@ def winding_angles(points: np.ndarray, refs: np.ndarray, times=None, velocities=
 def homotopy_refs(scene) -> np.ndarray:
     """One interior point (m, 2) per fixed obstacle of a scene: ``winding_angles`` around them tell
     two paths with the same ends apart (the same class exactly when every angle agrees)."""
-    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
-    return np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
+    refs, velocities = space_time_refs(scene)
+    return refs[~np.any(velocities != 0.0, axis=1)]
 
 
 def space_time_refs(scene) -> tuple[np.ndarray, np.ndarray]:
