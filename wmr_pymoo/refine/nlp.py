@@ -70,6 +70,31 @@ FEASIBLE_TOL = 1e-7
 #: there.  Where the last iterate reached much lower, infeasible, the caller's retry may reach that.
 BEST_ITERATE_GAP = 0.01
 
+#: A solve is stopped once it stalls infeasible (``stalled``): over the last ``STALL_WINDOW``
+#: iterates every one violated some row by more than ``STALL_VIOLATION`` (the rows are
+#: limit ratios squared and clearances in m: a limit exceeded by 41 % or a metre of overlap), and the
+#: least violation among them is not ``STALL_PROGRESS`` times the least of the ``STALL_WINDOW``
+#: iterates before them (10 % lower).  Such a solve was lost: IPOPT's restoration phase at
+#: regularizations of 1e10-1e14, each iteration several factorizations (up to 140 ms).  Measured on
+#: every solve of app1-app5 and the four generality scenes, seeds 1 and 2 (684 solves, 121 failed):
+#: it stopped 27 of the failures, 206 of the 907 s of solving, and no solve that converged.
+STALL_WINDOW = 20
+STALL_PROGRESS = 0.9
+STALL_VIOLATION = 1.0
+
+
+def stalled(violations, window: int = STALL_WINDOW, progress: float = STALL_PROGRESS,
+            floor: float = STALL_VIOLATION) -> bool:
+    """Whether a solve whose iterates violated its rows by ``violations`` (the first iterate, the
+    start, left out: a warm start is feasible, its first step rarely) has stalled infeasible: the last
+    ``window`` all above ``floor`` and their least not ``progress`` times the least of the ``window``
+    before them."""
+    v = np.asarray(violations, dtype=float)
+    if len(v) < 2 * window:
+        return False
+    recent, before = v[-window:].min(), v[-2 * window:-window].min()
+    return bool(recent > floor and recent > progress * before)
+
 
 def _single_threaded_blas() -> None:
     """Run the OpenBLAS that CasADi bundles (MUMPS's BLAS) on one thread.
@@ -118,6 +143,7 @@ class Solution:
     weight: float = 1.0  # the objective's weight in the solve (the multipliers scale with it)
     violation: float = 0.0  # the largest violation of a row or bound at the result
     gave_up: bool = False  # stopped by ``give_up``: the effort rose too far above the start's
+    stalled: bool = False  # stopped stalled infeasible (``stalled``)
     converged: bool = False  # IPOPT converged (to its tolerance or to the acceptable level)
 
 
@@ -125,7 +151,8 @@ class _Watch(ca.Callback):
     """IPOPT's iteration callback: keeps the objective of the first iterate (``first``) and the iterate
     of least objective among those that meet every row to ``FEASIBLE_TOL`` (its variables and
     multipliers: ``best``), and asks IPOPT to stop once the objective exceeds ``limit``
-    (``TrajectoryNLP.solve``'s ``give_up``; infinite: never).  ``reset`` before each solve."""
+    (``TrajectoryNLP.solve``'s ``give_up``; infinite: never: ``fired``) or the solve has stalled
+    infeasible (``stalled``: ``is_stalled``).  ``reset`` before each solve."""
 
     def __init__(self, n_x: int, n_g: int, n_p: int):
         ca.Callback.__init__(self)
@@ -137,6 +164,8 @@ class _Watch(ca.Callback):
     def reset(self, limit: float, lbg: np.ndarray, ubg: np.ndarray) -> None:
         self.limit, self.lbg, self.ubg = limit, lbg, ubg
         self.fired = False
+        self.is_stalled = False
+        self.violations = []  # of every iterate after the first
         self.first = None
         self.best = None  # (objective, x, lam_x, lam_g, violation) of the best feasible iterate
 
@@ -157,14 +186,17 @@ class _Watch(ca.Callback):
 
     def eval(self, arg):
         f = float(arg[self._index["f"]])
-        self.first = f if self.first is None else self.first
+        g = np.array(arg[self._index["g"]]).ravel()
+        violation = float(np.max(np.concatenate([[0.0], self.lbg - g, g - self.ubg])))
+        if self.first is None:
+            self.first = f
+        else:
+            self.violations.append(violation)
         self.fired = self.fired or f > self.limit
-        if np.isfinite(f) and (self.best is None or f < self.best[0]):
-            g = np.array(arg[self._index["g"]]).ravel()
-            violation = float(np.max(np.concatenate([[0.0], self.lbg - g, g - self.ubg])))
-            if violation <= FEASIBLE_TOL:
-                self.best = (f, *(np.array(arg[self._index[key]]).ravel() for key in ("x", "lam_x", "lam_g")), violation)
-        return [1 if self.fired else 0]
+        self.is_stalled = self.is_stalled or stalled(self.violations)
+        if np.isfinite(f) and (self.best is None or f < self.best[0]) and violation <= FEASIBLE_TOL:
+            self.best = (f, *(np.array(arg[self._index[key]]).ravel() for key in ("x", "lam_x", "lam_g")), violation)
+        return [1 if self.fired or self.is_stalled else 0]
 
 
 def _signed_distance(obstacle, px, py, t):
@@ -561,8 +593,9 @@ class TrajectoryNLP:
         multipliers (interior-point warm start); otherwise from ``ctrl`` and ``law``.  With
         ``give_up`` (``min_effort`` only), IPOPT is stopped at the first iterate whose effort exceeds
         ``give_up`` times the starting trajectory's (stretched to T); the result is then marked
-        ``gave_up``.  A ``min_effort`` solve that IPOPT did not converge (its iteration cap,
-        ``give_up``, a failed restoration) returns the iterate of least effort among those that met
+        ``gave_up``.  Any solve is stopped once it stalls infeasible (``stalled``; marked ``stalled``).
+        A ``min_effort`` solve that IPOPT did not converge (its iteration cap, ``give_up``, a stall,
+        a failed restoration) returns the iterate of least effort among those that met
         every row and bound to ``FEASIBLE_TOL``, if that effort is below the first iterate's and at
         most ``BEST_ITERATE_GAP`` above the last iterate's; else its last iterate, a success only if
         that meets every row.
@@ -601,4 +634,5 @@ class TrajectoryNLP:
         ctrl_out, law_out = self.unpack(x, np.asarray(ctrl, dtype=float)[1:-1])
         return Solution(ctrl=ctrl_out, law=law_out, success=ok, status=status,
                         iterations=int(stats["iter_count"]), x=x, lam_x=lam_x, lam_g=lam_g, weight=weight,
-                        violation=violation, gave_up=watch.fired, converged=converged)
+                        violation=violation, gave_up=watch.fired, stalled=watch.is_stalled,
+                        converged=converged)

@@ -235,6 +235,7 @@ class _Refiner:
         self.n_checks_failed = 0
         self.n_restarts = 0
         self.n_given_up = 0
+        self.n_stalled = 0  # solves stopped stalled infeasible (``nlp.stalled``)
         self.n_split = 0  # solves in gaps of the front (``split_gaps``)
         self.n_halved = 0  # sweep steps halved after a failure (``sweep_point``)
         self.n_copies = 0  # time-scaled copies checked (``fill_in``)
@@ -291,6 +292,7 @@ class _Refiner:
             sol = self.nlp.solve(kind, origin.ctrl, origin.law, T=T, margins=margins, warm=warm, give_up=give_up)
             self.n_solves += 1
             self.n_given_up += sol.gave_up
+            self.n_stalled += sol.stalled
             if not sol.success:
                 self.failed = sol
                 return None
@@ -645,7 +647,7 @@ class _Refiner:
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed,
-                "n_restarts": self.n_restarts, "n_given_up": self.n_given_up,
+                "n_restarts": self.n_restarts, "n_given_up": self.n_given_up, "n_stalled": self.n_stalled,
                 "n_halved": self.n_halved, "n_split": self.n_split, "n_repeats": self.n_repeats, "n_found": n_solved,
                 "n_copies": self.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
