@@ -243,7 +243,8 @@ def test_a_solve_posed_again_is_answered_without_solving_again(block_scene, smal
     class NLP:
         def solve(self, kind, ctrl, law, T=None, margins=None, warm=None, give_up=None):
             calls.append((kind, T, tuple(margins)))
-            return SimpleNamespace(success=T is not None and T > 5.0, gave_up=False, ctrl=ctrl, law=SimpleNamespace(T=T))
+            return SimpleNamespace(success=T is not None and T > 5.0, gave_up=False, stalled=False, ctrl=ctrl,
+                                   law=SimpleNamespace(T=T))
 
     refiner.nlp = NLP()
     refiner.check = lambda ctrl, law: (np.array([law.T, 1.0 / law.T]), True, np.ones(4), 0.0)
@@ -259,3 +260,57 @@ def test_a_solve_posed_again_is_answered_without_solving_again(block_scene, smal
     assert refiner.solve("min_time", track) is None and len(calls) == 5  # another kind
     assert refiner.n_solves == 5 and refiner.n_repeats == 2
 
+
+
+def _scripted_refiner(block_scene, small_refine, outcomes):
+    """A refiner whose ``solve`` answers (kind, T) from ``outcomes`` (a function of kind, T, warm,
+    origin: None for a failure, else (T found, effort, converged)), recording every call."""
+    from types import SimpleNamespace
+
+    refiner = _Refiner(WMRProblem(block_scene), small_refine)
+    calls = []
+
+    def solve(kind, track, T=None, warm=None, origin=None, give_up=None):
+        calls.append((kind, T, warm is not None))
+        out = outcomes(kind, T, warm, origin)
+        if out is None:
+            refiner.failed = SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0))
+            return None
+        T_found, effort, converged = out
+        sol = SimpleNamespace(ctrl=track.start.ctrl, law=SimpleNamespace(T=T_found), converged=converged)
+        return sol, np.array([T_found, effort])
+
+    refiner.solve = solve
+    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    return refiner, start, calls
+
+
+@pytest.mark.parametrize("converged", [True, False])
+def test_a_track_is_walked_down_only_if_its_least_time_did_not_converge(block_scene, small_refine, converged):
+    # below a least time that IPOPT converged to, nothing near the track is feasible: walking down the
+    # sweep's times from it only fails; one that stopped feasible at the cap may lie above the least
+    from wmr_pymoo.refine.sweep import T_SLACK
+
+    def outcomes(kind, T, warm, origin):
+        return (20.0, 5.0, converged) if kind == "min_time" else (T, 3.0, True)
+
+    refiner, start, calls = _scripted_refiner(block_scene, small_refine, outcomes)
+    found = []
+    track = refiner.fastest(start, found)
+    assert track.descend is (not converged)
+    assert calls == [("min_time", None, False), ("min_effort", 20.0 * (1.0 + T_SLACK), True)]
+    assert track.last.law.T == pytest.approx(20.0 * (1.0 + T_SLACK)) and track.effort == 3.0 and len(found) == 1
+
+
+def test_a_track_whose_least_time_was_never_found_begins_at_its_own_time_and_is_walked(block_scene, small_refine):
+    # the minimum-time solve fails from the start and from the fixed-time point: the track begins at
+    # the start's own time (30 s here), the least effort there, and is walked down from it
+    def outcomes(kind, T, warm, origin):
+        return None if kind == "min_time" else (T, 2.0, True)
+
+    refiner, start, calls = _scripted_refiner(block_scene, small_refine, outcomes)
+    track = refiner.fastest(start, [])
+    assert calls == [("min_time", None, False), ("min_effort", 30.0, False), ("min_time", None, True)]
+    assert track.descend and track.last.law.T == 30.0 and track.effort == 2.0
+    none, _, _ = _scripted_refiner(block_scene, small_refine, lambda *args: None)
+    assert none.fastest(start, []) is None  # nothing solved: no track

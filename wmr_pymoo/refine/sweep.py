@@ -556,6 +556,40 @@ class _Refiner:
             sol, F = r2 if r2 is not None else r
             self.record(found, F, sol, track, f"{track.start.name} (down, fastest)")
 
+    def fastest(self, start, found):
+        """A start's track (step 2 of the module docstring): its least time T* and its least effort at
+        T* (1 + ``T_SLACK``), through the fixed-time rescue where the minimum-time solve fails; its
+        first point is recorded in ``found``.  ``descend`` says whether it is to be walked down (its
+        least time was not found, or not to IPOPT's tolerance).  None if no solve succeeded."""
+        track = _Track(start)
+        self.failed = None
+        r, r2 = self.solve("min_time", track), None
+        if r is None:  # the fixed-time problem is better conditioned: reach a fixed time first,
+            # where the failed solve stopped if it stopped nearly feasible and slower than the
+            # start (whose own time may lie below the least), from that point; else (or should
+            # that fail) the start's own time, from the start
+            stop, r0 = self.failed, None
+            if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
+                r0 = self.solve("min_effort", track, T=stop.law.T, origin=stop)
+            if r0 is None:
+                r0 = self.solve("min_effort", track, T=start.law.T)
+            if r0 is None and self.moving:  # where obstacles move, whether a fixed time is feasible
+                # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
+                # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
+                r0 = self.solve("min_effort", track, T=RESCUE_SLOWER * start.law.T)
+            r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
+            if r is None:  # still not faster: the track begins at the start's own time, and
+                r2 = r0  # is walked down towards the least time found after the fastest phase
+        if r is None and r2 is None:
+            return None
+        # walked down unless its least time converged (below a local least time nothing near it is
+        # feasible)
+        track.descend = r is None or not r[0].converged
+        if r2 is None:
+            r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
+        self.advance(track, r2 if r2 is not None else r, found, f"fastest from {start.name}")
+        return track
+
     def sweep_step(self, tracks, T, found) -> None:
         """One sweep time: the tracks carried on are carried to T (``sweep_point``); should none reach
         it, the dropped ones are tried and those that do are carried on again.  Then each track's
@@ -589,33 +623,9 @@ class _Refiner:
         starts = self.starts(front_X, front_F)
         self.build_nlp(starts)
         for start in starts:
-            track = _Track(start)
-            self.failed = None
-            r, r2 = self.solve("min_time", track), None
-            if r is None:  # the fixed-time problem is better conditioned: reach a fixed time first,
-                # where the failed solve stopped if it stopped nearly feasible and slower than the
-                # start (whose own time may lie below the least), from that point; else (or should
-                # that fail) the start's own time, from the start
-                stop, r0 = self.failed, None
-                if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
-                    r0 = self.solve("min_effort", track, T=stop.law.T, origin=stop)
-                if r0 is None:
-                    r0 = self.solve("min_effort", track, T=start.law.T)
-                if r0 is None and self.moving:  # where obstacles move, whether a fixed time is feasible
-                    # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
-                    # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
-                    r0 = self.solve("min_effort", track, T=RESCUE_SLOWER * start.law.T)
-                r = None if r0 is None else self.solve("min_time", track, warm=r0[0])
-                if r is None:  # still not faster: the track begins at the start's own time, and
-                    r2 = r0  # is walked down towards the least time found after the fastest phase
-            if r is None and r2 is None:
+            track = self.fastest(start, found)
+            if track is None:
                 continue
-            # walked down unless its least time converged (below a local least time nothing near it is
-            # feasible)
-            track.descend = r is None or not r[0].converged
-            if r2 is None:
-                r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
-            self.advance(track, r2 if r2 is not None else r, found, f"fastest from {start.name}")
             twin = next((t for t in tracks if self.same_path(t.last, track.last)), None)
             if twin is None:
                 tracks.append(track)
