@@ -303,3 +303,40 @@ def test_a_library_that_does_not_load_leaves_the_derivatives_to_casadi(tmp_path,
     assert [f.class_name() for f in (H, J)] != ["External", "External"]
     start = straight_line(nlp.scene, 1, 24.0)
     assert nlp.solve("min_effort", start.ctrl, start.law, T=24.0).success
+
+
+def test_stalled_asks_for_a_tenth_less_violation_every_window_above_the_floor():
+    from wmr_pymoo.refine.nlp import STALL_PROGRESS, STALL_VIOLATION, STALL_WINDOW, stalled
+
+    W = STALL_WINDOW
+    flat = np.full(2 * W, 5.0 * STALL_VIOLATION)
+    assert not stalled(flat[:-1]) and stalled(flat)  # two windows are needed, then no progress is a stall
+    k = np.arange(10 * W)
+    slow = 1e3 * STALL_VIOLATION * (0.5 * (1.0 + STALL_PROGRESS)) ** (k / W)  # 5 % less per window
+    fast = 1e3 * STALL_VIOLATION * (0.9 * STALL_PROGRESS) ** (k / W)  # 19 % less per window
+    assert stalled(slow[:2 * W]) and stalled(slow)
+    assert not any(stalled(fast[:n]) for n in range(1, len(fast) + 1) if fast[n - 1] > STALL_VIOLATION)
+    dip = flat.copy()
+    dip[-1] = 0.5 * STALL_VIOLATION  # one iterate of the last window below the floor: not a stall
+    assert not stalled(dip)
+
+
+@pytest.mark.slow
+def test_a_stalled_solve_is_stopped_where_it_would_only_have_failed_at_the_cap(nlp, monkeypatch):
+    # a straight start through the centre of a disc, in the disc's own time: symmetric, neither side
+    # is preferred, and IPOPT fails at its iteration cap; the stall rule stops it long before
+    from wmr_pymoo.refine import nlp as N
+
+    scene = open_field([CircleObstacle("disc", np.array([0.5 * D, 0.0]), 0.3)])
+    disc = TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11, max_iter=100)
+    start = straight_line(scene, 2, 30.0)
+    stopped = disc.solve("min_time", start.ctrl, start.law)
+    assert stopped.stalled and stopped.status == "User_Requested_Stop" and not stopped.success
+    assert 2 * N.STALL_WINDOW <= stopped.iterations < 100
+    assert stopped.violation > N.STALL_VIOLATION
+    monkeypatch.setattr(N, "stalled", lambda violations: False)  # the rule off: the same solve runs to
+    capped = disc.solve("min_time", start.ctrl, start.law)  # the cap and fails there
+    assert not capped.stalled and capped.iterations == 100 and not capped.success
+    # a solve that converges is not stopped (the fixtures' rest-to-rest motion)
+    plain = nlp.solve("min_effort", *(lambda s: (s.ctrl, s.law))(straight_line(nlp.scene, 2, 25.0)), T=25.0)
+    assert plain.success and not plain.stalled
