@@ -300,6 +300,7 @@ def test_a_track_is_walked_down_only_if_its_least_time_did_not_converge(block_sc
     assert track.descend is (not converged)
     assert calls == [("min_time", None, False), ("min_effort", 20.0 * (1.0 + T_SLACK), True)]
     assert track.last.law.T == pytest.approx(20.0 * (1.0 + T_SLACK)) and track.effort == 3.0 and len(found) == 1
+    assert track.first is track.last  # where a walk down begins, whatever the sweep does to track.last
 
 
 def test_a_track_whose_least_time_was_never_found_begins_at_its_own_time_and_is_walked(block_scene, small_refine):
@@ -314,3 +315,34 @@ def test_a_track_whose_least_time_was_never_found_begins_at_its_own_time_and_is_
     assert track.descend and track.last.law.T == 30.0 and track.effort == 2.0
     none, _, _ = _scripted_refiner(block_scene, small_refine, lambda *args: None)
     assert none.fastest(start, []) is None  # nothing solved: no track
+
+
+@pytest.mark.parametrize("ratios, solves", [
+    ((3.0, 3.0, 1.0), [("min_effort", 27.0), ("min_effort", 24.0)]),  # twice above PRUNE_FACTOR: stopped
+    ((3.0, 1.0, 3.0), [("min_effort", 27.0), ("min_effort", 24.0), ("min_effort", 21.0), ("min_time", None)]),
+])
+def test_a_walk_down_stops_once_twice_running_far_above_another_tracks_efforts(block_scene, small_refine, ratios,
+                                                                                solves):
+    # the walk's efforts against another track's at the same times (the sweep's points): more than
+    # PRUNE_FACTOR (2) times those at two times in a row ends the walk, without its least-time solve,
+    # as the sweep drops such a track; once only, it walks on to the end and solves for its least time
+    from types import SimpleNamespace
+
+    from wmr_pymoo.refine.sweep import _Track
+
+    times = np.array([21.0, 24.0, 27.0])
+    other_effort = {27.0: 1.0, 24.0: 2.0, 21.0: 4.0}
+    ratio = dict(zip((27.0, 24.0, 21.0), ratios))
+
+    def outcomes(kind, T, warm, origin):
+        return None if kind == "min_time" else (T, ratio[T] * other_effort[T], True)
+
+    refiner, start, calls = _scripted_refiner(block_scene, small_refine, outcomes)
+    track = _Track(start)
+    track.first = SimpleNamespace(law=SimpleNamespace(T=30.0))
+    track.last = SimpleNamespace(law=SimpleNamespace(T=60.0))  # where the sweep left it: not where the walk begins
+    other = object()
+    found = [(T + 1e-9, E, None, None, "other", None, other) for T, E in other_effort.items()]
+    refiner.descend(track, times, found)
+    assert [(kind, T) for kind, T, _ in calls] == solves
+    assert refiner.n_walks_stopped == (len(solves) == 2)

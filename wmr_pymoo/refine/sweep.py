@@ -15,10 +15,7 @@
    better-conditioned problem) is solved first and the minimum-time solve warm-started from it: at
    the time where the failed solve stopped if it stopped nearly feasible, else at the start's own
    time, else (where obstacles move) at ``RESCUE_SLOWER`` times that; should the minimum-time
-   solve fail again, the start's track begins at that fixed time.  Every track whose least time
-   was not found is then walked down the sweep's times below it (least effort, each solve
-   warm-started from the one above) until a solve fails, and its least time solved for again from
-   the lowest point reached (``descend``).
+   solve fail again, the start's track begins at that fixed time (and is walked down, step 4).
 3. **Sweep.**  The epsilon-constraint sweep: at travel times from the least T* found up to
    ``options.span`` T*, denser near T* where the effort falls fastest, each start's trajectory is
    carried along (warm-started from its last point) and the least effort at that T is solved for;
@@ -30,7 +27,13 @@
    trajectories are of one space-time class while one's effort stays above the other's, only the
    better is carried on (``_Refiner.drop_redundant``).  Where all of that fails, the step is halved once: the track is carried to the
    time halfway from its last point, and from there to the sweep time.
-4. **Gaps, then time-scaled copies.**  A gap of the front between neighbours T_i < T_j where
+4. **Walks.**  Every track whose least time was not found (or not to IPOPT's tolerance) is walked
+   down the sweep's times below its first point (least effort, each solve warm-started from the
+   one above) until a solve fails, and its least time solved for again from the lowest point
+   reached; the walk stops early, with no least-time solve, once the track's effort is more than
+   ``PRUNE_FACTOR`` times another track's at two of those times in a row (``descend``: after the
+   sweep, whose efforts at the same times it is compared with).
+5. **Gaps, then time-scaled copies.**  A gap of the front between neighbours T_i < T_j where
    member i slowed down to T_j (below) needs more than ``GAP_RATIO`` times member j's effort is
    solved in its middle, carried from member i (at most ``options.points`` such solves; one the
    sweep made already is answered from it, ``_Refiner.solve``).  Then,
@@ -42,7 +45,7 @@
    any NLP result (moving obstacles may now be in the way) and kept only if it passes: the front
    then holds a trajectory every few per cent of T_min at no NLP solve, so fewer sweep times are
    needed for the same trade-offs.
-5. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
+6. **Checks.**  Every NLP result is re-checked on a grid ``options.dense`` times denser than the
    NLP's samples, against the limits themselves and the clearance with the between-samples margin
    (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
    by the excess found and the point is solved again (``options.max_tightenings`` times), else it
@@ -238,6 +241,7 @@ class _Refiner:
         self.n_stalled = 0  # solves stopped stalled infeasible (``nlp.stalled``)
         self.n_split = 0  # solves in gaps of the front (``split_gaps``)
         self.n_halved = 0  # sweep steps halved after a failure (``sweep_point``)
+        self.n_walks_stopped = 0  # walks down stopped far above another track's efforts (``descend``)
         self.n_copies = 0  # time-scaled copies checked (``fill_in``)
         self.failed = None  # the last solve that failed (its Solution)
         self.posed = {}  # every solve's inputs and result (``solve``)
@@ -539,14 +543,22 @@ class _Refiner:
         """Least-effort solves at the given times below a track's first point, from the highest
         down, each warm-started from the one above, until one fails, then the least time from the
         lowest point reached (a continuation towards the least time for a track whose minimum-time
-        solve did not converge)."""
-        warm = None
-        for T in np.sort(times[times < track.last.law.T * (1.0 - T_SLACK)])[::-1]:
-            r = self.solve("min_effort", track, T=T, warm=track.last if warm is None else warm)
+        solve did not converge).  The walk stops early, with no least-time solve, once the track's
+        effort is more than ``PRUNE_FACTOR`` times the least another track found at the same time
+        (the sweep's, to ``REPEAT_T``) at two times in a row, as the sweep drops such a track."""
+        warm, behind = None, 0
+        for T in np.sort(times[times < track.first.law.T * (1.0 - T_SLACK)])[::-1]:
+            r = self.solve("min_effort", track, T=T, warm=track.first if warm is None else warm)
             if r is None:
                 break
             warm, F = r
             self.record(found, F, warm, track, f"{track.start.name} (down)")
+            best = min((f[1] for f in found if f[6] is not None and f[6] is not track and abs(f[0] - T) <= REPEAT_T),
+                       default=np.inf)
+            behind = behind + 1 if F[1] > PRUNE_FACTOR * best else 0
+            if behind >= 2:
+                self.n_walks_stopped += 1
+                return
         if warm is None:
             return
         # from the lowest point reached, the least time may lie lower still
@@ -588,6 +600,7 @@ class _Refiner:
         if r2 is None:
             r2 = self.solve("min_effort", track, T=r[1][0] * (1.0 + T_SLACK), warm=r[0])
         self.advance(track, r2 if r2 is not None else r, found, f"fastest from {start.name}")
+        track.first = track.last
         return track
 
     def sweep_step(self, tracks, T, found) -> None:
@@ -635,14 +648,12 @@ class _Refiner:
         if tracks:
             T_min = min(f[0] for f in found)
             grid = sweep_times(T_min, self.o.span, self.o.points)
-            for track in tracks:  # a track whose least time was not found is walked down to the times below it
-                if track.descend:
-                    self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found)
-            if min(f[0] for f in found) < T_min * (1.0 - T_SLACK):  # a walk down went past the fastest
-                T_min = min(f[0] for f in found)
-                grid = sweep_times(T_min, self.o.span, self.o.points)
             for T in grid:
                 self.sweep_step(tracks, T, found)
+            for track in tracks:  # a track whose least time was not found is walked down the times below it,
+                # the sweep's efforts there at hand (``descend``)
+                if track.descend and not self.stopped:
+                    self.descend(track, np.concatenate([[T_min * (1.0 + T_SLACK)], grid]), found)
         if found and self.o.fill > 0.0:
             self.split_gaps(found, min(f[0] for f in found))
         t_copies = time.perf_counter()
@@ -658,7 +669,7 @@ class _Refiner:
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed,
                 "n_restarts": self.n_restarts, "n_given_up": self.n_given_up, "n_stalled": self.n_stalled,
-                "n_halved": self.n_halved, "n_split": self.n_split, "n_repeats": self.n_repeats, "n_found": n_solved,
+                "n_halved": self.n_halved, "n_walks_stopped": self.n_walks_stopped, "n_split": self.n_split, "n_repeats": self.n_repeats, "n_found": n_solved,
                 "n_copies": self.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
                 "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time,
@@ -682,6 +693,7 @@ class _Track:
         self.start = start
         self.margins = np.array(DEFAULT_MARGINS, dtype=float)
         self.last = None
+        self.first = None  # its first point (``fastest``), where its walk down begins (``descend``)
         self.effort = np.inf
         self.behind = 0
         self.descend = False  # its least time was not found (its minimum-time solves failed or did not
