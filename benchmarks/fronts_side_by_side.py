@@ -1,0 +1,80 @@
+"""Two versions of the planner on the same scenes, front against front: where no reference front exists.
+
+``run`` plans each scene and seed with the default settings (``plan(scene, seed=s, refine="full")``)
+and writes every run's CPU time, solve count and front; run it once per version, with that
+version's package first on ``PYTHONPATH``::
+
+    PYTHONPATH=/path/to/old python benchmarks/fronts_side_by_side.py run old.json benchmarks/scenes_unreferenced/*.toml
+    PYTHONPATH=/path/to/new python benchmarks/fronts_side_by_side.py run new.json benchmarks/scenes_unreferenced/*.toml
+
+``compare old.json new.json`` prints, per scene and seed, both CPU times and solve counts, the fronts'
+sizes and their hypervolumes, both normalized by the ideal and nadir of the two fronts together
+(reference point 1.1, as ``bench_optimality``'s HV ratio), and the largest difference between the
+two fronts' points where they have as many (0: the same front).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+
+from wmr_pymoo.indicators import hypervolume
+
+
+def run(out: str, scenes: list[str], seeds: int) -> None:
+    from wmr_pymoo.planner import plan
+
+    records = []
+    for scene in scenes:
+        for seed in range(1, seeds + 1):
+            t = time.process_time()
+            r = plan(scene, seed=seed, refine="full")
+            cpu = time.process_time() - t
+            n_solves = r.refined.info.get("n_solves") if r.refined is not None else None
+            records.append({"scene": scene, "seed": seed, "cpu": cpu, "n_solves": n_solves,
+                            "F": np.asarray(r.F, dtype=float).tolist()})
+            print(f"{scene} seed {seed}: cpu {cpu:.1f} s, {len(r.F)} members", flush=True)
+    with open(out, "w") as f:
+        json.dump({"command": " ".join(sys.argv), "records": records}, f, indent=1)
+
+
+def compare(a: str, b: str) -> None:
+    A = {(r["scene"], r["seed"]): r for r in json.load(open(a))["records"]}
+    B = {(r["scene"], r["seed"]): r for r in json.load(open(b))["records"]}
+    print("| scene | seed | CPU s, A → B | solves, A → B | members, A → B | HV A → B | largest difference |")
+    print("|---|--:|--:|--:|--:|--:|--:|")
+    for key in A:
+        if key not in B:
+            continue
+        FA, FB = np.array(A[key]["F"]), np.array(B[key]["F"])
+        both = np.vstack([FA, FB])
+        ideal, nadir = both.min(axis=0), both.max(axis=0)
+        ha, hb = hypervolume(FA, ideal, nadir), hypervolume(FB, ideal, nadir)
+        diff = f"{np.max(np.abs(FA - FB)):.3g}" if FA.shape == FB.shape else "—"
+        name = key[0].rsplit("/", 1)[-1]
+        print(f"| {name} | {key[1]} | {A[key]['cpu']:.1f} → {B[key]['cpu']:.1f} | {A[key]['n_solves']} → "
+              f"{B[key]['n_solves']} | {len(FA)} → {len(FB)} | {ha:.4f} → {hb:.4f} | {diff} |")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("out")
+    r.add_argument("scenes", nargs="+")
+    r.add_argument("--seeds", type=int, default=3)
+    c = sub.add_parser("compare")
+    c.add_argument("a")
+    c.add_argument("b")
+    args = ap.parse_args(argv)
+    if args.cmd == "run":
+        run(args.out, args.scenes, args.seeds)
+    else:
+        compare(args.a, args.b)
+
+
+if __name__ == "__main__":
+    main()
