@@ -1,7 +1,8 @@
 """Two versions of the planner on the same scenes, front against front: where no reference front exists.
 
-``run`` plans each scene and seed with the default settings (``plan(scene, seed=s, refine="full")``)
-and writes every run's CPU time, solve count and front; run it once per version, with that
+``run`` plans each scene and seed with the default settings (``bench_optimality.run``: ``plan(scene,
+seed=s, refine="full")``, its CPU with the C compiler's, every front member re-checked densely) and
+writes every run's record (CPU time, solve count, front); run it once per version, with that
 version's package first on ``PYTHONPATH``::
 
     PYTHONPATH=/path/to/old python benchmarks/fronts_side_by_side.py run old.json benchmarks/scenes_unreferenced/*.toml
@@ -17,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 
 import numpy as np
 
@@ -25,18 +25,14 @@ from wmr_pymoo.indicators import hypervolume
 
 
 def run(out: str, scenes: list[str], seeds: int) -> None:
-    from wmr_pymoo.planner import plan
+    from bench_optimality import run as plan_once  # (beside this script) one plan, timed and re-checked
 
     records = []
     for scene in scenes:
         for seed in range(1, seeds + 1):
-            t = time.process_time()
-            r = plan(scene, seed=seed, refine="full")
-            cpu = time.process_time() - t
-            n_solves = r.refined.info.get("n_solves") if r.refined is not None else None
-            records.append({"scene": scene, "seed": seed, "cpu": cpu, "n_solves": n_solves,
-                            "F": np.asarray(r.F, dtype=float).tolist()})
-            print(f"{scene} seed {seed}: cpu {cpu:.1f} s, {len(r.F)} members", flush=True)
+            rec = plan_once(scene, seed, "full")
+            records.append(rec)
+            print(f"{scene} seed {seed}: cpu {rec['cpu']:.1f} s, {rec['n_front']} members", flush=True)
     with open(out, "w") as f:
         json.dump({"command": " ".join(sys.argv), "records": records}, f, indent=1)
 
@@ -44,19 +40,19 @@ def run(out: str, scenes: list[str], seeds: int) -> None:
 def compare(a: str, b: str) -> None:
     A = {(r["scene"], r["seed"]): r for r in json.load(open(a))["records"]}
     B = {(r["scene"], r["seed"]): r for r in json.load(open(b))["records"]}
-    print("| scene | seed | CPU s, A → B | solves, A → B | members, A → B | HV A → B | largest difference |")
+    print("| scene | seed | CPU s, A → B | solves, A → B | members (checked), A → B | HV A → B | largest difference |")
     print("|---|--:|--:|--:|--:|--:|--:|")
     for key in A:
         if key not in B:
             continue
-        FA, FB = np.array(A[key]["F"]), np.array(B[key]["F"])
+        FA, FB = np.array(A[key]["front"]), np.array(B[key]["front"])
         both = np.vstack([FA, FB])
         ideal, nadir = both.min(axis=0), both.max(axis=0)
         ha, hb = hypervolume(FA, ideal, nadir), hypervolume(FB, ideal, nadir)
         diff = f"{np.max(np.abs(FA - FB)):.3g}" if FA.shape == FB.shape else "—"
         name = key[0].rsplit("/", 1)[-1]
         print(f"| {name} | {key[1]} | {A[key]['cpu']:.1f} → {B[key]['cpu']:.1f} | {A[key]['n_solves']} → "
-              f"{B[key]['n_solves']} | {len(FA)} → {len(FB)} | {ha:.4f} → {hb:.4f} | {diff} |")
+              f"{B[key]['n_solves']} | {len(FA)} ({A[key]['n_checked']}) → {len(FB)} ({B[key]['n_checked']}) | {ha:.4f} → {hb:.4f} | {diff} |")
 
 
 def main(argv=None) -> None:
