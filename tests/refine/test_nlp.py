@@ -119,13 +119,13 @@ def test_an_unconverged_least_effort_solve_returns_its_best_feasible_iterate():
     weights = refined_weights(scene, 2)
     probe = TrajectoryNLP(scene, n_spans=8, weights=weights, m=11, max_iter=120)
     first = straight_line(scene, 2, 12.0)
-    warm = probe.solve("min_effort", first.ctrl, first.law, T=12.0)  # a sweep's point at 12 s, carried to 20 s
+    warm = probe.solve("min_effort", first.ctrl, first.law, T=12.0)  # a sweep's point at 12 s, carried to 18 s
     # the first cap whose last iterate misses a row although an earlier one met every row with less
     # effort than the first iterate and at most BEST_ITERATE_GAP more than the last: where the last
     # iterate would have been a failure
-    its, cap = _iterates(probe, "min_effort", warm, 20.0, [0], warm=warm), None
+    its, cap = _iterates(probe, "min_effort", warm, 18.0, [0], warm=warm), None
     while cap is None and len(its) <= 40:
-        its += _iterates(probe, "min_effort", warm, 20.0, [len(its)], warm=warm)
+        its += _iterates(probe, "min_effort", warm, 18.0, [len(its)], warm=warm)
         f_last = its[-1][0]
         if its[-1][1] > FEASIBLE_TOL and any(f < its[0][0] and f <= (1 + BEST_ITERATE_GAP) * f_last
                                              and v <= FEASIBLE_TOL for f, v, _ in its[:-1]):
@@ -134,7 +134,7 @@ def test_an_unconverged_least_effort_solve_returns_its_best_feasible_iterate():
     f0 = its[0][0]
     _, _, x_best = min((it for it in its[:cap + 1] if it[1] <= FEASIBLE_TOL and it[0] < f0), key=lambda it: it[0])
     nlp = TrajectoryNLP(scene, n_spans=8, weights=weights, m=11, max_iter=2 * cap)  # warm solves: half the cap
-    sol = nlp.solve("min_effort", warm.ctrl, warm.law, T=20.0, warm=warm)
+    sol = nlp.solve("min_effort", warm.ctrl, warm.law, T=18.0, warm=warm)
     assert sol.iterations == cap and sol.success and sol.status.endswith("(least-objective feasible iterate)")
     # that iterate: IPOPT's returned point and its callback's iterate agree to about 1e-9, while the
     # other iterates lie farther from it than 1e-5
@@ -241,8 +241,8 @@ def _derivative_nlp(free_geometry=True, degree=5):
 
 
 @pytest.mark.parametrize("free_geometry, degree", [(True, 5), (False, 6)])  # full, and retime with a richer law
-def test_span_assembled_derivatives_equal_the_derivatives_of_the_whole_nlp(tmp_path, monkeypatch, free_geometry, degree):
-    # the Hessian and the Jacobian that IPOPT is given are assembled span by span (through the affine
+def test_sample_assembled_derivatives_and_values_equal_those_of_the_whole_nlp(tmp_path, monkeypatch, free_geometry, degree):
+    # the Hessian and the Jacobian that IPOPT is given are assembled sample by sample (through the affine
     # map to each span's local inputs); CasADi's differentiation of the whole NLP at once is the
     # independent reference, at a random point with random multipliers
     import casadi as ca
@@ -252,20 +252,30 @@ def test_span_assembled_derivatives_equal_the_derivatives_of_the_whole_nlp(tmp_p
     lagrangian = lam_f * prob["f"] + ca.dot(lam_g, prob["g"])
     reference = ca.Function("ref", [prob["x"], prob["p"], lam_f, lam_g],
                             [ca.triu(ca.hessian(lagrangian, prob["x"])[0]), prob["g"],
-                             ca.jacobian(prob["g"], prob["x"])]).expand()
+                             ca.jacobian(prob["g"], prob["x"]), prob["f"], ca.gradient(prob["f"], prob["x"])]).expand()
     rng = np.random.default_rng(3)
     start = straight_line(nlp.scene, 1, 20.0)
     x = nlp.pack(start.ctrl, start.law) + 0.01 * rng.standard_normal(prob["x"].shape[0])
     p = np.concatenate([[20.0], start.ctrl[1:-1].T.ravel(), [0.01, 0.02, 0.03, 0.04, 0.05], [0.3, 2.0]])
     lg = rng.standard_normal(prob["g"].shape[0])
-    H_ref, g_ref, J_ref = (np.array(ca.densify(v)) for v in reference(x, p, 1.7, lg))
+    H_ref, g_ref, J_ref, f_ref, grad_ref = (np.array(ca.densify(v)) for v in reference(x, p, 1.7, lg))
     functions = [(nlp.hessian_function(), nlp.jacobian_function())]
+    values = [nlp.value_functions()]
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
     monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")
     compiled = nlp.derivatives()  # what the solvers use: compiled C where there is a compiler
     if shutil.which("cc") or shutil.which("gcc"):
         assert [f.class_name() for f in compiled] == ["External", "External"]
     functions.append(compiled)
+    if nlp.compiled:  # the objective, the rows and the gradient are then compiled too
+        values.append(nlp._values)
+        assert [f.class_name() for f in nlp._values] == ["External"] * 3
+    for F, G, GF in values:
+        np.testing.assert_allclose(float(F(x, p)), f_ref.item(), rtol=1e-12)
+        np.testing.assert_allclose(np.array(G(x, p)).ravel(), g_ref.ravel(), rtol=1e-12, atol=1e-12)
+        f, grad = (np.array(v).ravel() for v in GF(x, p))
+        np.testing.assert_allclose(f, f_ref.ravel(), rtol=1e-12)
+        np.testing.assert_allclose(grad, grad_ref.ravel(), rtol=1e-10, atol=1e-10 * np.abs(grad_ref).max())
     for H_fun, J_fun in functions:
         H = np.array(ca.densify(H_fun(x, p, 1.7, lg)))
         np.testing.assert_allclose(H, H_ref, rtol=1e-9, atol=1e-9 * np.abs(H_ref).max())
@@ -323,11 +333,12 @@ def test_stalled_asks_for_a_tenth_less_violation_every_window_above_the_floor():
 
 @pytest.mark.slow
 def test_a_stalled_solve_is_stopped_where_it_would_only_have_failed_at_the_cap(nlp, monkeypatch):
-    # a straight start through the centre of a disc, in the disc's own time: symmetric, neither side
-    # is preferred, and IPOPT fails at its iteration cap; the stall rule stops it long before
+    # a straight start through the centre of a disc (radius 0.4 m), in 30 s: symmetric, neither side
+    # is preferred, and IPOPT fails at its iteration cap; the stall rule stops it long before (of
+    # the radii 0.2-0.5 m and times 15-40 s tried, 7 of 16 such solves were stopped, all of them failures)
     from wmr_pymoo.refine import nlp as N
 
-    scene = open_field([CircleObstacle("disc", np.array([0.5 * D, 0.0]), 0.3)])
+    scene = open_field([CircleObstacle("disc", np.array([0.5 * D, 0.0]), 0.4)])
     disc = TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11, max_iter=100)
     start = straight_line(scene, 2, 30.0)
     stopped = disc.solve("min_time", start.ctrl, start.law)

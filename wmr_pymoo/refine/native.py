@@ -1,6 +1,6 @@
 """Compile generated C code to a shared library once, and keep it in a cache for later runs.
 
-The refinement NLP's exact Hessian is generated as C by CasADi (``nlp.py``) and evaluated 4-5 times
+The refinement NLP's exact Hessian is generated as C by CasADi (``nlp.py``) and evaluated about 14 times
 faster compiled than by CasADi's virtual machine.  ``shared_library(source)`` returns
 the path of the library built from ``source``: from the cache when a run before built the same
 source with the same compiler and flags, else compiled now (a few seconds) and stored.  When no C
@@ -23,10 +23,11 @@ import shutil
 import subprocess
 import tempfile
 
-#: Compiler flags.  -O0: the generated functions are one straight block of about 10^5 statements,
-#: which gcc 12 compiles in 3-5 s at -O0, but in 8-48 s at -Og and 50 s or more at -O1 (its register
-#: allocation), for code 2.5 times as fast (the Hessian of app4: 0.7 ms against 2.0).
-FLAGS = ("-O0", "-shared", "-fPIC")
+#: Compiler flags.  -O1: the generated functions are small, one per sample of a span, called in a
+#: loop (``nlp.TrajectoryNLP._sample_function``), which gcc 12 compiles in about 3 s at -O1, for code
+#: 2.5-3 times as fast as at -O0 (app5's Hessian 0.82 ms against 2.77; -O2 0.80 ms, compiled in 4.2 s).
+#: The functions of a whole span, one straight block of about 10^5 statements, took 50 s or more at -O1.
+FLAGS = ("-O1", "-shared", "-fPIC")
 
 #: A compilation that takes longer than this (s) is abandoned (the caller falls back).
 TIMEOUT = 300.0

@@ -271,40 +271,59 @@ class TrajectoryNLP:
         self._build()
         self._solvers = {}
         self._derivs = None  # the Hessian and the Jacobian as the solvers evaluate them (``derivatives``)
+        self._values = None  # the objective, the rows and the gradient, when compiled (``derivatives``)
         self.compiled, self.compile_time = False, 0.0  # whether they are compiled C, and the time it took
         self._watch = {}  # the iteration callback of each solver
 
     # ---------------------------------------------------------------- the expressions
-    def _span_function(self) -> ca.Function:
-        """Constraints (rows, limits then clearances, m each) and effort of one span, as a CasADi
-        Function of the span's path and time-law coefficients; mapped over the spans."""
+    def _sample_function(self) -> ca.Function:
+        """Constraint rows (the limits, then the clearances, one each) and effort integrand of one
+        sample of a span, as a CasADi Function of the span's path and time-law coefficients and of the
+        sample's local time and its two neighbours' (the clearance reach needs their speeds); mapped
+        over the samples of every span.  One sample is small enough for the C compiler to optimize
+        (``native.FLAGS``), which a whole span's expressions, one straight block, were not."""
         sc, d, m = self.scene, self.d, self.m
-        a = ca.SX.sym("a", 4, 2)  # power coefficients (in xi) of the weighted numerator, per axis
+        a_in = ca.SX.sym("a", 8)  # power coefficients (in xi) of the weighted numerator, per axis
+        a = ca.reshape(a_in, 4, 2)
         wd = ca.SX.sym("wd", 4)  # power coefficients of the denominator
         b = ca.SX.sym("b", d + 1)  # Bernstein coefficients of xi(x)
         h, t0 = ca.SX.sym("h"), ca.SX.sym("t0")
         margins = ca.SX.sym("margins", 5)
+        xs = ca.SX.sym("x", 3)  # local times of the sample's neighbour before, the sample, the neighbour after
         coef = ca.mtimes(ca.DM(self.P), b)  # power coefficients of xi(x)
-        law = []
-        for order in range(4):
-            D = np.zeros((d + 1 - order, d + 1))
-            for k in range(order, d + 1):
-                D[k - order, k] = math.perm(k, order)
-            law.append(ca.mtimes(ca.DM(np.vander(self.x_local, d + 1 - order, increasing=True) @ D), coef))
-        xi, s1, s2, s3 = law[0], law[1] / h, law[2] / h ** 2, law[3] / h ** 3
-        W = [wd[0] + xi * (wd[1] + xi * (wd[2] + xi * wd[3])), wd[1] + xi * (2 * wd[2] + xi * 3 * wd[3]),
-             2 * wd[2] + xi * 6 * wd[3], 6 * wd[3] * ca.DM.ones(m)]
-        C = []
-        for axis in range(2):
-            c = a[:, axis]
-            N = [c[0] + xi * (c[1] + xi * (c[2] + xi * c[3])), c[1] + xi * (2 * c[2] + xi * 3 * c[3]),
-                 2 * c[2] + xi * 6 * c[3], 6 * c[3] * ca.DM.ones(m)]
-            c0 = N[0] / W[0]
-            c1 = (N[1] - W[1] * c0) / W[0]
-            c2 = (N[2] - 2 * W[1] * c1 - W[2] * c0) / W[0]
-            c3 = (N[3] - 3 * W[1] * c2 - 3 * W[2] * c1 - W[3] * c0) / W[0]
-            C.append((c0, c1, c2, c3))
-        (px, x1, x2, x3), (py, y1, y2, y3) = C
+
+        def law(x, orders):  # xi and its first derivatives in time at local time x
+            out = []
+            for order in range(orders):
+                out.append(sum(math.perm(k, order) * coef[k] * x ** (k - order) for k in range(order, d + 1))
+                           / h ** order)
+            return out
+
+        def path(xi, orders):  # the curve's derivatives in xi at xi, per axis (quotient rule, NURBS)
+            W = [wd[0] + xi * (wd[1] + xi * (wd[2] + xi * wd[3])), wd[1] + xi * (2 * wd[2] + xi * 3 * wd[3]),
+                 2 * wd[2] + xi * 6 * wd[3], 6 * wd[3]]
+            C = []
+            for axis in range(2):
+                c = a[:, axis]
+                N = [c[0] + xi * (c[1] + xi * (c[2] + xi * c[3])), c[1] + xi * (2 * c[2] + xi * 3 * c[3]),
+                     2 * c[2] + xi * 6 * c[3], 6 * c[3]]
+                c0 = N[0] / W[0]
+                c1 = (N[1] - W[1] * c0) / W[0]
+                out = [c0, c1]
+                if orders > 2:
+                    c2 = (N[2] - 2 * W[1] * c1 - W[2] * c0) / W[0]
+                    c3 = (N[3] - 3 * W[1] * c2 - 3 * W[2] * c1 - W[3] * c0) / W[0]
+                    out += [c2, c3]
+                C.append(out)
+            return C
+
+        def speed(x):
+            xi, s1 = law(x, 2)
+            (_, x1), (_, y1) = path(xi, 2)
+            return ca.sqrt(x1 * x1 + y1 * y1) * s1
+
+        xi, s1, s2, s3 = law(xs[1], 4)
+        (px, x1, x2, x3), (py, y1, y2, y3) = path(xi, 4)
         q = x1 * x1 + y1 * y1
         sp = ca.sqrt(q)
         dot12, cross12, cross13 = x1 * x2 + y1 * y2, x1 * y2 - y1 * x2, x1 * y3 - y1 * x3
@@ -320,25 +339,32 @@ class TrajectoryNLP:
         rows = [q * s1 * s1 * ((1 + margins[0]) / lim.v_max) ** 2, acc2 * ((1 + margins[1]) / lim.a_max) ** 2,
                 jerk2 * ((1 + margins[2]) / lim.j_max) ** 2, tau_r * ((1 + margins[3]) / robot.tau_max),
                 tau_l * ((1 + margins[3]) / robot.tau_max)]
-        t = t0 + h * ca.DM(self.x_local)
+        t = t0 + h * xs[1]
         dt = h / (m - 1)
         # within dt/2 of a sample the robot moves at most dt/2 times the larger speed at the ends of
         # the interval, plus a_max dt^2 / 8: the larger of the sample's two intervals decides
-        v = sp * s1
         e2 = (_SMOOTH_MAX * lim.v_max) ** 2
 
         def upper(x, y):  # a smooth upper bound of max(x, y) (by at most _SMOOTH_MAX v_max / 2): where
             # neighbouring speeds are nearly equal (cruising) a max would switch, and stall IPOPT
             return 0.5 * (x + y + ca.sqrt((x - y) ** 2 + e2))
 
-        v_near = [upper(v[max(k - 1, 0)], upper(v[k], v[min(k + 1, m - 1)])) for k in range(m)]
-        reach = 0.5 * dt * ca.vertcat(*v_near) + lim.a_max * dt * dt / 8.0
+        v_near = upper(speed(xs[0]), upper(sp * s1, speed(xs[2])))
+        reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
         for ob in self.obstacles:
-            speed = float(np.linalg.norm(ob.velocity))
-            need = robot.radius + margins[4] + reach + 0.5 * dt * speed
+            need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
             rows.append(_signed_distance(ob, px, py, t) - need)
-        effort = h * ca.dot(ca.DM(self.quad), (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2)
-        return ca.Function("span", [a, wd, b, h, t0, margins], [ca.vertcat(*rows), effort])
+        effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
+        return ca.Function("sample", [a_in, wd, b, h, t0, margins, xs], [ca.vertcat(*rows), effort])
+
+    def _samples(self) -> tuple:
+        """The S m samples' columns: the span of each (spans major), the local times (3, S m) of each
+        sample and its neighbours (an end sample is its own outer neighbour), and the quadrature
+        weights (1, S m) of the spans' efforts (Simpson's rule)."""
+        m, S = self.m, self.S
+        k = np.arange(m)
+        X = np.vstack([self.x_local[np.maximum(k - 1, 0)], self.x_local, self.x_local[np.minimum(k + 1, m - 1)]])
+        return np.repeat(np.arange(S), m), np.tile(X, (1, S)), np.tile(self.quad, S)[None, :]
 
     def _build(self) -> None:
         sc, S, d, m = self.scene, self.S, self.d, self.m
@@ -358,17 +384,21 @@ class TrajectoryNLP:
         wd = ca.DM(np.stack([M[s] @ self.weights for s in range(S)], axis=1))  # (4, S)
         B = ca.vertcat(ca.DM.zeros(1, S), b_in, ca.DM.ones(1, S))  # (d + 1, S)
         t0 = ca.vertcat(0.0, ca.cumsum(h)[:-1]).T
-        self._span = self._span_function()
-        rows, efforts = self._span.map(S)(a, wd, B, h.T, t0, ca.repmat(margins, 1, S))
+        self._sample = self._sample_function()
+        span, X, quad = self._samples()
+        a_cols = [ca.vec(a[:, 2 * s:2 * s + 2]) for s in range(S)]
+        rows, efforts = self._sample.map(S * m)(ca.horzcat(*[a_cols[s] for s in span]), wd[:, span.tolist()], B[:, span.tolist()],
+                                                h.T[:, span.tolist()], t0[:, span.tolist()], ca.repmat(margins, 1, S * m), X)
         # each span's rows and effort depend on its local inputs z only (the 8 power coefficients of its
         # path, its d - 1 free Bernstein coefficients, h and t0), which are affine in the variables
-        self._z = ca.horzcat(*[ca.vertcat(ca.vec(a[:, 2 * s:2 * s + 2]), B[1:-1, s], h[s], t0[s]) for s in range(S)])
+        self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
-        self._n_span_rows = rows.shape[0]
+        self._n_sample_rows = rows.shape[0]
+        self._n_span_rows = rows.shape[0] * m
         n_obs = len(self.obstacles)
-        lo = np.concatenate([np.full(3 * m, -np.inf), np.full(2 * m, -1.0), np.zeros(n_obs * m)])
-        hi = np.concatenate([np.ones(5 * m), np.full(n_obs * m, np.inf)])
-        g, lbg, ubg = [ca.vec(rows)], [np.tile(lo, S)], [np.tile(hi, S)]
+        lo = np.concatenate([np.full(3, -np.inf), np.full(2, -1.0), np.zeros(n_obs)])
+        hi = np.concatenate([np.ones(5), np.full(n_obs, np.inf)])
+        g, lbg, ubg = [ca.vec(rows)], [np.tile(lo, S * m)], [np.tile(hi, S * m)]  # spans, samples, rows
 
         def add(expr, low, high):
             expr = ca.vec(expr)
@@ -393,7 +423,7 @@ class TrajectoryNLP:
                     c, s_ = math.cos(heading), math.sin(heading)
                     add(c * diff[1] - s_ * diff[0], 0.0, 0.0)  # parallel to the heading (linear)
                     add(c * diff[0] + s_ * diff[1], HEADING_MIN_DISTANCE * sc.robot.radius, np.inf)  # forward
-        self._effort = ca.sum2(efforts)
+        self._effort = ca.dot(ca.DM(quad), efforts)
         self._T = T
         self._g = ca.vertcat(*g)
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
@@ -402,24 +432,26 @@ class TrajectoryNLP:
         self._effort_function = ca.Function("effort", [self._x, self._p], [self._effort])
         self.n_free = n_free
 
-    # ---------------------------------------------------------------- the Hessian, span by span
-    def _local_span(self) -> tuple:
+    # ---------------------------------------------------------------- the Hessian, sample by sample
+    def _local_sample(self) -> tuple:
         """SX symbols of one span's local inputs z (8 path power coefficients, d - 1 free Bernstein
-        coefficients, h, t0), its denominator coefficients wd and the margins, and the span's rows and
-        effort in them."""
+        coefficients, h, t0), its denominator coefficients wd, the margins and a sample's local times
+        (``_samples``), and the sample's rows and effort integrand in them."""
         nz = 8 + self.d - 1 + 2
-        z, wd, margins = ca.SX.sym("z", nz), ca.SX.sym("wd", 4), ca.SX.sym("margins", 5)
-        rows, effort = self._span(ca.reshape(z[:8], 4, 2), wd, ca.vertcat(0.0, z[8:nz - 2], 1.0), z[-2], z[-1], margins)
-        return z, wd, margins, rows, effort
+        z, wd, margins, xs = ca.SX.sym("z", nz), ca.SX.sym("wd", 4), ca.SX.sym("margins", 5), ca.SX.sym("x", 3)
+        rows, effort = self._sample(z[:8], wd, ca.vertcat(0.0, z[8:nz - 2], 1.0), z[-2], z[-1],
+                                    margins, xs)
+        return z, wd, margins, xs, rows, effort
 
-    def _span_hessian(self) -> ca.Function:
-        """The lower triangle of the Hessian of one span's Lagrangian (its rows weighted by lam, its
-        effort by sigma) in the span's local inputs z, as an SX Function (z, wd, margins, lam, sigma)."""
-        z, wd, margins, rows, effort = self._local_span()
+    def _sample_hessian(self) -> ca.Function:
+        """The lower triangle of the Hessian of one sample's Lagrangian (its rows weighted by lam, its
+        effort integrand by sigma) in its span's local inputs z, as an SX Function
+        (z, wd, margins, x, lam, sigma)."""
+        z, wd, margins, xs, rows, effort = self._local_sample()
         sigma = ca.SX.sym("sigma")
         lam = ca.SX.sym("lam", rows.shape[0])
         H = ca.hessian(ca.dot(lam, rows) + sigma * effort, z)[0]
-        return ca.Function("span_hess", [z, wd, margins, lam, sigma], [ca.tril(H)])
+        return ca.Function("sample_hess", [z, wd, margins, xs, lam, sigma], [ca.tril(H)])
 
     def _span_inputs(self):
         """Symbols (x, p) of ``problem()``'s variables and parameters, the spans' local inputs Z
@@ -453,7 +485,13 @@ class TrajectoryNLP:
         S, nz, nr = self.S, self._z.shape[0], self._n_span_rows
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
         sigma = lam_f * p[np_ + 1]  # the objective is w_T T + w_E effort
-        Hm = self._span_hessian().map(S)(Z, self._wd, margins, ca.reshape(lam_g[:nr * S], nr, S), sigma)
+        span, X, quad = self._samples()
+        Hm = self._sample_hessian().map(S * self.m)(Z[:, span.tolist()], self._wd[:, span.tolist()],
+                                                    margins[:, span.tolist()], X,
+                                                    ca.reshape(lam_g[:nr * S], self._n_sample_rows, S * self.m),
+                                                    sigma * quad)
+        # each span's Hessian, the sum of its samples'
+        Hm = ca.mtimes(Hm, ca.sparsify(ca.DM(np.kron(np.kron(np.eye(S), np.ones((self.m, 1))), np.eye(nz)))))
         H = ca.MX(nx, nx)
         for s in range(S):
             Hs = Hm[:, s * nz:(s + 1) * nz]
@@ -472,15 +510,41 @@ class TrajectoryNLP:
         each span's rows and their Jacobian in its local inputs (mapped over the spans) times the
         constant map L, then the other rows'."""
         x, p, Z, L, margins = self._span_inputs()
-        np_, S, nz = self._p.shape[0], self.S, self._z.shape[0]
-        zs, wd, ms, rows, _ = self._local_span()
-        span_jac = ca.Function("span_jac", [zs, wd, ms], [rows, ca.jacobian(rows, zs)])
-        R, Jm = span_jac.map(S)(Z, self._wd, margins)
+        np_, S, nz, m = self._p.shape[0], self.S, self._z.shape[0], self.m
+        zs, wd, ms, xl, rows, _ = self._local_sample()
+        sample_jac = ca.Function("sample_jac", [zs, wd, ms, xl], [rows, ca.jacobian(rows, zs)])
+        span, X, _ = self._samples()
+        R, Jm = sample_jac.map(S * m)(Z[:, span.tolist()], self._wd[:, span.tolist()], margins[:, span.tolist()], X)
         xs, ps, rest = self._rest()
         rest_jac = ca.Function("rest_jac", [xs, ps], [rest, ca.jacobian(rest, xs)])
         g_rest, J_rest = rest_jac(x, p[:np_])
-        J = ca.vertcat(*[ca.mtimes(Jm[:, s * nz:(s + 1) * nz], L[s * nz:(s + 1) * nz, :]) for s in range(S)], J_rest)
+        # a span's rows, sample after sample, times the map L from the variables to its local inputs
+        J = ca.vertcat(*[ca.mtimes(ca.vertcat(*ca.horzsplit(Jm[:, s * m * nz:(s + 1) * m * nz], nz)),
+                                   L[s * nz:(s + 1) * nz, :]) for s in range(S)], J_rest)
         return ca.Function("jac_g", [x, p], [ca.vertcat(ca.vec(R), g_rest), J], ["x", "p"], ["g", "jac_g_x"])
+
+    def value_functions(self) -> tuple:
+        """``problem()``'s objective, rows and objective gradient as the solvers evaluate them:
+        (x, p) -> f, (x, p) -> g and (x, p) -> (f, grad_f_x), sample by sample like the derivatives
+        (the travel time T is linear in x, the effort the sum of the samples' integrands weighted by
+        Simpson's rule, its gradient each sample's in its span's local inputs times the map L)."""
+        x, p, Z, L, margins = self._span_inputs()
+        np_, S, nz, m, nx = self._p.shape[0], self.S, self._z.shape[0], self.m, self._x.shape[0]
+        zs, wd, ms, xl, rows, effort = self._local_sample()
+        sample_grad = ca.Function("sample_grad", [zs, wd, ms, xl], [rows, effort, ca.gradient(effort, zs)])
+        span, X, quad = self._samples()
+        R, E, Gm = sample_grad.map(S * m)(Z[:, span.tolist()], self._wd[:, span.tolist()], margins[:, span.tolist()], X)
+        xs, ps, rest = self._rest()
+        g = ca.vertcat(ca.vec(R), ca.Function("rest_g", [xs, ps], [rest])(x, p[:np_]))
+        dT = ca.Function("dT", [self._x, self._p], [ca.jacobian(self._T, self._x)])(np.zeros(nx), np.zeros(np_))
+        w = p[np_:np_ + 2]
+        f = w[0] * ca.mtimes(dT, x) + w[1] * ca.mtimes(E, ca.DM(quad.T))
+        # each span's effort gradient in its local inputs, the sum of its samples' (weighted)
+        per_span = ca.mtimes(Gm * ca.repmat(ca.DM(quad), nz, 1), ca.DM(np.kron(np.eye(S), np.ones((m, 1)))))
+        grad = w[0] * dT.T + w[1] * ca.mtimes(L.T, ca.vec(per_span))
+        return (ca.Function("nlp_f", [x, p], [f], ["x", "p"], ["f"]),
+                ca.Function("nlp_g", [x, p], [g], ["x", "p"], ["g"]),
+                ca.Function("grad_f", [x, p], [f, grad], ["x", "p"], ["f", "grad_f_x"]))
 
     # ---------------------------------------------------------------- packing
     def pack(self, ctrl: np.ndarray, law: PiecewiseLaw) -> np.ndarray:
@@ -525,33 +589,43 @@ class TrajectoryNLP:
                 opts.update(WARM_OPTIONS)
             self._watch[warm] = _Watch(*(nlp[key].shape[0] for key in ("x", "g", "p")))
             opts["iteration_callback"] = self._watch[warm]
-            other = self._solvers.get(not warm)
-            if other is not None:  # the same NLP: its derivatives are shared
-                opts["grad_f"] = other.get_function("nlp_grad_f")
             opts["hess_lag"], opts["jac_g"] = self.derivatives()
+            if self._values is not None:  # compiled: the objective and the rows too, from the same library
+                F, G, opts["grad_f"] = self._values
+                x, p = ca.MX.sym("x", nlp["x"].shape[0]), ca.MX.sym("p", nlp["p"].shape[0])
+                nlp, opts["expand"] = {"x": x, "p": p, "f": F(x, p), "g": G(x, p)}, False
+            else:
+                other = self._solvers.get(not warm)
+                if other is not None:  # the same NLP: its derivatives are shared
+                    opts["grad_f"] = other.get_function("nlp_grad_f")
             self._solvers[warm] = ca.nlpsol("warm" if warm else "cold", "ipopt", nlp, opts)
         return self._solvers[warm]
 
     def derivatives(self) -> tuple:
         """``hessian_function()`` and ``jacobian_function()`` as the solvers evaluate them: compiled to
         C (``native.shared_library``; cached, a few seconds the first time) unless no compiler is
-        found, then by CasADi's virtual machine (the same values, about 4 times slower); built at the
-        first call (or the first solve)."""
+        found, then by CasADi's virtual machine (the same values, about 10 times slower); built at the
+        first call (or the first solve).  The same library holds ``value_functions()`` (then kept for
+        the solvers, which otherwise evaluate the expanded NLP's objective and rows)."""
         if self._derivs is None:
             H, J = self.hessian_function(), self.jacobian_function()
             self._derivs, path = (H, J), None
             if native.compiler() is not None:
+                values = self.value_functions()
                 gen = ca.CodeGenerator("derivatives.c", {"with_header": False})
-                gen.add(H)
-                gen.add(J)
+                # with the reverse derivatives of the objective and the rows (IPOPT's interface builds
+                # its gradient of the Lagrangian in the parameters from them, once per solve)
+                for f in (H, J, *values, values[0].reverse(1), values[1].reverse(1)):
+                    gen.add(f)
                 t0 = time.perf_counter()
                 path = native.shared_library(gen.dump(), "derivatives")
                 self.compile_time = time.perf_counter() - t0  # wall time (compiling, or finding it in the cache)
             if path is not None:
                 try:
                     self._derivs = (ca.external(H.name(), path), ca.external(J.name(), path))
+                    self._values = tuple(ca.external(f.name(), path) for f in values)
                 except RuntimeError:  # a library that does not load (a damaged cache file): CasADi's
-                    path = None
+                    self._derivs, self._values, path = (H, J), None, None
             self.compiled = path is not None
         return self._derivs
 
