@@ -184,10 +184,15 @@ class _Watch(ca.Callback):
     def get_sparsity_in(self, i):
         return ca.Sparsity.dense(self._sizes[ca.nlpsol_out(i)], 1)
 
-    def eval(self, arg):
-        f = float(arg[self._index["f"]])
-        g = np.array(arg[self._index["g"]]).ravel()
-        violation = float(np.max(np.concatenate([[0.0], self.lbg - g, g - self.ubg])))
+    def has_eval_buffer(self):
+        return True
+
+    def eval_buffer(self, arg, res):
+        """Called at every iteration with IPOPT's current point in buffers (read in place; what is
+        kept is copied): sets ``res[0]`` to 1 to stop."""
+        view = lambda key: np.frombuffer(arg[self._index[key]], dtype=np.float64)
+        f, g = float(view("f")[0]), view("g")
+        violation = float(max(0.0, np.max(self.lbg - g), np.max(g - self.ubg)))
         if self.first is None:
             self.first = f
         else:
@@ -195,8 +200,9 @@ class _Watch(ca.Callback):
         self.fired = self.fired or f > self.limit
         self.is_stalled = self.is_stalled or stalled(self.violations)
         if np.isfinite(f) and (self.best is None or f < self.best[0]) and violation <= FEASIBLE_TOL:
-            self.best = (f, *(np.array(arg[self._index[key]]).ravel() for key in ("x", "lam_x", "lam_g")), violation)
-        return [1 if self.fired or self.is_stalled else 0]
+            self.best = (f, *(view(key).copy() for key in ("x", "lam_x", "lam_g")), violation)
+        np.frombuffer(res[0], dtype=np.float64)[0] = 1.0 if self.fired or self.is_stalled else 0.0
+        return 0
 
 
 def _signed_distance(obstacle, px, py, t):
