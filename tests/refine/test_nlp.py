@@ -259,8 +259,9 @@ def test_sample_assembled_derivatives_and_values_equal_those_of_the_whole_nlp(tm
     p = np.concatenate([[20.0], start.ctrl[1:-1].T.ravel(), [0.01, 0.02, 0.03, 0.04, 0.05], [0.3, 2.0]])
     lg = rng.standard_normal(prob["g"].shape[0])
     H_ref, g_ref, J_ref, f_ref, grad_ref = (np.array(ca.densify(v)) for v in reference(x, p, 1.7, lg))
-    functions = [(nlp.hessian_function(), nlp.jacobian_function())]
-    values = [nlp.value_functions()]
+    # block by block: per sample (what is compiled) and per span (what CasADi's virtual machine runs)
+    functions = [(nlp.hessian_function(per_sample), nlp.jacobian_function(per_sample)) for per_sample in (True, False)]
+    values = [nlp.value_functions(per_sample) for per_sample in (True, False)]
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
     monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")
     compiled = nlp.derivatives()  # what the solvers use: compiled C where there is a compiler
@@ -285,19 +286,25 @@ def test_sample_assembled_derivatives_and_values_equal_those_of_the_whole_nlp(tm
     assert H_ref[np.tril_indices_from(H_ref, -1)].tolist() == [0.0] * (len(H_ref) * (len(H_ref) - 1) // 2)
 
 
-def test_a_solve_gives_the_same_result_with_compiled_and_with_casadis_derivatives(tmp_path, monkeypatch):
-    # the same least-effort solve, once with the derivatives evaluated by CasADi's virtual machine
-    # (compilation off) and once compiled: the same optimum (IPOPT's tolerance is 1e-5)
+def test_a_solve_takes_the_same_steps_with_compiled_and_with_casadis_functions(tmp_path, monkeypatch):
+    # the same least-effort solve, once with the functions evaluated by CasADi's virtual machine
+    # (compilation off: the expanded NLP, per-span derivatives) and once compiled (per sample): the
+    # same values to rounding, so the same iterates until rounding grows (IPOPT's path is chaotic:
+    # after 20-40 iterations the two may converge to different local optima of this scene)
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
-    efforts = []
+    runs = []
     for flag in ("0", "1"):
         monkeypatch.setenv("WMR_PYMOO_COMPILE", flag)
         nlp = _derivative_nlp()
+        nlp.max_iter = 8
         start = straight_line(nlp.scene, 1, 24.0)
         sol = nlp.solve("min_effort", start.ctrl, start.law, T=24.0)
-        assert sol.success
-        efforts.append(float(nlp._effort_function(sol.x, nlp.pose("min_effort", start.ctrl, start.law, T=24.0)[1][:-2])))
-    assert efforts[1] == pytest.approx(efforts[0], rel=1e-4)
+        assert sol.iterations == 8
+        runs.append((nlp.compiled, sol.x))
+    assert [compiled for compiled, _ in runs] == [False, shutil.which("cc") is not None or shutil.which("gcc") is not None]
+    x0, x1 = runs[0][1], runs[1][1]
+    assert np.max(np.abs(x0 - nlp.pack(start.ctrl, start.law))) > 1e-2  # the solve has moved
+    np.testing.assert_allclose(x1, x0, rtol=0, atol=1e-6)
 
 
 def test_a_library_that_does_not_load_leaves_the_derivatives_to_casadi(tmp_path, monkeypatch):
