@@ -628,7 +628,7 @@ class TrajectoryNLP:
     def derivatives(self) -> tuple:
         """``hessian_function()`` and ``jacobian_function()`` as the solvers evaluate them: compiled to
         C (``native.shared_library``; cached, a few seconds the first time) unless no compiler is
-        found, then by CasADi's virtual machine (the same values, about 10 times slower); built at the
+        found, then by CasADi's virtual machine (the same values, 7-8 times slower); built at the
         first call (or the first solve).  The same library holds ``value_functions()`` (then kept for
         the solvers, which otherwise evaluate the expanded NLP's objective and rows)."""
         if self._derivs is None:
