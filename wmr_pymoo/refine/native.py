@@ -24,7 +24,7 @@ import subprocess
 import tempfile
 
 #: Compiler flags.  -O1: the generated functions are small, one per sample of a span, called in a
-#: loop (``nlp.TrajectoryNLP._sample_function``), which gcc 12 compiles in about 3 s at -O1, for code
+#: loop (``nlp.TrajectoryNLP._sample_function``), which gcc 12 compiles in 3-5 s at -O1, for code
 #: 2.5-3 times as fast as at -O0 (app5's Hessian 0.82 ms against 2.77; -O2 0.80 ms, compiled in 4.2 s).
 #: The functions of a whole span, one straight block of about 10^5 statements, took 50 s or more at -O1.
 FLAGS = ("-O1", "-shared", "-fPIC")
