@@ -291,6 +291,7 @@ def test_a_solve_takes_the_same_steps_with_compiled_and_with_casadis_functions(t
     # (compilation off: the expanded NLP, per-span derivatives) and once compiled (per sample): the
     # same values to rounding, so the same iterates until rounding grows (IPOPT's path is chaotic:
     # after 20-40 iterations the two may converge to different local optima of this scene)
+    from wmr_pymoo.refine import native
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
     runs = []
     for flag in ("0", "1"):
@@ -300,8 +301,9 @@ def test_a_solve_takes_the_same_steps_with_compiled_and_with_casadis_functions(t
         start = straight_line(nlp.scene, 1, 24.0)
         sol = nlp.solve("min_effort", start.ctrl, start.law, T=24.0)
         assert sol.iterations == 8
+        assert nlp.compiled == (native.compiler() is not None)  # compiled where this pass finds a compiler
         runs.append((nlp.compiled, sol.x))
-    assert [compiled for compiled, _ in runs] == [False, shutil.which("cc") is not None or shutil.which("gcc") is not None]
+    assert not runs[0][0]
     x0, x1 = runs[0][1], runs[1][1]
     assert np.max(np.abs(x0 - nlp.pack(start.ctrl, start.law))) > 1e-2  # the solve has moved
     np.testing.assert_allclose(x1, x0, rtol=0, atol=1e-6)

@@ -399,7 +399,6 @@ class TrajectoryNLP:
         # path, its d - 1 free Bernstein coefficients, h and t0), which are affine in the variables
         self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
-        self._n_sample_rows = rows.shape[0]
         self._n_span_rows = rows.shape[0] * m
         n_obs = len(self.obstacles)
         lo = np.concatenate([np.full(3, -np.inf), np.full(2, -1.0), np.zeros(n_obs)])
@@ -470,6 +469,11 @@ class TrajectoryNLP:
         idx = span.tolist()
         return [Z[:, idx], self._wd[:, idx], margins[:, idx], X, quad], self.m
 
+    def _span_sums(self, per_span: int, width: int) -> ca.DM:
+        """The sparse matrix that sums, right-multiplied, each span's ``per_span`` consecutive blocks of
+        ``width`` columns (spans major) into one block per span."""
+        return ca.sparsify(ca.DM(np.kron(np.kron(np.eye(self.S), np.ones((per_span, 1))), np.eye(width))))
+
     def _block_hessian(self, per_sample: bool) -> ca.Function:
         """The lower triangle of the Hessian of one block's Lagrangian (its rows weighted by lam, its
         effort by sigma) in its span's local inputs z, as an SX Function (block inputs..., lam, sigma)."""
@@ -515,7 +519,7 @@ class TrajectoryNLP:
         Hm = self._block_hessian(per_sample).map(S * per_span)(
             *args, ca.reshape(lam_g[:nr * S], nr // per_span, S * per_span), sigma)
         if per_span > 1:  # each span's Hessian, the sum of its blocks'
-            Hm = ca.mtimes(Hm, ca.sparsify(ca.DM(np.kron(np.kron(np.eye(S), np.ones((per_span, 1))), np.eye(nz)))))
+            Hm = ca.mtimes(Hm, self._span_sums(per_span, nz))
         H = ca.MX(nx, nx)
         for s in range(S):
             Hs = Hm[:, s * nz:(s + 1) * nz]
@@ -564,7 +568,7 @@ class TrajectoryNLP:
         w = p[np_:np_ + 2]
         f = w[0] * ca.mtimes(dT, x) + w[1] * ca.sum2(E)
         # each span's effort gradient in its local inputs, the sum of its blocks'
-        per_span_grad = ca.mtimes(Gm, ca.DM(np.kron(np.eye(S), np.ones((per_span, 1)))))
+        per_span_grad = ca.mtimes(Gm, self._span_sums(per_span, 1))
         grad = w[0] * dT.T + w[1] * ca.mtimes(L.T, ca.vec(per_span_grad))
         return (ca.Function("nlp_f", [x, p], [f], ["x", "p"], ["f"]),
                 ca.Function("nlp_g", [x, p], [g], ["x", "p"], ["g"]),
