@@ -119,13 +119,13 @@ def test_an_unconverged_least_effort_solve_returns_its_best_feasible_iterate():
     weights = refined_weights(scene, 2)
     probe = TrajectoryNLP(scene, n_spans=8, weights=weights, m=11, max_iter=120)
     first = straight_line(scene, 2, 12.0)
-    warm = probe.solve("min_effort", first.ctrl, first.law, T=12.0)  # a sweep's point at 12 s, carried to 18 s
+    warm = probe.solve("min_effort", first.ctrl, first.law, T=12.0)  # a sweep's point at 12 s, carried to 20 s
     # the first cap whose last iterate misses a row although an earlier one met every row with less
     # effort than the first iterate and at most BEST_ITERATE_GAP more than the last: where the last
     # iterate would have been a failure
-    its, cap = _iterates(probe, "min_effort", warm, 18.0, [0], warm=warm), None
+    its, cap = _iterates(probe, "min_effort", warm, 20.0, [0], warm=warm), None
     while cap is None and len(its) <= 40:
-        its += _iterates(probe, "min_effort", warm, 18.0, [len(its)], warm=warm)
+        its += _iterates(probe, "min_effort", warm, 20.0, [len(its)], warm=warm)
         f_last = its[-1][0]
         if its[-1][1] > FEASIBLE_TOL and any(f < its[0][0] and f <= (1 + BEST_ITERATE_GAP) * f_last
                                              and v <= FEASIBLE_TOL for f, v, _ in its[:-1]):
@@ -134,7 +134,7 @@ def test_an_unconverged_least_effort_solve_returns_its_best_feasible_iterate():
     f0 = its[0][0]
     _, _, x_best = min((it for it in its[:cap + 1] if it[1] <= FEASIBLE_TOL and it[0] < f0), key=lambda it: it[0])
     nlp = TrajectoryNLP(scene, n_spans=8, weights=weights, m=11, max_iter=2 * cap)  # warm solves: half the cap
-    sol = nlp.solve("min_effort", warm.ctrl, warm.law, T=18.0, warm=warm)
+    sol = nlp.solve("min_effort", warm.ctrl, warm.law, T=20.0, warm=warm)
     assert sol.iterations == cap and sol.success and sol.status.endswith("(least-objective feasible iterate)")
     # that iterate: IPOPT's returned point and its callback's iterate agree to about 1e-9, while the
     # other iterates lie farther from it than 1e-5
@@ -321,7 +321,14 @@ def test_a_library_that_does_not_load_leaves_the_derivatives_to_casadi(tmp_path,
     assert not nlp.compiled
     assert [f.class_name() for f in (H, J)] != ["External", "External"]
     start = straight_line(nlp.scene, 1, 24.0)
-    assert nlp.solve("min_effort", start.ctrl, start.law, T=24.0).success
+    sol = nlp.solve("min_effort", start.ctrl, start.law, T=24.0)
+    # the solve runs on CasADi's functions: the same iterates as where no compiler is found, to the bit
+    monkeypatch.setattr(native, "compiler", lambda: None)
+    plain = _derivative_nlp()
+    ref = plain.solve("min_effort", start.ctrl, start.law, T=24.0)
+    assert not plain.compiled and sol.iterations == ref.iterations > 0 and sol.status == ref.status
+    np.testing.assert_array_equal(sol.x, ref.x)
+    assert np.max(np.abs(sol.x - nlp.pack(start.ctrl, start.law))) > 1e-2  # and it has moved
 
 
 def test_stalled_asks_for_a_tenth_less_violation_every_window_above_the_floor():
@@ -342,12 +349,13 @@ def test_stalled_asks_for_a_tenth_less_violation_every_window_above_the_floor():
 
 @pytest.mark.slow
 def test_a_stalled_solve_is_stopped_where_it_would_only_have_failed_at_the_cap(nlp, monkeypatch):
-    # a straight start through the centre of a disc (radius 0.4 m), in 30 s: symmetric, neither side
+    # a straight start through the centre of a disc (radius 0.3 m), in 30 s: symmetric, neither side
     # is preferred, and IPOPT fails at its iteration cap; the stall rule stops it long before (of
-    # the radii 0.2-0.5 m and times 15-40 s tried, 7 of 16 such solves were stopped, all of them failures)
+    # the radii 0.3-0.5 m and times 15-40 s tried, 9 of 16 such solves were stopped, and all 16
+    # failed without the rule: at the cap, or in the restoration phase)
     from wmr_pymoo.refine import nlp as N
 
-    scene = open_field([CircleObstacle("disc", np.array([0.5 * D, 0.0]), 0.4)])
+    scene = open_field([CircleObstacle("disc", np.array([0.5 * D, 0.0]), 0.3)])
     disc = TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11, max_iter=100)
     start = straight_line(scene, 2, 30.0)
     stopped = disc.solve("min_time", start.ctrl, start.law)

@@ -270,6 +270,16 @@ class TrajectoryNLP:
         self.obstacles = convex_pieces(scene.obstacles if obstacles is None else obstacles)
         self.max_iter = int(max_iter)
         self.P = bernstein_to_power(self.d)
+        # rest at both ends, u' = u'' = 0 at t = 0 and t = T, fixes b_01 = b_02 = 0 and b_{S,d-2} =
+        # b_{S,d-1} = 1 (of the inner coefficients, (d - 1, S); NaN: a variable).  They are constants,
+        # not variables held by equality rows: such a variable sits on its bound [0, 1] with its
+        # increasing row active too, so IPOPT's iterates kept that bound's slack at its relaxation
+        # (1e-8), with multipliers of mu / 1e-8 and a KKT diagonal of mu / 1e-16, which MUMPS factorized
+        # with large delayed-pivot fronts (app2 seed 2: a minimum-time solve of 121 iterations took 15 s,
+        # with Hessian regularizations up to 1e10; docs/measurements.md)
+        self._fixed = np.full((self.d - 1, self.S), np.nan)
+        self._fixed[:2, 0] = 0.0
+        self._fixed[-2:, -1] = 1.0
         self.x_local = np.linspace(0.0, 1.0, self.m)
         q = np.ones(self.m)
         q[1:-1:2], q[2:-1:2] = 4.0, 2.0
@@ -377,7 +387,17 @@ class TrajectoryNLP:
         n_free = S + 1
         V_var = ca.MX.sym("V", n_free, 2)
         h = ca.MX.sym("h", S)
-        b_in = ca.MX.sym("b", d - 1, S)  # inner Bernstein coefficients, one column per span
+        fixed = self._fixed  # the coefficients that rest at both ends fixes: constants, not variables
+        b_var = ca.MX.sym("b", int(np.isnan(fixed).sum()))  # the free inner Bernstein coefficients
+        entries, i = [], 0
+        for s in range(S):  # span major, as the variables
+            for j in range(d - 1):
+                if np.isnan(fixed[j, s]):
+                    entries.append(b_var[i])
+                    i += 1
+                else:
+                    entries.append(ca.MX(float(fixed[j, s])))
+        b_in = ca.reshape(ca.vertcat(*entries), d - 1, S)  # inner Bernstein coefficients, one column per span
         T_target = ca.MX.sym("T_target")
         V_par = ca.MX.sym("V_fixed", n_free, 2)
         margins = ca.MX.sym("margins", 5)
@@ -411,8 +431,11 @@ class TrajectoryNLP:
             lbg.append(np.full(expr.shape[0], low))
             ubg.append(np.full(expr.shape[0], high))
 
-        add(B[1:, :] - B[:-1, :], 0.0, np.inf)  # increasing local parameter
-        add(ca.vertcat(B[1, 0], B[2, 0], B[d - 1, S - 1] - 1.0, B[d - 2, S - 1] - 1.0), 0.0, 0.0)  # rest, ends
+        # increasing local parameter, b_s,k+1 >= b_sk, where one of the two is a variable (between two
+        # constants the row is constant)
+        const = np.vstack([np.zeros((1, S)), fixed, np.ones((1, S))])
+        add(ca.vertcat(*[B[k + 1, s] - B[k, s] for s in range(S) for k in range(d)
+                         if np.isnan(const[k, s]) or np.isnan(const[k + 1, s])]), 0.0, np.inf)
         if S > 1:  # u' and u'' continuous at the junctions: xi_s'(1) / h_s = xi_{s+1}'(0) / h_{s+1}, ...
             d1_end, d1_start = d * (B[d, :] - B[d - 1, :]), d * (B[1, :] - B[0, :])
             d2_end = d * (d - 1) * (B[d, :] - 2 * B[d - 1, :] + B[d - 2, :])
@@ -432,7 +455,7 @@ class TrajectoryNLP:
         self._T = T
         self._g = ca.vertcat(*g)
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
-        self._x = ca.vertcat(*([ca.vec(V_var)] if self.free_geometry else []), h, ca.vec(b_in))
+        self._x = ca.vertcat(*([ca.vec(V_var)] if self.free_geometry else []), h, b_var)
         self._p = ca.vertcat(T_target, ca.vec(V_par), margins)
         self._effort_function = ca.Function("effort", [self._x, self._p], [self._effort])
         self.n_free = n_free
@@ -583,7 +606,7 @@ class TrajectoryNLP:
         A[:, :law.A.shape[1]] = law.A
         B = np.linalg.solve(self.P, A.T).T
         parts = [np.asarray(ctrl)[1:-1].T.ravel()] if self.free_geometry else []
-        return np.concatenate(parts + [law.h, B[:, 1:-1].ravel()])
+        return np.concatenate(parts + [law.h, B[:, 1:-1][np.isnan(self._fixed.T)]])
 
     def unpack(self, x: np.ndarray, V_fixed: np.ndarray | None = None) -> tuple[np.ndarray, PiecewiseLaw]:
         """Control points (S + 3, 2) and the ``PiecewiseLaw`` of NLP variables."""
@@ -594,7 +617,9 @@ class TrajectoryNLP:
         else:
             V = V_fixed
         h = x[k:k + self.S]
-        B = np.hstack([np.zeros((self.S, 1)), x[k + self.S:].reshape(self.S, self.d - 1), np.ones((self.S, 1))])
+        inner = self._fixed.T.copy()  # (S, d - 1), span major as the variables
+        inner[np.isnan(inner)] = x[k + self.S:]
+        B = np.hstack([np.zeros((self.S, 1)), inner, np.ones((self.S, 1))])
         law = PiecewiseLaw(h, (self.P @ B.T).T)
         sc = self.scene
         return np.vstack([sc.start, V, sc.goal_at(law.T)]), law
