@@ -362,9 +362,11 @@ def test_a_shipped_name_is_the_shipped_scenario_whatever_the_folder_holds(tmp_pa
 @pytest.mark.slow
 def test_ctrl_c_in_the_refinement_keeps_what_was_refined(tmp_path):
     out = tmp_path / "o"
+    # seed 2: with seed 1 (since a5599c6) the refinement at 7 samples per span drops both starts at its
+    # dense check, and the front it would find is the search's
     cmd = [sys.executable, "-m", "wmr_pymoo.cli", "run", "app1", "--pop", "40", "--gen", "15", "--refine", "full",
            "--refine-starts", "1", "--refine-points", "6", "--refine-samples", "7", "--export-samples", "100",
-           "--out", str(out)]
+           "--seed", "2", "--out", str(out)]
     code, stdout, err = _interrupt_after(cmd, "refine: fastest from", tmp_path)  # after the first refined point
     assert code == 130 and "Traceback" not in err
     s = json.loads((out / "summary.json").read_text())
