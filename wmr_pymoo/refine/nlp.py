@@ -4,7 +4,8 @@ A trajectory is a cubic NURBS with S uniform spans and fixed weights, traversed 
 ``PiecewiseLaw``: span s in the duration h_s, with the local parameter a polynomial of degree d in
 the local time, written in the Bernstein basis, xi_s(x) = sum_k b_sk B_k,d(x), b_s0 = 0, b_sd = 1.
 The variables are the free control points V_1 ... V_{S+1} (unless the geometry is fixed), the
-durations h and the inner Bernstein coefficients.  Every span is sampled at m fixed local times
+durations h and the inner Bernstein coefficients but the four that rest at the ends fixes (constants:
+b_01 = b_02 = 0, b_{S,d-2} = b_{S,d-1} = 1).  Every span is sampled at m fixed local times
 (both ends included, so both sides of every knot are checked), and at each sample
 
 * the speed, |p''|, |p'''| and both wheel torques stay within their limits reduced by relative
@@ -16,7 +17,7 @@ durations h and the inner Bernstein coefficients.  Every span is sampled at m fi
   velocity; the caller's dense re-check raises the margin where this bound fell short);
 
 with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
-junctions and u' = u'' = 0 at both ends (rest, zero torque).  A scene's start and goal headings
+junctions and u' = u'' = 0 at both ends (rest, zero torque; by those constants).  A scene's start and goal headings
 are linear constraints on the free control points: V_1 - V_0 and V_{S+2} - V_{S+1} parallel to the
 heading, with a length of at least ``HEADING_MIN_DISTANCE`` robot radii.  The objective is the travel time
 (``min_time``) or the effort at a given travel time (``min_effort``, the epsilon-constraint form),
