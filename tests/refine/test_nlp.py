@@ -77,6 +77,28 @@ def test_min_time_approaches_the_jerk_limited_optimum(nlp):
     np.testing.assert_allclose(sol.ctrl[:, 1], 0.0, atol=1e-6)
 
 
+def test_one_span_has_the_quintic_smoothstep_law_that_rest_at_both_ends_fixes():
+    # with one span, u' = u'' = 0 at t = 0 and t = T fix all four inner Bernstein coefficients of the
+    # quintic (0, 0, 1, 1): xi(x) = 10 x^3 - 15 x^4 + 6 x^5, whatever the solve; only the geometry
+    # and the duration are variables
+    scene = open_field()
+    one = TrajectoryNLP(scene, n_spans=1, weights=np.ones(4), m=11)
+    smoothstep = np.array([[0.0, 0.0, 0.0, 10.0, -15.0, 6.0]])
+    np.testing.assert_allclose((bernstein_to_power(5) @ np.array([0, 0, 0, 1, 1, 1.0]))[None], smoothstep,
+                               atol=1e-12)
+    ctrl = np.vstack([scene.start, np.linspace(scene.start, scene.goal, 4)[1:3], scene.goal])
+    law = PiecewiseLaw(np.array([20.0]), smoothstep)
+    assert one.pack(ctrl, law).shape == (2 * 2 + 1,)  # two free control points and h
+    slow = one.solve("min_effort", ctrl, law, T=20.0)
+    fast = one.solve("min_time", ctrl, law)
+    for sol in (slow, fast):
+        assert sol.success
+        np.testing.assert_allclose(sol.law.A, smoothstep, atol=1e-12)
+    assert slow.law.T == pytest.approx(20.0, rel=1e-9)
+    # no rest-to-rest motion over D is faster than the jerk-limited profile
+    assert jerk_limited_min_time(D, LIMITS.v_max, LIMITS.a_max, LIMITS.j_max) <= fast.law.T < 20.0
+
+
 def test_min_effort_at_fixed_time_is_near_the_cubic_profile_bound(nlp):
     # effort = 2 (m r / 2)^2 int a^2 dt / tau_max^2 on a straight line; rest to rest in time T,
     # int a^2 dt >= 12 D^2 / T^3 (the cubic position profile; zero end accelerations only raise it)

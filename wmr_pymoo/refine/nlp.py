@@ -410,7 +410,7 @@ class TrajectoryNLP:
         a = ca.horzcat(*[ca.mtimes(ca.DM(M[s]), wV) for s in range(S)])  # (4, 2 S)
         wd = ca.DM(np.stack([M[s] @ self.weights for s in range(S)], axis=1))  # (4, S)
         B = ca.vertcat(ca.DM.zeros(1, S), b_in, ca.DM.ones(1, S))  # (d + 1, S)
-        t0 = ca.vertcat(0.0, ca.cumsum(h)[:-1]).T
+        t0 = ca.vertcat(0.0, ca.cumsum(h)[:-1]).T if S > 1 else ca.MX.zeros(1, 1)  # (a 1 x 1 MX slices to 1 x 0)
         self._sample = self._sample_function()
         span, X, quad = self._samples()
         a_cols = [ca.vec(a[:, 2 * s:2 * s + 2]) for s in range(S)]
