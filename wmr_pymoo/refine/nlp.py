@@ -410,14 +410,15 @@ class TrajectoryNLP:
         a = ca.horzcat(*[ca.mtimes(ca.DM(M[s]), wV) for s in range(S)])  # (4, 2 S)
         wd = ca.DM(np.stack([M[s] @ self.weights for s in range(S)], axis=1))  # (4, S)
         B = ca.vertcat(ca.DM.zeros(1, S), b_in, ca.DM.ones(1, S))  # (d + 1, S)
-        t0 = ca.vertcat(0.0, ca.cumsum(h)[:-1]).T if S > 1 else ca.MX.zeros(1, 1)  # (a 1 x 1 MX slices to 1 x 0)
+        t0 = ca.vertcat(0.0, ca.cumsum(h)[:S - 1, :]).T  # (rows sliced: [:-1] of a 1 x 1 MX is 1 x 0, not 0 x 1)
         self._sample = self._sample_function()
         span, X, quad = self._samples()
         a_cols = [ca.vec(a[:, 2 * s:2 * s + 2]) for s in range(S)]
         rows, efforts = self._sample.map(S * m)(ca.horzcat(*[a_cols[s] for s in span]), wd[:, span.tolist()], B[:, span.tolist()],
                                                 h.T[:, span.tolist()], t0[:, span.tolist()], ca.repmat(margins, 1, S * m), X)
         # each span's rows and effort depend on its local inputs z only (the 8 power coefficients of its
-        # path, its d - 1 free Bernstein coefficients, h and t0), which are affine in the variables
+        # path, its d - 1 inner Bernstein coefficients, h and t0), which are affine in the variables (the
+        # inner coefficients that rest at the ends fixes are constants in them)
         self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
         self._n_span_rows = rows.shape[0] * m
@@ -465,7 +466,7 @@ class TrajectoryNLP:
     def _local_block(self, per_sample: bool) -> tuple:
         """SX symbols of a block's inputs and, in them, the block's rows and effort (weighted by
         Simpson's rule).  A block is one sample (``per_sample``: inputs its span's local inputs z (8
-        path power coefficients, d - 1 free Bernstein coefficients, h, t0), the denominator
+        path power coefficients, d - 1 inner Bernstein coefficients, h, t0), the denominator
         coefficients wd, the margins, its local times and its quadrature weight; small enough for the C
         compiler to optimize) or a whole span (inputs z, wd and the margins; its samples' common
         subexpressions, the speeds each sample reads at its neighbours, merged: fewer operations for
