@@ -20,7 +20,7 @@ from wmr_pymoo.algorithms.presets import NSGA2_PAPER, PAPER_N_GEN, PAPER_POP_SIZ
 from wmr_pymoo.algorithms.registry import make_preset
 from wmr_pymoo.export import write_csv, write_json
 from wmr_pymoo.indicators import afmf
-from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel, TrajectorySamples
+from wmr_pymoo.problems.trajectory import Trajectory, TrajectorySamples, verify
 from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.refine import MODES as REFINE_MODES, RefineOptions, RefineResult, refine as refine_front
 from wmr_pymoo.validation import plain, require_int, require_run_fits
@@ -30,10 +30,6 @@ DEFAULT_REFINE = "full"
 
 #: Largest seed ``plan`` takes: a signed 64-bit integer (summary.json, NumPy arrays of seeds).
 MAX_SEED = 2**63 - 1
-
-#: ``verify`` re-checks on a grid this many times denser than the model's.
-VERIFY_FACTOR = 20
-
 
 @dataclass
 class PlanResult:
@@ -168,8 +164,11 @@ def _finish(result: PlanResult, mode: str, options: RefineOptions | None, progre
             trajectories, F = result.refined.trajectories, result.refined.F
         else:
             info["fallback"] = "the refinement found no trajectory that passed the dense re-check; the search's front is kept"
-    # every member of the final front passes the dense re-check, or is dropped
-    checks = [verify(t) for t in trajectories]
+    # every member of the final front passes the dense re-check, or is dropped (the refinement's
+    # members passed it in the refinement, which took its front again without those that failed)
+    refined = (result.refined is not None and trajectories is result.refined.trajectories
+               and len(result.refined.checks) == len(trajectories))
+    checks = list(result.refined.checks) if refined else [verify(t) for t in trajectories]
     keep = [i for i, c in enumerate(checks) if c["feasible"]]
     info.update({"n_front": len(trajectories), "n_dropped_by_verification": len(trajectories) - len(keep)})
     summary["refine"] = info
@@ -201,18 +200,6 @@ def _settings(name, algo, pop_size, n_gen, n_samples, sampling) -> dict:
             if hasattr(algo, key):
                 s[key] = getattr(algo, key)
     return s
-
-
-def verify(trajectory: Trajectory, factor: int = VERIFY_FACTOR) -> dict:
-    """Re-check a trajectory against the limits themselves on a grid ``factor`` times denser than its
-    model's (every span sampled at both ends), the clearance with the between-samples margin."""
-    model = trajectory.model
-    spans = model.curve.n_spans
-    dense = TrajectoryModel(model.scene, n_samples=model.m * spans * factor, limit_margin=0.0,
-                            clearance=model.clearance_layout, spans=(spans, model.curve.weights))
-    G = dense.evaluate_law(trajectory.control_points, trajectory.law).G[0]
-    return {"n_samples": int(dense.m * spans), "feasible": bool(np.all(G <= 0)),
-            "constraints": dict(zip(dense.constraint_names, map(float, G)))}
 
 
 def front_table(result: PlanResult) -> tuple[list, np.ndarray, dict]:

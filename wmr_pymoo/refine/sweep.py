@@ -49,7 +49,11 @@
    NLP's samples, against the limits themselves and the clearance with the between-samples margin
    (``TrajectoryModel`` with no margin); when it fails, the margins of the violated limits are raised
    by the excess found and the point is solved again (``options.max_tightenings`` times), else it
-   is dropped.  Only checked trajectories are kept; the front is their non-dominated set.
+   is dropped.  Only checked trajectories are kept; the front is their non-dominated set.  Its members
+   are then re-checked as the planner re-checks what it writes (``problems.trajectory.verify``, on a
+   grid ``VERIFY_FACTOR`` times the NLP's samples, which the check's grid does not contain); one
+   that fails is left out and the front taken again without it, so that a point it dominated takes
+   its place (``_Refiner.exported_front``).
 """
 from __future__ import annotations
 
@@ -60,7 +64,7 @@ import numpy as np
 
 from wmr_pymoo.indicators import non_dominated_mask
 from wmr_pymoo.model.timelaw import PiecewiseLaw
-from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel
+from wmr_pymoo.problems.trajectory import Trajectory, TrajectoryModel, verify
 from wmr_pymoo.refine import native
 from wmr_pymoo.refine.nlp import DEFAULT_MARGINS, TrajectoryNLP
 from wmr_pymoo.refine.starts import (Start, from_decision_vector, from_route, refined_weights, spread_members,
@@ -205,6 +209,7 @@ class RefineResult:
     model: TrajectoryModel  # the model of the refined path structure (spans, weights)
     options: RefineOptions
     info: dict = field(default_factory=dict)
+    checks: list = field(default_factory=list)  # ``verify`` of each trajectory, which each passed
 
 
 def sweep_times(T_min: float, span: float, points: int) -> np.ndarray:
@@ -243,6 +248,7 @@ class _Refiner:
         self.n_halved = 0  # sweep steps halved after a failure (``sweep_point``)
         self.n_walks_stopped = 0  # walks down stopped far above another track's efforts (``descend``)
         self.n_copies = 0  # time-scaled copies checked (``fill_in``)
+        self.n_failed_final_check = 0  # front members left out by ``exported_front``
         self.failed = None  # the last solve that failed (its Solution)
         self.posed = {}  # every solve's inputs and result (``solve``)
         self.n_repeats = 0  # solves posed again, answered from ``posed``
@@ -446,6 +452,24 @@ class _Refiner:
                 if ok:
                     out.append((F[0], F[1], ctrl, law, f"{found[i][4]}, slowed", None, None))
         return out
+
+    def exported_front(self, found) -> tuple:
+        """The front of ``found`` whose every member passes the planner's last check (``verify``,
+        on a grid that the check of each solve, ``check``, does not contain): a member that fails it
+        is left out and the front taken again without it, so that a point it dominated takes its
+        place.  Objectives (n, 2) of ``found``, the front's indices sorted by travel time, its
+        trajectories and their ``verify`` results."""
+        failed, checks, built = np.zeros(len(found), bool), {}, {}
+        while True:
+            F, keep = _front(found, ~failed)
+            fresh = [i for i in keep if i not in checks]
+            if not fresh:
+                return F, keep, [built[i] for i in keep], [checks[i] for i in keep]
+            for i in fresh:
+                built[i] = Trajectory.from_law(self.model, found[i][2], found[i][3])
+                checks[i] = verify(built[i])
+                failed[i] = not checks[i]["feasible"]
+                self.n_failed_final_check += int(failed[i])
 
     def split_gaps(self, found, T_min) -> None:
         """Solve in the middle of every gap of the front that the faster neighbour's time-scaled
@@ -662,26 +686,27 @@ class _Refiner:
         n_solved = len(found)
         if copies:
             found = found + copies
-            F, keep = _front(found)
         t_copies = time.perf_counter() - t_copies
-        trajectories = [Trajectory.from_law(self.model, found[i][2], found[i][3]) for i in keep]
+        F, keep, trajectories, checks = self.exported_front(found)
         info = {"mode": self.o.mode, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": self.n_solves,
                 "n_checks_failed": self.n_checks_failed,
                 "n_restarts": self.n_restarts, "n_given_up": self.n_given_up, "n_stalled": self.n_stalled,
                 "n_halved": self.n_halved, "n_walks_stopped": self.n_walks_stopped, "n_split": self.n_split, "n_repeats": self.n_repeats, "n_found": n_solved,
                 "n_copies": self.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
+                "n_failed_final_check": self.n_failed_final_check,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
                 "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time,
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
-        return RefineResult(trajectories, F[keep], self.model, self.o, info)
+        return RefineResult(trajectories, F[keep], self.model, self.o, info, checks)
 
 
-def _front(found) -> tuple:
+def _front(found, among=None) -> tuple:
     """Objectives (n, 2) of the trajectories found, and the indices of their non-dominated ones
-    sorted by travel time."""
+    sorted by travel time (of those where the mask ``among`` is True, if given)."""
     F = np.array([(f[0], f[1]) for f in found]).reshape(-1, 2)
-    keep = np.flatnonzero(non_dominated_mask(F)) if len(F) else np.empty(0, int)
+    pool = np.arange(len(F)) if among is None else np.flatnonzero(among)
+    keep = pool[non_dominated_mask(F[pool])] if len(pool) else np.empty(0, int)
     return F, keep[np.argsort(F[keep, 0], kind="stable")]
 
 
