@@ -472,8 +472,8 @@ VERIFY_FACTOR = 20
 def verification_model(model: "TrajectoryModel", factor: int = VERIFY_FACTOR) -> "TrajectoryModel":
     """The model of the dense re-check of ``model``'s trajectories: the limits themselves (no margin) on
     a grid ``factor`` times denser than ``model``'s (every span sampled at both ends), the clearance
-    with the between-samples margin.  ``planner.verify`` judges every exported trajectory with it, and
-    the refinement every trajectory it keeps, so what the refinement keeps is what is exported."""
+    with the between-samples margin.  ``verify`` judges with it every trajectory the planner writes,
+    and the refinement the members of its front (``refine.sweep._Refiner.exported_front``)."""
     spans = model.curve.n_spans
     return TrajectoryModel(model.scene, n_samples=model.m * spans * factor, limit_margin=0.0,
                            clearance=model.clearance_layout, spans=(spans, model.curve.weights))
