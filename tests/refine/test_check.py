@@ -19,11 +19,11 @@ def field():
     scene = Scene(name="field", robot=RobotParams(), limits=Limits(v_max=0.3, a_max=5.0, j_max=50.0),
                   workspace=(-1.0, 3.0, -2.0, 2.0), start=np.array([0.0, 0.0]), goal=np.array([2.0, 0.0]))
     refiner = _Refiner(WMRProblem(scene), RefineOptions(factor=2, m=9))
-    return scene, refiner, straight_line(scene, 2, 10.0)
+    return refiner, straight_line(scene, 2, 10.0)
 
 
 def test_a_front_member_over_a_limit_between_the_checks_samples_is_replaced_by_what_it_dominated(field):
-    scene, refiner, start = field
+    refiner, start = field
     # slowing a trajectory down by c divides every speed by c exactly: its log speed ratio falls by
     # log c on any grid.  The straight line's speed peak lies between the check's samples (1.9e-5 in
     # the log ratio above them) and on the planner's grid

@@ -21,6 +21,7 @@ See docs/formulation.md for the equations.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -469,11 +470,14 @@ class TrajectoryModel:
 VERIFY_FACTOR = 20
 
 
+@lru_cache(maxsize=8)
 def verification_model(model: "TrajectoryModel", factor: int = VERIFY_FACTOR) -> "TrajectoryModel":
     """The model of the dense re-check of ``model``'s trajectories: the limits themselves (no margin) on
     a grid ``factor`` times denser than ``model``'s (every span sampled at both ends), the clearance
     with the between-samples margin.  ``verify`` judges with it every trajectory the planner writes,
-    and the refinement the members of its front (``refine.sweep._Refiner.exported_front``)."""
+    and the refinement the members of its front (``refine.sweep._Refiner.exported_front``).  Built
+    once per model (the members of a front share theirs): built anew for every trajectory, a check
+    cost 3-4 times as much (``benchmarks/verify_cost.py``)."""
     spans = model.curve.n_spans
     return TrajectoryModel(model.scene, n_samples=model.m * spans * factor, limit_margin=0.0,
                            clearance=model.clearance_layout, spans=(spans, model.curve.weights))
