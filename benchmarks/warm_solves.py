@@ -10,7 +10,8 @@ setting can be measured on exactly the problems the planner meets::
     python benchmarks/warm_solves.py replay /tmp/app2s1.pkl casadi-sqp '{"qpsol": "daqp"}' --limit 8
     python benchmarks/warm_solves.py replay /tmp/app2s1.pkl sqp '{"max_iter": 40}' --limit 8
 
-``ipopt``: the planner's own warm solve, its warm options overridden (without the give-up stop,
+``ipopt``: the planner's own warm solve (with its linear solver, ``refine/kkt.c``, where it is
+compiled; ``'{"ipopt.linear_solver": "mumps"}'`` replays with MUMPS), its warm options overridden (without the give-up stop,
 so a solve the run stopped there runs on; app2 seed 1: 813 iterations against the run's 817);
 ``casadi-sqp``: CasADi's
 ``sqpmethod`` (exact Hessian, ``convexify_strategy`` "regularize" unless overridden); ``sqp``: a
@@ -31,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from wmr_pymoo.planner import plan
-from wmr_pymoo.refine import nlp as N
+from wmr_pymoo.refine import kkt, nlp as N
 
 
 def capture(app: str, seed: int, path: str) -> None:
@@ -90,7 +91,8 @@ def _nlpsol_runs(problems, make):
 def _ipopt(problems, options):
     def make(pr):
         base = pr.nlp._solver(True)
-        opts = dict(N.IPOPT_OPTIONS, **N.WARM_OPTIONS, **{"ipopt.max_iter": pr.nlp.max_iter // 2, "expand": True})
+        opts = dict(N.IPOPT_OPTIONS, **N.WARM_OPTIONS, **kkt.options(N.CASADI_BLAS),  # the planner's linear solver
+                    **{"ipopt.max_iter": pr.nlp.max_iter // 2, "expand": True})
         opts.update({key: base.get_function(name) for key, name in
                      (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f"))})
         opts.update(options)

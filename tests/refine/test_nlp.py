@@ -336,7 +336,7 @@ def test_a_library_that_does_not_load_leaves_the_derivatives_to_casadi(tmp_path,
     from wmr_pymoo.refine import native
     bad = tmp_path / "derivatives-damaged.so"
     bad.write_text("not a shared library")
-    monkeypatch.setattr(native, "shared_library", lambda source, name: str(bad))
+    monkeypatch.setattr(native, "shared_library", lambda source, name, link=(): str(bad))
     monkeypatch.setattr(native, "compiler", lambda: "cc")  # as on a machine with a compiler
     nlp = _derivative_nlp()
     H, J = nlp.derivatives()

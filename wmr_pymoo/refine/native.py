@@ -58,17 +58,18 @@ def compiler() -> str | None:
     return None
 
 
-def shared_library(source: str, name: str) -> str | None:
+def shared_library(source: str, name: str, link: tuple[str, ...] = ()) -> str | None:
     """The path of a shared library compiled from the C ``source`` (cached), or None.
 
-    ``name`` only labels the file.  None when there is no compiler, compilation is turned off, or
-    the compiler failed or ran past ``TIMEOUT``.
+    ``name`` only labels the file; ``link`` are the linker's arguments after the source (libraries,
+    their directories).  None when there is no compiler, compilation is turned off, or the compiler
+    failed or ran past ``TIMEOUT``.
     """
     cc = compiler()
     if cc is None:
         return None
     # the machine too: a home directory shared by machines of other architectures shares the cache
-    key = hashlib.sha256("\0".join((source, os.path.basename(cc), platform.machine(), platform.system(), *FLAGS))
+    key = hashlib.sha256("\0".join((source, os.path.basename(cc), platform.machine(), platform.system(), *FLAGS, *link))
                          .encode()).hexdigest()[:24]
     directory = cache_dir()
     target = directory / f"{name}-{key}.so"
@@ -79,7 +80,7 @@ def shared_library(source: str, name: str) -> str | None:
         with tempfile.TemporaryDirectory(dir=directory, prefix=".build-") as tmp:
             c_file, lib = Path(tmp) / f"{name}.c", Path(tmp) / f"{name}.so"
             c_file.write_text(source)
-            subprocess.run([cc, *FLAGS, str(c_file), "-o", str(lib), "-lm"], check=True, timeout=TIMEOUT,
+            subprocess.run([cc, *FLAGS, str(c_file), "-o", str(lib), *link, "-lm"], check=True, timeout=TIMEOUT,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             os.replace(lib, target)  # atomic: another run sees the whole file or none
     except (OSError, subprocess.SubprocessError):

@@ -44,7 +44,7 @@ import numpy as np
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.problems.trajectory import HEADING_MIN_DISTANCE
-from wmr_pymoo.refine import native
+from wmr_pymoo.refine import kkt, native
 from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 
 #: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
@@ -97,16 +97,20 @@ def stalled(violations, window: int = STALL_WINDOW, progress: float = STALL_PROG
     return bool(recent > floor and recent > progress * before)
 
 
+#: The OpenBLAS (with LAPACK) that CasADi's wheels bundle: MUMPS's BLAS, and the LAPACK that the
+#: KKT solver (``kkt``) is linked to.
+CASADI_BLAS = os.path.join(os.path.dirname(ca.__file__), "libcasadi-tp-openblas.so")
+
+
 def _single_threaded_blas() -> None:
-    """Run the OpenBLAS that CasADi bundles (MUMPS's BLAS) on one thread.
+    """Run the OpenBLAS that CasADi bundles (MUMPS's and the KKT solver's BLAS) on one thread.
 
     The KKT systems here have a few thousand rows: BLAS threads only contend with the caller's other
     work (on this project's 2-core reference machine a second thread took 30-50 % more CPU for the
     same wall time).  Only CasADi's private copy is touched, never NumPy's BLAS or the environment.
     """
-    path = os.path.join(os.path.dirname(ca.__file__), "libcasadi-tp-openblas.so")
     try:
-        ctypes.CDLL(path).openblas_set_num_threads(1)
+        ctypes.CDLL(CASADI_BLAS).openblas_set_num_threads(1)
     except (OSError, AttributeError):  # another CasADi build: its BLAS keeps its own settings
         pass
 
@@ -290,6 +294,7 @@ class TrajectoryNLP:
         self._derivs = None  # the Hessian and the Jacobian as the solvers evaluate them (``derivatives``)
         self._values = None  # the objective, the rows and the gradient, when compiled (``derivatives``)
         self.compiled, self.compile_time = False, 0.0  # whether they are compiled C, and the time it took
+        self.linear_solver = "mumps"  # IPOPT's linear solver, "kkt" (kkt.c) or "mumps": set with the solvers
         self._watch = {}  # the iteration callback of each solver
 
     # ---------------------------------------------------------------- the expressions
@@ -642,6 +647,9 @@ class TrajectoryNLP:
                                           "expand": True})
             if warm:
                 opts.update(WARM_OPTIONS)
+            solver = kkt.options(CASADI_BLAS)  # the KKT solver of kkt.c (else MUMPS, IPOPT's default)
+            opts.update(solver)
+            self.linear_solver = "kkt" if solver else "mumps"
             self._watch[warm] = _Watch(*(nlp[key].shape[0] for key in ("x", "g", "p")))
             opts["iteration_callback"] = self._watch[warm]
             opts["hess_lag"], opts["jac_g"] = self.derivatives()

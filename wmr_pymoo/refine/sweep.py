@@ -696,7 +696,7 @@ class _Refiner:
                 "n_copies": self.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "n_failed_final_check": self.n_failed_final_check,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
-                "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time,
+                "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time, "linear_solver": self.nlp.linear_solver,
                 "starts_of_front": [found[i][4] for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, self.o, info, checks)
 
