@@ -3,7 +3,7 @@
 Plans a scene with the default settings and records every NLP solve of the refinement: its
 iterations, its CPU time and IPOPT's per-function timing statistics (the Hessian, the Jacobian,
 the objective, the rows, the objective's gradient, the iteration callback).  The rest of a solve's
-time is IPOPT's own linear algebra (MUMPS).  The number of solves and iterations of a run changes
+time is IPOPT's own linear algebra (refine/kkt.c, or MUMPS without a compiler).  The number of solves and iterations of a run changes
 with the last bits of the derivatives (IPOPT's path through a solve is chaotic), so two versions are
 compared by their CPU per iteration, measured side by side::
 
@@ -53,7 +53,7 @@ def main(argv=None) -> int:
     for key, value in parts.items():
         print(f"  {key:14s} {value:6.2f} s  {1e3 * value / max(iterations, 1):5.2f} ms per iteration")
     rest = cpu - sum(parts.values())
-    print(f"  {'IPOPT, MUMPS':14s} {rest:6.2f} s  {1e3 * rest / max(iterations, 1):5.2f} ms per iteration")
+    print(f"  {'IPOPT itself':14s} {rest:6.2f} s  {1e3 * rest / max(iterations, 1):5.2f} ms per iteration")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(dict(cpu=total, solves=log), f, indent=0)

@@ -1,6 +1,7 @@
 """IPOPT's KKT solver of ``refine/kkt.c``: solutions and inertia against dense linear algebra, and
 IPOPT's solves with it against MUMPS."""
 import ctypes
+import os
 import shutil
 
 import numpy as np
@@ -12,7 +13,7 @@ from wmr_pymoo.refine import kkt, native  # noqa: E402
 from wmr_pymoo.refine.nlp import CASADI_BLAS  # noqa: E402
 
 pytestmark = pytest.mark.skipif((shutil.which("cc") is None and shutil.which("gcc") is None)
-                                or not kkt.os.path.isfile(CASADI_BLAS), reason="no C compiler or CasADi's LAPACK")
+                                or not os.path.isfile(CASADI_BLAS), reason="no C compiler or CasADi's LAPACK")
 
 INT, DBL = ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_double)
 

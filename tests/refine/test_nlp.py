@@ -331,6 +331,29 @@ def test_a_solve_takes_the_same_steps_with_compiled_and_with_casadis_functions(t
     np.testing.assert_allclose(x1, x0, rtol=0, atol=1e-6)
 
 
+def test_a_solve_takes_the_same_steps_with_the_kkt_solver_and_with_mumps(tmp_path, monkeypatch):
+    # IPOPT's linear solver (refine/kkt.c, where it compiles) against MUMPS on the same compiled NLP:
+    # both solve the same KKT systems exactly up to rounding, so the first iterates agree
+    from wmr_pymoo.refine import kkt
+    if shutil.which("cc") is None and shutil.which("gcc") is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
+    monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")
+    runs = []
+    for keep_mumps in (False, True):
+        if keep_mumps:
+            monkeypatch.setattr(kkt, "options", lambda blas: {})
+        nlp = _derivative_nlp()
+        nlp.max_iter = 8
+        start = straight_line(nlp.scene, 1, 24.0)
+        sol = nlp.solve("min_effort", start.ctrl, start.law, T=24.0)
+        assert sol.iterations == 8
+        runs.append((nlp.linear_solver, sol.x))
+    assert [r[0] for r in runs] == ["kkt", "mumps"]
+    assert np.max(np.abs(runs[0][1] - nlp.pack(start.ctrl, start.law))) > 1e-2  # the solve has moved
+    np.testing.assert_allclose(runs[0][1], runs[1][1], rtol=0, atol=1e-6)
+
+
 def test_a_library_that_does_not_load_leaves_the_derivatives_to_casadi(tmp_path, monkeypatch):
     # a damaged file in the cache (or one built for another machine) must not stop the refinement
     from wmr_pymoo.refine import native
