@@ -27,6 +27,8 @@ Usage::
 A mode ``full-<settings>`` is ``full`` with ``RefineOptions`` changed: ``m9`` (9 NLP samples per span),
 ``n1`` (one member of the search's front as a start, not 2),
 ``p18`` (18 sweep times), ``f0`` (no time-scaled copies; ``f0.05``: a copy every 5 % of T_min),
+``k4`` (4 refined spans per search span, not 3), ``d6`` (time laws of degree 6, not 5), ``i200``
+(IPOPT's iteration cap 200, not 160),
 joined by ``-``.
 
 Writes ``benchmarks/results/optimality.md`` and ``optimality.json`` (full precision; every front).
@@ -89,7 +91,8 @@ def compare(F: np.ndarray, ref: np.ndarray) -> dict:
 
 
 #: The settings of a mode ``full-...`` (see the docstring): letter, ``RefineOptions`` field, type.
-MODE_SETTINGS = {"m": ("m", int), "n": ("starts", int), "p": ("points", int), "f": ("fill", float)}
+MODE_SETTINGS = {"m": ("m", int), "n": ("starts", int), "p": ("points", int), "f": ("fill", float),
+                 "k": ("factor", int), "d": ("degree", int), "i": ("max_iter", int)}
 
 
 def mode_options(mode: str):
