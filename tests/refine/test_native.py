@@ -1,5 +1,6 @@
 """The compile cache of generated C code (``refine/native.py``)."""
 import ctypes
+from pathlib import Path
 import shutil
 import subprocess
 
@@ -38,6 +39,16 @@ def test_a_library_is_compiled_once_and_then_found_in_the_cache(cache, monkeypat
     # another source is another library (named by its hash), so it needs the compiler
     with pytest.raises(AssertionError, match="compiled again"):
         native.shared_library(SOURCE + "\n", "answer")
+
+
+@needs_compiler
+def test_the_linker_arguments_are_part_of_the_library_s_name(cache):
+    # the same source linked differently is another library (the KKT solver is linked to LAPACK)
+    plain = native.shared_library(SOURCE, "answer")
+    linked = native.shared_library(SOURCE, "answer", link=("-lm",))
+    assert plain is not None and linked is not None and plain != linked
+    assert sorted(p.name for p in cache.iterdir()) == sorted([Path(plain).name, Path(linked).name])
+    assert native.shared_library("int main_(void) { return 0; }\n", "unlinked", link=("-lno-such-library-wmr",)) is None
 
 
 @needs_compiler
