@@ -185,6 +185,8 @@ def test_options_select_the_library_and_fall_back_to_mumps(compiled_env, tmp_pat
     opts = kkt.options(CASADI_BLAS)
     assert opts["ipopt.linear_solver"] == "ma27" and opts["ipopt.hsllib"].startswith(str(tmp_path / "cache"))
     assert kkt.options(str(tmp_path / "no-such-blas.so")) == {}
+    assert kkt.options(CASADI_BLAS, core=kkt.MAX_CORE) == opts  # a dense core of that size: still chosen
+    assert kkt.options(CASADI_BLAS, core=kkt.MAX_CORE + 1) == {}  # larger: MUMPS
     bad = tmp_path / "kkt-damaged.so"
     bad.write_text("not a shared library")
     monkeypatch.setattr(native, "shared_library", lambda source, name, link=(): str(bad))

@@ -342,7 +342,7 @@ def test_a_solve_takes_the_same_steps_with_the_kkt_solver_and_with_mumps(tmp_pat
     runs = []
     for keep_mumps in (False, True):
         if keep_mumps:
-            monkeypatch.setattr(kkt, "options", lambda blas: {})
+            monkeypatch.setattr(kkt, "options", lambda blas, core=0: {})
         nlp = _derivative_nlp()
         nlp.max_iter = 8
         start = straight_line(nlp.scene, 1, 24.0)

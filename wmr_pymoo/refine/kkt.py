@@ -53,7 +53,16 @@ def library(blas: str) -> str | None:
     return path
 
 
-def options(blas: str) -> dict:
-    """IPOPT options that select the solver (empty: keep MUMPS; see the module docstring)."""
+#: The largest dense core (variables plus equality rows) the solver is chosen for: its LDL^T costs
+#: core^3 / 3 flops a factorization (110 on the shipped scenes: 0.4 Mflop), which beyond this size
+#: (7e7 flops, some 20 ms) would outweigh what eliminating the rows saves; MUMPS keeps such NLPs.
+MAX_CORE = 600
+
+
+def options(blas: str, core: int = 0) -> dict:
+    """IPOPT options that select the solver for an NLP whose variables and equality rows number
+    ``core`` (empty: keep MUMPS; see the module docstring and ``MAX_CORE``)."""
+    if core > MAX_CORE:
+        return {}
     path = library(blas)
     return dict(SELECT, **{"ipopt.hsllib": path}) if path else {}

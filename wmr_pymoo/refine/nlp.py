@@ -647,7 +647,10 @@ class TrajectoryNLP:
                                           "expand": True})
             if warm:
                 opts.update(WARM_OPTIONS)
-            solver = kkt.options(CASADI_BLAS)  # the KKT solver of kkt.c (else MUMPS, IPOPT's default)
+            # the KKT solver of kkt.c (else MUMPS, IPOPT's default); its dense core: the variables and
+            # the equality rows (the last row, T = T_target, is one in least-effort solves)
+            core = nlp["x"].shape[0] + int(np.count_nonzero(self._lbg == self._ubg)) + 1
+            solver = kkt.options(CASADI_BLAS, core)
             opts.update(solver)
             self.linear_solver = "kkt" if solver else "mumps"
             self._watch[warm] = _Watch(*(nlp[key].shape[0] for key in ("x", "g", "p")))
