@@ -32,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from wmr_pymoo.planner import plan
-from wmr_pymoo.refine import kkt, nlp as N
+from wmr_pymoo.refine import nlp as N
 
 
 def capture(app: str, seed: int, path: str) -> None:
@@ -91,7 +91,7 @@ def _nlpsol_runs(problems, make):
 def _ipopt(problems, options):
     def make(pr):
         base = pr.nlp._solver(True)
-        opts = dict(N.IPOPT_OPTIONS, **N.WARM_OPTIONS, **kkt.options(N.CASADI_BLAS),  # the planner's linear solver
+        opts = dict(N.IPOPT_OPTIONS, **N.WARM_OPTIONS, **pr.nlp.linear_solver_options(),  # the planner's linear solver
                     **{"ipopt.max_iter": pr.nlp.max_iter // 2, "expand": True})
         opts.update({key: base.get_function(name) for key, name in
                      (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f"))})

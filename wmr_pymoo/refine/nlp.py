@@ -647,10 +647,7 @@ class TrajectoryNLP:
                                           "expand": True})
             if warm:
                 opts.update(WARM_OPTIONS)
-            # the KKT solver of kkt.c (else MUMPS, IPOPT's default); its dense core: the variables and
-            # the equality rows (the last row, T = T_target, is one in least-effort solves)
-            core = nlp["x"].shape[0] + int(np.count_nonzero(self._lbg == self._ubg)) + 1
-            solver = kkt.options(CASADI_BLAS, core)
+            solver = self.linear_solver_options()
             opts.update(solver)
             self.linear_solver = "kkt" if solver else "mumps"
             self._watch[warm] = _Watch(*(nlp[key].shape[0] for key in ("x", "g", "p")))
@@ -666,6 +663,13 @@ class TrajectoryNLP:
                     opts["grad_f"] = other.get_function("nlp_grad_f")
             self._solvers[warm] = ca.nlpsol("warm" if warm else "cold", "ipopt", nlp, opts)
         return self._solvers[warm]
+
+    def linear_solver_options(self) -> dict:
+        """IPOPT's options that select the KKT solver of kkt.c for this NLP (empty: MUMPS, IPOPT's
+        default; ``kkt.options``).  Its dense core: the variables and the equality rows (the last
+        row, T = T_target, is one in least-effort solves)."""
+        core = self._x.shape[0] + int(np.count_nonzero(self._lbg == self._ubg)) + 1
+        return kkt.options(CASADI_BLAS, core)
 
     def derivatives(self) -> tuple:
         """``hessian_function()`` and ``jacobian_function()`` as the solvers evaluate them: compiled to
