@@ -131,16 +131,17 @@ def test_solution_and_inertia_equal_dense_linear_algebra(library, seed, indefini
         np.testing.assert_allclose(x, np.linalg.solve(K, b), rtol=1e-6, atol=1e-9 * np.abs(x).max())
 
 
-def test_a_matrix_without_leaves_is_solved_densely(library):
+@pytest.mark.parametrize("n", [3, 12])  # 3: too small to keep the counts in IKEEP, counted again
+def test_a_matrix_without_leaves_is_solved_densely(library, n):
     rng = np.random.default_rng(7)
-    A = rng.normal(size=(12, 12))
+    A = rng.normal(size=(n, n))
     K = A + A.T
-    r, c = np.tril_indices(12)
+    r, c = np.tril_indices(n)
     solver = MA27(library, r, c)
-    assert list(solver.ikeep[:12]) == [3] * 12  # all core
+    assert list(solver.ikeep[:n]) == [3] * n  # all core
     info = solver.factorize(K[r, c])
     assert info[0] == 0 and info[14] == np.count_nonzero(np.linalg.eigvalsh(K) < 0)
-    b = rng.normal(size=12)
+    b = rng.normal(size=n)
     np.testing.assert_allclose(solver.solve(b), np.linalg.solve(K, b), rtol=1e-9)
 
 

@@ -35,7 +35,8 @@
  * share anything.
  *
  * Layout.  IKEEP[i] = class of node i (1 leaf, 2 row, 3 core), IKEEP[N + i] = its position in its
- * class.  After ma27bd, IW[0..HEADER) holds the counts and offsets below, then the integer arrays;
+ * class, and (N >= 4) IKEEP[2N .. 2N + 4) the counts of ``sizes``, which every factorization needs
+ * (smaller matrices count them again).  After ma27bd, IW[0..HEADER) holds the counts and offsets below, then the integer arrays;
  * A[0..NZ) keeps the entries IPOPT wrote and A[NZ..) the factor.
  */
 #include <math.h>
@@ -115,6 +116,7 @@ void ma27ad_(int *N, int *NZ, const int *irn, const int *icn, int *iw, int *liw,
     for (int i = 0; i < n; i++) ikeep[n + i] = count[ikeep[i]]++;
     int n1, n2, nc, nnz;
     sizes(n, nz, irn, icn, ikeep, &n1, &n2, &nc, &nnz);
+    if (n >= 4) { ikeep[2 * n] = n1; ikeep[2 * n + 1] = n2; ikeep[2 * n + 2] = nc; ikeep[2 * n + 3] = nnz; }
     long nd = need_doubles(nz, n1, n2, nc, nnz), ni = need_ints(n1, n2, nc, nnz);
     if (nd > 2147483647L / 8 || ni > 2147483647L / 8) { *iflag = info[0] = -5; return; }
     info[4] = (int)nd;  /* recommended LA */
@@ -131,7 +133,8 @@ void ma27bd_(int *N, int *NZ, const int *irn, const int *icn, double *a, int *la
     (void)nsteps; (void)iw1; (void)icntl; (void)cntl;
     memset(info, 0, 20 * sizeof(int));
     int n1, n2, nc, nnz;
-    sizes(n, nz, irn, icn, ikeep, &n1, &n2, &nc, &nnz);
+    if (n >= 4) { n1 = ikeep[2 * n]; n2 = ikeep[2 * n + 1]; nc = ikeep[2 * n + 2]; nnz = ikeep[2 * n + 3]; }
+    else sizes(n, nz, irn, icn, ikeep, &n1, &n2, &nc, &nnz);
     long nd = need_doubles(nz, n1, n2, nc, nnz), ni = need_ints(n1, n2, nc, nnz);
     if (ni > *liw) { info[0] = -3; info[1] = (int)ni; return; }
     if (nd > *la) { info[0] = -4; info[1] = (int)nd; return; }
