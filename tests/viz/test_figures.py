@@ -131,7 +131,7 @@ def test_profiles_into_given_axes(app4):
     w_r = (s.v + p.scene.robot.half_track * s.omega) / p.scene.robot.wheel_radius
     for ax, y in zip(axes.flat, [s.v, s.omega, s.acc, s.jerk, s.tau_r, w_r]):  # row order
         np.testing.assert_allclose(ax.lines[0].get_ydata(), y)
-    with pytest.raises(ValueError, match="six Axes"):
+    with pytest.raises(ValueError, match=r"six \(or seven"):
         viz.plot_profiles(s, p.scene.limits, p.scene.robot, ax=axes[0])
 
 
@@ -208,3 +208,32 @@ def test_profiles_draw_the_turn_rate_and_wheel_speed_limits_when_given(app4):
     axes = viz.plot_profiles(s, limits, robot).axes
     assert sorted(l.get_ydata()[0] for l in axes[1].lines[1:]) == [-0.5, 0.5]  # +-omega_max
     assert sorted(l.get_ydata()[0] for l in axes[5].lines[2:]) == [-3.0, 3.0]  # +-wheel_speed_max
+
+
+def test_profiles_motor_panel_draws_each_wheel_in_its_motors_plane(app4):
+    """A robot with a DC motor line gets a seventh panel: each wheel's (omega_w, tau) against the
+    diamond |tau| / tau_max + |omega_w| / omega_nl = 1, and the peak of that sum in a line of text."""
+    import dataclasses
+    p, _, _, s = app4
+    nl = 3.0  # rad/s, below app4's wheel speeds' peak so the diamond and the traces meet
+    robot = dataclasses.replace(p.scene.robot, motor_no_load_speed=nl, wheel_speed_max=2.5)
+    fig = viz.plot_profiles(s, p.scene.limits, robot)
+    assert len(fig.axes) == 7
+    motor = fig.axes[6]
+    w_r = (s.v + robot.half_track * s.omega) / robot.wheel_radius
+    w_l = (s.v - robot.half_track * s.omega) / robot.wheel_radius
+    for line, (w, tau) in zip(motor.lines, [(w_r, s.tau_r), (w_l, s.tau_l)]):
+        np.testing.assert_allclose(line.get_xdata(), w)
+        np.testing.assert_allclose(line.get_ydata(), tau)
+    diamond = [l for l in motor.lines if l.get_gid() == "motor line"][0]
+    xs, ys = np.asarray(diamond.get_xdata()), np.asarray(diamond.get_ydata())
+    np.testing.assert_allclose(np.abs(ys) / robot.tau_max + np.abs(xs) / nl, 1.0)  # its corners on the limit
+    assert sorted(set(np.round(xs, 12))) == [-nl, 0.0, nl]
+    verticals = sorted(l.get_xdata()[0] for l in motor.lines if l.get_linestyle() == ":")
+    assert verticals == [-2.5, 2.5]  # +-wheel_speed_max
+    peak = max(np.max(np.abs(tau) / robot.tau_max + np.abs(w) / nl) for w, tau in [(w_r, s.tau_r), (w_l, s.tau_l)])
+    assert [t.get_text() for t in motor.texts] == [f"peak of |tau|/tau_max + |omega_w|/omega_nl: {peak:.3g} (limit 1)"]
+    # the first six panels are those of a robot without a motor line, sharing their time axis
+    np.testing.assert_allclose(fig.axes[5].lines[0].get_ydata(), w_r)
+    assert fig.axes[5].get_shared_x_axes().joined(fig.axes[0], fig.axes[5])
+    assert len(viz.plot_profiles(s, p.scene.limits, p.scene.robot).axes) == 6  # no motor line: no panel

@@ -1,5 +1,5 @@
 """Figures of trajectories, fronts and runs: each ``plot_*`` returns its matplotlib Figure and takes
-``ax=`` to draw into an existing Axes (``plot_profiles``: six Axes); nothing is saved here
+``ax=`` to draw into an existing Axes (``plot_profiles``: six Axes, seven with a motor line); nothing is saved here
 (``files.py`` writes them to PNG files)."""
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.patches import Circle
 import numpy as np
 
-from wmr_pymoo.model.physics import wheel_speeds
+from wmr_pymoo.model.physics import motor_lines, wheel_speeds
 from wmr_pymoo.viz.scene import draw_scene, fig_ax, legend_outside, time_colorbar
 
 __all__ = ["LIMIT_SHOWN", "mark_collision", "plot_compromise_paths", "plot_convergence", "plot_front_to_paths", "plot_fronts", "plot_fronts_comparison",
@@ -91,6 +91,12 @@ def plot_profiles(samples, limits, robot, title: str = "", ax=None):
     v_max).  Samples without wheel speeds (a ``best.csv`` of 11 columns) get them from v and omega
     (``physics.wheel_speeds``).
 
+    When the robot has a DC motor line (``robot.motor_no_load_speed``), a seventh panel, the full
+    width of a fourth row, draws each wheel's path in its motor's torque-speed plane (omega_w, tau):
+    the motor's limit |tau| / tau_max + |omega_w| / omega_nl <= 1 (the diamond, ``gid`` "motor
+    line"), +-tau_max and +-``robot.wheel_speed_max`` when given, and a line of text with the peak
+    of the left-hand side over both wheels (``physics.motor_lines``: the search's and the NLP's rows).
+
     Parameters
     ----------
     samples : TrajectorySamples
@@ -98,18 +104,27 @@ def plot_profiles(samples, limits, robot, title: str = "", ax=None):
     robot : RobotParams
     title : str
         Figure title (only when the Figure is made here).
-    ax : array of six matplotlib Axes, optional
-        Drawn into in row order (e.g. ``plt.subplots(3, 2)[1]`` or six Axes of a larger figure);
-        default: a new 3 x 2 Figure with shared time axes.
+    ax : array of six (or seven) matplotlib Axes, optional
+        Drawn into in row order (e.g. ``plt.subplots(3, 2)[1]`` or six Axes of a larger figure); a
+        seventh Axes gets the motor panel (when the robot has a motor line); default: a new Figure,
+        3 x 2 with shared time axes, plus the motor row when there is a motor line.
 
     Returns the Figure.
     """
+    motor = robot.motor_no_load_speed is not None
     if ax is None:
-        fig, axes = plt.subplots(3, 2, figsize=(9, 7.5), sharex=True)
+        if motor:
+            fig = plt.figure(figsize=(9, 10))
+            grid = fig.add_gridspec(4, 2, height_ratios=(1, 1, 1, 1.3))
+            first = fig.add_subplot(grid[0, 0])
+            axes = np.array([first] + [fig.add_subplot(grid[i // 2, i % 2], sharex=first) for i in range(1, 6)]
+                            + [fig.add_subplot(grid[3, :])], dtype=object)
+        else:
+            fig, axes = plt.subplots(3, 2, figsize=(9, 7.5), sharex=True)
     else:
         axes = np.asarray(ax, dtype=object)
-        if axes.size != 6:
-            raise ValueError(f"ax: expected six Axes, got {axes.size}")
+        if axes.size not in (6, 7):
+            raise ValueError(f"ax: expected six (or seven, the motor panel's last) Axes, got {axes.size}")
         fig = axes.flat[0].figure
     w_r, w_l = samples.omega_right, samples.omega_left
     if w_r is None or w_l is None:
@@ -123,6 +138,10 @@ def plot_profiles(samples, limits, robot, title: str = "", ax=None):
              robot.tau_max, True, "N·m"),
             ("wheel speed (rad/s)", [("right", w_r), ("left", w_l)], wheel_limit, True, "rad/s")]
     flat = list(axes.flat)
+    if len(flat) == 7:
+        if motor:
+            _motor_panel(flat[6], samples.tau_r, samples.tau_l, w_r, w_l, robot)
+        flat = flat[:6]
     for a, (label, lines, lim, symmetric, unit) in zip(flat, rows):
         for name, y in lines:
             a.plot(samples.t, y, lw=1.2, label=name)
@@ -154,6 +173,28 @@ def plot_profiles(samples, limits, robot, title: str = "", ax=None):
         fig.suptitle(title, fontsize=9)
         fig.tight_layout()
     return fig
+
+
+def _motor_panel(a, tau_r, tau_l, w_r, w_l, robot) -> None:
+    """Each wheel's (omega_w, tau) against its DC motor's limit (``plot_profiles``' seventh panel)."""
+    nl, tau_max = robot.motor_no_load_speed, robot.tau_max
+    a.plot(w_r, tau_r, lw=1.0, label="right wheel")
+    a.plot(w_l, tau_l, lw=1.0, label="left wheel")
+    line, = a.plot([nl, 0.0, -nl, 0.0, nl], [0.0, tau_max, 0.0, -tau_max, 0.0], color="r", lw=0.8,
+                   label="motor limit |tau|/tau_max + |omega_w|/omega_nl = 1")
+    line.set_gid("motor line")
+    for sign in (1.0, -1.0):
+        a.axhline(sign * tau_max, color="r", ls="--", lw=0.8)
+        if robot.wheel_speed_max is not None:
+            a.axvline(sign * robot.wheel_speed_max, color="r", ls=":", lw=0.8)
+    use = max(float(np.max(np.abs(np.concatenate(motor_lines(np.asarray(tau), np.asarray(w), tau_max, nl)))))
+              for tau, w in ((tau_r, w_r), (tau_l, w_l)))
+    a.text(0.01, 0.03, f"peak of |tau|/tau_max + |omega_w|/omega_nl: {use:.3g} (limit 1)", transform=a.transAxes,
+           fontsize=7, color="r")
+    a.set_xlabel("wheel speed omega_w (rad/s)", fontsize=8)
+    a.set_ylabel("wheel torque (N·m)", fontsize=8)
+    a.grid(alpha=0.3)
+    a.legend(fontsize=7, loc="upper right")
 
 
 def plot_front_to_paths(problem, front_X, front_F, n: int = 4, n_samples: int = 400):
