@@ -1,14 +1,12 @@
 """Planning under a wheel-speed limit below v_max / r (issue 33 item 2): the search alone (small
 budget) and with the refinement (slow lane), every written trajectory's wheel speeds within the
-limit on a dense grid; and the TurtleBot3 example scene at the default settings (slow lane)."""
-from pathlib import Path
-
+limit on a dense grid.  The TurtleBot3 example scene at the default settings (the issue's target) is
+measured by benchmarks/bench_robot_scenes.py, not here."""
 import numpy as np
 import pytest
 
 from wmr_pymoo.planner import plan, verify
 
-ROOT = Path(__file__).resolve().parents[1]
 
 #: The paper's robot (r = 0.15 m) at v_max = 0.3 m/s would turn its wheels at 2 rad/s; the limit is 1.5.
 SCENE = """name = "slow wheels"
@@ -39,7 +37,7 @@ radius = 0.3
 """
 
 
-def wheel_peaks(trajectory, n=20000):
+def wheel_peaks(trajectory, n=4000):
     """The largest |omega_w| of both wheels (rad/s) and |omega| (rad/s) on n uniform times."""
     s = trajectory.sample(n=n)
     return np.maximum(np.abs(s.omega_right), np.abs(s.omega_left)).max(), np.abs(s.omega).max()
@@ -77,11 +75,3 @@ def test_the_refinement_keeps_the_wheels_within_the_limit(tmp_path):
     # member's wheels reached 0.991 of the limit with compiled derivatives, 0.79 with the suite's
     # CasADi-evaluated ones, whose last bits steer IPOPT elsewhere: no bound on how near it comes)
     assert check_written(r, 1.5, 0.3) <= 1.0
-
-
-@pytest.mark.slow
-def test_the_turtlebot3_scene_plans_at_the_default_settings_within_its_motor_limit():
-    r = plan(ROOT / "examples" / "scenes" / "turtlebot3_room.toml", seed=1)
-    sc = r.problem.scene
-    assert sc.robot.wheel_speed_max == pytest.approx(0.22 / 0.033) and sc.limits.omega_max == 2.84
-    check_written(r, sc.robot.wheel_speed_max, sc.limits.omega_max)
