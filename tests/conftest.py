@@ -1,7 +1,9 @@
 """Shared fixtures: a 2-worker local Dask cluster, a hand-made population with the paper's DE
 formulas for the operator and HMODE tests, a small scene with light refinement settings, and that
 scene planned once per refinement mode for every test that reads such a run (slow lane)."""
+import inspect
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -138,3 +140,37 @@ def pytest_collection_modifyitems(config, items):
     if stray:
         raise pytest.UsageError(f"tests reading a planning fixture ({', '.join(sorted(PLANNING_FIXTURES))}) "
                                 f"must be marked slow: {', '.join(stray)}")
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None and (group := xdist_group(item)) is not None:
+            item.add_marker(pytest.mark.xdist_group(group))
+
+
+TESTS = Path(__file__).resolve().parent
+
+
+def xdist_group(item) -> str | None:
+    """The group of a test for pytest-xdist's ``--dist loadgroup`` (pyproject's addopts), which sends a
+    group's tests to one worker: tests that share a fixture of ours scoped wider than a test would
+    otherwise build it once per worker.  A planning fixture (``PLANNING_FIXTURES``) groups its readers
+    across files by where it is defined (``block_plans`` is read by the sweep, stop and format tests);
+    a module-scoped one groups its file; a test with neither has no group and goes to whichever worker
+    is free.  A module may name its group itself (``pytestmark = pytest.mark.xdist_group("dask")``:
+    the modules that start Dask clusters run on one worker, one cluster at a time)."""
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return None
+    planning, module = [], False
+    for name, defs in info.name2fixturedefs.items():
+        fixture = defs[-1]
+        try:
+            source = Path(inspect.getsourcefile(fixture.func)).resolve()
+        except TypeError:  # a fixture without a source file
+            continue
+        if not source.is_relative_to(TESTS):
+            continue
+        if name in PLANNING_FIXTURES:
+            planning.append(f"{source.relative_to(TESTS)}::{name}")
+        module |= fixture.scope == "module"
+    if planning:
+        return "planning:" + min(planning)
+    return item.nodeid.split("::")[0] if module else None

@@ -6,6 +6,9 @@ pytest.importorskip("distributed")
 from wmr_pymoo.experiments.executor import open_client, run_tasks, run_unordered  # noqa: E402
 from wmr_pymoo.problems.distributed import n_workers  # noqa: E402
 
+# Dask clusters (LocalCluster worker processes): one such module at a time, on one xdist worker
+pytestmark = pytest.mark.xdist_group("dask")
+
 
 def _maybe_fail(x):
     if x == 2:

@@ -12,6 +12,9 @@ from pymoo.problems import get_problem  # noqa: E402
 from wmr_pymoo.problems.distributed import DaskProblem, chunk_bounds, n_workers  # noqa: E402
 from wmr_pymoo.problems.wmr import WMRProblem  # noqa: E402
 
+# Dask clusters (LocalCluster worker processes): one such module at a time, on one xdist worker
+pytestmark = pytest.mark.xdist_group("dask")
+
 
 def test_chunk_bounds():
     assert chunk_bounds(10, 3) == [(0, 4), (4, 7), (7, 10)]

@@ -15,6 +15,9 @@ from wmr_pymoo.experiments.benchmark.runner import load_result, pending_runs, ru
 from wmr_pymoo.experiments.benchmark.suite import (ALGORITHMS, PROBLEMS, RunSpec, applicable, build_grid, make_algorithm,
                                        parse_list, termination)
 
+# Dask clusters (LocalCluster worker processes): one such module at a time, on one xdist worker
+pytestmark = pytest.mark.xdist_group("dask")
+
 
 def test_suite_contents():
     assert {"hmode", "hmode-adaptive", "mode", "nsga2_paper", "nsga2", "nsga3", "unsga3", "smsemoa", "agemoea", "agemoea2",

@@ -5,6 +5,9 @@ from wmr_pymoo.cli import main
 from wmr_pymoo.experiments.reproduction import reproduce
 from wmr_pymoo.output.rundir import REPRODUCTION_OWNS, RunFolder, run_folder
 
+# Dask clusters (LocalCluster worker processes): one such module at a time, on one xdist worker
+pytestmark = pytest.mark.xdist_group("dask")
+
 
 @pytest.fixture
 def no_runs(monkeypatch):

@@ -9,6 +9,9 @@ from wmr_pymoo.experiments.reproduction import analysis, paper, report, reproduc
 from wmr_pymoo.cli import main
 from wmr_pymoo.indicators.reference import REFERENCE, normalization
 
+# Dask clusters (LocalCluster worker processes): one such module at a time, on one xdist worker
+pytestmark = pytest.mark.xdist_group("dask")
+
 SETTINGS = runs.Settings(apps=("app1",), seeds=2, pop_size=50, n_gen=50, t_run=0.5, workers=2)
 
 
