@@ -13,7 +13,9 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+import shutil
 import signal
+import statistics
 import sys
 
 from wmr_pymoo.extras import MissingExtra
@@ -62,14 +64,9 @@ def _version() -> str:
         return "(not installed)"
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _plan_arguments(run) -> None:
+    """The options of a plan, shared by ``run`` and ``queries``: the search's and the refinement's."""
     from wmr_pymoo.refine import RefineOptions
-
-    p = _ArgumentParser(prog="wmr-plan", description="Multi-objective trajectory planning of a differential-drive robot.")
-    p.add_argument("--version", action="version", version=f"wmr-plan (wmr_pymoo) {_version()}")
-    sub = p.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="plan a scenario and write its results")
-    run.add_argument("scenario", help=SCENARIO_HELP)
     from wmr_pymoo.algorithms.presets import PAPER_N_GEN, PAPER_POP_SIZE
     from wmr_pymoo.algorithms.registry import RUN_ALGORITHMS
     run.add_argument("--algorithm", default="nsga2", choices=list(RUN_ALGORITHMS),
@@ -80,11 +77,6 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=1,
                      help="seed of the search's random numbers, 0 ... 2^63 - 1: the same seed and options give "
                           "the same run (default 1)")
-    run.add_argument("--out", default=None,
-                     help="output folder (default out/NAME-ALGORITHM, NAME the scenario's name as a safe file name); "
-                          "the run's files replace those of an earlier run there as one set, other files are kept")
-    run.add_argument("--export-samples", type=_samples, default=2000,
-                     help="samples of the compromise trajectory in best.csv (default 2000)")
     run.add_argument("--samples", type=_positive_int, default=100,
                      help="samples per trajectory during optimization (default 100)")
     run.add_argument("--sampling", default=None, choices=["routes", "corridor", "uniform"],
@@ -107,10 +99,40 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"spacing of the time-scaled copies that fill the refined front's gaps, as a fraction of "
                           f"its least travel time (default {RefineOptions.fill}; 0: no copies, and no solves in "
                           "the gaps they would leave)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _ArgumentParser(prog="wmr-plan", description="Multi-objective trajectory planning of a differential-drive robot.")
+    p.add_argument("--version", action="version", version=f"wmr-plan (wmr_pymoo) {_version()}")
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="plan a scenario and write its results")
+    run.add_argument("scenario", help=SCENARIO_HELP)
+    _plan_arguments(run)
+    run.add_argument("--out", default=None,
+                     help="output folder (default out/NAME-ALGORITHM, NAME the scenario's name as a safe file name); "
+                          "the run's files replace those of an earlier run there as one set, other files are kept")
+    run.add_argument("--export-samples", type=_samples, default=2000,
+                     help="samples of the compromise trajectory in best.csv (default 2000)")
     run.add_argument("--export-front", action="store_true",
                      help="also write every member of the final front, sampled like best.csv, to front_samples/K.csv")
     run.add_argument("--quiet", action="store_true", help="no per-generation progress")
     run.add_argument("--animate", action="store_true", help="also write animation.gif of the compromise")
+    qp = sub.add_parser("queries", help="plan many (start, goal) pairs on one scenario's map and robot, loaded once")
+    qp.add_argument("scenario", help=SCENARIO_HELP + "; its map, robot, limits and obstacles serve every query")
+    qp.add_argument("queries", help="CSV file of the pairs: columns start_x, start_y, goal_x, goal_y (the scenario's "
+                                    "length unit), optionally name, start_heading, goal_heading (its angle unit)")
+    qp.add_argument("--out", default=None,
+                    help="output folder (default out/NAME-queries): OUT/QUERY is each query's run folder, as "
+                         "'wmr-plan run' writes it, and OUT/queries.csv and queries.json the table of the queries")
+    qp.add_argument("--workers", type=int, default=0,
+                    help="0 (default): the queries one after the other in this process; N: on a local Dask "
+                         "cluster of N worker processes (needs the distributed extra)")
+    qp.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="the address of a running Dask scheduler whose workers plan the queries")
+    qp.add_argument("--quiet", action="store_true", help="no line per query")
+    qp.add_argument("--no-figures", action="store_true",
+                    help="no path.png, front.png, profiles.png in the queries' folders (the data files only)")
+    _plan_arguments(qp)
     anim = sub.add_parser("animate", help="animate the compromise trajectory of a finished run")
     anim.add_argument("out_dir", help="folder written by 'wmr-plan run' (reads scene.json and best.csv)")
     anim.add_argument("--output", default=None, help="animation file, .gif or .mp4 (default OUT_DIR/animation.gif)")
@@ -233,10 +255,19 @@ def run_out_dir(args, scene) -> Path:
     return Path("out") / f"{safe_name(scene.name)}-{args.algorithm}"
 
 
+def plan_options(args, stop=None) -> dict:
+    """``planner.plan``'s keywords from the options of ``run`` and ``queries`` (``_plan_arguments``)."""
+    from wmr_pymoo.refine import RefineOptions
+
+    return {"algorithm": args.algorithm, "pop_size": args.pop, "n_gen": args.gen, "seed": args.seed,
+            "n_samples": args.samples, "sampling": args.sampling, "clearance": args.clearance, "refine": args.refine,
+            "refine_options": RefineOptions(starts=args.refine_starts, points=args.refine_points,
+                                            m=args.refine_samples, fill=args.refine_fill, stop=stop)}
+
+
 def cmd_run(args) -> int:
     from wmr_pymoo.model.robot_presets import describe_robot
     from wmr_pymoo.planner import plan, write_outputs
-    from wmr_pymoo.refine import RefineOptions
     from wmr_pymoo.world.scenario import load_scenario
 
     if args.out == "":
@@ -247,12 +278,7 @@ def cmd_run(args) -> int:
         print(f"wmr-plan: {scene.name} with {args.algorithm} (pop {args.pop}, {args.gen} generations, seed {args.seed})")
         print(describe_robot(scene.robot, scene.limits, scene.robot_preset))
         callback = _stopping_callback(interrupt, None if args.quiet else _progress(args.gen))
-        result = plan(scene, algorithm=args.algorithm, pop_size=args.pop, n_gen=args.gen, seed=args.seed,
-                      n_samples=args.samples, sampling=args.sampling, clearance=args.clearance,
-                      callback=callback, refine=args.refine,
-                      refine_options=RefineOptions(starts=args.refine_starts, points=args.refine_points,
-                                                   m=args.refine_samples, fill=args.refine_fill,
-                                                   stop=interrupt),
+        result = plan(scene, **plan_options(args, stop=interrupt), callback=callback,
                       progress=None if args.quiet else (lambda line: print(line, flush=True)))
         stopped = interrupt.requested  # a Ctrl-C while writing changes nothing: the set is complete
         if stopped:
@@ -278,6 +304,92 @@ def cmd_run(args) -> int:
     if not result.feasible:
         print(f"wmr-plan: no feasible solution found for {scene.name}; the least-violating solution was "
               f"exported and marked infeasible in {out / 'summary.json'}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return 0
+
+
+#: What ``wmr-plan queries`` writes into its folder beside the queries' run folders.
+QUERIES_OWNS = ("queries.csv", "queries.json")
+
+#: The columns of queries.csv (queries.json has the same keys per query, and ``error``).
+QUERIES_COLUMNS = ("name", "start_x", "start_y", "goal_x", "goal_y", "start_heading", "goal_heading", "feasible",
+                   "n_front", "min_T", "best_T", "best_effort", "verified", "plan_s", "search_s", "refine_s", "error")
+
+
+def cmd_queries(args) -> int:
+    """``wmr-plan queries SCENARIO QUERIES.csv``: every query checked (its scene, its run folder)
+    before the first plan; then planned, each into OUT/NAME; the table written last."""
+    import json
+
+    from wmr_pymoo.model.robot_presets import describe_robot
+    from wmr_pymoo.output.atomic import atomic_write_text, format_float, write_json
+    from wmr_pymoo.output.rundir import RunFolder
+    from wmr_pymoo.queries import MapPlanner, read_queries
+
+    if args.out == "":
+        raise ValueError("--out: expected a folder name, got ''")
+    planner = MapPlanner(args.scenario)
+    queries = read_queries(args.queries)
+    planner.check(queries)
+    scene = planner.scene
+    out = Path(args.out) if args.out is not None else Path("out") / f"{safe_name(scene.name)}-queries"
+    with run_folder(out, owns=QUERIES_OWNS, marker="queries.json"):
+        for q in queries:
+            RunFolder(out / q.name, option=f"--out (query {q.name!r})").check()
+        before = []
+        try:
+            before = [r["name"] for r in json.loads((out / "queries.json").read_text())["queries"]]
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
+        where = "this process" if not args.workers and not args.scheduler else (
+            f"the scheduler {args.scheduler}" if args.scheduler else f"a local Dask cluster of {args.workers} workers")
+        print(f"wmr-plan: {len(queries)} queries on {scene.name} with {args.algorithm} (pop {args.pop}, "
+              f"{args.gen} generations, seed {args.seed}), in {where}")
+        print(describe_robot(scene.robot, scene.limits, scene.robot_preset))
+        rows = {}
+        for q, row, err in planner.plan_many(queries, out=out, workers=args.workers, scheduler=args.scheduler,
+                                             figures=not args.no_figures, **plan_options(args)):
+            if err is not None:
+                row = {"name": q.name, "start": list(q.start), "goal": list(q.goal), "start_heading": q.start_heading,
+                       "goal_heading": q.goal_heading, "error": f"{type(err).__name__}: {err}".splitlines()[0]}
+            rows[q.name] = row
+            if not args.quiet:
+                if err is not None:
+                    print(f"{q.name}: FAILED: {row['error']}", flush=True)
+                elif row["feasible"]:
+                    print(f"{q.name}: {row['n_front']} feasible, min T {row['min_T']:.3f} s, compromise T "
+                          f"{row['best_T']:.3f} s, effort {row['best_effort']:.4g}; {row['plan_s']:.1f} s", flush=True)
+                else:
+                    print(f"{q.name}: no feasible solution; {row['plan_s']:.1f} s", flush=True)
+        table = [rows[q.name] for q in queries]
+        for name in set(before) - {q.name for q in queries}:  # an earlier batch's queries that this one has not
+            old = out / name
+            if (old / "summary.json").is_file() and safe_name(name) == name:
+                shutil.rmtree(old, ignore_errors=True)
+        write_json(out / "queries.json", {"scenario": str(planner.file.path), "queries_file": str(args.queries),
+                                          "options": {k: v for k, v in vars(args).items() if k != "func"},
+                                          "queries": table})
+
+        def cell(v):
+            return "" if v is None else (format_float(v) if isinstance(v, float) else str(v))
+
+        lines = [",".join(QUERIES_COLUMNS)]
+        for r in table:
+            flat = {**r, "start_x": r["start"][0], "start_y": r["start"][1], "goal_x": r["goal"][0], "goal_y": r["goal"][1]}
+            lines.append(",".join(cell(flat.get(c)).replace(",", ";") for c in QUERIES_COLUMNS))
+        atomic_write_text(out / "queries.csv", "\n".join(lines) + "\n")
+    n_ok = sum(1 for r in table if r.get("feasible"))
+    failed = [r["name"] for r in table if "error" in r]
+    times = [r["plan_s"] for r in table if "plan_s" in r]
+    median = f", median {statistics.median(times):.1f} s per query" if times else ""
+    print(f"done: {n_ok} of {len(queries)} queries feasible{median}; wrote {out / 'queries.csv'}")
+    if failed:
+        print(f"wmr-plan: {len(failed)} queries failed ({', '.join(failed[:5])}{', ...' if len(failed) > 5 else ''}); "
+              f"their errors are in {out / 'queries.json'}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    if n_ok < len(queries):
+        print(f"wmr-plan: {len(queries) - n_ok} queries found no feasible solution (their least-violating solutions "
+              f"are in their folders, marked infeasible)", file=sys.stderr)
         return EXIT_INFEASIBLE
     return 0
 
@@ -480,12 +592,15 @@ def check_options(args) -> None:
     from wmr_pymoo.validation import fail, require_int, require_number
     from wmr_pymoo.memory import require_run_fits
     from wmr_pymoo.refine import native
-    if args.command in ("run", "cache"):
+    if args.command in ("run", "queries", "cache"):
         native.cache_limit()  # WMR_PYMOO_CACHE_MAX: read now, not after the search
-    if args.command == "run":
+    if args.command in ("run", "queries"):
         require_int("--seed", args.seed, 0, MAX_SEED)
-        require_run_fits(args.pop, args.samples, 32, args.export_samples,
+        export = args.export_samples if args.command == "run" else 2000  # queries write best.csv at the default
+        require_run_fits(args.pop, args.samples, 32, export,
                          keys={"pop_size": "--pop", "n_samples": "--samples", "export_samples": "--export-samples"})
+        if args.command == "queries" and (args.workers is not None):
+            require_int("--workers", args.workers, 0, MAX_WORKERS)
         require_int("--refine-starts", args.refine_starts, 1, MAX_REFINE_STARTS)
         require_int("--refine-points", args.refine_points, 1, MAX_REFINE_POINTS)
         require_int("--refine-samples", args.refine_samples, 5, MAX_REFINE_SAMPLES)
@@ -537,7 +652,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         check_options(args)
-        return {"run": cmd_run, "list": cmd_list, "robots": cmd_robots, "show": cmd_show, "reproduce": cmd_reproduce,
+        return {"run": cmd_run, "queries": cmd_queries, "list": cmd_list, "robots": cmd_robots, "show": cmd_show, "reproduce": cmd_reproduce,
                 "animate": cmd_animate, "export": cmd_export, "view": cmd_view, "benchmark": cmd_benchmark,
                 "cache": cmd_cache}[args.command](args)
     except ValueError as exc:  # ScenarioError and bad parameters: one line, no traceback

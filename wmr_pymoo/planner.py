@@ -234,8 +234,9 @@ def front_table(result: PlanResult) -> tuple[list, np.ndarray, dict]:
 
 
 def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000, export_front: bool = False,
-                  animate: bool = False) -> dict:
-    """Write scene.json, front.csv, best.csv, summary.json and the three figures into ``out_dir``;
+                  animate: bool = False, figures: bool = True) -> dict:
+    """Write scene.json, front.csv, best.csv, summary.json and the three figures (not with
+    ``figures=False``) into ``out_dir``;
     with refinement also search_front.csv (the search's front), with ``export_front`` every member
     of the final front sampled like best.csv in front_samples/K.csv (K in the order of front.csv),
     with ``animate`` animation.gif of the compromise.
@@ -249,13 +250,12 @@ def write_outputs(result: PlanResult, out_dir, export_samples: int = 2000, expor
 
     require_int("export_samples", export_samples, 2)
     with run_folder(out_dir, option="out_dir") as folder, folder.transaction() as staging:
-        files = _write_files(result, staging, export_samples, export_front, animate)
+        files = _write_files(result, staging, export_samples, export_front, animate, figures)
     return {key: folder.final(path, staging) for key, path in files.items()}
 
 
-def _write_files(result: PlanResult, out: Path, export_samples: int, export_front: bool, animate: bool) -> dict:
-    from wmr_pymoo.viz import files as figures  # matplotlib only when figures are wanted
-
+def _write_files(result: PlanResult, out: Path, export_samples: int, export_front: bool, animate: bool,
+                 draw: bool = True) -> dict:
     problem = result.problem
     scene = problem.scene
     traj = result.best_trajectory
@@ -277,6 +277,18 @@ def _write_files(result: PlanResult, out: Path, export_samples: int, export_fron
             write_csv(folder / f"{k}.csv", list(TrajectorySamples.COLUMNS), t.sample(n=export_samples).table())
         files["front_samples"] = folder
     files["summary"] = write_json(out / "summary.json", result.summary)
+    if draw:
+        files.update(_write_figures(result, out, samples, traj))
+    if animate:
+        from wmr_pymoo.viz.animation import animate as animate_samples
+        files["animation"] = animate_samples(result.problem.scene, samples, out / "animation.gif")
+    return files
+
+
+def _write_figures(result: PlanResult, out: Path, samples, traj) -> dict:
+    from wmr_pymoo.viz import files as figures  # matplotlib only when figures are wanted
+
+    scene, files = result.problem.scene, {}
     label = result.summary["algorithm"].upper()
     stage = label if result.refine_mode == "none" else f"{label} + refine {result.refine_mode}"
     status = "" if result.feasible else "\nINFEASIBLE: the least-violating solution"
@@ -293,7 +305,4 @@ def _write_files(result: PlanResult, out: Path, export_samples: int, export_fron
                                                title=f"{scene.name}: feasible non-dominated solutions")
     files["profiles_png"] = figures.profiles_figure(samples, scene.limits, scene.robot, out / "profiles.png",
                                                      title=f"{scene.name}, {stage}: compromise solution")
-    if animate:
-        from wmr_pymoo.viz.animation import animate as animate_samples
-        files["animation"] = animate_samples(scene, samples, out / "animation.gif")
     return files

@@ -164,21 +164,23 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
 
 def route_graph(scene):
     """The visibility graph of the inflated map: nodes (n, 2) (start first, goal second) and the
-    symmetric matrix (n, n) of edge lengths (m, inf where there is no edge)."""
+    symmetric matrix (n, n) of edge lengths (m, inf where there is no edge).
+
+    The map's part -- its corner nodes and whether an edge between two of them is free -- depends on
+    the fixed obstacles, the workspace and the footprint only, and is kept (``_map_graph``) for the
+    next graph of the same scene's obstacles with other endpoints (``queries.MapPlanner``): a new
+    start and goal cost their own edges only."""
     R = scene.robot.radius
-    delta, need, step = R * (1 + INFLATION), R * (1 + 0.5 * INFLATION), INFLATION * R
+    need, step = R * (1 + 0.5 * INFLATION), INFLATION * R
     fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
-    x0, x1, y0, y1 = scene.workspace
-    nodes = _corner_nodes(fixed, delta)
-    if len(nodes):
-        inside = (nodes[:, 0] >= x0 + R) & (nodes[:, 0] <= x1 - R) & (nodes[:, 1] >= y0 + R) & (nodes[:, 1] <= y1 - R)
-        nodes = nodes[inside]
-        nodes = nodes[_clearance(fixed, nodes) >= delta * (1 - 1e-9)] if fixed else nodes
-    if len(nodes) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
+    base, known = _map_graph(scene, fixed)
+    ids = np.arange(len(base))
+    if len(base) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
         a, d = scene.start, scene.goal - scene.start
-        f = np.clip((nodes - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
-        nodes = nodes[np.argsort(np.linalg.norm(a + f[:, None] * d - nodes, axis=1))[:MAX_NODES - 2]]
-    nodes = np.vstack([scene.start, scene.goal, nodes])
+        f = np.clip((base - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
+        ids = np.argsort(np.linalg.norm(a + f[:, None] * d - base, axis=1))[:MAX_NODES - 2]
+    nodes = np.vstack([scene.start, scene.goal, base[ids]])
+    ids = np.concatenate([[-1, -1], ids])  # each node's index among the map's nodes; -1: start, goal
     n = len(nodes)
     i, j = np.triu_indices(n, 1)
     if n > NEIGHBOURS + 2:  # candidate edges: to each node's nearest nodes, and start and goal to all
@@ -190,11 +192,49 @@ def route_graph(scene):
         near[:2, :] = near[:, :2] = True
         keep = near[i, j]
         i, j = i[keep], j[keep]
-    ok = _segment_free(fixed, nodes[i], nodes[j], need, step)
+    ok = np.zeros(len(i), dtype=bool)
+    pairs = [(min(a, b), max(a, b)) if a >= 0 and b >= 0 else None for a, b in zip(ids[i].tolist(), ids[j].tolist())]
+    todo = np.array([k for k, pair in enumerate(pairs) if pair is None or pair not in known], dtype=int)
+    if todo.size:
+        ok[todo] = _segment_free(fixed, nodes[i[todo]], nodes[j[todo]], need, step)
+    for k, pair in enumerate(pairs):
+        if pair is not None:
+            if pair in known:
+                ok[k] = known[pair]
+            else:
+                known[pair] = bool(ok[k])
     W = np.full((n, n), np.inf)
     L = np.linalg.norm(nodes[i] - nodes[j], axis=1)
     W[i[ok], j[ok]] = W[j[ok], i[ok]] = L[ok]
     return nodes, W
+
+
+def _map_graph(scene, fixed) -> tuple:
+    """The map's nodes (m, 2) -- the inflated corners inside the workspace and clear of the fixed
+    obstacles -- and the edges between them found free so far ({(a, b): bool}, a < b), kept for the
+    scene's obstacles (by identity, the last ``_GRAPHS_KEPT`` of them)."""
+    R = scene.robot.radius
+    key = (id(scene.obstacles), tuple(map(float, scene.workspace)), float(R))
+    hit = _GRAPHS.get(key)
+    if hit is not None and hit[0] is scene.obstacles:
+        return hit[1], hit[2]
+    delta = R * (1 + INFLATION)
+    x0, x1, y0, y1 = scene.workspace
+    nodes = _corner_nodes(fixed, delta)
+    if len(nodes):
+        inside = (nodes[:, 0] >= x0 + R) & (nodes[:, 0] <= x1 - R) & (nodes[:, 1] >= y0 + R) & (nodes[:, 1] <= y1 - R)
+        nodes = nodes[inside]
+        nodes = nodes[_clearance(fixed, nodes) >= delta * (1 - 1e-9)] if fixed else nodes
+    nodes = nodes.reshape(-1, 2)
+    if len(_GRAPHS) >= _GRAPHS_KEPT:
+        _GRAPHS.pop(next(iter(_GRAPHS)))
+    _GRAPHS[key] = (scene.obstacles, nodes, {})
+    return nodes, _GRAPHS[key][2]
+
+
+#: The map graphs kept (``_map_graph``): a scene's obstacles, its nodes and its known edges.
+_GRAPHS: dict = {}
+_GRAPHS_KEPT = 4
 
 
 def _class_search(nodes: np.ndarray, W: np.ndarray, refs: np.ndarray, k: int):

@@ -116,6 +116,48 @@ def load_scenario(name_or_path) -> Scene:
     return _ScenarioReader(path, data).scene()
 
 
+class ScenarioFile:
+    """A scenario file read once, for scenes of the same site with other endpoints.
+
+    ``scene`` is the file's own ``Scene`` (``load_scenario``'s); ``with_endpoints`` gives the scene
+    of the same file with another start, goal and headings, checked exactly as the file's own
+    (inside the workspace, clear of the obstacles, the docking stretches, the headings' rays; the
+    segments and the duration bounds derived again where the file leaves them to the scene), but
+    with its obstacles (maps, meshes, polygons) as read the first time: a map is loaded once.
+    """
+
+    def __init__(self, name_or_path):
+        self.path = resolve_scenario(name_or_path)
+        try:
+            self.data = tomllib.loads(_read_text(self.path))
+        except tomllib.TOMLDecodeError as exc:
+            raise ScenarioError(f"{self.path}: not valid TOML: {exc}") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ScenarioError(f"{self.path}: cannot read: {exc}") from None
+        self._loaded = {}
+        self.scene = _ScenarioReader(self.path, self.data, self._loaded).scene()
+
+    @property
+    def length_unit(self) -> float:
+        """Metres per length unit of the file (``length_unit``)."""
+        return UNITS[self.data.get("length_unit", "m")]
+
+    def with_endpoints(self, start, goal, start_heading=None, goal_heading=None, where: str | None = None) -> Scene:
+        """The file's scene with these endpoints, given in the file's units (its ``length_unit``, and
+        its angle unit for the headings; None: no heading).  A bad endpoint raises ``ScenarioError``
+        naming ``where`` (e.g. a query's row) beside the file."""
+        data = {k: v for k, v in self.data.items() if k not in ("start_heading", "goal_heading")}
+        data["start"], data["goal"] = list(start), list(goal)
+        for key, value in (("start_heading", start_heading), ("goal_heading", goal_heading)):
+            if value is not None:
+                data[key] = value
+        scene = _ScenarioReader(self.path, data, self._loaded, where).scene()
+        own = self.scene.obstacles
+        if len(scene.obstacles) == len(own) and all(a is b for a, b in zip(scene.obstacles, own)):
+            scene = replace(scene, obstacles=own)  # the same tuple: what is kept per map knows it (routes)
+        return scene
+
+
 def _read_text(path: Path) -> str:
     """The text of a regular file of at most ``MAX_FILE_BYTES`` (never a device such as /dev/zero)."""
     if not path.is_file():
@@ -130,8 +172,12 @@ def _read_text(path: Path) -> str:
 class _ScenarioReader:
     """Reads one parsed TOML file into a ``Scene``; every check fails with a ``ScenarioError``."""
 
-    def __init__(self, path: Path, data: dict):
+    def __init__(self, path: Path, data: dict, loaded: dict | None = None, where: str | None = None):
         self.path, self.data = path, data
+        self.label = str(path) if where is None else f"{path} ({where})"  # where a message says it is
+        # obstacles[i] -> (its obstacles, its maps) as read before (``ScenarioFile``: the same file's
+        # obstacles for other endpoints, read once); None: read every obstacle
+        self.loaded = loaded
         self.unit_name, self.unit = "m", 1.0  # until length_unit is read
         self.maps = []  # the occupancy grids of the occupancy_grid obstacles, for Scene.maps
         self.angle_unit = None  # until angle_unit is read: None, the rule of files without it
@@ -139,14 +185,14 @@ class _ScenarioReader:
         self.pending = []  # warnings, given when the file has been read without error
 
     def fail(self, key: str, msg: str, value) -> None:
-        raise ScenarioError(f"{self.path}: {key}: {msg} (got {plain(value)})")
+        raise ScenarioError(f"{self.label}: {key}: {msg} (got {plain(value)})")
 
     def checked(self, check, *args, **kwargs):
         """A ``validation`` check whose ``ValueError`` becomes this file's ``ScenarioError``."""
         try:
             return check(*args, **kwargs)
         except ValueError as exc:
-            raise ScenarioError(f"{self.path}: {exc}") from None
+            raise ScenarioError(f"{self.label}: {exc}") from None
 
     def warn(self, key: str, msg: str) -> None:
         """A ``ScenarioWarning`` located at the scenario file (one line: no source line is shown),
@@ -155,13 +201,13 @@ class _ScenarioReader:
 
     def flush_warnings(self) -> None:
         for text in self.pending:
-            warnings.warn_explicit(text, ScenarioWarning, str(self.path), 0)
+            warnings.warn_explicit(text, ScenarioWarning, self.label, 0)
         self.pending = []
 
     def get(self, table: dict, key: str, where: str, default=None, required=True):
         if key not in table:
             if required:
-                raise ScenarioError(f"{self.path}: {where}{key}: missing required key")
+                raise ScenarioError(f"{self.label}: {where}{key}: missing required key")
             return default
         return table[key]
 
@@ -200,7 +246,7 @@ class _ScenarioReader:
         value = self.data.get(key, None)
         if value is None:
             if required:
-                raise ScenarioError(f"{self.path}: {key}: missing required table")
+                raise ScenarioError(f"{self.label}: {key}: missing required table")
             return {}
         if not isinstance(value, dict):
             self.fail(key, "expected a table", value)
@@ -311,7 +357,7 @@ class _ScenarioReader:
             self.fail("obstacles", "expected an array of tables [[obstacles]]", raw)
         obstacles = []
         for i, ob in enumerate(raw):
-            obstacles.extend(self.obstacle(ob, i, unit))
+            obstacles.extend(self.obstacle_once(ob, i, unit))
         repeated = [n for n, k in Counter(o.name for o in obstacles).items() if k > 1]  # linear in obstacles
         if repeated:
             self.fail("obstacles", "obstacle names must be unique", repeated[0])
@@ -359,10 +405,21 @@ class _ScenarioReader:
                                    if "omega_max" in lim else preset.limits["omega_max"])
         for k in ("v_max", "a_max", "j_max"):
             if k not in lim and k not in preset.limits:
-                raise ScenarioError(f"{self.path}: limits.{k}: missing required key (robot preset "
+                raise ScenarioError(f"{self.label}: limits.{k}: missing required key (robot preset "
                                     f"'{preset.name}' gives none)")
             values[k] = self.number(lim[k], f"limits.{k}", positive=True) if k in lim else preset.limits[k]
         return robot, Limits(**values), preset.name
+
+    def obstacle_once(self, ob, i: int, unit: float) -> list:
+        """``obstacle``, or what it gave for this file's obstacle i before (``self.loaded``)."""
+        if self.loaded is None:
+            return self.obstacle(ob, i, unit)
+        if i not in self.loaded:
+            n_maps = len(self.maps)
+            self.loaded[i] = (tuple(self.obstacle(ob, i, unit)), tuple(self.maps[n_maps:]))
+        else:
+            self.maps.extend(self.loaded[i][1])
+        return list(self.loaded[i][0])
 
     def obstacle(self, ob, i: int, unit: float) -> list:
         where = f"obstacles[{i}]."
@@ -430,7 +487,7 @@ class _ScenarioReader:
             try:
                 grid = load_occupancy_grid(map_path, unknown_occupied=unknown == "occupied")
             except MapError as exc:
-                raise ScenarioError(f"{self.path}: {where}file: {exc}") from None
+                raise ScenarioError(f"{self.label}: {where}file: {exc}") from None
             out = map_obstacles(grid, name)
             self.maps.append(replace(grid, name=name))
             if not out:
