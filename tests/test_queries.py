@@ -154,6 +154,10 @@ def test_wmr_plan_queries_writes_a_run_folder_per_query_and_the_table(site, tmp_
         assert summary["best"]["T"] == r["best_T"] and summary["best"]["effort"] == r["best_effort"]
         assert np.allclose(scene["goal"], np.array(r["goal"]) * 0.01)  # cm in the file, m in scene.json
         assert not (out / r["name"] / "path.png").exists()
+        if r["feasible"]:  # the run's own optimality gap on its fastest trajectory
+            bound = summary["route_bound"]
+            assert bound["fastest_T"] == r["min_T"] and bound["gap"] == r["min_T"] / bound["time"] - 1.0
+            assert bound["gap"] > 0.0  # nothing beats the bound
     csv_rows = (out / "queries.csv").read_text().strip().splitlines()
     assert csv_rows[0].startswith("name,start_x,start_y,goal_x,goal_y") and len(csv_rows) == 3
     assert csv_rows[1].split(",")[11] == repr(table[0]["best_effort"])  # full precision
@@ -176,3 +180,22 @@ def test_plan_many_on_dask_workers_gives_the_plans_of_this_process(site):
     for name in ("a", "b"):
         for key in ("feasible", "n_front", "min_T", "best_T", "best_effort"):
             assert here[name][key] == there[name][key], (name, key)
+
+
+def test_the_route_bound_is_the_rest_to_rest_time_along_the_shortest_route(site):
+    """No obstacle: the straight line, D / v + v / a (bang-coast-bang); the wall between start and
+    goal: the way round it, longer than the line and shorter than over the wall's top corner and
+    back down twice its length; a moving goal: no bound."""
+    import dataclasses
+
+    scene = MapPlanner(site).scene
+    v, a = scene.limits.v_max, scene.limits.a_max  # the paper robot's wheels allow more than both
+    open_floor = dataclasses.replace(scene, obstacles=())
+    b = routes.route_time_bound(open_floor)
+    assert b["route_length"] == pytest.approx(3.0) and b["time"] == pytest.approx(3.0 / v + v / a)
+    walled = routes.route_time_bound(scene)
+    # around the wall's top corner (200, 200) cm, offset by the footprint: at least the two straight legs
+    legs = np.hypot(1.5, 1.5 + 0.15) * 2
+    assert legs <= walled["route_length"] <= legs * 1.1 and walled["bends"] >= 1
+    assert walled["time"] == pytest.approx(walled["route_length"] / v + v / a)
+    assert routes.route_time_bound(dataclasses.replace(scene, goal_velocity=np.array([0.01, 0.0]))) is None

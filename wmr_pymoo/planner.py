@@ -25,6 +25,7 @@ from wmr_pymoo.trajectory import Trajectory, TrajectorySamples, margins, verify
 from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.refine import MODES as REFINE_MODES, RefineOptions, RefineResult, refine as refine_front
 from wmr_pymoo.validation import plain, require_int
+from wmr_pymoo.world.routes import route_time_bound
 from wmr_pymoo.memory import require_run_fits
 
 #: The refinement mode of ``plan`` and ``wmr-plan run`` unless told otherwise.
@@ -187,6 +188,10 @@ def _finish(result: PlanResult, mode: str, options: RefineOptions | None, progre
                                   "margins": margins(best)}
         summary["feasible"] = True
         summary["n_feasible"] = int(len(result.F))
+        bound = route_time_bound(problem.scene)
+        if bound is not None:  # the run's own optimality gap on its fastest trajectory
+            fastest = float(result.F[:, 0].min())
+            summary["route_bound"] = {**bound, "fastest_T": fastest, "gap": fastest / bound["time"] - 1.0}
         del best
     else:
         result.feasible = False

@@ -34,6 +34,7 @@ import numpy as np
 from wmr_pymoo.validation import plain
 
 __all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "homotopy_refs", "route_graph",
+           "route_time_bound",
            "winding_angles"]
 
 #: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
@@ -350,3 +351,34 @@ def auto_segments(scene, k: int = 4) -> int:
     routes = find_routes(scene, k) if scene.obstacles else ()
     bends = routes[0].bends if routes else 0
     return int(min(max(4, bends + 2), MAX_AUTO_SEGMENTS))
+
+
+def route_time_bound(scene) -> dict | None:
+    """The time a trajectory needs at least along the scene's shortest route, for the run's own
+    optimality gap on its fastest trajectory (``summary.json["route_bound"]``); None where the goal
+    moves or no route reaches it.
+
+    The route is ``find_routes``' shortest (the straight line when no fixed obstacle is in the
+    scene); the time is its rest-to-rest time at the straight-line limits (``straight_line_limits``:
+    v_max and a_max, or the wheels' if less), bang-coast-bang, ignoring the jerk limit, the turns and
+    the moving obstacles -- each of which can only make a trajectory slower.  The route keeps
+    R (1 + INFLATION / 2) from the obstacles and bends at corners offset by R (1 + INFLATION), so it
+    is a little longer than the shortest way with clearance R (by at most about INFLATION R per bend):
+    the bound is a lower bound up to that.  Returns {"route_length" (m), "bends", "time" (s),
+    "v_top", "a_top"}.
+    """
+    from wmr_pymoo.world.scene import rest_to_rest_time, straight_line_limits
+
+    if np.any(scene.goal_velocity):
+        return None
+    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    if fixed:
+        found = find_routes(scene)
+        if not found:
+            return None
+        length, bends = float(found[0].length), int(found[0].bends)
+    else:
+        length, bends = float(np.linalg.norm(scene.goal - scene.start)), 0
+    v_top, a_top = straight_line_limits(scene)
+    return {"route_length": length, "bends": bends, "time": float(rest_to_rest_time(length, v_top, a_top)),
+            "v_top": float(v_top), "a_top": float(a_top)}

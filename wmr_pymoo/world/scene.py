@@ -219,6 +219,16 @@ def rest_to_rest_time(distance, v_max: float, a_max: float):
     return np.where(D >= v_max * v_max / a_max, D / v_max + v_max / a_max, 2.0 * np.sqrt(D / a_max))
 
 
+def straight_line_limits(scene: "Scene") -> tuple[float, float]:
+    """The top speed (m/s) and acceleration (m/s^2) of driving straight: v_max, or r wheel_speed_max
+    (the wheels' top speed) if less; a_max, or the wheels' straight-line acceleration 2 tau_max / (m r)
+    (eq. 20 with omegadot = 0, ``k_linear``) if less."""
+    r, lim = scene.robot, scene.limits
+    a = min(lim.a_max, r.tau_max / r.k_linear)
+    v_top = lim.v_max if r.wheel_speed_max is None else min(lim.v_max, r.wheel_speed_max * r.wheel_radius)
+    return v_top, a
+
+
 def derived_duration_bounds(scene: "Scene") -> tuple[float, float]:
     """Bounds (h_min, h_max) of each of the search's segment durations, s, from the scene alone.
 
@@ -236,9 +246,8 @@ def derived_duration_bounds(scene: "Scene") -> tuple[float, float]:
 
     Both are clipped to the accepted range of a duration (``RANGES["duration"]``).
     """
-    r, lim, S = scene.robot, scene.limits, scene.segments
-    a = min(lim.a_max, r.tau_max / r.k_linear)
-    v_top = lim.v_max if r.wheel_speed_max is None else min(lim.v_max, r.wheel_speed_max * r.wheel_radius)
+    r, S = scene.robot, scene.segments
+    v_top, a = straight_line_limits(scene)
     T = float(rest_to_rest_time(np.linalg.norm(scene.goal - scene.start), v_top, a))
     if np.any(scene.goal_velocity):
         for _ in range(100):  # the goal moves while the robot drives: T = T_line(|goal(T) - start|)
