@@ -28,6 +28,7 @@ FLOORS = (
     ("algorithms", "refine"),                 # HMODE, presets, the registry; re-timing and polishing
     ("viz",),                                 # figures and animation
     ("planner", "experiments"),               # one plan; many runs (executor, benchmark, reproduction)
+    ("queries",),                             # many plans on one map (planner + executor)
     ("cli",),                                 # wmr-plan
     ("__init__",),                            # the package's re-exports
 )

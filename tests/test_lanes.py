@@ -39,12 +39,15 @@ def test_a_plain_test():
 def test_each_planning_fixture_is_read_on_one_worker(request, suite):
     """Every reader of one planning fixture is in one group, whatever its file, and is in the slow lane."""
     items = request.session.items
-    for name in suite.PLANNING_FIXTURES:
-        readers = [i for i in items if name in getattr(i, "fixturenames", ())]
-        if not readers:
-            continue
-        assert len({group_of(i) for i in readers}) == 1, name
-        assert all(i.get_closest_marker("slow") for i in readers), name
+    for name in suite.PLANNING_FIXTURES:  # two fixtures may share a name (run_dir: test_cli's, output's)
+        by_definition = {}
+        for i in items:
+            if name in getattr(i, "fixturenames", ()):
+                fixture = i._fixtureinfo.name2fixturedefs[name][-1]
+                by_definition.setdefault(id(fixture.func), []).append(i)
+        for readers in by_definition.values():
+            assert len({group_of(i) for i in readers}) == 1, name
+            assert all(i.get_closest_marker("slow") for i in readers), name
     blocks = [i for i in items if "block_plans" in getattr(i, "fixturenames", ())]
     if len({i.nodeid.split("::")[0] for i in blocks}) > 1:  # the whole suite collected: several files read it
         assert group_of(blocks[0]) == "planning:conftest.py::_block_runs"
