@@ -46,7 +46,7 @@ HOMES = {
     "casadi": ("refine/nlp/",),
     "bokeh": ("viz/viewer.py",),
     "distributed": ("experiments/executor.py",),
-    "rosbags": ("output/rosbag.py",),
+    "rosbags": ("output/rosbag.py", "world/bags.py"),  # writes bags; reads obstacle tracks from them
 }
 #: Rooms that stay plain NumPy/SciPy: no pymoo there.
 NO_PYMOO = ("model", "world", "trajectory", "output", "validation", "extras", "memory")

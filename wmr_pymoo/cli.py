@@ -389,7 +389,7 @@ def cmd_list(args) -> int:
     from wmr_pymoo.world.scenario import list_scenarios, load_scenario
     for name in list_scenarios():
         s = load_scenario(name)
-        moving = sum(bool(o.velocity.any()) for o in s.obstacles)
+        moving = sum(o.moving for o in s.obstacles)
         n = len(s.obstacles)
         print(f"{name:8s} {s.description}  [{n} obstacle{'' if n == 1 else 's'}, {moving} moving"
               f"{', moving goal' if s.goal_velocity.any() else ''}]")

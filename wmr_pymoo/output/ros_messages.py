@@ -178,7 +178,7 @@ def footprint_markers(ns, frame: str, x, y, theta, radius: float) -> dict:
 def obstacle_marker(ns, frame: str, ident: int, obstacle, t: float, colour) -> dict:
     """One obstacle at time ``t`` (s from the start of the motion): a disc as a cylinder, a polygon
     (with its holes) as the ``LINE_LIST`` of its outline's edges, in ``frame``."""
-    offset = t * np.asarray(obstacle.velocity, dtype=float)
+    offset = obstacle.displacement(t)
     if obstacle.kind == "circle":
         c = obstacle.center + offset
         d = 2 * float(obstacle.radius)
@@ -197,7 +197,7 @@ def obstacle_markers(ns, frame: str, obstacles, t: float, moving: bool) -> dict:
     stand still, at time ``t``; a marker's id is the obstacle's index in the scene."""
     colour = MOVING_COLOUR if moving else OBSTACLE_COLOUR
     return {"markers": [obstacle_marker(ns, frame, i, ob, t, colour) for i, ob in enumerate(obstacles)
-                        if bool(np.any(ob.velocity)) == moving]}
+                        if ob.moving == moving]}
 
 
 def occupancy_grid(ns, frame: str, grid) -> dict:

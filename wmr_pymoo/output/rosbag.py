@@ -146,11 +146,11 @@ def bag_messages(trajectory, t: np.ndarray, frame: str, start_ns: int):
     ns, s = rm.stamped_samples(trajectory, t, start_ns)
     right, left = trajectory.wheel_speeds(s.t)
     obstacles = scene.obstacles
-    moving = any(np.any(ob.velocity) for ob in obstacles)
+    moving = any(ob.moving for ob in obstacles)
     yield "/plan", "nav_msgs/msg/Path", start_ns, rm.path_msg(ns, s, frame, start_ns)
     for grid in scene.maps:
         yield "/map", "nav_msgs/msg/OccupancyGrid", start_ns, rm.occupancy_grid(start_ns, frame, grid)
-    if any(not np.any(ob.velocity) for ob in obstacles):
+    if any(not ob.moving for ob in obstacles):
         yield ("/obstacles/static", "visualization_msgs/msg/MarkerArray", start_ns,
                rm.obstacle_markers(start_ns, frame, obstacles, 0.0, moving=False))
     for k in range(len(ns)):

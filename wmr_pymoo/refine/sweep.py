@@ -252,7 +252,7 @@ class Sweep:
                                            limit_margin=0.0, clearance=layout, spans=(S, self.weights))
         self.S = S
         self.pieces = convex_pieces(scene.obstacles)
-        self.moving = any(np.any(ob.velocity) for ob in self.pieces)  # some obstacle moves
+        self.moving = any(ob.moving for ob in self.pieces)  # some obstacle moves
         self.class_refs = space_time_refs(scene)  # (``signature``)
         self.nlp = None  # built for the starts (``build_nlp``)
         self.solver = None  # (``build_nlp``)
@@ -362,7 +362,7 @@ class Sweep:
         u = np.linspace(0.0, self.model.curve.n_spans, 400)
         P = np.concatenate([self.model.curve.evaluate_at(st.ctrl, u, order=0)[0] for st in starts])
         return tuple(ob for ob in pieces
-                     if np.any(ob.velocity) or float(np.min(ob.signed_distance(P))) < near)
+                     if ob.moving or float(np.min(ob.signed_distance(P))) < near)
 
     def build_nlp(self, starts) -> None:
         """The NLP of the starts (``nlp_obstacles``), its derivatives, and the ``solver`` on it."""

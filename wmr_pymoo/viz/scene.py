@@ -41,7 +41,7 @@ def move_patch(patch, ob, t: float) -> None:
 
 
 def _rings_path(ob, t):
-    shift = t * ob.velocity
+    shift = ob.displacement(t)
     return Path.make_compound_path(*[Path(np.vstack([r + shift, r[:1] + shift]), closed=True)
                                      for r in (ob.vertices, *ob.holes)])
 
@@ -133,7 +133,7 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
     fixed = []
     labelled_fixed = labelled_moving = False
     for ob in scene.obstacles if obstacles else ():
-        moving = bool(np.any(ob.velocity))
+        moving = ob.moving
         for i, t in enumerate(times if moving else [0.0]):
             color = colour(t) if moving else "0.35"
             alpha = 0.85 if not moving else 0.35 + 0.5 * (i + 1) / len(times)
@@ -142,6 +142,9 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
                 fixed.append(patch)
             else:
                 ax.add_patch(patch)
+        if ob.track is not None:  # the recorded track: where the obstacle's centre goes
+            path = ob.centroid + ob.displacement(ob.track.t)
+            ax.plot(path[:, 0], path[:, 1], ":", color="0.3", lw=0.8)
         if not many and id(ob) not in grouped:
             _label(ax, ob, window)
         labelled_fixed |= not moving
@@ -208,7 +211,7 @@ def plot_scene(scene, n_times: int = 5, horizon: float | None = None, ax=None):
     Figure.
     """
     fig, ax = fig_ax(ax, (6, 6))
-    moving = any(np.any(o.velocity) for o in scene.obstacles) or np.any(scene.goal_velocity)
+    moving = any(o.moving for o in scene.obstacles) or np.any(scene.goal_velocity)
     horizon = horizon if horizon is not None else scene.duration_bounds[1] * scene.segments / 2
     times = np.linspace(0.0, horizon, n_times) if moving else [0.0]
     draw_scene(ax, scene, times)

@@ -80,9 +80,11 @@ function at_time(t) {
   const x = interp(d.t, d.x, t), y = interp(d.t, d.y, t), th = interp(d.t, d.theta, t);
   robot.data = {x: [x], y: [y], hx: [x + radius * Math.cos(th)], hy: [y + radius * Math.sin(th)]};
   const xs = [], ys = [];
-  for (const o of moving) {
-    xs.push([o.rx.map(r => r.map(v => v + o.v[0] * t))]);
-    ys.push([o.ry.map(r => r.map(v => v + o.v[1] * t))]);
+  for (const o of moving) {  // displaced by t v, or by its track's samples (held at the ends)
+    const dx = o.track ? interp(o.track.t, o.track.dx, t) : o.v[0] * t;
+    const dy = o.track ? interp(o.track.t, o.track.dy, t) : o.v[1] * t;
+    xs.push([o.rx.map(r => r.map(v => v + dx))]);
+    ys.push([o.ry.map(r => r.map(v => v + dy))]);
   }
   if (moving.length) moving_src.data = {xs: xs, ys: ys, name: moving_src.data.name};
   const gx = goal.x + goal.v[0] * t, gy = goal.y + goal.v[1] * t;
@@ -153,6 +155,17 @@ def _rings(ob, n_circle: int = 64) -> list:
     return [np.asarray(ob.vertices, float), *[np.asarray(h, float) for h in getattr(ob, "holes", ())]]
 
 
+def _moving_data(ob) -> dict:
+    """What the page needs to move an obstacle: its rings at t = 0 and its velocity, or its track's
+    displacements at the track's sample times (``at_time`` interpolates them as ``ObstacleTrack``)."""
+    out = {"rx": [r[:, 0].tolist() for r in _rings(ob)], "ry": [r[:, 1].tolist() for r in _rings(ob)],
+           "v": [float(v) for v in ob.velocity]}
+    if ob.track is not None:
+        d = ob.track.displacement(ob.track.t)
+        out["track"] = {"t": ob.track.t.tolist(), "dx": d[:, 0].tolist(), "dy": d[:, 1].tolist()}
+    return out
+
+
 def _polygons(obstacles) -> dict:
     return {"xs": [[[r[:, 0].tolist() for r in _rings(o)]] for o in obstacles],
             "ys": [[[r[:, 1].tolist() for r in _rings(o)]] for o in obstacles],
@@ -174,8 +187,8 @@ def _map_figure(view: RunView):
     items = []
     ws = p.line([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], line_dash="dashed", color="#888888")
     items.append(LegendItem(label="workspace", renderers=[ws]))
-    fixed = [o for o in scene.obstacles if not np.any(o.velocity)]
-    moving = [o for o in scene.obstacles if np.any(o.velocity)]
+    fixed = [o for o in scene.obstacles if not o.moving]
+    moving = [o for o in scene.obstacles if o.moving]
     hover_r = []
     if fixed:
         r = p.multi_polygons("xs", "ys", source=ColumnDataSource(_polygons(fixed)), fill_color="#595959",
@@ -222,8 +235,7 @@ def _map_figure(view: RunView):
     items.append(LegendItem(label=f"robot at t (footprint r = {scene.robot.radius:g} m, heading)", renderers=[rc, rh]))
     p.add_layout(Legend(items=items, location="top_left", label_text_font_size="8pt"), "right")
     return p, {"path": path, "robot": robot, "moving_src": moving_src, "goal_src": goal_src,
-               "moving": [{"rx": [r[:, 0].tolist() for r in _rings(o)], "ry": [r[:, 1].tolist() for r in _rings(o)],
-                           "v": [float(v) for v in o.velocity]} for o in moving],
+               "moving": [_moving_data(o) for o in moving],
                "goal": {"x": float(scene.goal[0]), "y": float(scene.goal[1]),
                         "v": [float(v) for v in scene.goal_velocity],
                         "heading": None if scene.goal_heading is None else float(scene.goal_heading)}}

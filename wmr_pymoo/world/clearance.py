@@ -5,8 +5,11 @@ radius at z = 0 (see ``_fcl_object`` for the obstacles); all shapes are centred 
 prisms are tall, so the 3-D signed distance equals the planar signed distance between the disc and
 the footprint (negative: penetration depth).
 
-Moving obstacles translate at constant velocity; instead of moving the obstacle, the robot is
-placed at its position relative to the obstacle's frame at t = 0: q = p(t) - v_obs t.
+Moving obstacles translate at constant velocity or follow a track (``tracks.ObstacleTrack``);
+instead of moving the obstacle, the robot is placed at its position relative to the obstacle's
+frame at t = 0: q = p(t) - d(t), with the displacement d(t) = v_obs t or the track's (piecewise
+linear in t).  Between samples an obstacle moves at most its ``max_speed`` (|v_obs|, or the track's
+fastest segment), which is the speed the margins use.
 
 A non-convex obstacle (``geometry.RegionObstacle``) enters as its convex parts: one broadphase
 entry and one fcl object per part, their results reduced to one value per obstacle (the smallest
@@ -93,7 +96,7 @@ class ClearanceModel:
         pieces, owner = [], []
         for k, ob in enumerate(self.obstacles):
             if isinstance(ob, RegionObstacle):
-                pieces += [PolygonObstacle(f"{ob.name}/{j}", p, ob.velocity) for j, p in enumerate(ob.parts)]
+                pieces += [PolygonObstacle(f"{ob.name}/{j}", p, ob.velocity, ob.track) for j, p in enumerate(ob.parts)]
                 owner += [k] * len(ob.parts)
             else:
                 pieces.append(ob)
@@ -115,6 +118,8 @@ class ClearanceModel:
         self._unsigned = fcl.DistanceRequest()
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
         self._velocities = np.array([ob.velocity for ob in self._pieces], dtype=float).reshape(-1, 2)
+        # the pieces that follow tracks (their velocity is zero), with their tracks
+        self._tracked = [(k, ob.track) for k, ob in enumerate(self._pieces) if ob.track is not None]
         # fcl.distance returns the distance and also lowers result.min_distance, converting the
         # nearest points and geometries to Python objects when it does; a result already at -inf is
         # never lowered, which skips that work (0.70 instead of 1.79 us per sphere-box query)
@@ -136,10 +141,13 @@ class ClearanceModel:
                 self._center[k] = f[2]
                 self._cs[k] = np.cos(f[3]), np.sin(f[3])
                 self._rho[k] = 0.5 * float(np.hypot(f[0], f[1]))
-        self._speed = np.linalg.norm(self._velocities, axis=1)  # per piece
-        self._obstacle_speed = np.array([np.linalg.norm(ob.velocity) for ob in self.obstacles], dtype=float)
-        self._static = np.flatnonzero(self._speed == 0.0)
-        self._moving = np.flatnonzero(self._speed > 0.0)
+        self._speed = np.linalg.norm(self._velocities, axis=1)  # per piece, a bound at all t
+        for k, track in self._tracked:
+            self._speed[k] = track.max_speed
+        self._obstacle_speed = np.array([ob.max_speed for ob in self.obstacles], dtype=float)
+        moving = np.array([ob.moving for ob in self._pieces], dtype=bool)
+        self._static = np.flatnonzero(~moving)
+        self._moving = np.flatnonzero(moving)
         self._grid = None
         if self._static.size >= GRID_MIN_OBSTACLES:
             self._grid = GridIndex(self._center[self._static], self._rho[self._static], 2.0 * self.robot_radius)
@@ -163,8 +171,25 @@ class ClearanceModel:
 
     @property
     def obstacle_speeds(self) -> np.ndarray:
-        """|v| of each obstacle, shape (n_obs,), m/s."""
+        """|v| of each obstacle (a track's fastest segment speed), shape (n_obs,), m/s."""
         return self._obstacle_speed
+
+    def _offsets(self, T: np.ndarray, ob: np.ndarray) -> np.ndarray:
+        """Displacement d(T_i) of piece ``ob[i]`` since t = 0, shape (K, 2), m: T v, or the track's."""
+        d = T[:, None] * self._velocities[ob]
+        for k, track in self._tracked:
+            sel = np.flatnonzero(ob == k)
+            if sel.size:
+                d[sel] = track.displacement(T[sel])
+        return d
+
+    def _grid_offsets(self, T: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """Displacements of every piece of ``idx`` (m,) at every time T (N,), shape (N, m, 2), m."""
+        d = T[:, None, None] * self._velocities[idx][None]
+        for k, track in self._tracked:
+            for j in np.flatnonzero(idx == k):
+                d[:, j] = track.displacement(T)
+        return d
 
     def _query(self, k: int, q: np.ndarray) -> float:
         """Signed distance robot-piece k with the robot centre at q (obstacle frame at t = 0).
@@ -197,14 +222,14 @@ class ClearanceModel:
         times = np.asarray(times, dtype=float).reshape(-1)
         out = np.full((len(points), self.n_obstacles), np.inf)
         for k in range(self.n_pieces):
-            rel = points - times[:, None] * self._velocities[k]
+            rel = points - self._offsets(times, np.full(len(times), k, dtype=np.intp))
             col = self._owner[k]
             for i, q in enumerate(rel):
                 out[i, col] = min(out[i, col], self._query(k, q))
         for col in np.flatnonzero(self._region):  # inside a part: the region's exact depth
             inside = np.flatnonzero(out[:, col] < 0.0)
             if inside.size:
-                rel = points[inside] - times[inside, None] * self.obstacles[col].velocity
+                rel = points[inside] - self.obstacles[col].displacement(times[inside])
                 out[inside, col] = self.obstacles[col].signed_distance(rel) - self.robot_radius
         return out
 
@@ -278,8 +303,13 @@ class ClearanceModel:
         if grid is not None:
             pt, j = grid.query(P, B + extra)
             return pt, idx[j]
-        qx = P[:, None, 0] - T[:, None] * self._velocities[idx, 0] - self._center[idx, 0]
-        qy = P[:, None, 1] - T[:, None] * self._velocities[idx, 1] - self._center[idx, 1]
+        if self._tracked:
+            D = self._grid_offsets(T, idx)
+            qx = P[:, None, 0] - D[..., 0] - self._center[idx, 0]
+            qy = P[:, None, 1] - D[..., 1] - self._center[idx, 1]
+        else:  # constant velocities: as before the tracks, operation for operation
+            qx = P[:, None, 0] - T[:, None] * self._velocities[idx, 0] - self._center[idx, 0]
+            qy = P[:, None, 1] - T[:, None] * self._velocities[idx, 1] - self._center[idx, 1]
         reach = B[:, None] + rate[:, None] * self._speed[idx] + (extra + self._rho[idx])
         pt, j = np.nonzero(qx * qx + qy * qy < reach * reach)
         return pt, idx[j]
@@ -343,7 +373,7 @@ class ClearanceModel:
             ps, os_ = self._candidates(self._static, P, T, B, Rt, extra, grid=self._grid)
             pm, om = self._candidates(self._moving, P, T, B, Rt, extra)
             pt, ob = np.concatenate([ps, pm]), np.concatenate([os_, om])
-        rel = P[pt] - T[pt, None] * self._velocities[ob]
+        rel = P[pt] - (self._offsets(T[pt], ob) if self._tracked else T[pt, None] * self._velocities[ob])
         need = B[pt] + Rt[pt] * self._speed[ob]
         short = need - self._pair_distance(rel, ob)
         if floor is not None:

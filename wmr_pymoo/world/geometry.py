@@ -20,9 +20,30 @@ from wmr_pymoo.model.ops import NUMPY
 from wmr_pymoo.model.physics import box_distance, disc_distance, polygon_distance, polygon_edges
 
 
-class _MovingVertices:
+class _Motion:
+    """How an obstacle moves: it translates at ``velocity`` (m/s), or follows ``track``
+    (``tracks.ObstacleTrack``, with ``velocity`` zero): its shape at t = 0 displaced by d(t)."""
+
+    @property
+    def moving(self) -> bool:
+        return self.track is not None or bool(np.any(self.velocity))
+
+    @property
+    def max_speed(self) -> float:
+        """A bound of the obstacle's speed at all times, m/s: |velocity|, or the track's fastest segment."""
+        return float(np.linalg.norm(self.velocity)) if self.track is None else self.track.max_speed
+
+    def displacement(self, t) -> np.ndarray:
+        """d(t), shape (..., 2), m: how far the obstacle has moved since t = 0 (t v, or the track's)."""
+        t = np.asarray(t, dtype=float)
+        if self.track is None:
+            return t[..., None] * self.velocity
+        return self.track.displacement(t)
+
+
+class _MovingVertices(_Motion):
     """What a polygon and a region share: a vertex ring (the shell, for a region) at t = 0, m, that
-    translates at ``velocity``, m/s."""
+    moves as ``_Motion`` says."""
 
     @property
     def bounding_radius(self) -> float:
@@ -34,12 +55,12 @@ class _MovingVertices:
 
     def at(self, t: float) -> np.ndarray:
         """Vertices (a region's shell) at time t, shape (n, 2)."""
-        return self.vertices + t * self.velocity
+        return self.vertices + self.displacement(t)
 
 
 @dataclass(frozen=True, eq=False)
 class PolygonObstacle(_MovingVertices):
-    """A convex polygon translating at constant velocity.
+    """A convex polygon translating at constant velocity (or following a track).
 
     Parameters
     ----------
@@ -48,11 +69,14 @@ class PolygonObstacle(_MovingVertices):
         Vertices at t = 0 in m, counter-clockwise.
     velocity : ndarray, shape (2,)
         m/s.
+    track : tracks.ObstacleTrack or None
+        Instead of a velocity (which is then zero): the vertices move by the track's displacement.
     """
 
     name: str
     vertices: np.ndarray
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    track: object = None
     kind = "polygon"
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
@@ -60,13 +84,15 @@ class PolygonObstacle(_MovingVertices):
 
 
 @dataclass(frozen=True, eq=False)
-class CircleObstacle:
-    """A disc translating at constant velocity (centre at t = 0 in m, radius in m, velocity m/s)."""
+class CircleObstacle(_Motion):
+    """A disc translating at constant velocity (centre at t = 0 in m, radius in m, velocity m/s), or
+    following a track (``tracks.ObstacleTrack``; its centre at t = 0 is the track's p(0))."""
 
     name: str
     center: np.ndarray
     radius: float
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    track: object = None
     kind = "circle"
 
     @property
@@ -83,12 +109,12 @@ class CircleObstacle:
 
     def at(self, t: float) -> np.ndarray:
         """Centre at time t, shape (2,)."""
-        return self.center + t * self.velocity
+        return self.center + self.displacement(t)
 
 
 @dataclass(frozen=True, eq=False)
 class RegionObstacle(_MovingVertices):
-    """A simple polygon with holes, possibly non-convex, translating at constant velocity.
+    """A simple polygon with holes, possibly non-convex, translating at constant velocity (or following a track).
 
     Build it with ``polygons.polygon_obstacle``, which validates the rings and computes the parts.
 
@@ -104,6 +130,8 @@ class RegionObstacle(_MovingVertices):
         the region (the broadphase, fcl and the refinement work on these).
     velocity : ndarray, shape (2,)
         m/s.
+    track : tracks.ObstacleTrack or None
+        Instead of a velocity: the region (and its parts) move by the track's displacement.
     """
 
     name: str
@@ -111,6 +139,7 @@ class RegionObstacle(_MovingVertices):
     holes: tuple
     parts: tuple
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    track: object = None
     kind = "polygon"
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
@@ -119,11 +148,11 @@ class RegionObstacle(_MovingVertices):
 
 def convex_pieces(obstacles) -> tuple:
     """The obstacles with every ``RegionObstacle`` replaced by its convex parts (``PolygonObstacle``
-    named ``"<name>/<k>"``, same velocity): for code that handles discs and convex polygons only."""
+    named ``"<name>/<k>"``, same velocity or track): for code that handles discs and convex polygons only."""
     out = []
     for ob in obstacles:
         if isinstance(ob, RegionObstacle):
-            out += [PolygonObstacle(f"{ob.name}/{k}", p, ob.velocity) for k, p in enumerate(ob.parts)]
+            out += [PolygonObstacle(f"{ob.name}/{k}", p, ob.velocity, ob.track) for k, p in enumerate(ob.parts)]
         else:
             out.append(ob)
     return tuple(out)

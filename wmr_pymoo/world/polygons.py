@@ -145,9 +145,10 @@ def _drop_collinear(v: np.ndarray) -> np.ndarray:
     return v
 
 
-def polygon_obstacle(name: str, shell, holes=(), velocity=None):
+def polygon_obstacle(name: str, shell, holes=(), velocity=None, track=None):
     """The obstacle of a simple polygon with holes: a ``PolygonObstacle`` if it is convex without
-    holes (the exact closed forms of before), else a ``RegionObstacle`` with its convex parts.
+    holes (the exact closed forms of before), else a ``RegionObstacle`` with its convex parts; it
+    moves at ``velocity`` or along ``track`` (``tracks.ObstacleTrack``).
 
     Raises
     ------
@@ -160,11 +161,11 @@ def polygon_obstacle(name: str, shell, holes=(), velocity=None):
         area = polygon_area(shell_in)
         v = shell_in if area > 0 else shell_in[::-1].copy()
         if abs(area) > 1e-15 and is_convex_ccw(v):
-            return PolygonObstacle(name, v, velocity)
+            return PolygonObstacle(name, v, velocity, track)
     shell, holes = clean_polygon(shell_in, holes)
     if not holes and is_convex_ccw(shell):
-        return PolygonObstacle(name, shell, velocity)
-    return RegionObstacle(name, shell, holes, convex_parts(shell, holes), velocity)
+        return PolygonObstacle(name, shell, velocity, track)
+    return RegionObstacle(name, shell, holes, convex_parts(shell, holes), velocity, track)
 
 
 def footprints_of_triangles(triangles: np.ndarray, min_area: float = 0.0) -> list:

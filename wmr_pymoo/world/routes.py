@@ -167,7 +167,7 @@ def route_graph(scene):
     symmetric matrix (n, n) of edge lengths (m, inf where there is no edge)."""
     R = scene.robot.radius
     delta, need, step = R * (1 + INFLATION), R * (1 + 0.5 * INFLATION), INFLATION * R
-    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    fixed = [ob for ob in scene.obstacles if not ob.moving]
     x0, x1, y0, y1 = scene.workspace
     nodes = _corner_nodes(fixed, delta)
     if len(nodes):
@@ -241,8 +241,15 @@ def winding_angles(points: np.ndarray, refs: np.ndarray, times=None, velocities=
     times and each ref moves at its velocity from where it is at t = 0: the angle is then the one
     the trajectory turns around the moving point (its class in space-time: a trajectory that
     passes ahead of a moving obstacle and one that passes behind it turn opposite ways).
+    ``velocities`` may instead be a function of the times (n,) giving the refs' displacements
+    (n, m, 2) (``space_time_refs``: obstacles that follow tracks).
     """
-    centres = refs[None] if times is None else refs[None] + np.asarray(times, float)[:, None, None] * velocities[None]
+    if times is None:
+        centres = refs[None]
+    elif callable(velocities):
+        centres = refs[None] + velocities(np.asarray(times, float))
+    else:
+        centres = refs[None] + np.asarray(times, float)[:, None, None] * velocities[None]
     rel = points[:, None, :] - centres
     ang = np.arctan2(rel[..., 1], rel[..., 0])
     step = np.diff(ang, axis=0)
@@ -252,17 +259,25 @@ def winding_angles(points: np.ndarray, refs: np.ndarray, times=None, velocities=
 def homotopy_refs(scene) -> np.ndarray:
     """One interior point (m, 2) per fixed obstacle of a scene: ``winding_angles`` around them tell
     two paths with the same ends apart (the same class exactly when every angle agrees)."""
-    refs, velocities = space_time_refs(scene)
-    return refs[~np.any(velocities != 0.0, axis=1)]
+    refs = np.array([_interior_point(ob) for ob in scene.obstacles if not ob.moving]).reshape(-1, 2)
+    return refs
 
 
-def space_time_refs(scene) -> tuple[np.ndarray, np.ndarray]:
+def space_time_refs(scene) -> tuple:
     """One interior point (m, 2) per obstacle of a scene, fixed or moving, where it is at t = 0, and
-    the obstacle's velocity (m, 2): ``winding_angles`` with times around them tell two trajectories
-    with the same ends and the same travel time apart (the same class exactly when every angle agrees)."""
+    how the points move: the obstacles' velocities (m, 2), or, where an obstacle follows a track, a
+    function of times (n,) giving the displacements (n, m, 2).  ``winding_angles`` with times around
+    them tell two trajectories with the same ends and the same travel time apart (the same class
+    exactly when every angle agrees)."""
     refs = np.array([_interior_point(ob) for ob in scene.obstacles]).reshape(-1, 2)
     velocities = np.array([np.asarray(ob.velocity, float) for ob in scene.obstacles]).reshape(-1, 2)
-    return refs, velocities
+    if not any(ob.track is not None for ob in scene.obstacles):
+        return refs, velocities
+    obstacles = tuple(scene.obstacles)
+
+    def displacements(times):
+        return np.stack([ob.displacement(times) for ob in obstacles], axis=1).reshape(len(times), -1, 2)
+    return refs, displacements
 
 
 def find_routes(scene, k: int = 4) -> tuple:
@@ -289,7 +304,7 @@ _CACHE: dict = {}
 
 def _find_routes(scene, k: int) -> tuple:
     nodes, W = route_graph(scene)
-    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    fixed = [ob for ob in scene.obstacles if not ob.moving]
     refs = np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
     routes = []
     for length, path in _class_search(nodes, W, refs, int(k)):

@@ -27,6 +27,7 @@ from wmr_pymoo.validation import MAX_SEGMENTS, MIN_TRAVEL, RANGES, plain, requir
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, RegionObstacle, rectangle_vertices
 from wmr_pymoo.world.polygons import PolygonError, polygon_obstacle
 from wmr_pymoo.world.scene import DOCKING_KEYS, DOCKING_POINTS, Scene, derived_duration_bounds
+from wmr_pymoo.world.tracks import ObstacleTrack, TrackError, read_csv_track
 
 #: The shipped scenario files (package data).
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
@@ -373,14 +374,15 @@ class _ScenarioReader:
             self.fail(where + "name", "expected a non-empty string", name)
         kind = self.get(ob, "kind", where)
         if isinstance(kind, str) and kind in self.OBSTACLE_KEYS:  # any other kind ends in the last line's message
-            self.check_keys(ob, where, {"name", "kind", "velocity"} | self.OBSTACLE_KEYS[kind])
+            self.check_keys(ob, where, {"name", "kind", "velocity", "track", "track_topic"} | self.OBSTACLE_KEYS[kind])
         velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
+        track = self.track(ob, where, kind, unit)
         if kind == "circle":
-            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+            center = self.center(ob, where, track, unit)
             radius = self.number(self.get(ob, "radius", where), where + "radius", positive=True) * unit
-            return [CircleObstacle(name, center, radius, velocity)]
+            return [CircleObstacle(name, center, radius, velocity, track)]
         if kind == "rectangle":
-            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+            center = self.center(ob, where, track, unit)
             size = self.vector(self.get(ob, "size", where), where + "size")
             for j in range(2):
                 self.number(size[j], f"{where}size[{j}]", positive=True)
@@ -393,7 +395,7 @@ class _ScenarioReader:
                                                "angle of the file is in one stated unit")
                 rad = self.angle(ob["angle"], where + "angle")
                 angle_deg = float(ob["angle"]) if (self.angle_unit or "deg") == "deg" else float(np.degrees(rad))
-            return [PolygonObstacle(name, rectangle_vertices(center, size * unit, angle_deg), velocity)]
+            return [PolygonObstacle(name, rectangle_vertices(center, size * unit, angle_deg), velocity, track)]
         if kind == "polygon":
             raw = self.get(ob, "vertices", where)
             v = self.points(raw, where + "vertices") * unit
@@ -401,7 +403,7 @@ class _ScenarioReader:
             if not isinstance(raw_holes, list):
                 self.fail(where + "holes", "expected a list of rings, each a list of [x, y] points", raw_holes)
             holes = [self.points(h, f"{where}holes[{j}]") * unit for j, h in enumerate(raw_holes)]
-            return [self.polygon(name, v, holes, velocity, where + "vertices", raw)]
+            return [self.polygon(name, v, holes, velocity, where + "vertices", raw, track)]
         if kind == "mesh":
             from wmr_pymoo.world.meshes import mesh_footprints  # trimesh is imported there only
             mesh_path = self.file_of(ob, where)
@@ -417,7 +419,7 @@ class _ScenarioReader:
             for k, (shell, holes) in enumerate(footprints):
                 label = name if len(footprints) == 1 else f"{name}[{k + 1}]"
                 out.append(self.polygon(label, shell * unit + offset, [h * unit + offset for h in holes], velocity,
-                                        where + "file", ob["file"]))
+                                        where + "file", ob["file"], track))
             return out
         if kind == "occupancy_grid":
             from wmr_pymoo.world.maps import MapError, load_occupancy_grid, map_obstacles
@@ -427,6 +429,8 @@ class _ScenarioReader:
                 self.fail(where + "unknown", "expected 'occupied' or 'free'", unknown)
             if np.any(velocity):
                 self.fail(where + "velocity", "a map does not move", ob["velocity"])
+            if track is not None:
+                self.fail(where + "track", "a map does not move", ob["track"])
             try:
                 grid = load_occupancy_grid(map_path, unknown_occupied=unknown == "occupied")
             except MapError as exc:
@@ -443,16 +447,65 @@ class _ScenarioReader:
             self.fail(key, "expected a list of at least 3 [x, y] points", raw)
         return np.array([self.vector(p, f"{key}[{j}]") for j, p in enumerate(raw)])
 
-    def file_of(self, ob: dict, where: str) -> Path:
-        file = self.get(ob, "file", where)
-        if not isinstance(file, str):
-            self.fail(where + "file", "expected a path string", file)
+    def file_of(self, ob: dict, where: str, key: str = "file") -> Path:
+        file = self.get(ob, key, where)
+        if not isinstance(file, str) or not file:
+            self.fail(where + key, "expected a path string", file)
         return (self.path.parent / file) if not Path(file).is_absolute() else Path(file)
 
-    def polygon(self, name, v, holes, velocity, key, raw):
+    def track(self, ob: dict, where: str, kind, unit: float):
+        """The obstacle's ``track`` (``tracks.ObstacleTrack``, SI), or None without the key: a CSV file
+        (t, x, y[, heading] in s, the file's length and angle units), or with ``track_topic`` a ROS 2
+        bag's ``PoseStamped`` topic (``bags.py``, m and rad).  Refused with ``velocity``; a turning
+        heading only for a disc (docs/scenes.md)."""
+        if "track" not in ob:
+            if "track_topic" in ob:
+                self.fail(where + "track_topic", "needs track (the bag that holds the topic)", ob["track_topic"])
+            return None
+        if "velocity" in ob:
+            self.fail(where + "track", "give either velocity or track, not both", ob["track"])
+        path = self.file_of(ob, where, "track")
+        topic = ob.get("track_topic")
+        try:
+            if topic is not None:
+                if not isinstance(topic, str) or not topic.startswith("/"):
+                    self.fail(where + "track_topic", "expected a topic name such as \"/people/0/pose\"", topic)
+                from wmr_pymoo.world.bags import read_bag_track  # rosbags is imported there only
+                track = read_bag_track(path, topic)
+            elif path.suffix.lower() != ".csv":
+                self.fail(where + "track", "expected a .csv file (t, x, y[, heading]), or a ROS 2 bag with track_topic",
+                          ob["track"])
+            else:
+                track = read_csv_track(path, unit, self.unit_name, self.angle_unit or "rad")
+        except (TrackError, ImportError) as exc:
+            raise ScenarioError(f"{self.path}: {where}track: {exc}") from None
+        if track.heading is not None and kind != "circle":
+            turn = np.flatnonzero(np.abs(track.heading - track.heading[0]) > 1e-12)
+            if turn.size:
+                self.fail(where + "track", f"{track.source}: the heading turns (sample {int(turn[0]) + 1}: "
+                                           f"{track.heading[turn[0]]:.17g} rad after {track.heading[0]:.17g}); "
+                                           f"a turning {kind} is not supported yet (a circle may turn): drop the "
+                                           "heading or keep it constant", ob["track"])
+        return track
+
+    def center(self, ob: dict, where: str, track, unit: float) -> np.ndarray:
+        """A circle's or rectangle's ``center``, m: required without a track; with one, the track's
+        position at t = 0 unless given, and refused if it is given elsewhere (by more than 1e-9 m)."""
+        if track is None or "center" in ob:
+            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+        else:
+            return track.origin.copy()
+        if track is not None and float(np.max(np.abs(center - track.origin))) > 1e-9:
+            o = track.origin / unit
+            self.fail(where + "center", f"contradicts the track, which is at [{o[0]:.17g}, {o[1]:.17g}] "
+                                        f"{self.unit_name} at t = 0: omit center (the track places the obstacle) "
+                                        "or make them agree", ob["center"])
+        return center
+
+    def polygon(self, name, v, holes, velocity, key, raw, track=None):
         """A ``PolygonObstacle`` if convex without holes, else a ``RegionObstacle`` (exact parts)."""
         try:
-            return polygon_obstacle(name, v, tuple(holes), velocity)
+            return polygon_obstacle(name, v, tuple(holes), velocity, track)
         except PolygonError as exc:
             self.fail(key, f"obstacle '{name}': {exc}", raw)
 
@@ -478,7 +531,7 @@ class _ScenarioReader:
             end = scene.start if which == "start" else scene.goal
             pts = end + np.linspace(0.0, L, int(np.ceil(L / (DOCKING_CHECK_STEP * R))) + 1)[:, None] * e
             for ob in scene.obstacles:
-                if not np.any(ob.velocity) and float(np.min(ob.signed_distance(pts))) < R:
+                if not ob.moving and float(np.min(ob.signed_distance(pts))) < R:
                     self.fail(key, f"the straight stretch along {which}_heading meets obstacle '{ob.name}' "
                                    f"(robot footprint radius {R} m)", value)
 
@@ -495,7 +548,7 @@ class _ScenarioReader:
         if not np.any(scene.goal_velocity) and np.hypot(*(scene.goal - scene.start)) < MIN_TRAVEL:
             self.fail("goal", f"is within {MIN_TRAVEL:g} m of the start: nothing to plan", (scene.goal / unit).tolist())
         for ob in scene.obstacles:
-            if not np.any(ob.velocity) and _box_gap(ob, scene.workspace) > R:
+            if not ob.moving and _box_gap(ob, scene.workspace) > R:
                 self.warn("obstacles", f"obstacle '{ob.name}' lies wholly outside the workspace (farther than "
                                        f"the footprint radius {R} m from it): it can never be met")
         static_goal = not np.any(scene.goal_velocity)
@@ -509,7 +562,7 @@ class _ScenarioReader:
             if d < R:
                 self.fail("start", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}' at t = 0",
                           (scene.start / unit).tolist())
-            if not np.any(ob.velocity) and static_goal:
+            if not ob.moving and static_goal:
                 if float(ob.signed_distance(scene.goal[None])[0]) < R:
                     self.fail("goal", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}'",
                               (scene.goal / unit).tolist())
@@ -594,23 +647,29 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
         for i, ob in enumerate(need(data, "obstacles")):
             kind = need(ob, "kind", f"obstacles[{i}].")
             vel = np.asarray(ob.get("velocity", [0.0, 0.0]), dtype=float).reshape(2)
+            track = None
+            if ob.get("track") is not None:  # the samples, as the run recorded them
+                try:
+                    track = ObstacleTrack.from_json(ob["track"], f"{source}: obstacles[{i}].track")
+                except (KeyError, TypeError, ValueError) as exc:
+                    raise ScenarioError(f"{source}: obstacles[{i}].track: malformed track: {exc}") from None
             if kind == "circle":
                 obstacles.append(CircleObstacle(str(ob.get("name", f"obstacle {i + 1}")),
                                                 np.asarray(need(ob, "center", f"obstacles[{i}]."), float).reshape(2),
-                                                float(need(ob, "radius", f"obstacles[{i}].")), vel))
+                                                float(need(ob, "radius", f"obstacles[{i}].")), vel, track))
             elif "holes" in ob or "parts" in ob:  # a non-convex or holed polygon (RegionObstacle)
                 shell = np.asarray(need(ob, "vertices", f"obstacles[{i}]."), float).reshape(-1, 2)
                 holes = tuple(np.asarray(h, float).reshape(-1, 2) for h in ob.get("holes", []))
                 name = str(ob.get("name", f"obstacle {i + 1}"))
                 if "parts" in ob:  # as recorded: the same pieces as the run that wrote the file
                     parts = tuple(np.asarray(p, float).reshape(-1, 2) for p in ob["parts"])
-                    obstacles.append(RegionObstacle(name, shell, holes, parts, vel))
+                    obstacles.append(RegionObstacle(name, shell, holes, parts, vel, track))
                 else:
-                    obstacles.append(polygon_obstacle(name, shell, holes, vel))
+                    obstacles.append(polygon_obstacle(name, shell, holes, vel, track))
             else:
                 obstacles.append(PolygonObstacle(str(ob.get("name", f"obstacle {i + 1}")),
                                                  np.asarray(need(ob, "vertices", f"obstacles[{i}]."), float).reshape(-1, 2),
-                                                 vel))
+                                                 vel, track))
     except (TypeError, ValueError) as exc:
         if isinstance(exc, ScenarioError):
             raise

@@ -178,6 +178,8 @@ class Scene:
                 if hasattr(ob, "holes"):  # a non-convex or holed polygon: its outline and its convex parts
                     obstacles[-1]["holes"] = [h.tolist() for h in ob.holes]
                     obstacles[-1]["parts"] = [p.tolist() for p in ob.parts]
+            if ob.track is not None:  # the samples themselves: the run folder needs no track file
+                obstacles[-1]["track"] = ob.track.to_json()
         r = self.robot
         return {"name": self.name,
                 "robot": {"preset": self.robot_preset, "mass": r.mass, "wheel_radius": r.wheel_radius,

@@ -57,20 +57,43 @@ def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
     return rows
 
 
-def _signed_distance(obstacle, px, py, t):
+def track_functions(track, name: str) -> tuple:
+    """CasADi functions (x(t), y(t)) of an obstacle track's position, m: ``interpolant('linear')``
+    through its samples, with one more sample 1 s before the first and after the last at the same
+    position, so that the linear extrapolation beyond them holds the first and the last pose (the
+    NumPy ``ObstacleTrack.position`` does the same).  Piecewise linear: the first derivative exact
+    off the sample times, the second zero."""
+    t = np.concatenate([[track.t[0] - 1.0], track.t, [track.t[-1] + 1.0]])
+    xy = np.vstack([track.xy[:1], track.xy, track.xy[-1:]])
+    return tuple(ca.interpolant(f"{name}_{axis}", "linear", [t], xy[:, k]) for k, axis in enumerate("xy"))
+
+
+def _displacement(obstacle, t, tracks=None):
+    """CasADi expressions (dx, dy) of the obstacle's displacement since t = 0 at time t (m): t v, or
+    its track's p(t) - p(0) through ``tracks`` (``track_functions``)."""
+    if obstacle.track is None:
+        vx, vy = (float(v) for v in obstacle.velocity)
+        return vx * t, vy * t
+    fx, fy = tracks
+    ox, oy = (float(o) for o in obstacle.track.origin)
+    return fx(t) - ox, fy(t) - oy
+
+
+def _signed_distance(obstacle, px, py, t, tracks=None):
     """CasADi expression of the planar signed distance from points (px, py) to the obstacle at time t
-    (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed)."""
-    vx, vy = (float(v) for v in obstacle.velocity)
+    (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed); an
+    obstacle with a track needs its ``track_functions``."""
+    dx, dy = _displacement(obstacle, t, tracks)
     if isinstance(obstacle, CircleObstacle):
-        return disc_distance(CASADI, px - obstacle.center[0] - vx * t, py - obstacle.center[1] - vy * t,
+        return disc_distance(CASADI, px - obstacle.center[0] - dx, py - obstacle.center[1] - dy,
                              obstacle.radius)
     frame = rectangle_frame(obstacle.vertices)
     if frame is not None:
         width, height, center, angle = frame
-        return box_distance(CASADI, px - center[0] - vx * t, py - center[1] - vy * t, math.cos(angle),
+        return box_distance(CASADI, px - center[0] - dx, py - center[1] - dy, math.cos(angle),
                             math.sin(angle), 0.5 * width, 0.5 * height)
     edges = [CASADI.constant(e) for e in polygon_edges(obstacle.vertices)]  # convex, counter-clockwise
-    return polygon_distance(CASADI, px - vx * t, py - vy * t, *edges)
+    return polygon_distance(CASADI, px - dx, py - dy, *edges)
 
 
 class NLPFormulation:
@@ -165,9 +188,15 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
+        # a track's interpolants, one pair per track (the parts of a region share their obstacle's)
+        tracks = {}
         for ob in self.obstacles:
-            need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
-            rows.append(_signed_distance(ob, px, py, t) - need)
+            if ob.track is not None and id(ob.track) not in tracks:
+                tracks[id(ob.track)] = track_functions(ob.track, f"track{len(tracks)}")
+        for ob in self.obstacles:
+            # between samples the obstacle moves at most max_speed: |v|, or its track's fastest segment
+            need = robot.radius + margins[4] + reach + 0.5 * dt * ob.max_speed
+            rows.append(_signed_distance(ob, px, py, t, tracks.get(id(ob.track))) - need)
         effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
         return ca.Function("sample", [a_in, wd, b, h, t0, margins, xs], [ca.vertcat(*rows), effort])
 
