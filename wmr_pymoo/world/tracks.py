@@ -135,12 +135,12 @@ def check_track(t: np.ndarray, xy: np.ndarray, heading, where: str, first_row: i
         if bad.size:
             k = int(bad[0])
             raise TrackError(f"{where}: row {k + first_row}, column {name}: expected a finite number in "
-                             f"[{low:g}, {high:g}] {unit}, got {values[k]!r}")
+                             f"[{low:g}, {high:g}] {unit}, got {float(values[k])!r}")
     step = np.flatnonzero(~(np.diff(t) > 0.0))
     if step.size:
         k = int(step[0]) + 1
         raise TrackError(f"{where}: row {k + first_row}, column {columns[0]}: times must increase strictly "
-                         f"({t[k]!r} after {t[k - 1]!r})")
+                         f"({float(t[k])!r} after {float(t[k - 1])!r})")
 
 
 def read_csv_track(path, unit: float = 1.0, unit_name: str = "m", angle_unit: str = "rad",
