@@ -16,7 +16,10 @@ BLOCKS = re.findall(r"```toml\n(.*?)```", DOC, re.S)
 
 def _files_for(text: str, folder: Path) -> None:
     """The files a block names, next to it: the shipped map, or a 0.6 x 0.4 x 0.5 m box mesh."""
-    for name in re.findall(r'file = "([^"]+)"', text):
+    for name in re.findall(r'track = "([^"]+)"', text):  # the walk the tracked example's comment describes
+        t = np.arange(0.0, 10.5, 0.5)
+        (folder / name).write_text("t,x,y\n" + "".join(f"{a!r},200.0,{-150.0 + 20.0 * a!r}\n" for a in t.tolist()))
+    for name in re.findall(r'(?<!track_)file = "([^"]+)"', text):
         if name.endswith(".yaml"):
             for suffix in (".yaml", ".pgm"):
                 shutil.copy(ROOT / "examples" / "maps" / Path(name).with_suffix(suffix).name, folder)
@@ -31,8 +34,8 @@ def test_the_document_has_one_example_per_kind():
     assert any("holes" in b for b in BLOCKS) and any("goal_velocity" in b for b in BLOCKS)
     assert any("velocity = " in b.replace("goal_velocity", "") for b in BLOCKS)  # a moving obstacle
     assert any("goal_heading" in b for b in BLOCKS) and any("preset" in b for b in BLOCKS)
-    assert any("goal_approach" in b for b in BLOCKS)
-    assert len(BLOCKS) == 8
+    assert any("goal_approach" in b for b in BLOCKS) and any("track = " in b for b in BLOCKS)
+    assert len(BLOCKS) == 9
 
 
 @pytest.mark.parametrize("k", range(len(BLOCKS)))
@@ -68,6 +71,11 @@ def test_the_examples_mean_what_the_text_says(tmp_path):
     charger = by_name["charger"]  # 30 cm of straight approach, read in metres, facing -x (180 deg)
     assert charger.goal_approach == pytest.approx(0.3) and charger.goal_heading == pytest.approx(np.pi)
     assert charger.segments >= 5  # one span more for the stretch
+    walker = by_name["walker"]  # the walk of 20 cm/s from (2, -1.5) m, then standing at (2, 0.5) m
+    np.testing.assert_allclose(walker.obstacles[0].center, [2.0, -1.5])
+    np.testing.assert_allclose(walker.obstacles[0].at(5.0), [2.0, -0.5], atol=1e-15)
+    np.testing.assert_allclose(walker.obstacles[0].at(60.0), [2.0, 0.5], atol=1e-15)
+    assert walker.obstacles[0].max_speed == pytest.approx(0.2)
     crate = by_name["crate"]  # 0.6 x 0.4 m box, scaled to cm, then to m: 0.6 x 0.4 m around (2, 1.25) m
     np.testing.assert_allclose(np.ptp(crate.obstacles[0].vertices, axis=0), [0.6, 0.4])
     np.testing.assert_allclose(crate.obstacles[0].vertices.mean(axis=0), [2.0, 1.25])
@@ -79,7 +87,7 @@ def test_every_key_the_reader_accepts_is_in_the_tables():
         keys |= set(known)
     for known in _ScenarioReader.OBSTACLE_KEYS.values():
         keys |= set(known)
-    keys |= {"name", "kind", "velocity"}
+    keys |= _ScenarioReader.COMMON_OBSTACLE_KEYS
     tables = {"robot", "limits", "workspace", "path", "timing", "obstacles"}
     missing = sorted(k for k in keys - tables if f"| `{k}` |" not in DOC)
     assert missing == []

@@ -1,4 +1,4 @@
-"""The refinement NLP's clearance rows of an obstacle that follows a track (``formulation.track_functions``,
+"""The refinement NLP's clearance rows of an obstacle that follows a track (``formulation.track_function``,
 a CasADi linear interpolant): its values against the NumPy track (``ObstacleTrack.position``, np.interp),
 the hold at both ends, a track of a constant velocity against the ``velocity`` obstacle's rows, and
 the derivatives against central differences."""
@@ -12,7 +12,7 @@ ca = pytest.importorskip("casadi")
 from wmr_pymoo.model.robot import Limits, RobotParams  # noqa: E402
 from wmr_pymoo.model.timelaw import PiecewiseLaw  # noqa: E402
 from wmr_pymoo.refine.nlp import NLPFormulation  # noqa: E402
-from wmr_pymoo.refine.nlp.formulation import _signed_distance, track_functions  # noqa: E402
+from wmr_pymoo.refine.nlp.formulation import _signed_distance, track_function  # noqa: E402
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices  # noqa: E402
 from wmr_pymoo.world.scene import Scene  # noqa: E402
 from wmr_pymoo.world.tracks import ObstacleTrack  # noqa: E402
@@ -28,18 +28,21 @@ def scene_with(*obstacles):
                  obstacles=tuple(obstacles))
 
 
-def test_the_interpolant_is_the_numpy_track_and_holds_at_both_ends():
-    fx, fy = track_functions(TRACK, "walk")
-    t = np.concatenate([np.linspace(-5.0, 15.0, 401), TRACK.t])  # before, on, at the samples, after
-    got = np.column_stack([np.array(fx(t)).ravel(), np.array(fy(t)).ravel()])
-    np.testing.assert_allclose(got, TRACK.position(t), rtol=0, atol=1e-15)
-    # exact slopes inside the segments, zero second derivative, zero slope where held
+@pytest.mark.parametrize("even", [False, True])  # bisection, and the exact lookup of evenly spaced samples
+def test_the_interpolant_is_the_numpy_track_and_holds_at_both_ends(even):
+    track = ObstacleTrack(np.linspace(0.5, 9.5, 6), TRACK.xy) if even else TRACK
     s = ca.SX.sym("t")
-    d1 = ca.Function("d1", [s], [ca.jacobian(fx(s), s)])
-    d2 = ca.Function("d2", [s], [ca.hessian(fx(s), s)[0]])
-    for k in range(TRACK.n_samples - 1):
-        mid = 0.5 * (TRACK.t[k] + TRACK.t[k + 1])
-        slope = (TRACK.xy[k + 1, 0] - TRACK.xy[k, 0]) / (TRACK.t[k + 1] - TRACK.t[k])
+    p = track_function(track, "walk")(s)
+    position = ca.Function("p", [s], [p])
+    t = np.concatenate([np.linspace(-5.0, 15.0, 401), track.t])  # before, on, at the samples, after
+    got = np.array(position.map(len(t))(t[None])).T
+    np.testing.assert_allclose(got, track.position(t), rtol=0, atol=1e-15)
+    # exact slopes inside the segments, zero second derivative, zero slope where held
+    d1 = ca.Function("d1", [s], [ca.jacobian(p[0], s)])
+    d2 = ca.Function("d2", [s], [ca.hessian(p[0], s)[0]])
+    for k in range(track.n_samples - 1):
+        mid = 0.5 * (track.t[k] + track.t[k + 1])
+        slope = (track.xy[k + 1, 0] - track.xy[k, 0]) / (track.t[k + 1] - track.t[k])
         assert float(d1(mid)) == pytest.approx(slope, rel=1e-12, abs=1e-15)
         assert float(d2(mid)) == 0.0
     assert float(d1(-3.0)) == 0.0 and float(d1(20.0)) == 0.0
@@ -54,7 +57,7 @@ def test_the_signed_distance_of_a_tracked_obstacle_is_the_numpy_one(kind):
     else:
         ob = PolygonObstacle("p", TRACK.origin + np.array([[0.0, 0.0], [0.3, -0.1], [0.2, 0.25]]), track=TRACK)
     px, py, t = ca.SX.sym("px"), ca.SX.sym("py"), ca.SX.sym("t")
-    f = ca.Function("d", [px, py, t], [_signed_distance(ob, px, py, t, track_functions(TRACK, "walk"))])
+    f = ca.Function("d", [px, py, t], [_signed_distance(ob, px, py, t, track_function(TRACK, "walk"))])
     rng = np.random.default_rng(5)
     P = rng.uniform([-0.5, -0.5], [2.5, 2.0], (300, 2))
     T = rng.uniform(-1.0, 12.0, 300)

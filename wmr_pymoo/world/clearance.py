@@ -148,6 +148,8 @@ class ClearanceModel:
         moving = np.array([ob.moving for ob in self._pieces], dtype=bool)
         self._static = np.flatnonzero(~moving)
         self._moving = np.flatnonzero(moving)
+        self._moving_column = np.full(len(self._pieces), -1, dtype=np.intp)  # piece -> its index in _moving
+        self._moving_column[self._moving] = np.arange(self._moving.size)
         self._grid = None
         if self._static.size >= GRID_MIN_OBSTACLES:
             self._grid = GridIndex(self._center[self._static], self._rho[self._static], 2.0 * self.robot_radius)
@@ -184,11 +186,15 @@ class ClearanceModel:
         return d
 
     def _grid_offsets(self, T: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """Displacements of every piece of ``idx`` (m,) at every time T (N,), shape (N, m, 2), m."""
+        """Displacements of every piece of ``idx`` (m,) at every time T (N,), shape (N, m, 2), m; a
+        track's once per track (the parts of a region share theirs)."""
         d = T[:, None, None] * self._velocities[idx][None]
+        done = {}
         for k, track in self._tracked:
             for j in np.flatnonzero(idx == k):
-                d[:, j] = track.displacement(T)
+                if id(track) not in done:
+                    done[id(track)] = track.displacement(T)
+                d[:, j] = done[id(track)]
         return d
 
     def _query(self, k: int, q: np.ndarray) -> float:
@@ -289,7 +295,7 @@ class ClearanceModel:
                                                  self._owner[obs[inner]], q[inner])
         return d - self.robot_radius
 
-    def _candidates(self, idx, P, T, B, rate, extra, grid=None):
+    def _candidates(self, idx, P, T, B, rate, extra, grid=None, offsets=None):
         """Pairs (point, obstacle of ``idx``) whose bounding circles come within B + rate |v| + extra
         of each other, the obstacles taken at the points' times.
 
@@ -303,8 +309,8 @@ class ClearanceModel:
         if grid is not None:
             pt, j = grid.query(P, B + extra)
             return pt, idx[j]
-        if self._tracked:
-            D = self._grid_offsets(T, idx)
+        if offsets is not None:  # the pieces' displacements at the points' times, (N, len(idx), 2)
+            D = offsets
             qx = P[:, None, 0] - D[..., 0] - self._center[idx, 0]
             qy = P[:, None, 1] - D[..., 1] - self._center[idx, 1]
         else:  # constant velocities: as before the tracks, operation for operation
@@ -371,9 +377,19 @@ class ClearanceModel:
         else:
             extra = self.robot_radius + floor
             ps, os_ = self._candidates(self._static, P, T, B, Rt, extra, grid=self._grid)
-            pm, om = self._candidates(self._moving, P, T, B, Rt, extra)
+            # with tracks: the moving pieces' displacements once, for the broadphase and the pairs
+            moved = self._grid_offsets(T, self._moving) if self._tracked else None
+            pm, om = self._candidates(self._moving, P, T, B, Rt, extra, offsets=moved)
             pt, ob = np.concatenate([ps, pm]), np.concatenate([os_, om])
-        rel = P[pt] - (self._offsets(T[pt], ob) if self._tracked else T[pt, None] * self._velocities[ob])
+        if not self._tracked:  # constant velocities: as before the tracks, operation for operation
+            rel = P[pt] - T[pt, None] * self._velocities[ob]
+        elif floor is None:
+            rel = P[pt] - self._offsets(T[pt], ob)
+        else:  # a fixed piece's pairs do not move; a moving one's displacement is in ``moved``
+            rel = P[pt].copy()
+            col = self._moving_column[ob]
+            m = np.flatnonzero(col >= 0)
+            rel[m] -= moved[pt[m], col[m]]
         need = B[pt] + Rt[pt] * self._speed[ob]
         short = need - self._pair_distance(rel, ob)
         if floor is not None:

@@ -214,6 +214,8 @@ class _ScenarioReader:
                         "wheel_speed_max", "motor_no_load_speed"},
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max", "omega_max"}, "timing.": {"segment_duration"},
              "path.": {"segments", "weights", "between_samples", "sampling"}}
+    #: The keys of every obstacle table, whatever its kind (a map refuses a velocity or a track).
+    COMMON_OBSTACLE_KEYS = {"name", "kind", "velocity", "track", "track_topic"}
     OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
                      "polygon": {"vertices", "holes"}, "mesh": {"file", "scale", "offset", "z_max"},
                      "occupancy_grid": {"file", "unknown"}}
@@ -374,7 +376,7 @@ class _ScenarioReader:
             self.fail(where + "name", "expected a non-empty string", name)
         kind = self.get(ob, "kind", where)
         if isinstance(kind, str) and kind in self.OBSTACLE_KEYS:  # any other kind ends in the last line's message
-            self.check_keys(ob, where, {"name", "kind", "velocity", "track", "track_topic"} | self.OBSTACLE_KEYS[kind])
+            self.check_keys(ob, where, self.COMMON_OBSTACLE_KEYS | self.OBSTACLE_KEYS[kind])
         velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
         track = self.track(ob, where, kind, unit)
         if kind == "circle":

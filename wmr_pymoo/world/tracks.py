@@ -94,7 +94,12 @@ class ObstacleTrack:
 
     def displacement(self, t) -> np.ndarray:
         """d(t) = p(t) - p(0), shape (..., 2), m: how far the obstacle has moved since t = 0."""
-        return self.position(t) - self._origin
+        t = np.asarray(t, dtype=float)
+        out = np.empty(t.shape + (2,))
+        out[..., 0] = np.interp(t, self.t, self.xy[:, 0])
+        out[..., 1] = np.interp(t, self.t, self.xy[:, 1])
+        out -= self._origin
+        return out
 
     def to_json(self) -> dict:
         """The samples as ``scene.json`` keeps them (SI, full precision): a run folder needs no track file."""

@@ -57,33 +57,47 @@ def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
     return rows
 
 
-def track_functions(track, name: str) -> tuple:
-    """CasADi functions (x(t), y(t)) of an obstacle track's position, m: ``interpolant('linear')``
-    through its samples, with one more sample 1 s before the first and after the last at the same
-    position, so that the linear extrapolation beyond them holds the first and the last pose (the
-    NumPy ``ObstacleTrack.position`` does the same).  Piecewise linear: the first derivative exact
-    off the sample times, the second zero."""
-    t = np.concatenate([[track.t[0] - 1.0], track.t, [track.t[-1] + 1.0]])
-    xy = np.vstack([track.xy[:1], track.xy, track.xy[-1:]])
-    return tuple(ca.interpolant(f"{name}_{axis}", "linear", [t], xy[:, k]) for k, axis in enumerate("xy"))
+def track_function(track, name: str):
+    """A function of time t (a CasADi expression) giving the track's position p(t) = [x, y] (m):
+    one ``interpolant("linear")`` with both coordinates as outputs (one lookup for the two), of t
+    clamped to the samples' span (``fmin``/``fmax``: the first and the last pose held, as the NumPy
+    ``ObstacleTrack.position``).  Piecewise linear: its first derivative is the segment's slope (one-
+    sided at a sample time), its second zero.  The lookup is ``exact`` (an index computed, O(1)) on
+    evenly spaced samples and ``binary`` (bisection) otherwise; CasADi's default scans the grid
+    (``benchmarks/bench_tracks.py``: a 1,000-sample track's solve took 2.0x the velocity
+    obstacle's with it, 1.5x with bisection, 1.2x with the exact lookup)."""
+    t = track.t
+    step = np.diff(t)
+    even = bool(np.all(np.abs(step - step.mean()) <= 1e-12 * step.mean()))
+    values = track.xy.ravel()  # the outputs of a sample next to each other (x_0, y_0, x_1, ...)
+    f = None
+    if even:
+        try:
+            f = ca.interpolant(name, "linear", [t], values, {"lookup_mode": ["exact"]})
+        except RuntimeError:  # CasADi does not take the grid as even: bisection
+            f = None
+    if f is None:
+        f = ca.interpolant(name, "linear", [t], values, {"lookup_mode": ["binary"]})
+    lo, hi = float(t[0]), float(t[-1])
+    return lambda time: f(ca.fmin(ca.fmax(time, lo), hi))
 
 
-def _displacement(obstacle, t, tracks=None):
+def _displacement(obstacle, t, track=None):
     """CasADi expressions (dx, dy) of the obstacle's displacement since t = 0 at time t (m): t v, or
-    its track's p(t) - p(0) through ``tracks`` (``track_functions``)."""
+    its track's p(t) - p(0) through ``track`` (``track_function``)."""
     if obstacle.track is None:
         vx, vy = (float(v) for v in obstacle.velocity)
         return vx * t, vy * t
-    fx, fy = tracks
+    p = track(t)
     ox, oy = (float(o) for o in obstacle.track.origin)
-    return fx(t) - ox, fy(t) - oy
+    return p[0] - ox, p[1] - oy
 
 
-def _signed_distance(obstacle, px, py, t, tracks=None):
+def _signed_distance(obstacle, px, py, t, track=None):
     """CasADi expression of the planar signed distance from points (px, py) to the obstacle at time t
     (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed); an
-    obstacle with a track needs its ``track_functions``."""
-    dx, dy = _displacement(obstacle, t, tracks)
+    obstacle with a track needs its ``track_function``."""
+    dx, dy = _displacement(obstacle, t, track)
     if isinstance(obstacle, CircleObstacle):
         return disc_distance(CASADI, px - obstacle.center[0] - dx, py - obstacle.center[1] - dy,
                              obstacle.radius)
@@ -188,11 +202,12 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
-        # a track's interpolants, one pair per track (the parts of a region share their obstacle's)
+        # a track's position, once per track and sample (the parts of a region share their obstacle's)
         tracks = {}
         for ob in self.obstacles:
             if ob.track is not None and id(ob.track) not in tracks:
-                tracks[id(ob.track)] = track_functions(ob.track, f"track{len(tracks)}")
+                at = track_function(ob.track, f"track{len(tracks)}")(t)
+                tracks[id(ob.track)] = lambda _, at=at: at
         for ob in self.obstacles:
             # between samples the obstacle moves at most max_speed: |v|, or its track's fastest segment
             need = robot.radius + margins[4] + reach + 0.5 * dt * ob.max_speed
