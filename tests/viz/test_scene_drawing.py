@@ -76,3 +76,37 @@ def test_headings_the_scene_sets_are_drawn_as_arrows():
     labels = ax.get_legend_handles_labels()[1]
     assert "start heading 90°" in labels and "goal heading 0°" in labels
     plt.close(fig)
+
+
+def test_a_tracked_obstacle_is_drawn_where_its_track_puts_it_with_its_track():
+    # the example scene's person: its disc at each drawn time is at the track's position then (the
+    # samples interpolated independently here), and the recorded path is drawn as a dotted line
+    from pathlib import Path
+    scene = load_scenario(Path(__file__).resolve().parents[2] / "examples" / "scenes" / "tracked_obstacle.toml")
+    person = scene.obstacles[1]
+    times = [0.0, 5.0, 12.0, 40.0]
+    fig, ax = plt.subplots()
+    viz.draw_scene(ax, scene, times)
+    discs = [p for p in ax.patches if getattr(p, "radius", None) == person.radius]
+    tr = person.track
+    want = [[np.interp(t, tr.t, tr.xy[:, 0]), np.interp(t, tr.t, tr.xy[:, 1])] for t in times]
+    np.testing.assert_allclose([d.center for d in discs], want, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(want[2], [1.8, 1.4], atol=1e-12)  # standing still from 10 s to 14 s
+    dotted = [line for line in ax.lines if line.get_linestyle() == ":" and len(line.get_xdata()) == tr.n_samples]
+    assert len(dotted) == 1
+    plt.close(fig)
+
+
+@pytest.mark.slow  # imports bokeh: 4 s on the shared machine
+def test_the_viewer_moves_a_tracked_obstacle_by_its_tracks_samples():
+    pytest.importorskip("bokeh")
+    from pathlib import Path
+    from wmr_pymoo.viz.viewer import _moving_data
+    scene = load_scenario(Path(__file__).resolve().parents[2] / "examples" / "scenes" / "tracked_obstacle.toml")
+    person = scene.obstacles[1]
+    data = _moving_data(person)
+    tr = person.track
+    assert data["track"]["t"] == tr.t.tolist()
+    # the page adds interp(t, track.t, dx) to the rings at t = 0 (at_time): the samples' displacements
+    np.testing.assert_array_equal(np.column_stack([data["track"]["dx"], data["track"]["dy"]]), tr.xy - tr.xy[0])
+    assert "track" not in _moving_data(dataclasses.replace(person, track=None, velocity=np.array([0.1, 0.0])))

@@ -208,3 +208,15 @@ def test_read_csv_track_alone():
     assert tr.max_speed == 5.0 and "2 samples" in repr(tr)
     ob = PolygonObstacle("sq", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), track=tr)
     np.testing.assert_allclose(ob.at(0.5), ob.vertices + [1.5, 2.0])
+
+
+def test_a_scene_refuses_a_velocity_beside_a_track():
+    from wmr_pymoo.model.robot import Limits, RobotParams
+    from wmr_pymoo.world.scene import Scene
+    tr = ObstacleTrack([0.0, 1.0], [[1.0, 1.0], [1.0, 2.0]])
+    kwargs = dict(name="s", robot=RobotParams(), limits=Limits(0.3, 0.2, 0.5), workspace=(-1.0, 3.0, -1.0, 3.0), start=np.zeros(2), goal=np.array([2.0, 0.0]))
+    with pytest.raises(ValueError, match=r"obstacles\[0\]\.track: give either a velocity or a track, not both"):
+        Scene(obstacles=(CircleObstacle("c", np.ones(2), 0.1, np.array([0.1, 0.0]), tr),), **kwargs)
+    with pytest.raises(ValueError, match=r"obstacles\[0\]\.track: expected an ObstacleTrack"):
+        Scene(obstacles=(CircleObstacle("c", np.ones(2), 0.1, track=[[0.0, 1.0, 1.0]]),), **kwargs)
+    assert Scene(obstacles=(CircleObstacle("c", np.ones(2), 0.1, track=tr),), **kwargs).obstacles[0].moving

@@ -15,6 +15,7 @@ from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.validation import (MAX_SPANS, RANGES, fail, require_int, require_number, require_quantity,
                                   require_string)
+from wmr_pymoo.world.tracks import ObstacleTrack
 
 
 #: The straight stretches at the ends (m) and the heading each one needs.
@@ -283,6 +284,11 @@ def _check_obstacles(obstacles) -> None:
             fail(f"obstacles[{i}]", "expected a PolygonObstacle or CircleObstacle", obstacles[i])
         if not isinstance(obstacles[i].name, str) or not obstacles[i].name:
             require_string(f"obstacles[{i}].name", obstacles[i].name)
+    for i in [i for i, ob in enumerate(obstacles) if getattr(ob, "track", None) is not None]:
+        if not isinstance(obstacles[i].track, ObstacleTrack):
+            fail(f"obstacles[{i}].track", "expected an ObstacleTrack (world.tracks)", obstacles[i].track)
+        if np.any(np.asarray(obstacles[i].velocity, dtype=float) != 0.0):
+            fail(f"obstacles[{i}].track", "give either a velocity or a track, not both", obstacles[i].velocity)
     # one array check over all obstacles; the loop below only names the first offender
     points = [_floats(ob.vertices if k == "polygon" else ob.center) for ob, k in zip(obstacles, kinds)]
     vel = [_floats(ob.velocity) for ob in obstacles]
