@@ -220,3 +220,58 @@ def test_a_scene_refuses_a_velocity_beside_a_track():
     with pytest.raises(ValueError, match=r"obstacles\[0\]\.track: expected an ObstacleTrack"):
         Scene(obstacles=(CircleObstacle("c", np.ones(2), 0.1, track=[[0.0, 1.0, 1.0]]),), **kwargs)
     assert Scene(obstacles=(CircleObstacle("c", np.ones(2), 0.1, track=tr),), **kwargs).obstacles[0].moving
+
+
+def _pose_bag(path, stamps_ns, xy, yaw, topic="/p", msgtype="geometry_msgs/msg/PoseStamped"):
+    rosbags = pytest.importorskip("rosbags")  # noqa: F841  (the ros extra)
+    from rosbags.rosbag2 import Writer
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    T = store.types
+    with Writer(path, version=8) as writer:
+        conn = writer.add_connection(topic, msgtype, typestore=store)
+        for ns, (x, y), h in zip(stamps_ns, xy, yaw):
+            if msgtype == "geometry_msgs/msg/PoseStamped":
+                msg = T[msgtype](T["std_msgs/msg/Header"](T["builtin_interfaces/msg/Time"](ns // 10**9, ns % 10**9), "map"),
+                                 T["geometry_msgs/msg/Pose"](T["geometry_msgs/msg/Point"](x, y, 0.0),
+                                                             T["geometry_msgs/msg/Quaternion"](0.0, 0.0, np.sin(h / 2),
+                                                                                               np.cos(h / 2))))
+            else:
+                msg = T[msgtype](T["std_msgs/msg/Header"](T["builtin_interfaces/msg/Time"](ns // 10**9, ns % 10**9), "map"),
+                                 T["geometry_msgs/msg/Point"](x, y, 0.0))
+            writer.write(conn, ns, store.serialize_cdr(msg, msgtype))
+
+
+def test_a_bag_track_starts_at_its_first_stamp_in_metres_with_the_quaternions_yaw(tmp_path):
+    from wmr_pymoo.world.bags import read_bag_track
+    ns = [1_700_000_000_900_000_000, 1_700_000_001_150_000_001, 1_700_000_003_000_000_000]
+    _pose_bag(tmp_path / "b", ns, [(1.0, 2.0), (1.5, 2.0), (1.5, 3.0)], [0.0, 2.5, -3.0])
+    tr = read_bag_track(tmp_path / "b", "/p")
+    np.testing.assert_array_equal(tr.t, [0.0, 0.250000001, 2.1])  # exact ns differences, then seconds
+    np.testing.assert_array_equal(tr.xy, [[1.0, 2.0], [1.5, 2.0], [1.5, 3.0]])
+    np.testing.assert_allclose(tr.heading, [0.0, 2.5, -3.0], atol=1e-12)  # yaw of (0, 0, sin h/2, cos h/2)
+    (storage,) = [p for p in (tmp_path / "b").iterdir() if p.name != "metadata.yaml"]
+    np.testing.assert_array_equal(read_bag_track(storage, "/p").t, tr.t)  # the storage file names the bag too
+
+
+@pytest.mark.parametrize("case, message", [
+    ("topic", "topic /q: the bag has no such topic (topics: /p)"),
+    ("type", "expected geometry_msgs/msg/PoseStamped messages, the topic has geometry_msgs/msg/PointStamped"),
+    ("order", "row 2, column header.stamp: times must increase strictly"),
+    ("missing", "no such bag"),
+    ("nan", "row 2, column pose.position.x: expected a finite number"),
+])
+def test_a_bad_bag_track_is_refused_in_one_line(tmp_path, case, message):
+    from wmr_pymoo.world.bags import read_bag_track
+    ns, xy = [10**9, 2 * 10**9], [(1.0, 2.0), (1.5, 2.0)]
+    if case == "type":
+        _pose_bag(tmp_path / "b", ns, xy, [0, 0], msgtype="geometry_msgs/msg/PointStamped")
+    elif case == "order":
+        _pose_bag(tmp_path / "b", [2 * 10**9, 2 * 10**9], xy, [0, 0])
+    elif case == "nan":
+        _pose_bag(tmp_path / "b", ns, [(1.0, 2.0), (np.nan, 2.0)], [0, 0])
+    elif case != "missing":
+        _pose_bag(tmp_path / "b", ns, xy, [0, 0])
+    with pytest.raises(TrackError) as err:
+        read_bag_track(tmp_path / "b", "/q" if case == "topic" else "/p")
+    assert message in str(err.value) and "\n" not in str(err.value) and str(tmp_path / "b") in str(err.value)

@@ -64,8 +64,8 @@ def track_function(track, name: str):
     ``ObstacleTrack.position``).  Piecewise linear: its first derivative is the segment's slope (one-
     sided at a sample time), its second zero.  The lookup is ``exact`` (an index computed, O(1)) on
     evenly spaced samples and ``binary`` (bisection) otherwise; CasADi's default scans the grid
-    (``benchmarks/bench_tracks.py``: a 1,000-sample track's solve took 2.0x the velocity
-    obstacle's with it, 1.5x with bisection, 1.2x with the exact lookup)."""
+    (``benchmarks/bench_tracks.py``, app4's obstacles as 1,000-sample tracks: a solve took 2.0x the
+    velocity obstacles' with it, 1.52x with bisection, 1.46x with the exact lookup)."""
     t = track.t
     step = np.diff(t)
     even = bool(np.all(np.abs(step - step.mean()) <= 1e-12 * step.mean()))
