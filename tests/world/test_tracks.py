@@ -275,3 +275,15 @@ def test_a_bad_bag_track_is_refused_in_one_line(tmp_path, case, message):
     with pytest.raises(TrackError) as err:
         read_bag_track(tmp_path / "b", "/q" if case == "topic" else "/p")
     assert message in str(err.value) and "\n" not in str(err.value) and str(tmp_path / "b") in str(err.value)
+
+
+def test_a_tracked_problem_pickles(tmp_path):
+    # pymoo checkpoints and Dask workers pickle the problem: the tracks come back whole
+    import pickle
+    scene = load_scenario(scene_file(tmp_path, "t,x,y\n0,150,-80\n10,150,80\n12.5,100,80\n"))
+    p = WMRProblem(scene)
+    q = pickle.loads(pickle.dumps(p))
+    X = p.xl + np.random.default_rng(1).random((10, p.n_var)) * (p.xu - p.xl)
+    np.testing.assert_array_equal(q.evaluate(X, return_as_dictionary=True)["G"],
+                                  p.evaluate(X, return_as_dictionary=True)["G"])
+    assert q.scene.obstacles[0].track.max_speed == scene.obstacles[0].track.max_speed
