@@ -48,22 +48,34 @@ def test_the_interpolant_is_the_numpy_track_and_holds_at_both_ends(even):
     assert float(d1(-3.0)) == 0.0 and float(d1(20.0)) == 0.0
 
 
-@pytest.mark.parametrize("kind", ["circle", "rectangle", "polygon"])
+# the walk's headings: turning by up to 1.2 rad, through +-pi (unwrapped: a small step, not a jump)
+TURNING = ObstacleTrack(TRACK.t, TRACK.xy, np.array([3.0, -3.1, -2.5, -2.5, -2.0, -1.9]))
+
+
+@pytest.mark.parametrize("kind", ["circle", "rectangle", "polygon", "turning rectangle", "turning polygon"])
 def test_the_signed_distance_of_a_tracked_obstacle_is_the_numpy_one(kind):
-    if kind == "circle":
+    track = TURNING if kind.startswith("turning") else TRACK
+    if kind == "turning rectangle":
+        ob = PolygonObstacle("r", rectangle_vertices(TRACK.origin, (0.3, 0.2), 25.0), track=track)
+    elif kind == "turning polygon":
+        ob = PolygonObstacle("p", TRACK.origin + np.array([[0.0, 0.0], [0.3, -0.1], [0.2, 0.25]]), track=track)
+    elif kind == "circle":
         ob = CircleObstacle("c", TRACK.origin.copy(), 0.2, track=TRACK)
     elif kind == "rectangle":
         ob = PolygonObstacle("r", rectangle_vertices(TRACK.origin, (0.3, 0.2), 25.0), track=TRACK)
     else:
         ob = PolygonObstacle("p", TRACK.origin + np.array([[0.0, 0.0], [0.3, -0.1], [0.2, 0.25]]), track=TRACK)
     px, py, t = ca.SX.sym("px"), ca.SX.sym("py"), ca.SX.sym("t")
-    f = ca.Function("d", [px, py, t], [_signed_distance(ob, px, py, t, track_function(TRACK, "walk"))])
+    at = track_function(track, "walk")
+    f = ca.Function("d", [px, py, t], [_signed_distance(ob, px, py, t, at)])
+    assert ob.turning == kind.startswith("turning")
     rng = np.random.default_rng(5)
     P = rng.uniform([-0.5, -0.5], [2.5, 2.0], (300, 2))
     T = rng.uniform(-1.0, 12.0, 300)
     got = np.array(f(P[:, 0], P[:, 1], T)).ravel()
-    # independent: the obstacle's exact NumPy distance at t = 0, the point moved back by the NumPy d(t)
-    want = ob.signed_distance(P - ob.displacement(T))
+    # independent: the obstacle's exact NumPy distance to its vertices placed at each time
+    want = np.array([PolygonObstacle("at t", ob.at(tk)).signed_distance(P[k:k + 1])[0] if ob.kind == "polygon"
+                     else np.linalg.norm(P[k] - ob.at(tk)) - ob.radius for k, tk in enumerate(T)])
     # the NLP's square roots are smoothed, sqrt(x + 1e-14) (backend.EPS2): up to 1e-7 m off inside a
     # rectangle, where the depth's root is of 0; exact to rounding elsewhere
     outside = want > 1e-3
@@ -105,13 +117,14 @@ def test_the_rows_derivatives_match_central_differences():
     # differences along random directions (off the sample times the rows are smooth in the variables;
     # the directions are random, so a difference step meets a kink with probability ~ 1e-6)
     obstacles = (CircleObstacle("c", TRACK.origin.copy(), 0.2, track=TRACK),
-                 PolygonObstacle("r", rectangle_vertices(TRACK.origin + [0.3, -0.6], (0.3, 0.2), 25.0), track=TRACK))
+                 PolygonObstacle("r", rectangle_vertices(TRACK.origin + [0.3, -0.6], (0.3, 0.2), 25.0), track=TRACK),
+                 PolygonObstacle("turning", rectangle_vertices(TRACK.origin, (0.5, 0.2), 0.0), track=TURNING))
     S, m = 3, 5
     nlp = NLPFormulation(scene_with(*obstacles), S, (1.0,) * (S + 3), m=m)
     ctrl, law = trajectory(S)
     n_rows = nlp._n_span_rows // m
     pick = np.zeros((S * m, n_rows), bool)
-    pick[:, -2:] = True  # the two clearance rows of every sample
+    pick[:, -3:] = True  # the three clearance rows of every sample
     idx = np.flatnonzero(pick.ravel()).tolist()
     g = ca.Function("g", [nlp._x, nlp._p], [nlp._g[idx]])
     J = ca.Function("J", [nlp._x, nlp._p], [ca.jacobian(nlp._g[idx], nlp._x)])
@@ -131,10 +144,12 @@ def test_the_rows_derivatives_match_central_differences():
 def test_the_hessian_ipopt_is_given_matches_differences_of_the_gradient(tmp_path, monkeypatch, compiled):
     # the block-assembled Hessian of the Lagrangian (``NLPDerivatives``: the interpolant's second
     # derivative is zero off the sample times) against central differences of CasADi's gradient of the
-    # whole Lagrangian, at a trajectory that passes near the tracked disc, random multipliers
+    # whole Lagrangian, at a trajectory that passes near the tracked disc and a turning rectangle (its
+    # rows hold cos and sin of the interpolated heading), random multipliers
     from wmr_pymoo.refine.nlp.derivatives import NLPDerivatives
     S, m = 3, 5
-    scene = scene_with(CircleObstacle("c", TRACK.origin.copy(), 0.2, track=TRACK))
+    scene = scene_with(CircleObstacle("c", TRACK.origin.copy(), 0.2, track=TRACK),
+                       PolygonObstacle("turning", rectangle_vertices(TRACK.origin, (0.5, 0.2), 0.0), track=TURNING))
     nlp = NLPDerivatives(scene, S, (1.0,) * (S + 3), m=m)
     prob = nlp.problem()
     lam_g = ca.MX.sym("lam_g", prob["g"].shape[0])

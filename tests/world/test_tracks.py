@@ -12,7 +12,7 @@ from wmr_pymoo.cli import main
 from wmr_pymoo.problems.wmr import WMRProblem
 from wmr_pymoo.trajectory.model import TrajectoryModel
 from wmr_pymoo.world.clearance import ClearanceModel
-from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle
+from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
 from wmr_pymoo.world.scenario import ScenarioError, load_scenario, scene_from_json
 from wmr_pymoo.world.tracks import ObstacleTrack, TrackError, read_csv_track
 
@@ -180,12 +180,9 @@ def test_a_bad_track_file_is_refused_in_one_line_naming_file_row_and_column(tmp_
     ("circle", CIRCLE, 'track = "missing.csv"', "obstacles[0].track: "),
     ("circle", CIRCLE, 'track = "walk.txt"', "obstacles[0].track: expected a .csv file"),
     ("circle", CIRCLE, 'track_topic = "/p"', "obstacles[0].track_topic: needs track"),
-    ("rectangle", "center = [150.0, -80.0]\n" + SQUARE, 'track = "turn.csv"',
-     "the heading turns (sample 2: 0.5 rad after 0); a turning rectangle is not supported yet"),
     ("circle", CIRCLE, 'track = "walk.csv"\ntrack_topic = "/people/0/pose"', "obstacles[0].track: "),
 ])
 def test_contradictions_are_refused_in_one_line(tmp_path, kind, shape, motion, message):
-    (tmp_path / "turn.csv").write_text("t,x,y,heading\n0,150,-80,0\n10,150,80,0.5\n")
     with pytest.raises(ScenarioError) as err:
         load_scenario(scene_file(tmp_path, "t,x,y\n0,150,-80\n10,150,80\n", kind, shape, motion))
     assert message in str(err.value) and "\n" not in str(err.value)
@@ -287,3 +284,62 @@ def test_a_tracked_problem_pickles(tmp_path):
     np.testing.assert_array_equal(q.evaluate(X, return_as_dictionary=True)["G"],
                                   p.evaluate(X, return_as_dictionary=True)["G"])
     assert q.scene.obstacles[0].track.max_speed == scene.obstacles[0].track.max_speed
+
+
+def rotating_square(heading=(0.0, 0.5, 0.5, -1.0)):
+    """A 0.4 x 0.2 m rectangle turned by 10 deg at t = 0, its centre on a track with headings (rad)."""
+    t = np.array([0.0, 2.0, 3.0, 6.0])
+    xy = np.array([[1.0, 0.0], [1.5, 0.5], [1.5, 0.5], [0.5, 1.0]])
+    tr = ObstacleTrack(t, xy, np.array(heading))
+    return PolygonObstacle("sq", rectangle_vertices(xy[0], (0.4, 0.2), 10.0), track=tr), tr
+
+
+def test_a_turning_rectangle_is_the_rectangle_turned_by_the_heading_at_each_time():
+    from wmr_pymoo.world.geometry import rectangle_vertices
+    ob, tr = rotating_square()
+    assert ob.turning and tr.max_turn_rate == pytest.approx(0.5)  # 1.5 rad in 3 s
+    rng = np.random.default_rng(4)
+    model = ClearanceModel([ob], 0.1)
+    for t in (0.0, 1.0, 2.5, 4.0, 6.0, 9.0):
+        # independent: the rectangle built at its pose at t, centre p(t), angle 10 deg + (theta(t) - theta(0))
+        theta = np.interp(t, tr.t, tr.heading) - tr.heading[0]
+        centre = [np.interp(t, tr.t, tr.xy[:, 0]), np.interp(t, tr.t, tr.xy[:, 1])]
+        there = PolygonObstacle("at t", rectangle_vertices(centre, (0.4, 0.2), 10.0 + np.degrees(theta)))
+        np.testing.assert_allclose(ob.at(t), there.vertices, rtol=0, atol=1e-12)
+        P = rng.uniform([-0.5, -1.0], [2.5, 2.0], (200, 2))
+        want = there.signed_distance(P) - 0.1
+        np.testing.assert_allclose(model.clearance(P, np.full(200, t))[:, 0], want, rtol=0, atol=1e-6)  # fcl's box
+        # and the search's batched evaluation (exact planar distances, each point its own trajectory)
+        zero = np.zeros((200, 1))
+        got = -model.critical_clearance(P[:, None], np.full((200, 1), t), zero, zero, None, planar=True)[:, 0]
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+        # with the floor of 1 m (the broadphase on the turned-back points picks the pairs)
+        floored = -model.critical_clearance(P[:, None], np.full((200, 1), t), zero, zero, 1.0, planar=True)[:, 0]
+        np.testing.assert_allclose(floored, np.minimum(want, 1.0), rtol=0, atol=1e-12)
+
+
+def test_no_point_of_a_turning_obstacle_moves_faster_than_its_max_speed():
+    # |place(u, t) - place(u, s)| <= (V + Omega rho) |t - s| for every vertex u (the margins' bound)
+    ob, tr = rotating_square()
+    rng = np.random.default_rng(6)
+    a = rng.uniform(-1.0, 8.0, 20_000)
+    b = a + rng.uniform(-0.02, 0.02, 20_000)
+    V = tr.max_speed
+    assert ob.max_speed == pytest.approx(V + 0.5 * np.max(np.linalg.norm(ob.vertices - tr.xy[0], axis=1)))
+    for u in ob.vertices:
+        gap = np.linalg.norm(ob.place(u, a) - ob.place(u, b), axis=1)
+        assert np.all(gap <= ob.max_speed * np.abs(a - b) * (1 + 1e-12) + 1e-15)
+    assert ob.to_frame(ob.place(ob.vertices, 4.2), 4.2) == pytest.approx(ob.vertices, abs=1e-14)
+
+
+def test_a_turning_rectangle_in_a_scenario_and_a_constant_heading_that_does_not_turn(tmp_path):
+    turn = load_scenario(scene_file(tmp_path, "t,x,y,heading\n0,150,-80,0\n10,150,80,0.5\n", "rectangle",
+                                    "center = [150.0, -80.0]\n" + SQUARE))
+    (ob,) = turn.obstacles
+    assert ob.turning and ob.track.max_turn_rate == pytest.approx(0.05)
+    edge = np.diff(ob.at(10.0)[:2], axis=0)[0]
+    assert np.arctan2(edge[1], edge[0]) == pytest.approx(0.5)  # turned by 0.5 rad at 10 s
+    still = load_scenario(scene_file(tmp_path, "t,x,y,heading\n0,150,-80,0.3\n10,150,80,0.3\n", "rectangle",
+                                     "center = [150.0, -80.0]\n" + SQUARE))
+    assert not still.obstacles[0].turning  # a constant heading: the shape as given
+    np.testing.assert_allclose(still.obstacles[0].at(10.0), still.obstacles[0].vertices + [0.0, 1.6], atol=1e-15)

@@ -185,7 +185,7 @@ def obstacle_marker(ns, frame: str, ident: int, obstacle, t: float, colour) -> d
         return marker(ns, frame, "obstacles", ident, CYLINDER, pose(c[0], c[1], 0.0), (d, d, DISC_HEIGHT), colour)
     points = []
     for ring in (obstacle.vertices, *getattr(obstacle, "holes", ())):
-        ring = np.asarray(ring, dtype=float) + offset
+        ring = obstacle.place(np.asarray(ring, dtype=float), t)  # displaced, and turned if it turns
         for a, b in zip(ring, np.roll(ring, -1, axis=0)):
             points += [a, b]
     return marker(ns, frame, "obstacles", ident, LINE_LIST, pose(0.0, 0.0, 0.0), (LINE_WIDTH, 0.0, 0.0), colour,

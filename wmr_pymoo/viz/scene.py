@@ -41,9 +41,8 @@ def move_patch(patch, ob, t: float) -> None:
 
 
 def _rings_path(ob, t):
-    shift = ob.displacement(t)
-    return Path.make_compound_path(*[Path(np.vstack([r + shift, r[:1] + shift]), closed=True)
-                                     for r in (ob.vertices, *ob.holes)])
+    rings = [ob.place(r, t) for r in (ob.vertices, *ob.holes)]  # displaced, and turned if it turns
+    return Path.make_compound_path(*[Path(np.vstack([r, r[:1]]), closed=True) for r in rings])
 
 
 #: The colour map of time: footprints, moving obstacles and the moving goal drawn at several times.
@@ -143,7 +142,7 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
             else:
                 ax.add_patch(patch)
         if ob.track is not None:  # the recorded track: where the obstacle's centre goes
-            path = ob.centroid + ob.displacement(ob.track.t)
+            path = ob.place(ob.centroid, ob.track.t)
             ax.plot(path[:, 0], path[:, 1], ":", color="0.3", lw=0.8)
         if not many and id(ob) not in grouped:
             _label(ax, ob, window)

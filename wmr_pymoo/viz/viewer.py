@@ -80,9 +80,15 @@ function at_time(t) {
   const x = interp(d.t, d.x, t), y = interp(d.t, d.y, t), th = interp(d.t, d.theta, t);
   robot.data = {x: [x], y: [y], hx: [x + radius * Math.cos(th)], hy: [y + radius * Math.sin(th)]};
   const xs = [], ys = [];
-  for (const o of moving) {  // displaced by t v, or by its track's samples (held at the ends)
+  for (const o of moving) {  // displaced by t v, or by its track's samples (held at the ends) ...
     const dx = o.track ? interp(o.track.t, o.track.dx, t) : o.v[0] * t;
     const dy = o.track ? interp(o.track.t, o.track.dy, t) : o.v[1] * t;
+    if (o.track && o.track.th) {  // ... and turned about its pivot if its track turns
+      const a = interp(o.track.t, o.track.th, t), c = Math.cos(a), s = Math.sin(a), px = o.pivot[0], py = o.pivot[1];
+      xs.push([o.rx.map((r, k) => r.map((v, i) => px + dx + c * (v - px) - s * (o.ry[k][i] - py)))]);
+      ys.push([o.ry.map((r, k) => r.map((v, i) => py + dy + s * (o.rx[k][i] - px) + c * (v - py)))]);
+      continue;
+    }
     xs.push([o.rx.map(r => r.map(v => v + dx))]);
     ys.push([o.ry.map(r => r.map(v => v + dy))]);
   }
@@ -163,6 +169,9 @@ def _moving_data(ob) -> dict:
     if ob.track is not None:
         d = ob.track.displacement(ob.track.t)
         out["track"] = {"t": ob.track.t.tolist(), "dx": d[:, 0].tolist(), "dy": d[:, 1].tolist()}
+        if ob.turning:  # the turn since t = 0 at the samples, about the track's point at t = 0
+            out["track"]["th"] = ob.track.rotation(ob.track.t).tolist()
+            out["pivot"] = [float(v) for v in ob.track.origin]
     return out
 
 

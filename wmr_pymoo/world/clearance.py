@@ -8,8 +8,10 @@ the footprint (negative: penetration depth).
 Moving obstacles translate at constant velocity or follow a track (``tracks.ObstacleTrack``);
 instead of moving the obstacle, the robot is placed at its position relative to the obstacle's
 frame at t = 0: q = p(t) - d(t), with the displacement d(t) = v_obs t or the track's (piecewise
-linear in t).  Between samples an obstacle moves at most its ``max_speed`` (|v_obs|, or the track's
-fastest segment), which is the speed the margins use.
+linear in t), turned back by the track's rotation about its pivot where a polygon's track turns
+(``geometry._Motion.to_frame``).  Between samples no point of an obstacle moves faster than its
+``max_speed`` (|v_obs|, or the track's fastest segment plus its turn rate times the farthest vertex
+from the pivot), which is the speed the margins use.
 
 A non-convex obstacle (``geometry.RegionObstacle``) enters as its convex parts: one broadphase
 entry and one fcl object per part, their results reduced to one value per obstacle (the smallest
@@ -142,8 +144,8 @@ class ClearanceModel:
                 self._cs[k] = np.cos(f[3]), np.sin(f[3])
                 self._rho[k] = 0.5 * float(np.hypot(f[0], f[1]))
         self._speed = np.linalg.norm(self._velocities, axis=1)  # per piece, a bound at all t
-        for k, track in self._tracked:
-            self._speed[k] = track.max_speed
+        for k, _ in self._tracked:  # the track's fastest segment, plus its turn rate times the reach
+            self._speed[k] = self._pieces[k].max_speed
         self._obstacle_speed = np.array([ob.max_speed for ob in self.obstacles], dtype=float)
         moving = np.array([ob.moving for ob in self._pieces], dtype=bool)
         self._static = np.flatnonzero(~moving)
@@ -176,26 +178,29 @@ class ClearanceModel:
         """|v| of each obstacle (a track's fastest segment speed), shape (n_obs,), m/s."""
         return self._obstacle_speed
 
-    def _offsets(self, T: np.ndarray, ob: np.ndarray) -> np.ndarray:
-        """Displacement d(T_i) of piece ``ob[i]`` since t = 0, shape (K, 2), m: T v, or the track's."""
-        d = T[:, None] * self._velocities[ob]
-        for k, track in self._tracked:
+    def _relative(self, P: np.ndarray, T: np.ndarray, ob: np.ndarray) -> np.ndarray:
+        """The points P (K, 2) at times T (K,) in the frame at t = 0 of piece ``ob[i]`` each, shape
+        (K, 2), m: P - T v, or the track's ``to_frame`` (displaced back, turned back)."""
+        rel = P - T[:, None] * self._velocities[ob]
+        for k, _ in self._tracked:
             sel = np.flatnonzero(ob == k)
             if sel.size:
-                d[sel] = track.displacement(T[sel])
-        return d
+                rel[sel] = self._pieces[k].to_frame(P[sel], T[sel])
+        return rel
 
-    def _grid_offsets(self, T: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """Displacements of every piece of ``idx`` (m,) at every time T (N,), shape (N, m, 2), m; a
-        track's once per track (the parts of a region share theirs)."""
-        d = T[:, None, None] * self._velocities[idx][None]
+    def _grid_frames(self, P: np.ndarray, T: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """Every point P (N, 2) at its time T (N,) in the frame at t = 0 of every piece of ``idx``
+        (m,), shape (N, m, 2), m; once per track and kind of motion (the parts of a region share it)."""
+        Q = P[:, None, :] - T[:, None, None] * self._velocities[idx][None]
         done = {}
         for k, track in self._tracked:
+            piece = self._pieces[k]
             for j in np.flatnonzero(idx == k):
-                if id(track) not in done:
-                    done[id(track)] = track.displacement(T)
-                d[:, j] = done[id(track)]
-        return d
+                key = (id(track), piece.turning)
+                if key not in done:
+                    done[key] = piece.to_frame(P, T)
+                Q[:, j] = done[key]
+        return Q
 
     def _query(self, k: int, q: np.ndarray) -> float:
         """Signed distance robot-piece k with the robot centre at q (obstacle frame at t = 0).
@@ -228,14 +233,14 @@ class ClearanceModel:
         times = np.asarray(times, dtype=float).reshape(-1)
         out = np.full((len(points), self.n_obstacles), np.inf)
         for k in range(self.n_pieces):
-            rel = points - self._offsets(times, np.full(len(times), k, dtype=np.intp))
+            rel = self._relative(points, times, np.full(len(times), k, dtype=np.intp))
             col = self._owner[k]
             for i, q in enumerate(rel):
                 out[i, col] = min(out[i, col], self._query(k, q))
         for col in np.flatnonzero(self._region):  # inside a part: the region's exact depth
             inside = np.flatnonzero(out[:, col] < 0.0)
             if inside.size:
-                rel = points[inside] - self.obstacles[col].displacement(times[inside])
+                rel = self.obstacles[col].to_frame(points[inside], times[inside])
                 out[inside, col] = self.obstacles[col].signed_distance(rel) - self.robot_radius
         return out
 
@@ -295,7 +300,7 @@ class ClearanceModel:
                                                  self._owner[obs[inner]], q[inner])
         return d - self.robot_radius
 
-    def _candidates(self, idx, P, T, B, rate, extra, grid=None, offsets=None):
+    def _candidates(self, idx, P, T, B, rate, extra, grid=None, frames=None):
         """Pairs (point, obstacle of ``idx``) whose bounding circles come within B + rate |v| + extra
         of each other, the obstacles taken at the points' times.
 
@@ -309,10 +314,9 @@ class ClearanceModel:
         if grid is not None:
             pt, j = grid.query(P, B + extra)
             return pt, idx[j]
-        if offsets is not None:  # the pieces' displacements at the points' times, (N, len(idx), 2)
-            D = offsets
-            qx = P[:, None, 0] - D[..., 0] - self._center[idx, 0]
-            qy = P[:, None, 1] - D[..., 1] - self._center[idx, 1]
+        if frames is not None:  # the points in the pieces' frames at t = 0, (N, len(idx), 2)
+            qx = frames[..., 0] - self._center[idx, 0]
+            qy = frames[..., 1] - self._center[idx, 1]
         else:  # constant velocities: as before the tracks, operation for operation
             qx = P[:, None, 0] - T[:, None] * self._velocities[idx, 0] - self._center[idx, 0]
             qy = P[:, None, 1] - T[:, None] * self._velocities[idx, 1] - self._center[idx, 1]
@@ -377,19 +381,19 @@ class ClearanceModel:
         else:
             extra = self.robot_radius + floor
             ps, os_ = self._candidates(self._static, P, T, B, Rt, extra, grid=self._grid)
-            # with tracks: the moving pieces' displacements once, for the broadphase and the pairs
-            moved = self._grid_offsets(T, self._moving) if self._tracked else None
-            pm, om = self._candidates(self._moving, P, T, B, Rt, extra, offsets=moved)
+            # with tracks: the points in the moving pieces' frames once, for the broadphase and the pairs
+            moved = self._grid_frames(P, T, self._moving) if self._tracked else None
+            pm, om = self._candidates(self._moving, P, T, B, Rt, extra, frames=moved)
             pt, ob = np.concatenate([ps, pm]), np.concatenate([os_, om])
         if not self._tracked:  # constant velocities: as before the tracks, operation for operation
             rel = P[pt] - T[pt, None] * self._velocities[ob]
         elif floor is None:
-            rel = P[pt] - self._offsets(T[pt], ob)
-        else:  # a fixed piece's pairs do not move; a moving one's displacement is in ``moved``
+            rel = self._relative(P[pt], T[pt], ob)
+        else:  # a fixed piece's pairs do not move; a moving one's frame is in ``moved``
             rel = P[pt].copy()
             col = self._moving_column[ob]
             m = np.flatnonzero(col >= 0)
-            rel[m] -= moved[pt[m], col[m]]
+            rel[m] = moved[pt[m], col[m]]
         need = B[pt] + Rt[pt] * self._speed[ob]
         short = need - self._pair_distance(rel, ob)
         if floor is not None:

@@ -22,16 +22,36 @@ from wmr_pymoo.model.physics import box_distance, disc_distance, polygon_distanc
 
 class _Motion:
     """How an obstacle moves: it translates at ``velocity`` (m/s), or follows ``track``
-    (``tracks.ObstacleTrack``, with ``velocity`` zero): its shape at t = 0 displaced by d(t)."""
+    (``tracks.ObstacleTrack``, with ``velocity`` zero): its shape at t = 0 displaced by d(t) and, for
+    a polygon whose track turns, turned by the track's rotation about the track's point at t = 0
+    (the pivot): a body point u at t = 0 is at pivot + d(t) + R(rotation(t)) (u - pivot) at t."""
 
     @property
     def moving(self) -> bool:
         return self.track is not None or bool(np.any(self.velocity))
 
     @property
+    def turning(self) -> bool:
+        """Whether the shape turns (a polygon whose track's heading changes; a disc never does)."""
+        return self.track is not None and self.kind != "circle" and self.track.turning
+
+    @property
     def max_speed(self) -> float:
-        """A bound of the obstacle's speed at all times, m/s: |velocity|, or the track's fastest segment."""
-        return float(np.linalg.norm(self.velocity)) if self.track is None else self.track.max_speed
+        """A bound of the speed of every point of the obstacle at all times, m/s: |velocity|, or the
+        track's fastest segment V, plus, if it turns, its fastest turn rate times the farthest vertex
+        from the pivot (docs/formulation.md, "Obstacle tracks")."""
+        if self.track is None:
+            return float(np.linalg.norm(self.velocity))
+        if not self.turning:
+            return self.track.max_speed
+        return self.track.max_speed + self.track.max_turn_rate * self.pivot_reach
+
+    @property
+    def pivot_reach(self) -> float:
+        """The farthest vertex from the pivot, m (0 without a track)."""
+        if self.track is None or self.kind == "circle":
+            return 0.0
+        return float(np.max(np.linalg.norm(self.vertices - self.track.origin, axis=1)))
 
     def displacement(self, t) -> np.ndarray:
         """d(t), shape (..., 2), m: how far the obstacle has moved since t = 0 (t v, or the track's)."""
@@ -39,6 +59,28 @@ class _Motion:
         if self.track is None:
             return t[..., None] * self.velocity
         return self.track.displacement(t)
+
+    def place(self, points, t) -> np.ndarray:
+        """Where the body points ``points`` (..., 2) given at t = 0 are at the times t (broadcast), m."""
+        points = np.asarray(points, dtype=float)
+        if not self.turning:
+            return points + self.displacement(t)
+        a = self.track.rotation(t)[..., None]
+        c, s = np.cos(a), np.sin(a)
+        u = points - self.track.origin
+        return self.track.origin + self.displacement(t) + np.stack(
+            [c[..., 0] * u[..., 0] - s[..., 0] * u[..., 1], s[..., 0] * u[..., 0] + c[..., 0] * u[..., 1]], axis=-1)
+
+    def to_frame(self, points, t) -> np.ndarray:
+        """The inverse of ``place``: world points (..., 2) at times t in the obstacle's frame at t = 0, m
+        (where a distance to the shape at t = 0 is the distance to the obstacle at t)."""
+        points = np.asarray(points, dtype=float)
+        if not self.turning:
+            return points - self.displacement(t)
+        a = self.track.rotation(t)
+        c, s = np.cos(a), np.sin(a)
+        w = points - self.displacement(t) - self.track.origin
+        return self.track.origin + np.stack([c * w[..., 0] + s * w[..., 1], -s * w[..., 0] + c * w[..., 1]], axis=-1)
 
 
 class _MovingVertices(_Motion):
@@ -55,7 +97,7 @@ class _MovingVertices(_Motion):
 
     def at(self, t: float) -> np.ndarray:
         """Vertices (a region's shell) at time t, shape (n, 2)."""
-        return self.vertices + self.displacement(t)
+        return self.place(self.vertices, t)
 
 
 @dataclass(frozen=True, eq=False)

@@ -275,8 +275,8 @@ def space_time_refs(scene) -> tuple:
         return refs, velocities
     obstacles = tuple(scene.obstacles)
 
-    def displacements(times):
-        return np.stack([ob.displacement(times) for ob in obstacles], axis=1).reshape(len(times), -1, 2)
+    def displacements(times):  # where each ref is at the times, less where it was (a turning one turns)
+        return np.stack([ob.place(r, times) - r for ob, r in zip(obstacles, refs)], axis=1).reshape(len(times), -1, 2)
     return refs, displacements
 
 

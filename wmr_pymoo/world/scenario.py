@@ -458,8 +458,8 @@ class _ScenarioReader:
     def track(self, ob: dict, where: str, kind, unit: float):
         """The obstacle's ``track`` (``tracks.ObstacleTrack``, SI), or None without the key: a CSV file
         (t, x, y[, heading] in s, the file's length and angle units), or with ``track_topic`` a ROS 2
-        bag's ``PoseStamped`` topic (``bags.py``, m and rad).  Refused with ``velocity``; a turning
-        heading only for a disc (docs/scenes.md)."""
+        bag's ``PoseStamped`` topic (``bags.py``, m and rad).  Refused with ``velocity``.  A polygon
+        whose heading changes turns with it about the track's point at t = 0 (docs/scenes.md)."""
         if "track" not in ob:
             if "track_topic" in ob:
                 self.fail(where + "track_topic", "needs track (the bag that holds the topic)", ob["track_topic"])
@@ -481,13 +481,6 @@ class _ScenarioReader:
                 track = read_csv_track(path, unit, self.unit_name, self.angle_unit or "rad")
         except (TrackError, ImportError) as exc:
             raise ScenarioError(f"{self.path}: {where}track: {exc}") from None
-        if track.heading is not None and kind != "circle":
-            turn = np.flatnonzero(np.abs(track.heading - track.heading[0]) > 1e-12)
-            if turn.size:
-                self.fail(where + "track", f"{track.source}: the heading turns (sample {int(turn[0]) + 1}: "
-                                           f"{track.heading[turn[0]]:.17g} rad after {track.heading[0]:.17g}); "
-                                           f"a turning {kind} is not supported yet (a circle may turn): drop the "
-                                           "heading or keep it constant", ob["track"])
         return track
 
     def center(self, ob: dict, where: str, track, unit: float) -> np.ndarray:

@@ -11,6 +11,11 @@ piecewise linear, so |p(t) - p(s)| <= max_i |p_{i+1} - p_i| / (t_{i+1} - t_i) |t
 (the triangle inequality over the segments between s and t, each at most its own speed; a held part
 moves at 0).  That bound is the speed the between-samples margins use (docs/formulation.md).
 
+With headings that change (``turning``) a polygon also turns by ``rotation(t)`` = theta(t) - theta(0)
+about the track's point at t = 0 (``geometry._Motion.place``), theta the unwrapped heading
+interpolated and held as the position; ``max_turn_rate`` bounds its rate as ``max_speed`` bounds
+the position's.
+
 ``read_csv_track`` reads the CSV file of a scenario's ``track = "FILE.csv"`` (columns t, x, y and an
 optional heading); ``check_track`` validates samples from any source (the bag reader's too,
 ``world/bags.py``), each failure one line naming the file, the row and the column.
@@ -48,7 +53,8 @@ class ObstacleTrack:
     xy : ndarray, shape (n, 2)
         Positions of the reference point (a disc's or rectangle's centre), m.
     heading : ndarray, shape (n,), optional
-        Headings, rad (a disc's does not change its shape; ``scenario.py`` refuses a turning polygon).
+        Headings, rad: a polygon turns with them about the track's point (a disc turns into itself);
+        unwrapped, then interpolated like the positions.
     source : str
         Where the samples came from (a file, a bag and topic), for messages and ``scene.json``.
     """
@@ -68,6 +74,15 @@ class ObstacleTrack:
         speed = np.sqrt(step[:, 0] ** 2 + step[:, 1] ** 2) / np.diff(self.t)
         object.__setattr__(self, "_max_speed", float(np.max(speed)))
         object.__setattr__(self, "_origin", self.position(0.0))
+        # the heading unwrapped (a turn through +-pi is a small step, not a jump of 2 pi) and its
+        # fastest segment's rate; turning: it changes anywhere by more than 1e-12 rad
+        theta = None if self.heading is None else np.unwrap(self.heading)
+        object.__setattr__(self, "_theta", theta)
+        turning = theta is not None and float(np.max(np.abs(theta - theta[0]))) > 1e-12
+        object.__setattr__(self, "_turning", turning)
+        object.__setattr__(self, "_max_turn_rate",
+                           float(np.max(np.abs(np.diff(theta)) / np.diff(self.t))) if turning else 0.0)
+        object.__setattr__(self, "_theta0", float(np.interp(0.0, self.t, theta)) if turning else 0.0)
 
     def __repr__(self) -> str:
         return (f"ObstacleTrack({self.n_samples} samples, t in [{self.t[0]:g}, {self.t[-1]:g}] s, "
@@ -100,6 +115,35 @@ class ObstacleTrack:
         out[..., 1] = np.interp(t, self.t, self.xy[:, 1])
         out -= self._origin
         return out
+
+    @property
+    def turning(self) -> bool:
+        """Whether the heading changes (by more than 1e-12 rad): the shape then turns with it."""
+        return self._turning
+
+    @property
+    def max_turn_rate(self) -> float:
+        """The fastest segment's heading rate, rad/s (0 unless ``turning``): a bound of
+        |theta(t) - theta(s)| / |t - s| for all t != s."""
+        return self._max_turn_rate
+
+    @property
+    def unwrapped_heading(self) -> np.ndarray | None:
+        """The headings unwrapped (steps of at most pi), shape (n,), rad; None without headings."""
+        return self._theta
+
+    @property
+    def rotation_origin(self) -> float:
+        """theta(0), the unwrapped heading interpolated at t = 0, rad (0 unless ``turning``)."""
+        return self._theta0
+
+    def rotation(self, t) -> np.ndarray:
+        """The turn since t = 0, theta(t) - theta(0), shape (...), rad: the unwrapped heading
+        interpolated piecewise linearly and held at both ends, as the position; 0 unless ``turning``."""
+        t = np.asarray(t, dtype=float)
+        if not self._turning:
+            return np.zeros(t.shape)
+        return np.interp(t, self.t, self._theta) - self._theta0
 
     def to_json(self) -> dict:
         """The samples as ``scene.json`` keeps them (SI, full precision): a run folder needs no track file."""

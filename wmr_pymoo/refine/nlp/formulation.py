@@ -58,8 +58,9 @@ def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
 
 
 def track_function(track, name: str):
-    """A function of time t (a CasADi expression) giving the track's position p(t) = [x, y] (m):
-    one ``interpolant("linear")`` with both coordinates as outputs (one lookup for the two), of t
+    """A function of time t (a CasADi expression) giving the track's position p(t) = [x, y] (m), and
+    its unwrapped heading theta(t) (rad) third where it turns (``ObstacleTrack.turning``):
+    one ``interpolant("linear")`` with these as outputs (one lookup for all), of t
     clamped to the samples' span (``fmin``/``fmax``: the first and the last pose held, as the NumPy
     ``ObstacleTrack.position``).  Piecewise linear: its first derivative is the segment's slope (one-
     sided at a sample time), its second zero.  The lookup is ``exact`` (an index computed, O(1)) on
@@ -69,7 +70,8 @@ def track_function(track, name: str):
     t = track.t
     step = np.diff(t)
     even = bool(np.all(np.abs(step - step.mean()) <= 1e-12 * step.mean()))
-    values = track.xy.ravel()  # the outputs of a sample next to each other (x_0, y_0, x_1, ...)
+    columns = [track.xy] + ([track.unwrapped_heading[:, None]] if track.turning else [])
+    values = np.hstack(columns).ravel()  # the outputs of a sample next to each other (x_0, y_0, x_1, ...)
     f = None
     if even:
         try:
@@ -93,11 +95,26 @@ def _displacement(obstacle, t, track=None):
     return p[0] - ox, p[1] - oy
 
 
+def _turned_back(obstacle, px, py, p):
+    """The point (px, py) in the frame at t = 0 of a turning obstacle whose track is at p = [x, y,
+    theta] (``track_function``): pivot + R(-(theta - theta(0))) ((px, py) - (x, y)), as
+    ``geometry._Motion.to_frame``."""
+    ox, oy = (float(o) for o in obstacle.track.origin)
+    a = p[2] - float(obstacle.track.rotation_origin)
+    c, s = ca.cos(a), ca.sin(a)
+    wx, wy = px - p[0], py - p[1]
+    return ox + c * wx + s * wy, oy - s * wx + c * wy
+
+
 def _signed_distance(obstacle, px, py, t, track=None):
     """CasADi expression of the planar signed distance from points (px, py) to the obstacle at time t
     (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed); an
-    obstacle with a track needs its ``track_function``."""
-    dx, dy = _displacement(obstacle, t, track)
+    obstacle with a track needs its ``track_function``'s expression ``track(t)``."""
+    if obstacle.turning:  # the point turned back into the obstacle's frame at t = 0
+        px, py = _turned_back(obstacle, px, py, track(t))
+        dx = dy = 0.0
+    else:
+        dx, dy = _displacement(obstacle, t, track)
     if isinstance(obstacle, CircleObstacle):
         return disc_distance(CASADI, px - obstacle.center[0] - dx, py - obstacle.center[1] - dy,
                              obstacle.radius)
