@@ -110,3 +110,17 @@ def test_the_viewer_moves_a_tracked_obstacle_by_its_tracks_samples():
     # the page adds interp(t, track.t, dx) to the rings at t = 0 (at_time): the samples' displacements
     np.testing.assert_array_equal(np.column_stack([data["track"]["dx"], data["track"]["dy"]]), tr.xy - tr.xy[0])
     assert "track" not in _moving_data(dataclasses.replace(person, track=None, velocity=np.array([0.1, 0.0])))
+    assert "th" not in data["track"]  # a disc does not turn
+    # a turning square: the turn at the samples and its pivot, as at_time rotates the rings about it
+    from wmr_pymoo.world.geometry import PolygonObstacle, rectangle_vertices
+    from wmr_pymoo.world.tracks import ObstacleTrack
+    tr = ObstacleTrack([0.0, 2.0, 4.0], [[1.0, 1.0], [2.0, 1.0], [2.0, 2.0]], [0.5, 1.0, 2.0])
+    square = PolygonObstacle("sq", rectangle_vertices([1.0, 1.0], (0.4, 0.4)), track=tr)
+    data = _moving_data(square)
+    np.testing.assert_allclose(data["track"]["th"], [0.0, 0.5, 1.5])
+    assert data["pivot"] == [1.0, 1.0]
+    # what the page computes at t = 3 s (pivot + d + R(a)(ring - pivot), a and d interpolated) is the square there
+    a, d = np.interp(3.0, tr.t, data["track"]["th"]), [np.interp(3.0, tr.t, data["track"][k]) for k in ("dx", "dy")]
+    ring = np.column_stack([data["rx"][0], data["ry"][0]]) - 1.0
+    page = 1.0 + np.array(d) + ring @ np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
+    np.testing.assert_allclose(page, square.at(3.0), atol=1e-12)
