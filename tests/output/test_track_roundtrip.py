@@ -143,3 +143,20 @@ def test_a_bag_track_plans_and_the_exported_bag_matches_the_plans_csv(tmp_path):
         np.testing.assert_allclose([m.pose.position.x, m.pose.position.y], want, rtol=0, atol=1e-12)
         assert m.scale.x == pytest.approx(0.4)
     assert "/obstacles/static" not in bag  # the person is the only obstacle, and it moves
+
+
+def test_a_turning_obstacles_marker_is_its_outline_where_and_as_turned_as_it_is():
+    # the LINE_LIST of a rectangle whose track turns: each edge between the vertices of the rectangle
+    # built at its pose (centre and angle interpolated from the samples, independently)
+    from wmr_pymoo.output import ros_messages as rm
+    from wmr_pymoo.world.geometry import PolygonObstacle, rectangle_vertices
+    from wmr_pymoo.world.tracks import ObstacleTrack
+    tr = ObstacleTrack([0.0, 4.0], [[1.0, 1.0], [2.0, 1.0]], [0.0, 2.0])
+    box = PolygonObstacle("box", rectangle_vertices([1.0, 1.0], (0.4, 0.2)), track=tr)
+    for t in (0.0, 1.0, 3.5, 9.0):
+        m = rm.obstacle_marker(0, "map", 0, box, t, rm.MOVING_COLOUR)
+        edges = np.array([[p["x"], p["y"]] for p in m["points"]]).reshape(-1, 2, 2)
+        angle = np.degrees(np.interp(t, tr.t, [0.0, 2.0]))
+        want = rectangle_vertices([np.interp(t, tr.t, [1.0, 2.0]), 1.0], (0.4, 0.2), angle)
+        np.testing.assert_allclose(edges[:, 0], want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(edges[:, 1], np.roll(want, -1, axis=0), rtol=0, atol=1e-12)
