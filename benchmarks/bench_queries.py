@@ -47,7 +47,7 @@ def draw_queries(planner, n: int, seed: int):
     unit = planner.file.length_unit
     x0, x1, y0, y1 = sc.workspace
     R = sc.robot.radius
-    fixed = [ob for ob in sc.obstacles if not np.any(ob.velocity)]
+    fixed = [ob for ob in sc.obstacles if not ob.moving]
     rng = np.random.default_rng(seed)
     far = 0.25 * float(np.hypot(x1 - x0, y1 - y0))
 

@@ -178,14 +178,14 @@ def footprint_markers(ns, frame: str, x, y, theta, radius: float) -> dict:
 def obstacle_marker(ns, frame: str, ident: int, obstacle, t: float, colour) -> dict:
     """One obstacle at time ``t`` (s from the start of the motion): a disc as a cylinder, a polygon
     (with its holes) as the ``LINE_LIST`` of its outline's edges, in ``frame``."""
-    offset = t * np.asarray(obstacle.velocity, dtype=float)
+    offset = obstacle.displacement(t)
     if obstacle.kind == "circle":
         c = obstacle.center + offset
         d = 2 * float(obstacle.radius)
         return marker(ns, frame, "obstacles", ident, CYLINDER, pose(c[0], c[1], 0.0), (d, d, DISC_HEIGHT), colour)
     points = []
     for ring in (obstacle.vertices, *getattr(obstacle, "holes", ())):
-        ring = np.asarray(ring, dtype=float) + offset
+        ring = obstacle.place(np.asarray(ring, dtype=float), t)  # displaced, and turned if it turns
         for a, b in zip(ring, np.roll(ring, -1, axis=0)):
             points += [a, b]
     return marker(ns, frame, "obstacles", ident, LINE_LIST, pose(0.0, 0.0, 0.0), (LINE_WIDTH, 0.0, 0.0), colour,
@@ -197,7 +197,7 @@ def obstacle_markers(ns, frame: str, obstacles, t: float, moving: bool) -> dict:
     stand still, at time ``t``; a marker's id is the obstacle's index in the scene."""
     colour = MOVING_COLOUR if moving else OBSTACLE_COLOUR
     return {"markers": [obstacle_marker(ns, frame, i, ob, t, colour) for i, ob in enumerate(obstacles)
-                        if bool(np.any(ob.velocity)) == moving]}
+                        if ob.moving == moving]}
 
 
 def occupancy_grid(ns, frame: str, grid) -> dict:

@@ -173,7 +173,7 @@ def route_graph(scene):
     start and goal cost their own edges only."""
     R = scene.robot.radius
     need, step = R * (1 + 0.5 * INFLATION), INFLATION * R
-    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    fixed = [ob for ob in scene.obstacles if not ob.moving]
     base, known = _map_graph(scene, fixed)
     ids = np.arange(len(base))
     if len(base) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
@@ -282,8 +282,15 @@ def winding_angles(points: np.ndarray, refs: np.ndarray, times=None, velocities=
     times and each ref moves at its velocity from where it is at t = 0: the angle is then the one
     the trajectory turns around the moving point (its class in space-time: a trajectory that
     passes ahead of a moving obstacle and one that passes behind it turn opposite ways).
+    ``velocities`` may instead be a function of the times (n,) giving the refs' displacements
+    (n, m, 2) (``space_time_refs``: obstacles that follow tracks).
     """
-    centres = refs[None] if times is None else refs[None] + np.asarray(times, float)[:, None, None] * velocities[None]
+    if times is None:
+        centres = refs[None]
+    elif callable(velocities):
+        centres = refs[None] + velocities(np.asarray(times, float))
+    else:
+        centres = refs[None] + np.asarray(times, float)[:, None, None] * velocities[None]
     rel = points[:, None, :] - centres
     ang = np.arctan2(rel[..., 1], rel[..., 0])
     step = np.diff(ang, axis=0)
@@ -293,17 +300,25 @@ def winding_angles(points: np.ndarray, refs: np.ndarray, times=None, velocities=
 def homotopy_refs(scene) -> np.ndarray:
     """One interior point (m, 2) per fixed obstacle of a scene: ``winding_angles`` around them tell
     two paths with the same ends apart (the same class exactly when every angle agrees)."""
-    refs, velocities = space_time_refs(scene)
-    return refs[~np.any(velocities != 0.0, axis=1)]
+    refs = np.array([_interior_point(ob) for ob in scene.obstacles if not ob.moving]).reshape(-1, 2)
+    return refs
 
 
-def space_time_refs(scene) -> tuple[np.ndarray, np.ndarray]:
+def space_time_refs(scene) -> tuple:
     """One interior point (m, 2) per obstacle of a scene, fixed or moving, where it is at t = 0, and
-    the obstacle's velocity (m, 2): ``winding_angles`` with times around them tell two trajectories
-    with the same ends and the same travel time apart (the same class exactly when every angle agrees)."""
+    how the points move: the obstacles' velocities (m, 2), or, where an obstacle follows a track, a
+    function of times (n,) giving the displacements (n, m, 2).  ``winding_angles`` with times around
+    them tell two trajectories with the same ends and the same travel time apart (the same class
+    exactly when every angle agrees)."""
     refs = np.array([_interior_point(ob) for ob in scene.obstacles]).reshape(-1, 2)
     velocities = np.array([np.asarray(ob.velocity, float) for ob in scene.obstacles]).reshape(-1, 2)
-    return refs, velocities
+    if not any(ob.track is not None for ob in scene.obstacles):
+        return refs, velocities
+    obstacles = tuple(scene.obstacles)
+
+    def displacements(times):  # where each ref is at the times, less where it was (a turning one turns)
+        return np.stack([ob.place(r, times) - r for ob, r in zip(obstacles, refs)], axis=1).reshape(len(times), -1, 2)
+    return refs, displacements
 
 
 def find_routes(scene, k: int = 4) -> tuple:
@@ -330,7 +345,7 @@ _CACHE: dict = {}
 
 def _find_routes(scene, k: int) -> tuple:
     nodes, W = route_graph(scene)
-    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    fixed = [ob for ob in scene.obstacles if not ob.moving]
     refs = np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
     routes = []
     for length, path in _class_search(nodes, W, refs, int(k)):
@@ -371,7 +386,7 @@ def route_time_bound(scene) -> dict | None:
 
     if np.any(scene.goal_velocity):
         return None
-    fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    fixed = [ob for ob in scene.obstacles if not ob.moving]
     if fixed:
         found = find_routes(scene)
         if not found:

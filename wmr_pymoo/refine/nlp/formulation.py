@@ -57,20 +57,74 @@ def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
     return rows
 
 
-def _signed_distance(obstacle, px, py, t):
+def track_function(track, name: str):
+    """A function of time t (a CasADi expression) giving the track's position p(t) = [x, y] (m), and
+    its unwrapped heading theta(t) (rad) third where it turns (``ObstacleTrack.turning``):
+    one ``interpolant("linear")`` with these as outputs (one lookup for all), of t
+    clamped to the samples' span (``fmin``/``fmax``: the first and the last pose held, as the NumPy
+    ``ObstacleTrack.position``).  Piecewise linear: its first derivative is the segment's slope (one-
+    sided at a sample time), its second zero.  The lookup is ``exact`` (an index computed, O(1)) on
+    evenly spaced samples and ``binary`` (bisection) otherwise; CasADi's default scans the grid
+    (``benchmarks/bench_tracks.py``, app4's obstacles as 1,000-sample tracks: a solve took 2.0x the
+    velocity obstacles' with it, 1.52x with bisection, 1.46x with the exact lookup)."""
+    t = track.t
+    step = np.diff(t)
+    even = bool(np.all(np.abs(step - step.mean()) <= 1e-12 * step.mean()))
+    columns = [track.xy] + ([track.unwrapped_heading[:, None]] if track.turning else [])
+    values = np.hstack(columns).ravel()  # the outputs of a sample next to each other (x_0, y_0, x_1, ...)
+    f = None
+    if even:
+        try:
+            f = ca.interpolant(name, "linear", [t], values, {"lookup_mode": ["exact"]})
+        except RuntimeError:  # CasADi does not take the grid as even: bisection
+            f = None
+    if f is None:
+        f = ca.interpolant(name, "linear", [t], values, {"lookup_mode": ["binary"]})
+    lo, hi = float(t[0]), float(t[-1])
+    return lambda time: f(ca.fmin(ca.fmax(time, lo), hi))
+
+
+def _displacement(obstacle, t, track=None):
+    """CasADi expressions (dx, dy) of the obstacle's displacement since t = 0 at time t (m): t v, or
+    its track's p(t) - p(0) through ``track`` (``track_function``)."""
+    if obstacle.track is None:
+        vx, vy = (float(v) for v in obstacle.velocity)
+        return vx * t, vy * t
+    p = track(t)
+    ox, oy = (float(o) for o in obstacle.track.origin)
+    return p[0] - ox, p[1] - oy
+
+
+def _turned_back(obstacle, px, py, p):
+    """The point (px, py) in the frame at t = 0 of a turning obstacle whose track is at p = [x, y,
+    theta] (``track_function``): pivot + R(-(theta - theta(0))) ((px, py) - (x, y)), as
+    ``geometry._Motion.to_frame``."""
+    ox, oy = (float(o) for o in obstacle.track.origin)
+    a = p[2] - float(obstacle.track.rotation_origin)
+    c, s = ca.cos(a), ca.sin(a)
+    wx, wy = px - p[0], py - p[1]
+    return ox + c * wx + s * wy, oy - s * wx + c * wy
+
+
+def _signed_distance(obstacle, px, py, t, track=None):
     """CasADi expression of the planar signed distance from points (px, py) to the obstacle at time t
-    (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed)."""
-    vx, vy = (float(v) for v in obstacle.velocity)
+    (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed); an
+    obstacle with a track needs its ``track_function``'s expression ``track(t)``."""
+    if obstacle.turning:  # the point turned back into the obstacle's frame at t = 0
+        px, py = _turned_back(obstacle, px, py, track(t))
+        dx = dy = 0.0
+    else:
+        dx, dy = _displacement(obstacle, t, track)
     if isinstance(obstacle, CircleObstacle):
-        return disc_distance(CASADI, px - obstacle.center[0] - vx * t, py - obstacle.center[1] - vy * t,
+        return disc_distance(CASADI, px - obstacle.center[0] - dx, py - obstacle.center[1] - dy,
                              obstacle.radius)
     frame = rectangle_frame(obstacle.vertices)
     if frame is not None:
         width, height, center, angle = frame
-        return box_distance(CASADI, px - center[0] - vx * t, py - center[1] - vy * t, math.cos(angle),
+        return box_distance(CASADI, px - center[0] - dx, py - center[1] - dy, math.cos(angle),
                             math.sin(angle), 0.5 * width, 0.5 * height)
     edges = [CASADI.constant(e) for e in polygon_edges(obstacle.vertices)]  # convex, counter-clockwise
-    return polygon_distance(CASADI, px - vx * t, py - vy * t, *edges)
+    return polygon_distance(CASADI, px - dx, py - dy, *edges)
 
 
 class NLPFormulation:
@@ -165,9 +219,16 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
+        # a track's position, once per track and sample (the parts of a region share their obstacle's)
+        tracks = {}
         for ob in self.obstacles:
-            need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
-            rows.append(_signed_distance(ob, px, py, t) - need)
+            if ob.track is not None and id(ob.track) not in tracks:
+                at = track_function(ob.track, f"track{len(tracks)}")(t)
+                tracks[id(ob.track)] = lambda _, at=at: at
+        for ob in self.obstacles:
+            # between samples the obstacle moves at most max_speed: |v|, or its track's fastest segment
+            need = robot.radius + margins[4] + reach + 0.5 * dt * ob.max_speed
+            rows.append(_signed_distance(ob, px, py, t, tracks.get(id(ob.track))) - need)
         effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
         return ca.Function("sample", [a_in, wd, b, h, t0, margins, xs], [ca.vertcat(*rows), effort])
 
