@@ -10,6 +10,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from wmr_pymoo.model.footprint import check_footprint, footprint_radius
 from wmr_pymoo.model.ops import NUMPY
 from wmr_pymoo.model.physics import acceleration, jerk, kinematics
 from wmr_pymoo.validation import require_quantity
@@ -61,6 +62,11 @@ class RobotParams:
         The wheel motors' no-load speed omega_nl, rad/s: with it each wheel keeps to the DC motor's
         torque-speed line |tau| <= tau_max (1 - |omega_w| / omega_nl), ``tau_max`` the stall torque.
         None (the default): no such limit.
+    footprint : tuple of (x, y) or None
+        The oriented footprint, a convex polygon in the robot's frame (x forward), m, that turns with
+        the heading (``model/footprint.py``); kept counter-clockwise.  None (the default): the disc of
+        ``radius``.  With a footprint, ``radius`` must be at least its circumscribed radius (the disc
+        that bounds it in every heading; the scenario reader sets it so when the file does not).
     """
 
     mass: float = 5.0
@@ -71,9 +77,22 @@ class RobotParams:
     radius: float = 0.16
     wheel_speed_max: float | None = None
     motor_no_load_speed: float | None = None
+    footprint: tuple | None = None
 
     def __post_init__(self) -> None:
-        _require_in_range("robot", **{f.name: getattr(self, f.name) for f in fields(self)})
+        _require_in_range("robot", **{f.name: getattr(self, f.name) for f in fields(self) if f.name != "footprint"})
+        if self.footprint is not None:
+            V = check_footprint(self.footprint)
+            object.__setattr__(self, "footprint", tuple((float(x), float(y)) for x, y in V))
+            rho = footprint_radius(V)
+            if self.radius < rho * (1.0 - 1e-12):
+                raise ValueError(f"robot.radius: with a footprint, at least its circumscribed radius {rho:.6g} m "
+                                 f"(the disc that bounds it in every heading) (got {self.radius!r})")
+
+    @property
+    def footprint_radius(self) -> float:
+        """The footprint's circumscribed radius about the origin, m (``radius`` without a footprint)."""
+        return self.radius if self.footprint is None else footprint_radius(self.footprint)
 
     @property
     def k_linear(self) -> float:

@@ -107,6 +107,20 @@ HEADING_MIN_DISTANCE = 0.01
 
 
 
+def turn_bounds(robot, limits) -> tuple:
+    """(rho, alpha_max, omega_cap) of an oriented footprint's between-samples margin: its circumscribed
+    radius (m), the largest angular acceleration the wheel torques allow, tau_max / k_angular (rad/s^2;
+    eq. 20 with |tau_r|, |tau_l| <= tau_max), and the largest turn rate any limit gives (rad/s):
+    ``limits.omega_max`` and r wheel_speed_max / b (|omega| = r |omega_r - omega_l| / (2 b)), inf if
+    neither is given.  See ``TrajectoryModel.clearance_margin``."""
+    caps = [np.inf]
+    if limits.omega_max is not None:
+        caps.append(float(limits.omega_max))
+    if robot.wheel_speed_max is not None:
+        caps.append(robot.wheel_radius * robot.wheel_speed_max / robot.half_track)
+    return robot.footprint_radius, robot.tau_max / robot.k_angular, min(caps)
+
+
 def simpson_weights(m: int) -> np.ndarray:
     """Composite Simpson weights on m (odd) equally spaced points of [0, 1], shape (m,)."""
     if m < 3 or m % 2 == 0:
@@ -203,7 +217,10 @@ class TrajectoryModel:
         self.x = np.linspace(0.0, 1.0, self.m)
         self.quad = simpson_weights(self.m)
         self._power = None  # power form of the NURBS, for the adaptive subdivision
-        self.clearance = ClearanceModel(scene.obstacles, scene.robot.radius)
+        robot = scene.robot
+        self.footprint = getattr(robot, "footprint", None)
+        self.clearance = ClearanceModel(scene.obstacles, robot.radius, footprint=self.footprint)
+        self._turn = None if self.footprint is None else turn_bounds(robot, scene.limits)
         self.n_free = scene.segments + 1
         x0, x1, y0, y1 = scene.workspace
         lo, hi = scene.duration_bounds
@@ -392,18 +409,36 @@ class TrajectoryModel:
         """Objectives and graded constraints of one (control points, time law) trajectory."""
         return self.evaluate_batch(self.sample_law(ctrl, law))
 
-    def clearance_margin(self, h: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def turn_margin(self, dt, omega_near):
+        """The oriented footprint's share of the between-samples margin, m (0 for the disc).
+
+        A footprint point at c (|c| <= rho) sits at p + R(theta) c; over tau <= dt/2 from a sample it
+        moves at most |p(t + tau) - p(t)| + |c| |theta(t + tau) - theta(t)| (|R(a) c - R(b) c| =
+        2 |c| sin(|a - b| / 2) <= |c| |a - b|).  The first term is the centre's margin; the heading
+        changes by at most int |omega| <= min(omega_near tau + alpha_max tau^2 / 2, omega_cap tau),
+        omega_near the larger |omega| at the interval's ends (``turn_bounds``).  So the margin grows
+        by rho min(omega_near dt / 2 + alpha_max dt^2 / 8, omega_cap dt / 2): a corner moves at up to
+        |v| + rho |omega|."""
+        if self._turn is None:
+            return 0.0
+        rho, alpha, cap = self._turn
+        return rho * np.minimum(0.5 * dt * omega_near + alpha * dt * dt / 8.0, 0.5 * dt * cap)
+
+    def clearance_margin(self, h: np.ndarray, v: np.ndarray, omega=None) -> tuple[np.ndarray, np.ndarray]:
         """Clearance each sample must keep so that the trajectory is collision-free between samples.
 
         Between two samples dt apart, any instant is within dt/2 of one of them; over dt/2 the robot
         moves at most (dt/2) max(v_j, v_j+1) + a_max dt^2 / 8 and the obstacle |v_obs| dt/2.  Sample
         j must keep ``base_j + rate_j |v_obs|`` from an obstacle moving at |v_obs|, the larger of
-        its two intervals (the samples of a segment share dt).
+        its two intervals (the samples of a segment share dt).  An oriented footprint adds
+        ``turn_margin`` (its corners move at up to |v| + rho |omega|).
 
         Parameters
         ----------
         h : ndarray, shape (n_pop, S)
         v : ndarray, shape (n_pop, S, m)
+        omega : ndarray, shape (n_pop, S, m), optional
+            The angular velocities, rad/s (required with an oriented footprint).
 
         Returns
         -------
@@ -413,6 +448,9 @@ class TrajectoryModel:
         dt = (h / (self.m - 1))[..., None]  # (n_pop, S, 1)
         vmax = np.maximum(v[..., :-1], v[..., 1:])  # (n_pop, S, m-1)
         interval = 0.5 * dt * vmax + self.scene.limits.a_max * dt * dt / 8.0
+        if self._turn is not None:
+            w = np.abs(omega)
+            interval = interval + self.turn_margin(dt, np.maximum(w[..., :-1], w[..., 1:]))
         base = np.empty(v.shape)
         base[..., :-1] = interval
         base[..., -1] = interval[..., -1]
@@ -509,22 +547,25 @@ class TrajectoryModel:
         """Clearance constraints of sampled trajectories, shape (n_pop, n_clearance_constraints)."""
         n = b.h.shape[0]
         R = self.scene.robot.radius
-        base, rate = self.clearance_margin(b.h, b.kin.v)
+        base, rate = self.clearance_margin(b.h, b.kin.v, b.kin.omega)
         floor = None if self.clearance_floor is None else self.clearance_floor * R
+        headings = None if self.footprint is None else b.kin.theta.reshape(n, -1)
         short = self.clearance.critical_clearance(b.pos.reshape(n, -1, 2), b.t.reshape(n, -1), base.reshape(n, -1),
-                                                  rate.reshape(n, -1), floor, worst=self.clearance_layout == "worst")
+                                                  rate.reshape(n, -1), floor, worst=self.clearance_layout == "worst",
+                                                  headings=headings)
         if self.between_samples == "adaptive" and b.ctrl is not None and np.any(short > 0):
             short = self._subdivide(b, short, floor)
         return short / R
 
     # ------------------------------------------------------------- adaptive subdivision
-    def _point_clearance(self, pos, t, floor, columns):
-        """Clearance (m) of points (N, 2) at times (N,) per column: per obstacle, or the nearest
-        obstacle (one column); values above ``floor`` may be reported as ``floor``.  The exact
-        planar distances of ``geometry.py``, no fcl query (``critical_clearance(planar=True)``)."""
+    def _point_clearance(self, pos, t, floor, columns, theta=None):
+        """Clearance (m) of points (N, 2) at times (N,) (headings theta (N,), rad, with an oriented
+        footprint) per column: per obstacle, or the nearest obstacle (one column); values above
+        ``floor`` may be reported as ``floor``.  The exact planar distances of ``geometry.py``, no fcl
+        query (``critical_clearance(planar=True)``)."""
         zero = np.zeros((len(pos), 1))
         return -self.clearance.critical_clearance(pos[:, None], t[:, None], zero, zero, floor, worst=columns == 1,
-                                                  planar=True)
+                                                  planar=True, headings=None if theta is None else theta[:, None])
 
     @staticmethod
     def _law_coefficients(b: BatchSamples, sel):
@@ -536,7 +577,8 @@ class TrajectoryModel:
     def _at(self, b: BatchSamples, sel, idx, x, laws):
         """Positions (N, 2), times and speeds (N,) at the points (trajectory ``sel[idx[:, 0]]``, span
         ``idx[:, 1]``, local time x[idx[:, 2]]): only the points asked for, in power form (the
-        NURBS numerator and denominator and the time law are polynomials on each span)."""
+        NURBS numerator and denominator and the time law are polynomials on each span).  With an
+        oriented footprint also the headings and |omega| (N,): (pos, t, v, theta, |omega|)."""
         ta, sp, xx = sel[idx[:, 0]], idx[:, 1], x[idx[:, 2]]
         A, h = laws
         a_pt, h_pt = A[idx[:, 0], sp], h[idx[:, 0], sp]
@@ -555,17 +597,27 @@ class TrajectoryModel:
         dp3 = np.column_stack([np.zeros_like(xi), np.ones_like(xi), 2 * xi, 3 * xi * xi])
         Anum, Aden = np.einsum("np,npd->nd", p3, num), np.sum(p3 * d, axis=1)
         dnum, dden = np.einsum("np,npd->nd", dp3, num), np.sum(dp3 * d, axis=1)
-        C0, C1 = rational([Anum, dnum], [Aden[:, None], dden[:, None]], order=1)
-        return C0, t, speed(NUMPY, C1[:, 0], C1[:, 1], s1)
+        if self.footprint is None:
+            C0, C1 = rational([Anum, dnum], [Aden[:, None], dden[:, None]], order=1)
+            return C0, t, speed(NUMPY, C1[:, 0], C1[:, 1], s1)
+        d2p3 = np.column_stack([np.zeros_like(xi), np.zeros_like(xi), np.full_like(xi, 2.0), 6 * xi])
+        d2num, d2den = np.einsum("np,npd->nd", d2p3, num), np.sum(d2p3 * d, axis=1)
+        C0, C1, C2 = rational([Anum, dnum, d2num], [Aden[:, None], dden[:, None], d2den[:, None]], order=2)
+        q = np.maximum(C1[:, 0] ** 2 + C1[:, 1] ** 2, 1e-18)
+        omega = np.abs(C1[:, 0] * C2[:, 1] - C1[:, 1] * C2[:, 0]) / q * s1
+        return C0, t, speed(NUMPY, C1[:, 0], C1[:, 1], s1), np.arctan2(C1[:, 1], C1[:, 0]), omega
 
-    def _interval_values(self, h, v, d, q, speeds):
+    def _interval_values(self, h, v, d, q, speeds, w=None):
         """Margin minus the smaller end clearance of every sample interval; shape (k, S, q, C).
 
         h (k, S) durations, v (k, S, q + 1) speeds, d (k, S, q + 1, C) clearances, q intervals per
-        segment, speeds (C,) the obstacles' speeds (0 for the nearest-obstacle column)."""
+        segment, speeds (C,) the obstacles' speeds (0 for the nearest-obstacle column); w (k, S, q + 1)
+        the |omega| of an oriented footprint (``turn_margin``)."""
         dt = (h / q)[..., None, None]
         vmax = np.maximum(v[..., :-1], v[..., 1:])[..., None]
         margin = 0.5 * dt * (vmax + speeds) + self.scene.limits.a_max * dt * dt / 8.0
+        if w is not None:
+            margin = margin + self.turn_margin(dt, np.maximum(w[..., :-1], w[..., 1:])[..., None])
         return margin - np.minimum(d[..., :-1, :], d[..., 1:, :])
 
     def _split(self, b, sel, parents, q, level, speeds, reach, C, laws) -> np.ndarray:
@@ -576,10 +628,12 @@ class TrajectoryModel:
         P = len(parents)
         pts = np.repeat(parents, f + 1, axis=0)
         pts[:, 2] = pts[:, 2] * f + np.tile(np.arange(f + 1), P)
-        pos, t, v = self._at(b, sel, pts, np.linspace(0.0, 1.0, q * f + 1), laws)
-        d = self._point_clearance(pos, t, reach, C).reshape(P, 1, f + 1, C)
+        at = self._at(b, sel, pts, np.linspace(0.0, 1.0, q * f + 1), laws)
+        pos, t, v = at[:3]
+        theta, w = (at[3], at[4].reshape(P, 1, f + 1)) if len(at) > 3 else (None, None)
+        d = self._point_clearance(pos, t, reach, C, theta).reshape(P, 1, f + 1, C)
         h = b.h[sel][parents[:, 0], parents[:, 1]].reshape(P, 1)
-        val = self._interval_values(h, v.reshape(P, 1, f + 1), d, q * f, speeds)[:, 0]  # (P, f, C)
+        val = self._interval_values(h, v.reshape(P, 1, f + 1), d, q * f, speeds, w)[:, 0]  # (P, f, C)
         if level < ADAPTIVE_LEVELS:
             again = np.any((val > 0) & (np.minimum(d[:, 0, :-1], d[:, 0, 1:]) > 0), axis=-1)  # (P, f)
             pi, r = np.nonzero(again)
@@ -611,17 +665,21 @@ class TrajectoryModel:
         cand = np.flatnonzero(np.any(short > 0, axis=1))
         # no sample may penetrate: a zero margin check, one query per pair within reach
         zero = np.zeros((len(cand), S * m))
+        fp = self.footprint is not None
         pen = self.clearance.critical_clearance(b.pos[cand].reshape(len(cand), -1, 2), b.t[cand].reshape(len(cand), -1),
-                                                zero, zero, floor, worst=True)[:, 0]
+                                                zero, zero, floor, worst=True,
+                                                headings=b.kin.theta[cand].reshape(len(cand), -1) if fp else None)[:, 0]
         sel = cand[pen < 0]
         if sel.size == 0:
             return short
         k = len(sel)
-        base, _ = self.clearance_margin(b.h[sel], b.kin.v[sel])
+        base, _ = self.clearance_margin(b.h[sel], b.kin.v[sel], b.kin.omega[sel])
         reach = None if floor is None else floor + float(base.max()) + 0.5 * float(b.h[sel].max()) / (m - 1) * float(
             moving.max(initial=0.0))
-        d = self._point_clearance(b.pos[sel].reshape(-1, 2), b.t[sel].reshape(-1), reach, C).reshape(k, S, m, C)
-        values = self._interval_values(b.h[sel], b.kin.v[sel], d, m - 1, speeds)  # (k, S, m - 1, C)
+        theta = b.kin.theta[sel].reshape(-1) if fp else None
+        d = self._point_clearance(b.pos[sel].reshape(-1, 2), b.t[sel].reshape(-1), reach, C, theta).reshape(k, S, m, C)
+        w = np.abs(b.kin.omega[sel]) if fp else None
+        values = self._interval_values(b.h[sel], b.kin.v[sel], d, m - 1, speeds, w)  # (k, S, m - 1, C)
         split = np.argwhere(np.any((values > 0) & (np.minimum(d[..., :-1, :], d[..., 1:, :]) > 0), axis=-1))
         if len(split):
             a, sp, j = split.T
@@ -767,7 +825,8 @@ class Trajectory:
         pick = lambda a: a[0, seg, idx]
         tt = law.t[0, 0]
         pts = pick(pos)
-        clear = self.model.clearance.min_clearance(pts, tt)
+        heading = pick(kin.theta)
+        clear = self.model.clearance.min_clearance(pts, tt, headings=heading if self.model.footprint is not None else None)
         robot = self.model.scene.robot
         v, omega = pick(kin.v), pick(kin.omega)
         w_r, w_l = wheel_speeds(v, omega, robot.half_track, robot.wheel_radius)

@@ -62,7 +62,8 @@ def margins(trajectory: "Trajectory", factor: int = VERIFY_FACTOR) -> dict:
     if names == ["clearance"] or not names:
         c = s.clearance[None].T if names else np.zeros((t.size, 0))
     else:
-        c = dense.clearance.clearance(np.column_stack([s.x, s.y]), t)
+        c = dense.clearance.clearance(np.column_stack([s.x, s.y]), t,
+                                      headings=s.theta if dense.footprint is not None else None)
     for j, name in enumerate(names):
         k = int(np.argmin(c[:, j]))
         out[name] = {"clearance": float(c[k, j]), "t": float(t[k]), "unit": "m"}

@@ -1,9 +1,17 @@
-"""Clearance between the robot's disc footprint and the obstacles through python-fcl.
+"""Clearance between the robot's footprint (a disc, or an oriented polygon) and the obstacles through python-fcl.
 
 This is the only module that imports ``fcl``.  The robot is an ``fcl.Sphere`` of the footprint
 radius at z = 0 (see ``_fcl_object`` for the obstacles); all shapes are centred on z = 0 and the
 prisms are tall, so the 3-D signed distance equals the planar signed distance between the disc and
 the footprint (negative: penetration depth).
+
+With an oriented footprint (``robot.footprint``, a convex polygon in the robot's frame) the robot is
+that polygon's prism as an ``fcl.Convex``, turned by the heading theta and placed at the centre (its
+rotation is part of every query, so the queries take the headings); the exact planar distance that
+picks the deciding sample is ``geometry.footprint_polygon_distance`` / ``footprint_disc_distance``
+(the separating-axis test and the vertices' distances: exact for two convex shapes, apart and on
+overlap).  On overlap with a non-convex obstacle the depth reported is its deepest part's (not the
+region's exact depth, as for the disc): the sign, which decides, is exact.
 
 Moving obstacles translate at constant velocity; instead of moving the obstacle, the robot is
 placed at its position relative to the obstacle's frame at t = 0: q = p(t) - v_obs t.
@@ -31,7 +39,8 @@ from wmr_pymoo.model.physics import disc_distance
 from wmr_pymoo.validation import plain
 from wmr_pymoo.world.broadphase import GridIndex
 from wmr_pymoo.world.geometry import (CircleObstacle, PolygonObstacle, RegionObstacle, box_signed_distance,
-                                      edges_signed_distance, rectangle_frame, ring_edges)
+                                      edges_signed_distance, footprint_disc_distance, footprint_polygon_distance,
+                                      rectangle_frame, ring_edges)
 from wmr_pymoo.world.meshes import PRISM_HEIGHT, prism
 
 _RECT, _DISC, _POLY = 0, 1, 2
@@ -80,12 +89,17 @@ class ClearanceModel:
     ----------
     obstacles : sequence of PolygonObstacle, RegionObstacle or CircleObstacle
     robot_radius : float
-        Radius of the robot's disc footprint, m.
+        Radius of the robot's disc footprint, m; with ``footprint``, a disc that contains it in every
+        heading (at least its circumscribed radius: the broadphase's reach).
+    footprint : array_like, shape (F, 2), optional
+        The oriented footprint, a convex counter-clockwise polygon in the robot's frame, m
+        (``RobotParams.footprint``); None: the disc.  With it every query takes the headings.
     """
 
-    def __init__(self, obstacles, robot_radius: float):
+    def __init__(self, obstacles, robot_radius: float, footprint=None):
         self.obstacles = tuple(obstacles)
         self.robot_radius = float(robot_radius)
+        self.footprint = None if footprint is None else np.asarray(footprint, dtype=float).reshape(-1, 2)
         self._build()
 
     def _build(self) -> None:
@@ -111,7 +125,12 @@ class ClearanceModel:
         pairs = [_fcl_objects(ob, f) for ob, f in zip(self._pieces, frames)]
         self._objects = [p[0] for p in pairs]
         self._signed_objects = [p[1] for p in pairs]
-        self._robot = fcl.CollisionObject(fcl.Sphere(self.robot_radius), fcl.Transform())
+        if self.footprint is None:
+            self._robot = fcl.CollisionObject(fcl.Sphere(self.robot_radius), fcl.Transform())
+        else:
+            verts, faces = prism(self.footprint)
+            flat = np.hstack([np.full((len(faces), 1), 3), faces]).ravel()
+            self._robot = fcl.CollisionObject(fcl.Convex(verts, len(faces), flat), fcl.Transform())
         self._unsigned = fcl.DistanceRequest()
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
         self._velocities = np.array([ob.velocity for ob in self._pieces], dtype=float).reshape(-1, 2)
@@ -146,11 +165,27 @@ class ClearanceModel:
 
     # fcl objects are not picklable: rebuild them after unpickling (pymoo pickles problems for checkpoints)
     def __getstate__(self):
-        return {"obstacles": self.obstacles, "robot_radius": self.robot_radius}
+        return {"obstacles": self.obstacles, "robot_radius": self.robot_radius, "footprint": self.footprint}
 
     def __setstate__(self, state):
         self.obstacles, self.robot_radius = state["obstacles"], state["robot_radius"]
+        self.footprint = state.get("footprint")
         self._build()
+
+    def _headings(self, headings, shape):
+        """The headings (rad) of the queries, as an array of ``shape``; required with a footprint."""
+        if self.footprint is None:
+            return None
+        if headings is None:
+            raise ValueError("an oriented footprint's clearance needs the headings (rad) of the points")
+        return np.broadcast_to(np.asarray(headings, dtype=float), shape).reshape(shape)
+
+    def _place_robot(self, q, theta=None) -> None:
+        """The fcl robot at centre q (3,) and, with a footprint, turned by heading theta (rad)."""
+        self._robot.setTranslation(q)
+        if theta is not None:
+            c, s = np.cos(theta), np.sin(theta)
+            self._robot.setRotation(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
 
     @property
     def n_obstacles(self) -> int:
@@ -166,19 +201,23 @@ class ClearanceModel:
         """|v| of each obstacle, shape (n_obs,), m/s."""
         return self._obstacle_speed
 
-    def _query(self, k: int, q: np.ndarray) -> float:
-        """Signed distance robot-piece k with the robot centre at q (obstacle frame at t = 0).
+    def _query(self, k: int, q: np.ndarray, theta=None) -> float:
+        """Signed distance robot-piece k with the robot centre at q (obstacle frame at t = 0), heading
+        theta (rad; the oriented footprint's).
 
         The unsigned query is exact for sphere-sphere and sphere-box; fcl answers -1 on contact,
-        and only then the signed (EPA) query gives the penetration depth.
+        and only then the signed (EPA) query gives the penetration depth (for the oriented footprint
+        the exact planar depth, ``geometry.footprint_*_distance``, as EPA's is approximate).
         """
-        self._robot.setTranslation(np.array([q[0], q[1], 0.0]))
+        self._place_robot(np.array([q[0], q[1], 0.0]), theta)
         d = fcl.distance(self._robot, self._objects[k], self._unsigned, self._sink)
         if d < 0.0:
+            if self.footprint is not None:
+                return float(self._pair_distance(np.asarray(q, float)[None], np.array([k]), np.array([theta]))[0])
             d = fcl.distance(self._robot, self._signed_objects[k], self._signed, self._sink)
         return float(d)
 
-    def clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
+    def clearance(self, points: np.ndarray, times: np.ndarray, headings=None) -> np.ndarray:
         """Signed clearance from every point to every obstacle, one fcl query each.
 
         Parameters
@@ -187,6 +226,8 @@ class ClearanceModel:
             Robot centre, m.
         times : ndarray, shape (n,)
             Times of the points, s (moving obstacles are taken there).
+        headings : ndarray, shape (n,), optional
+            Headings of the oriented footprint, rad (required with one).
 
         Returns
         -------
@@ -195,30 +236,32 @@ class ClearanceModel:
         """
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         times = np.asarray(times, dtype=float).reshape(-1)
+        theta = self._headings(headings, times.shape)
         out = np.full((len(points), self.n_obstacles), np.inf)
         for k in range(self.n_pieces):
             rel = points - times[:, None] * self._velocities[k]
             col = self._owner[k]
             for i, q in enumerate(rel):
-                out[i, col] = min(out[i, col], self._query(k, q))
-        for col in np.flatnonzero(self._region):  # inside a part: the region's exact depth
+                out[i, col] = min(out[i, col], self._query(k, q, None if theta is None else float(theta[i])))
+        for col in np.flatnonzero(self._region) if self.footprint is None else ():  # inside a part: the region's exact depth
             inside = np.flatnonzero(out[:, col] < 0.0)
             if inside.size:
                 rel = points[inside] - times[inside, None] * self.obstacles[col].velocity
                 out[inside, col] = self.obstacles[col].signed_distance(rel) - self.robot_radius
         return out
 
-    def min_clearance(self, points: np.ndarray, times: np.ndarray, reach: float = 1.0) -> np.ndarray:
+    def min_clearance(self, points: np.ndarray, times: np.ndarray, reach: float = 1.0, headings=None) -> np.ndarray:
         """Signed clearance from every point to its nearest obstacle, shape (n,); inf without obstacles.
 
         ``critical_clearance`` with each point as a one-sample trajectory, nothing to keep and the
         worst obstacle: fcl's distance where the nearest obstacle is apart, the planar depth on
         overlap.  Points with nothing within ``reach`` (m) are asked again with a reach four times
         larger, until every point has its nearest obstacle; the work per point does not grow with
-        the far obstacles.
+        the far obstacles.  ``headings`` (n,), rad: the oriented footprint's (required with one).
         """
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         times = np.asarray(times, dtype=float).reshape(-1)
+        theta = self._headings(headings, times.shape)
         out = np.full(len(points), np.inf)
         if self.n_obstacles == 0 or len(points) == 0:
             return out
@@ -227,7 +270,7 @@ class ClearanceModel:
             zero = np.zeros((todo.size, 1))
             last = f > 1e7  # no floor at all (every pair) for whatever is still left
             short = self.critical_clearance(points[todo, None], times[todo, None], zero, zero, None if last else f,
-                                            worst=True)[:, 0]
+                                            worst=True, headings=None if theta is None else theta[todo, None])[:, 0]
             if last:
                 out[todo] = -short
                 break
@@ -236,11 +279,14 @@ class ClearanceModel:
             todo, f = todo[~done], 4.0 * f
         return out
 
-    def _pair_distance(self, q: np.ndarray, obs: np.ndarray) -> np.ndarray:
+    def _pair_distance(self, q: np.ndarray, obs: np.ndarray, theta=None) -> np.ndarray:
         """Exact planar signed distance from the robot centres q (K, 2) to pieces ``obs`` (K,)
         (positions relative to each obstacle's frame at t = 0), minus the robot radius; shape (K,).
+        With the oriented footprint, the footprint at headings theta (K,) to the pieces.
 
         Inside a piece of a non-convex obstacle the value is the obstacle's exact signed distance."""
+        if self.footprint is not None:
+            return self._footprint_distance(q, obs, theta)
         d = np.empty(len(obs))
         kind = self._kind[obs]
         r = np.flatnonzero(kind == _RECT)
@@ -264,6 +310,21 @@ class ClearanceModel:
                                                  self._owner[obs[inner]], q[inner])
         return d - self.robot_radius
 
+    def _footprint_distance(self, q: np.ndarray, obs: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """Exact planar signed distance between the oriented footprint (centres q (K, 2), headings
+        theta (K,)) and pieces ``obs`` (K,): discs at once, each polygon piece's pairs together."""
+        d = np.empty(len(obs))
+        c = np.flatnonzero(self._kind[obs] == _DISC)
+        if c.size:
+            o = obs[c]
+            d[c] = footprint_disc_distance(self.footprint, q[c], theta[c], self._center[o], self._rho[o])
+        p = np.flatnonzero(self._kind[obs] != _DISC)
+        if p.size:
+            for k in np.unique(obs[p]):
+                sel = p[obs[p] == k]
+                d[sel] = footprint_polygon_distance(self.footprint, q[sel], theta[sel], self._pieces[k].vertices)
+        return d
+
     def _candidates(self, idx, P, T, B, rate, extra, grid=None):
         """Pairs (point, obstacle of ``idx``) whose bounding circles come within B + rate |v| + extra
         of each other, the obstacles taken at the points' times.
@@ -286,7 +347,7 @@ class ClearanceModel:
 
     def critical_clearance(self, points: np.ndarray, times: np.ndarray, base: np.ndarray,
                            rate: np.ndarray, floor: float | None = None, worst: bool = False,
-                           planar: bool = False) -> np.ndarray:
+                           planar: bool = False, headings=None) -> np.ndarray:
         """Worst clearance shortfall of each trajectory against each obstacle.
 
         Computes ``max(max_k (delta_kj - d_kj), -floor)`` for every trajectory and obstacle j (or,
@@ -316,6 +377,9 @@ class ClearanceModel:
         planar : bool
             Keep the exact planar shortfall at the deciding sample, without the fcl query (the
             many point queries of the search's interval subdivision, ``TrajectoryModel``).
+        headings : ndarray, shape (n_pop, n), optional
+            Headings of the oriented footprint at the samples, rad (required with one; ignored
+            without).
 
         Returns
         -------
@@ -326,12 +390,14 @@ class ClearanceModel:
         n_obs = self.n_obstacles
         if n_obs == 0:
             return np.empty((n_pop, 0))
+        theta = self._headings(headings, (n_pop, n))
         if floor is not None and not (floor >= 0.0 and np.isfinite(floor)):
             raise ValueError(f"floor must be a finite number >= 0 or None, got {plain(floor)}")
         if floor is None and n_pop > 1 and n_pop * n * n_obs > MAX_PAIRS:  # bound the pair arrays' memory
             step = max(1, MAX_PAIRS // (n * n_obs))
             return np.concatenate([self.critical_clearance(points[a:a + step], times[a:a + step], base[a:a + step],
-                                                           rate[a:a + step], None, worst, planar)
+                                                           rate[a:a + step], None, worst, planar,
+                                                           None if theta is None else theta[a:a + step])
                                    for a in range(0, n_pop, step)])
         N = n_pop * n
         P, T = points.reshape(N, 2), times.reshape(N)
@@ -345,10 +411,12 @@ class ClearanceModel:
             pt, ob = np.concatenate([ps, pm]), np.concatenate([os_, om])
         rel = P[pt] - T[pt, None] * self._velocities[ob]
         need = B[pt] + Rt[pt] * self._speed[ob]
-        short = need - self._pair_distance(rel, ob)
+        th = None if theta is None else theta.reshape(N)[pt]
+        short = need - self._pair_distance(rel, ob, th)
         if floor is not None:
             keep = short > -floor
             pt, ob, rel, need, short = pt[keep], ob[keep], rel[keep], need[keep], short[keep]
+            th = None if th is None else th[keep]
         n_key = n_pop if worst else n_pop * n_obs
         owner = self._owner[ob] if self._has_regions else ob  # pieces of one obstacle share a key
         key = pt // n if worst else (pt // n) * n_obs + owner
@@ -366,9 +434,14 @@ class ClearanceModel:
         q[:, :2] = rel[sel[sep]]
         robot, req, distance, sink, objects = self._robot, self._unsigned, fcl.distance, self._sink, self._objects
         d = np.empty(len(sep))
-        for i, (qi, k) in enumerate(zip(q, ob[sel[sep]].tolist())):
-            robot.setTranslation(qi)
-            d[i] = distance(robot, objects[k], req, sink)
+        if th is None:
+            for i, (qi, k) in enumerate(zip(q, ob[sel[sep]].tolist())):
+                robot.setTranslation(qi)
+                d[i] = distance(robot, objects[k], req, sink)
+        else:  # the oriented footprint: turned by each pair's heading
+            for i, (qi, k, a) in enumerate(zip(q, ob[sel[sep]].tolist(), th[sel[sep]].tolist())):
+                self._place_robot(qi, a)
+                d[i] = distance(robot, objects[k], req, sink)
         # fcl answers -1 on contact, which the planar distance did not see (a GJK tolerance on a
         # touching pair): keep the planar value there
         vals[sep] = np.where(d >= 0.0, need[sel[sep]] - d, vals[sep])

@@ -310,3 +310,53 @@ def rectangle_vertices(center, size, angle_deg: float = 0.0) -> np.ndarray:
     corners = np.array([[-w, -h], [w, -h], [w, h], [-w, h]], dtype=float) / 2.0
     c, s = np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg))
     return corners @ np.array([[c, s], [-s, c]]) + np.asarray(center, dtype=float)
+
+
+# ------------------------------------------------------------------ the oriented footprint
+def _to_robot_frame(points, q, theta):
+    """Points (..., K, V, 2) or (K, 2) in the robot's frame at positions q (K, 2), headings theta (K,)."""
+    c, s = np.cos(theta), np.sin(theta)
+    if points.ndim == 3:
+        c, s, q = c[:, None], s[:, None], q[:, None, :]
+    dx, dy = points[..., 0] - q[..., 0], points[..., 1] - q[..., 1]
+    return c * dx + s * dy, -s * dx + c * dy
+
+
+def footprint_disc_distance(footprint: np.ndarray, q: np.ndarray, theta: np.ndarray, centers: np.ndarray,
+                            radii) -> np.ndarray:
+    """Exact signed distance between the oriented footprint and discs, shape (K,), m.
+
+    The footprint (F, 2), convex counter-clockwise in the robot's frame, placed at q (K, 2) with
+    headings theta (K,); discs of centres (K, 2) and radii (K,) or a float: the footprint's signed
+    distance from the disc's centre (in the robot's frame) minus the radius, exact apart and on
+    overlap (the depth of a disc in a convex polygon is its centre's depth plus its radius)."""
+    lx, ly = _to_robot_frame(np.asarray(centers, dtype=float), q, theta)
+    return polygon_distance(NUMPY, lx[:, None], ly[:, None], *polygon_edges(footprint)) - radii
+
+
+def footprint_polygon_distance(footprint: np.ndarray, q: np.ndarray, theta: np.ndarray,
+                               vertices: np.ndarray) -> np.ndarray:
+    """Exact signed distance between the oriented footprint and one convex polygon, shape (K,), m.
+
+    The footprint (F, 2) in the robot's frame at q (K, 2), headings theta (K,); the polygon's vertices
+    (V, 2), counter-clockwise.  Apart, the distance is the least of the vertices' distances to the
+    other polygon (the nearest points of two disjoint convex polygons include a vertex of one); the
+    separating-axis test over both polygons' edge normals tells apart from overlap, where the largest
+    gap along those normals is minus the penetration depth (exact for two convex polygons: the
+    minimum translation is along an edge normal of their Minkowski difference)."""
+    from wmr_pymoo.model.footprint import place
+    O = np.asarray(vertices, dtype=float)
+    W = place(footprint, q, theta)  # (K, F, 2) the footprint in the world
+    a = polygon_signed_distance(O, W)  # (K, F) its vertices to the polygon
+    lx, ly = _to_robot_frame(np.broadcast_to(O, (len(q),) + O.shape), q, theta)  # (K, V)
+    fe = polygon_edges(footprint)
+    b = polygon_distance(NUMPY, lx[..., None], ly[..., None], *fe)  # (K, V) the polygon's vertices to it
+    # separating axes: outward unit normals of the polygon's edges (world) and of the footprint's (robot frame)
+    oe = np.roll(O, -1, axis=0) - O
+    n = np.column_stack([oe[:, 1], -oe[:, 0]]) / np.hypot(oe[:, 0], oe[:, 1])[:, None]
+    gap_o = np.min(np.einsum("kfd,ed->kfe", W, n), axis=1) - np.sum(n * O, axis=1)  # (K, V)
+    ax, ay, ex, ey, _, inv = fe
+    mx, my = ey * inv, -ex * inv
+    gap_f = np.min(lx[..., None] * mx + ly[..., None] * my, axis=1) - (mx * ax + my * ay)  # (K, F)
+    sep = np.maximum(gap_o.max(axis=1), gap_f.max(axis=1))
+    return np.where(sep > 0.0, np.minimum(a.min(axis=1), b.min(axis=1)), sep)

@@ -20,6 +20,7 @@ import warnings
 
 import numpy as np
 
+from wmr_pymoo.model.footprint import check_footprint, footprint_radius
 from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.model.robot_presets import DEFAULT_PRESET, get_preset
@@ -210,7 +211,7 @@ class _ScenarioReader:
                   "workspace", "path", "timing", "obstacles", "start_heading", "goal_heading",
                   "start_departure", "goal_approach"},
              "robot.": {"preset", "mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius",
-                        "wheel_speed_max", "motor_no_load_speed"},
+                        "wheel_speed_max", "motor_no_load_speed", "footprint"},
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max", "omega_max"}, "timing.": {"segment_duration"},
              "path.": {"segments", "weights", "between_samples", "sampling"}}
     OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
@@ -345,12 +346,14 @@ class _ScenarioReader:
             self.warn("robot", f"no [robot] table: planning for the paper's robot (preset '{DEFAULT_PRESET}'); "
                                f"name yours with [robot] preset = \"...\" ('wmr-plan robots' lists them)")
         rob = self.table("robot", required=False)
-        if "footprint" in rob:  # named by issue 33, not yet used
-            self.fail("robot.footprint", "not used by the planner yet (oriented footprints are to come, issue 33); "
-                                         "remove it", rob["footprint"])
         self.check_keys(rob, "robot.", self.KNOWN["robot."])
         preset = self.checked(get_preset, rob.get("preset", DEFAULT_PRESET))
-        given = {k: self.number(v, f"robot.{k}", positive=True) for k, v in rob.items() if k != "preset"}
+        given = {k: self.number(v, f"robot.{k}", positive=True) for k, v in rob.items()
+                 if k not in ("preset", "footprint")}
+        if "footprint" in rob:
+            given["footprint"] = self.footprint(rob["footprint"], preset)
+            if "radius" not in given:  # the disc that bounds it in every heading (broadphase, heuristics)
+                given["radius"] = footprint_radius(given["footprint"])
         robot = self.checked(replace, preset.robot, **given)
         lim = self.table("limits", required=any(k not in preset.limits for k in ("v_max", "a_max", "j_max")))
         values = {}
@@ -363,6 +366,27 @@ class _ScenarioReader:
                                     f"'{preset.name}' gives none)")
             values[k] = self.number(lim[k], f"limits.{k}", positive=True) if k in lim else preset.limits[k]
         return robot, Limits(**values), preset.name
+
+    def footprint(self, raw, preset) -> tuple:
+        """``[robot] footprint``: a convex polygon in the robot's frame (x forward) in the file's length
+        unit, or "preset" for the preset's own; its vertices in m, counter-clockwise
+        (``model.footprint.check_footprint``: one line per mistake)."""
+        key = "robot.footprint"
+        if raw == "preset":
+            if preset.footprint is None:
+                self.fail(key, f"robot preset '{preset.name}' gives no footprint", raw)
+            V = preset.footprint
+        else:
+            if not isinstance(raw, list) or not all(isinstance(p, list) and len(p) == 2 for p in raw):
+                self.fail(key, "expected a list of [x, y] points (the robot's frame, x forward, in the "
+                               "file's length unit) or \"preset\"", raw)
+            V = [[self.checked(require_number, f"{key}[{i}][{j}]", c) * self.unit for j, c in enumerate(p)]
+                 for i, p in enumerate(raw)]
+        try:
+            V = check_footprint(V)
+        except ValueError as exc:
+            self.fail(key, str(exc).split(": ", 1)[1].rsplit(" (got ", 1)[0], raw)
+        return tuple((float(x), float(y)) for x, y in V)
 
     def obstacle(self, ob, i: int, unit: float) -> list:
         where = f"obstacles[{i}]."
@@ -563,10 +587,12 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
     try:
         optional = lambda d, key: None if d.get(key) is None else float(d[key])  # absent: no such limit
         rob = need(data, "robot")
+        footprint = rob.get("footprint")
         robot = RobotParams(**{k: float(need(rob, k, "robot."))
                                for k in ("mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius")},
                             wheel_speed_max=optional(rob, "wheel_speed_max"),
-                            motor_no_load_speed=optional(rob, "motor_no_load_speed"))
+                            motor_no_load_speed=optional(rob, "motor_no_load_speed"),
+                            footprint=None if footprint is None else tuple((float(x), float(y)) for x, y in footprint))
         lim = need(data, "limits")
         limits = Limits(*(float(need(lim, k, "limits.")) for k in ("v_max", "a_max", "j_max")),
                         omega_max=optional(lim, "omega_max"))

@@ -185,7 +185,10 @@ class Scene:
                           "radius": r.radius,
                           # the optional limits only when given: a scene without them writes what it did before
                           **{k: getattr(r, k) for k in ("wheel_speed_max", "motor_no_load_speed")
-                             if getattr(r, k) is not None}},
+                             if getattr(r, k) is not None},
+                          # the oriented footprint (robot frame, counter-clockwise, m) only when given
+                          **({} if getattr(r, "footprint", None) is None
+                             else {"footprint": [list(p) for p in r.footprint]})},
                 "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max,
                            **({} if self.limits.omega_max is None else {"omega_max": self.limits.omega_max})},
                 "workspace": [float(w) for w in self.workspace],
