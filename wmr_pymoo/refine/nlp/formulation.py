@@ -22,7 +22,7 @@ from wmr_pymoo.model.physics import (acceleration, box_distance, cubic, disc_dis
 from wmr_pymoo.model.timelaw import PiecewiseLaw, bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
 from wmr_pymoo.trajectory import HEADING_MIN_DISTANCE
-from wmr_pymoo.trajectory.model import optional_limits
+from wmr_pymoo.trajectory.model import optional_limits, turn_bounds
 from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 from wmr_pymoo.validation import plain
 
@@ -71,6 +71,55 @@ def _signed_distance(obstacle, px, py, t):
                             math.sin(angle), 0.5 * width, 0.5 * height)
     edges = [CASADI.constant(e) for e in polygon_edges(obstacle.vertices)]  # convex, counter-clockwise
     return polygon_distance(CASADI, px - vx * t, py - vy * t, *edges)
+
+
+#: Smoothing of |omega| in the oriented footprint's reach, rad/s.
+_SMOOTH_OMEGA = 1e-3
+
+
+def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra, omegas) -> list:
+    """The clearance rows (each >= 0) of the oriented footprint at one sample, CasADi expressions.
+
+    The heading is the path's tangent, cos theta = x1 / |P'|, sin theta = y1 / |P'| (P' = dC/du, not
+    zero at rest).  Per obstacle (a convex piece): every footprint vertex p + R(theta) c_i against
+    the obstacle (its signed distance, as the disc's rows with radius 0), and every obstacle vertex
+    (a disc: its centre, minus its radius) against the oriented footprint (the polygon's signed
+    distance in the robot's frame).  Two convex polygons apart are as far apart as their nearest
+    vertex-polygon pair, so where the rows hold the footprint keeps the required clearance exactly
+    (no cover, no excess); a disc's single row is exact apart and on overlap.  The one configuration
+    the rows do not see is two polygons crossing with no vertex of either inside the other (a long
+    robot straddling a thin wall); the dense check (fcl, exact) rejects it.  The required clearance
+    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8)
+    (``TrajectoryModel.turn_margin`` without the turn-rate cap: larger, so conservative), plus the
+    NLP's extra margin and the obstacle's motion."""
+    rho, alpha, _ = turn_bounds(robot, limits)
+    e2 = _SMOOTH_OMEGA ** 2
+    w = [ca.sqrt(o * o + e2) for o in omegas]  # smooth |omega|
+    w_near = 0.5 * (w[0] + w[2] + ca.sqrt((w[0] - w[2]) ** 2 + e2))
+    w_near = 0.5 * (w_near + w[1] + ca.sqrt((w_near - w[1]) ** 2 + e2))
+    turn = rho * (0.5 * dt * w_near + alpha * dt * dt / 8.0)
+    sp = ca.sqrt(x1 * x1 + y1 * y1)
+    c, s = x1 / sp, y1 / sp
+    F = np.asarray(robot.footprint, dtype=float)
+    edges = [CASADI.constant(e) for e in polygon_edges(F)]
+    rows = []
+    for ob in obstacles:
+        vx, vy = (float(v) for v in ob.velocity)
+        need = extra + reach + turn + 0.5 * dt * math.hypot(vx, vy)
+
+        def local(ox, oy):  # a world point in the robot's frame
+            dx, dy = ox + vx * t - px, oy + vy * t - py
+            return c * dx + s * dy, -s * dx + c * dy
+        if isinstance(ob, CircleObstacle):
+            lx, ly = local(float(ob.center[0]), float(ob.center[1]))
+            rows.append(polygon_distance(CASADI, lx, ly, *edges) - float(ob.radius) - need)
+            continue
+        for fx, fy in F:
+            rows.append(_signed_distance(ob, px + c * fx - s * fy, py + s * fx + c * fy, t) - need)
+        for ox, oy in np.asarray(ob.vertices, dtype=float):
+            lx, ly = local(float(ox), float(oy))
+            rows.append(polygon_distance(CASADI, lx, ly, *edges) - need)
+    return rows
 
 
 class NLPFormulation:
@@ -165,9 +214,20 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
-        for ob in self.obstacles:
-            need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
-            rows.append(_signed_distance(ob, px, py, t) - need)
+        n_before = len(rows)
+        if getattr(robot, "footprint", None) is None:
+            for ob in self.obstacles:
+                need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
+                rows.append(_signed_distance(ob, px, py, t) - need)
+        else:
+            def omega_at(x):
+                xi_, s1_ = law(x, 2)
+                (_, a1, a2), (_, b1, b2) = path(xi_, 2)
+                return (a1 * b2 - b1 * a2) / (a1 * a1 + b1 * b1) * s1_
+
+            rows += footprint_rows(robot, lim, self.obstacles, px, py, x1, y1, t, dt, reach, margins[4],
+                                   [omega_at(xs[0]), kin.omega, omega_at(xs[2])])
+        self._n_clearance_rows = len(rows) - n_before
         effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
         return ca.Function("sample", [a_in, wd, b, h, t0, margins, xs], [ca.vertcat(*rows), effort])
 
@@ -219,7 +279,7 @@ class NLPFormulation:
         self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
         self._n_span_rows = rows.shape[0] * m
-        n_obs = len(self.obstacles)
+        n_obs = self._n_clearance_rows  # one per obstacle for the disc (``footprint_rows`` for a footprint)
         n_opt = rows.shape[0] - 5 - n_obs  # the optional limits' rows, in [-1, 1]
         lo = np.concatenate([np.full(3, -np.inf), np.full(2 + n_opt, -1.0), np.zeros(n_obs)])
         hi = np.concatenate([np.ones(5 + n_opt), np.full(n_obs, np.inf)])
