@@ -77,9 +77,9 @@ def test_a_preset_fills_the_wheel_speed_and_turn_rate_limits(tmp_path):
 
 @pytest.mark.parametrize("extra,key", [("wheel_speed_max = -6.0", "robot.wheel_speed_max"),
                                       ("motor_no_load_speed = 1e9", "robot.motor_no_load_speed"),
-                                      ("footprint = [[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1]]", "robot.footprint"),
+                                      ("footprint = [[0.3, 0.1], [0.5, 0.1], [0.5, 0.3]]", "robot.footprint"),
                                       ("radios = 0.2", "robot.radios")])
-def test_bad_values_keys_not_planned_for_yet_and_misspelt_keys_are_refused(tmp_path, extra, key):
+def test_bad_values_and_misspelt_keys_are_refused(tmp_path, extra, key):
     path = tmp_path / "s.toml"
     path.write_text(BASE + f'[robot]\npreset = "paper"\n{extra}\n')
     with pytest.raises(ScenarioError, match=f"^{path}: {key}: ") as err:

@@ -60,11 +60,6 @@ def check_footprint(vertices, key: str = "robot.footprint") -> np.ndarray:
     e = np.roll(V, -1, axis=0) - V
     if np.any(np.hypot(e[:, 0], e[:, 1]) <= _TOL * size):
         fail("two consecutive vertices coincide")
-    area = 0.5 * float(np.sum(V[:, 0] * np.roll(V[:, 1], -1) - np.roll(V[:, 0], -1) * V[:, 1]))
-    if abs(area) <= _TOL * size * size:
-        fail("the vertices lie on one line (no area)")
-    if area < 0:
-        V = V[::-1]
     n = len(V)
     for i in range(n):  # any two non-adjacent edges crossing: not simple
         for j in range(i + 2, n):
@@ -72,6 +67,11 @@ def check_footprint(vertices, key: str = "robot.footprint") -> np.ndarray:
                 continue
             if _segments_cross(V[i], V[(i + 1) % n], V[j], V[(j + 1) % n]):
                 fail(f"edges {i + 1} and {j + 1} cross: the polygon is not simple")
+    area = 0.5 * float(np.sum(V[:, 0] * np.roll(V[:, 1], -1) - np.roll(V[:, 0], -1) * V[:, 1]))
+    if abs(area) <= _TOL * size * size:
+        fail("the vertices lie on one line (no area)")
+    if area < 0:
+        V = V[::-1]
     e = np.roll(V, -1, axis=0) - V
     prev = np.roll(e, 1, axis=0)
     cross = prev[:, 0] * e[:, 1] - prev[:, 1] * e[:, 0]  # turn at each vertex
