@@ -146,7 +146,7 @@ def ros_documents(trajectory, t: np.ndarray, frame: str = "map", start_ns: int =
 
 # --- visualization_msgs: the robot's footprint and the obstacles -------------------------------------
 #: Marker types and actions (visualization_msgs/msg/Marker's constants).
-ARROW, CYLINDER, LINE_LIST, ADD = 0, 3, 5, 0
+ARROW, CYLINDER, LINE_STRIP, LINE_LIST, ADD = 0, 3, 4, 5, 0
 #: Colours (r, g, b, a), exact in float32 so that they round-trip through a bag unchanged.
 ROBOT_COLOUR, OBSTACLE_COLOUR, MOVING_COLOUR = (0.25, 0.5, 1.0, 0.75), (0.5, 0.5, 0.5, 1.0), (1.0, 0.25, 0.25, 1.0)
 #: Line width of the obstacles' outlines and height of the footprint's disc, m.
@@ -165,12 +165,19 @@ def marker(ns, frame: str, namespace: str, ident: int, kind: int, pose_: dict, s
             "mesh_use_embedded_materials": False}
 
 
-def footprint_markers(ns, frame: str, x, y, theta, radius: float) -> dict:
+def footprint_markers(ns, frame: str, x, y, theta, radius: float, footprint=None) -> dict:
     """``visualization_msgs/msg/MarkerArray`` of the robot at a pose: its disc footprint (a cylinder
-    of diameter 2 radius) and an arrow along its heading, one radius long."""
+    of diameter 2 radius), or with ``footprint`` (a polygon (F, 2) in the robot's frame, m) its
+    outline as a closed ``LINE_STRIP`` in the pose's frame (so the marker's orientation turns it with
+    the heading), and an arrow along its heading, one radius long."""
     p = pose(x, y, theta)
-    return {"markers": [marker(ns, frame, "footprint", 0, CYLINDER, p, (2 * radius, 2 * radius, DISC_HEIGHT),
-                               ROBOT_COLOUR),
+    if footprint is None:
+        body = marker(ns, frame, "footprint", 0, CYLINDER, p, (2 * radius, 2 * radius, DISC_HEIGHT), ROBOT_COLOUR)
+    else:
+        ring = [(float(a), float(b)) for a, b in footprint]
+        body = marker(ns, frame, "footprint", 0, LINE_STRIP, p, (LINE_WIDTH, 0.0, 0.0), ROBOT_COLOUR,
+                      points=ring + ring[:1])
+    return {"markers": [body,
                         marker(ns, frame, "heading", 0, ARROW, p, (radius, 0.25 * radius, 0.25 * radius),
                                ROBOT_COLOUR)]}
 

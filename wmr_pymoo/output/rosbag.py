@@ -159,7 +159,8 @@ def bag_messages(trajectory, t: np.ndarray, frame: str, start_ns: int):
         yield "/odom", "nav_msgs/msg/Odometry", n, rm.odometry(n, frame, s.x[k], s.y[k], s.theta[k], s.v[k], s.omega[k])
         yield "/joint_states", "sensor_msgs/msg/JointState", n, rm.joint_state(n, right[k], left[k], s.tau_r[k], s.tau_l[k])
         yield ("/footprint", "visualization_msgs/msg/MarkerArray", n,
-               rm.footprint_markers(n, frame, s.x[k], s.y[k], s.theta[k], scene.robot.radius))
+               rm.footprint_markers(n, frame, s.x[k], s.y[k], s.theta[k], scene.robot.radius,
+                                    getattr(scene.robot, "footprint", None)))
         if moving:
             yield ("/obstacles/moving", "visualization_msgs/msg/MarkerArray", n,
                    rm.obstacle_markers(n, frame, obstacles, float(s.t[k]), moving=True))

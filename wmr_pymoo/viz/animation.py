@@ -4,12 +4,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from matplotlib.patches import Circle
 import numpy as np
 
 from wmr_pymoo.output.atomic import atomic_output
 from wmr_pymoo.validation import plain
-from wmr_pymoo.viz.scene import draw_scene, move_patch, obstacle_patch
+from wmr_pymoo.viz.scene import draw_scene, move_patch, move_robot, obstacle_patch, robot_patch
 
 __all__ = ["animate", "animation_frames"]
 
@@ -44,7 +43,8 @@ def animate(scene, samples, path, fps: float = 10.0, max_frames: int = 300, inte
         patch = obstacle_patch(ob, 0.0, fc="0.35", ec="k", lw=0.5, alpha=0.85)
         ax.add_patch(patch)
         obstacle_patches.append((ob, patch))
-    robot = Circle((samples.x[0], samples.y[0]), scene.robot.radius, fc="tab:blue", alpha=0.35, ec="tab:blue")
+    robot = robot_patch(scene.robot, samples.x[0], samples.y[0], samples.theta[0], fc="tab:blue", alpha=0.35,
+                        ec="tab:blue")
     ax.add_patch(robot)
     heading, = ax.plot([], [], color="tab:blue", lw=2)
     goal, = ax.plot([], [], "*", color="tab:red", ms=14)
@@ -54,7 +54,7 @@ def animate(scene, samples, path, fps: float = 10.0, max_frames: int = 300, inte
         t = frames[i]
         k = int(np.clip(np.searchsorted(samples.t, t), 0, len(samples.t) - 1))
         x, y, th = samples.x[k], samples.y[k], samples.theta[k]
-        robot.center = (x, y)
+        move_robot(robot, scene.robot, x, y, th)
         r = scene.robot.radius
         heading.set_data([x, x + r * np.cos(th)], [y, y + r * np.sin(th)])
         for ob, patch in obstacle_patches:

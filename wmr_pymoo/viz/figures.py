@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 from matplotlib.collections import LineCollection
-from matplotlib.patches import Circle
 import numpy as np
 
 from wmr_pymoo.model.physics import wheel_speeds
-from wmr_pymoo.viz.scene import draw_scene, fig_ax, legend_outside, time_colorbar
+from wmr_pymoo.viz.scene import draw_scene, fig_ax, legend_outside, robot_patch, time_colorbar
 
 __all__ = ["LIMIT_SHOWN", "mark_collision", "plot_compromise_paths", "plot_convergence", "plot_front_to_paths", "plot_fronts", "plot_fronts_comparison",
            "plot_path", "plot_profiles"]
@@ -50,7 +49,7 @@ def mark_collision(ax, scene, samples):
         return None
     k = int(np.nanargmin(c))
     x, y = samples.x[k], samples.y[k]
-    ax.add_patch(Circle((x, y), scene.robot.radius, fill=False, ec="red", lw=1.8, ls="-", gid="collision"))
+    ax.add_patch(robot_patch(scene.robot, x, y, samples.theta[k], fill=False, ec="red", lw=1.8, ls="-", gid="collision"))
     ax.plot([x], [y], "x", color="red", ms=10, mew=2.5,
             label=f"collision at t = {samples.t[k]:.2f} s (clearance {c[k]:.3f} m)")
     ax.annotate(f"collision\nt = {samples.t[k]:.2f} s", (x, y), xytext=(12, 12), textcoords="offset points",

@@ -20,6 +20,29 @@ __all__ = ["MAX_DRAWN_ONE_BY_ONE", "TIME_CMAP", "draw_scene", "fig_ax", "legend_
 MAX_DRAWN_ONE_BY_ONE = 32
 
 
+def robot_patch(robot, x: float, y: float, theta: float, **style):
+    """The robot's footprint at (x, y) m with heading theta rad: its oriented polygon
+    (``robot.footprint``) or the disc of ``robot.radius``."""
+    if getattr(robot, "footprint", None) is None:
+        return Circle((x, y), robot.radius, **style)
+    return Polygon(robot_outline(robot, x, y, theta), closed=True, **style)
+
+
+def robot_outline(robot, x: float, y: float, theta: float) -> np.ndarray:
+    """World vertices (F, 2) of the oriented footprint at (x, y), heading theta (the footprint turned
+    by theta about the robot's origin, ``model.footprint.place``)."""
+    from wmr_pymoo.model.footprint import place
+    return place(robot.footprint, np.array([x, y], dtype=float), np.asarray(theta, dtype=float))
+
+
+def move_robot(patch, robot, x: float, y: float, theta: float) -> None:
+    """Move a ``robot_patch`` to (x, y) with heading theta."""
+    if isinstance(patch, Circle):
+        patch.center = (x, y)
+    else:
+        patch.set_xy(robot_outline(robot, x, y, theta))
+
+
 def obstacle_patch(ob, t: float = 0.0, **style):
     """The patch of an obstacle at time t: a disc, a polygon, or a polygon with holes (a path)."""
     if ob.kind == "circle":
@@ -179,13 +202,14 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
         for t in times:
             k = int(np.argmin(np.abs(trajectory.t - t)))
             x, y, th = trajectory.x[k], trajectory.y[k], trajectory.theta[k]
-            ax.add_patch(Circle((x, y), r, fill=False, ec=colour(t), lw=1.2))
+            ax.add_patch(robot_patch(scene.robot, x, y, th, fill=False, ec=colour(t), lw=1.2))
             ax.plot([x, x + r * np.cos(th)], [y, y + r * np.sin(th)], color=colour(t), lw=1.2)
             ax.annotate(f"t={t:.1f}", (x, y), xytext=(x + 1.1 * r * np.cos(th + np.pi / 2),
                                                       y + 1.1 * r * np.sin(th + np.pi / 2)),
                         fontsize=6, ha="center", va="center", color="k")
-        ax.plot([], [], "o", mfc="none", mec=cmap(0.5), ms=8,
-                label=f"footprint (r = {r:g} m) and heading at t (s)")
+        shape = "oriented footprint" if getattr(scene.robot, "footprint", None) is not None else f"footprint (r = {r:g} m)"
+        ax.plot([], [], "s" if "oriented" in shape else "o", mfc="none", mec=cmap(0.5), ms=8,
+                label=f"{shape} and heading at t (s)")
     ax.set_xlim(window[0], window[1])
     ax.set_ylim(window[2], window[3])
     ax.set_aspect("equal")

@@ -79,6 +79,10 @@ function at_time(t) {
   const d = member_data(state.data.member[0]);
   const x = interp(d.t, d.x, t), y = interp(d.t, d.y, t), th = interp(d.t, d.theta, t);
   robot.data = {x: [x], y: [y], hx: [x + radius * Math.cos(th)], hy: [y + radius * Math.sin(th)]};
+  if (footprint.length) {  // the oriented footprint, turned by the heading about the robot's origin
+    const c = Math.cos(th), s = Math.sin(th);
+    robot_fp.data = {x: footprint.map(p => x + c * p[0] - s * p[1]), y: footprint.map(p => y + s * p[0] + c * p[1])};
+  }
   const xs = [], ys = [];
   for (const o of moving) {
     xs.push([o.rx.map(r => r.map(v => v + o.v[0] * t))]);
@@ -216,12 +220,20 @@ def _map_figure(view: RunView):
         items.append(LegendItem(label="start heading (arrow)", renderers=[start]))
     robot = ColumnDataSource({"x": [scene.start[0]], "y": [scene.start[1]], "hx": [scene.start[0]],
                               "hy": [scene.start[1]]}, name="robot")
-    rc = p.circle("x", "y", radius=scene.robot.radius, source=robot, fill_color="#1f77b4", fill_alpha=0.3,
-                  line_color="#1f77b4", line_width=1.5)
+    fp = getattr(scene.robot, "footprint", None)
+    robot_fp = ColumnDataSource({"x": [], "y": []}, name="robot_footprint")
+    if fp is None:
+        rc = p.circle("x", "y", radius=scene.robot.radius, source=robot, fill_color="#1f77b4", fill_alpha=0.3,
+                      line_color="#1f77b4", line_width=1.5)
+        shape = f"footprint r = {scene.robot.radius:g} m"
+    else:  # the oriented polygon, placed by the page's at_time
+        rc = p.patch("x", "y", source=robot_fp, fill_color="#1f77b4", fill_alpha=0.3, line_color="#1f77b4",
+                     line_width=1.5)
+        shape = "oriented footprint"
     rh = p.segment("x", "y", "hx", "hy", source=robot, color="black", line_width=2)
-    items.append(LegendItem(label=f"robot at t (footprint r = {scene.robot.radius:g} m, heading)", renderers=[rc, rh]))
+    items.append(LegendItem(label=f"robot at t ({shape}, heading)", renderers=[rc, rh]))
     p.add_layout(Legend(items=items, location="top_left", label_text_font_size="8pt"), "right")
-    return p, {"path": path, "robot": robot, "moving_src": moving_src, "goal_src": goal_src,
+    return p, {"path": path, "robot": robot, "robot_fp": robot_fp, "moving_src": moving_src, "goal_src": goal_src,
                "moving": [{"rx": [r[:, 0].tolist() for r in _rings(o)], "ry": [r[:, 1].tolist() for r in _rings(o)],
                            "v": [float(v) for v in o.velocity]} for o in moving],
                "goal": {"x": float(scene.goal[0]), "y": float(scene.goal[1]),
@@ -335,6 +347,7 @@ def view_figure(run):
                 moving=m["moving"], goal=m["goal"], goal_src=m["goal_src"], spans=spans, clock=clock,
                 selected=selected, slider=slider, plots=plots, labels=labels, limits=limits,
                 limit_shown=LIMIT_SHOWN, radius=float(view.scene.robot.radius), fronts=fronts,
+                robot_fp=m["robot_fp"], footprint=[list(map(float, v)) for v in (view.scene.robot.footprint or ())],
                 feasible=view.feasible)
     for src in fronts:
         src.selected.js_on_change("indices", CustomJS(args={**args, "source": src}, code=_ON_TAP))
@@ -364,6 +377,10 @@ def _initial(view, best, m, profile, plots, labels, selected, clock, limits) -> 
     r = view.scene.robot.radius
     m["robot"].data = {"x": [float(d["x"][0])], "y": [float(d["y"][0])], "hx": [float(d["x"][0] + r * np.cos(d["theta"][0]))],
                        "hy": [float(d["y"][0] + r * np.sin(d["theta"][0]))]}
+    if view.scene.robot.footprint is not None:
+        from wmr_pymoo.model.footprint import place
+        W = place(view.scene.robot.footprint, np.array([d["x"][0], d["y"][0]], float), np.asarray(d["theta"][0], float))
+        m["robot_fp"].data = {"x": W[:, 0].tolist(), "y": W[:, 1].tolist()}
     specs = [(plots[0], labels[0], [d["v"]], limits["v_max"], False, "m/s", "speed"),
              (plots[1], labels[1], [d["acc"]], limits["a_max"], False, "m/s²", "acceleration"),
              (plots[2], labels[2], [d["tau_r"], d["tau_l"]], limits["tau_max"], True, "N·m", "torque"),
