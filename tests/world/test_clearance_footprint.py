@@ -76,6 +76,9 @@ def test_critical_clearance_with_headings_equals_the_brute_force_maximum():
     d = m.clearance(P.reshape(-1, 2), T.reshape(-1), headings=th.reshape(-1)).reshape(4, 30, 2)
     need = base[..., None] + rate[..., None] * np.array([0.0, 0.1])
     assert got == pytest.approx((need - d).max(axis=1), abs=1e-5)
+    # with a floor: the pairs pruned by the footprint's bounds (and the broadphase) never decide
+    floored = m.critical_clearance(P, T, base, rate, 0.3, headings=th)
+    assert floored == pytest.approx(np.maximum((need - d).max(axis=1), -0.3), abs=1e-5)
     with pytest.raises(ValueError, match="needs the headings"):
         m.critical_clearance(P, T, base, rate, None)
 

@@ -131,6 +131,11 @@ class ClearanceModel:
             verts, faces = prism(self.footprint)
             flat = np.hstack([np.full((len(faces), 1), 3), faces]).ravel()
             self._robot = fcl.CollisionObject(fcl.Convex(verts, len(faces), flat), fcl.Transform())
+            F = self.footprint
+            e = np.roll(F, -1, axis=0) - F
+            self._fp_rho = float(np.max(np.hypot(F[:, 0], F[:, 1])))
+            # the largest disc about the origin inside: the least distance from it to an edge's line
+            self._fp_rin = float(max(0.0, np.min((e[:, 0] * (-F[:, 1]) - e[:, 1] * (-F[:, 0])) / np.hypot(e[:, 0], e[:, 1]))))
         self._unsigned = fcl.DistanceRequest()
         self._signed = fcl.DistanceRequest(enable_signed_distance=True)
         self._velocities = np.array([ob.velocity for ob in self._pieces], dtype=float).reshape(-1, 2)
@@ -287,6 +292,16 @@ class ClearanceModel:
         Inside a piece of a non-convex obstacle the value is the obstacle's exact signed distance."""
         if self.footprint is not None:
             return self._footprint_distance(q, obs, theta)
+        d = self._centre_distance(q, obs)
+        if self._has_regions:
+            inner = np.flatnonzero((d < 0.0) & self._region[self._owner[obs]])
+            if inner.size:
+                d[inner] = edges_signed_distance(self._edge_a, self._edge_b, self._edge_ptr,
+                                                 self._owner[obs[inner]], q[inner])
+        return d - self.robot_radius
+
+    def _centre_distance(self, q: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """Exact planar signed distance from the points q (K, 2) to pieces ``obs`` (K,), each piece's own."""
         d = np.empty(len(obs))
         kind = self._kind[obs]
         r = np.flatnonzero(kind == _RECT)
@@ -303,12 +318,7 @@ class ClearanceModel:
             for k in np.unique(obs[p]):
                 sel = p[obs[p] == k]
                 d[sel] = self._pieces[k].signed_distance(q[sel])
-        if self._has_regions:
-            inner = np.flatnonzero((d < 0.0) & self._region[self._owner[obs]])
-            if inner.size:
-                d[inner] = edges_signed_distance(self._edge_a, self._edge_b, self._edge_ptr,
-                                                 self._owner[obs[inner]], q[inner])
-        return d - self.robot_radius
+        return d
 
     def _footprint_distance(self, q: np.ndarray, obs: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """Exact planar signed distance between the oriented footprint (centres q (K, 2), headings
@@ -324,6 +334,23 @@ class ClearanceModel:
                 sel = p[obs[p] == k]
                 d[sel] = footprint_polygon_distance(self.footprint, q[sel], theta[sel], self._pieces[k].vertices)
         return d
+
+    def _footprint_shortfall(self, q, obs, theta, need, key, n_key) -> np.ndarray:
+        """need - (exact footprint distance) of the pairs (q, obs, theta) that can decide their key's
+        maximum, -inf for the others (which cannot: the result is the same).
+
+        The footprint lies between the discs of radii r_in (the largest about the origin inside it)
+        and rho (the circumscribed), so its distance lies in [d_c - rho, d_c - r_in], d_c the centre's
+        (signed distances shrink as the set grows, apart and on overlap); a pair whose shortfall's
+        upper bound is below the largest lower bound of its key is never the maximum."""
+        dc = self._centre_distance(q, obs)
+        upper, lower = need - (dc - self._fp_rho), need - (dc - self._fp_rin)
+        best = np.full(n_key, -np.inf)
+        np.maximum.at(best, key, lower)
+        cand = np.flatnonzero(upper >= best[key])
+        short = np.full(len(obs), -np.inf)
+        short[cand] = need[cand] - self._footprint_distance(q[cand], obs[cand], theta[cand])
+        return short
 
     def _candidates(self, idx, P, T, B, rate, extra, grid=None):
         """Pairs (point, obstacle of ``idx``) whose bounding circles come within B + rate |v| + extra
@@ -412,14 +439,18 @@ class ClearanceModel:
         rel = P[pt] - T[pt, None] * self._velocities[ob]
         need = B[pt] + Rt[pt] * self._speed[ob]
         th = None if theta is None else theta.reshape(N)[pt]
-        short = need - self._pair_distance(rel, ob, th)
+        n_key = n_pop if worst else n_pop * n_obs
+        owner = self._owner[ob] if self._has_regions else ob  # pieces of one obstacle share a key
+        key = pt // n if worst else (pt // n) * n_obs + owner
+        if th is None:
+            short = need - self._pair_distance(rel, ob)
+        else:
+            short = self._footprint_shortfall(rel, ob, th, need, key, n_key)
         if floor is not None:
             keep = short > -floor
             pt, ob, rel, need, short = pt[keep], ob[keep], rel[keep], need[keep], short[keep]
             th = None if th is None else th[keep]
-        n_key = n_pop if worst else n_pop * n_obs
-        owner = self._owner[ob] if self._has_regions else ob  # pieces of one obstacle share a key
-        key = pt // n if worst else (pt // n) * n_obs + owner
+            key = key[keep]
         best = np.full(n_key, -np.inf)
         np.maximum.at(best, key, short)
         pair = np.full(n_key, -1, dtype=np.intp)

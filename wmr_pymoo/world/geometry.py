@@ -350,7 +350,12 @@ def footprint_polygon_distance(footprint: np.ndarray, q: np.ndarray, theta: np.n
     a = polygon_signed_distance(O, W)  # (K, F) its vertices to the polygon
     lx, ly = _to_robot_frame(np.broadcast_to(O, (len(q),) + O.shape), q, theta)  # (K, V)
     fe = polygon_edges(footprint)
-    b = polygon_distance(NUMPY, lx[..., None], ly[..., None], *fe)  # (K, V) the polygon's vertices to it
+    rect = rectangle_frame(footprint)
+    if rect is not None:  # a rectangular footprint: the box's closed form, about 4 times cheaper
+        w, h, c, ang = rect
+        b = box_distance(NUMPY, lx - c[0], ly - c[1], np.cos(ang), np.sin(ang), 0.5 * w, 0.5 * h)
+    else:
+        b = polygon_distance(NUMPY, lx[..., None], ly[..., None], *fe)  # (K, V) the polygon's vertices to it
     # separating axes: outward unit normals of the polygon's edges (world) and of the footprint's (robot frame)
     oe = np.roll(O, -1, axis=0) - O
     n = np.column_stack([oe[:, 1], -oe[:, 0]]) / np.hypot(oe[:, 0], oe[:, 1])[:, None]
