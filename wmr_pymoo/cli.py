@@ -414,7 +414,7 @@ def cmd_robots(args) -> int:
             short = key.split(".")[-1]
             source = preset.sources.get(short, preset.sources.get(key.split(".")[0], ""))
             shown = f"{value:.4g}" if isinstance(value, float) else str(value)
-            later = " (not yet used)" if short == "footprint" else ""
+            later = ' (used with [robot] footprint = "preset")' if short == "footprint" else ""
             print(f"  {key} = {shown} {_PRESET_UNITS[short]}{later}  [{source}]")
         if not preset.limits:
             print(f"  limits: none  [{preset.sources.get('limits', '')}]")

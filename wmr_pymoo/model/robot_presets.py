@@ -23,8 +23,10 @@ turn-rate limit; ``limits``) are constraints of every scene planned for the pres
 No preset gives ``motor_no_load_speed`` (the DC motor line): the makers' no-load figures are of the
 motor alone at one supply voltage (see the TurtleBot3 Burger's ``wheel_speed_max`` source); a scene
 sets it when it knows its motors.  ``footprint`` (a polygon in the robot's frame, x forward, m, as ROS
-navigation's ``footprint``) is kept for the oriented footprint of issue 33 (item 3); the planner does
-not use it yet, and a scenario file cannot set it.
+navigation's ``footprint``) is the oriented footprint of issue 33 (item 3) that ``[robot] footprint =
+"preset"`` plans with (the disc radius then its circumscribed radius, 0.148 m for the Burger, 0.305 m
+for the Waffle Pi); a preset alone plans with its disc ``radius`` (the makers' ROBOT_RADIUS), so that
+scenes written before plan as before.
 """
 from __future__ import annotations
 
@@ -52,7 +54,7 @@ class RobotPreset:
         Of ``v_max`` (m/s), ``a_max`` (m/s^2), ``j_max`` (m/s^3) and ``omega_max`` (rad/s): those the
         preset gives (the paper's robot gives none; its limits are per application).
     footprint : tuple of (x, y) or None
-        Polygon in the robot's frame, m (not yet used: the clearance uses the disc ``robot.radius``).
+        Polygon in the robot's frame, m: the oriented footprint of ``[robot] footprint = "preset"``.
     sources : dict
         Each key above (and ``inertia`` ...) -> the source or the estimate, one short phrase.
     """
@@ -190,6 +192,8 @@ def describe_robot(robot: RobotParams, limits=None, preset: str | None = None) -
     text = (f"{head} (mass {robot.mass:.4g} kg, wheel radius {robot.wheel_radius:.4g} m, half track "
             f"{robot.half_track:.4g} m, inertia {robot.inertia:.4g} kg*m^2, tau_max {robot.tau_max:.4g} N*m, "
             f"footprint radius {robot.radius:.4g} m")
+    if robot.footprint is not None:
+        text += f", oriented footprint of {len(robot.footprint)} vertices (circumscribed radius {robot.footprint_radius:.4g} m)"
     if robot.wheel_speed_max is not None:
         text += f", wheel_speed_max {robot.wheel_speed_max:.4g} rad/s"
     if robot.motor_no_load_speed is not None:
