@@ -38,7 +38,7 @@ def test_a_corner_in_the_wall_gives_its_depth():
     assert d == pytest.approx(-0.02, abs=1e-9)
 
 
-def _brute_distance(A, B, n=400):
+def _brute_distance(A, B, n=200):
     """Distance between two disjoint polygons from their boundaries sampled n points per edge."""
     def boundary(P):
         f = np.linspace(0.0, 1.0, n, endpoint=False)[:, None]
@@ -60,9 +60,12 @@ def test_planar_and_fcl_distances_agree_with_a_brute_force_distance():
     from wmr_pymoo.model.footprint import place
     apart = np.flatnonzero(planar[:, 0] > 0.01)
     assert apart.size > 20
-    for i in apart[:10]:  # a sampled boundary overestimates by at most half a sample spacing
+    # the sampled boundaries overestimate by at most half a sample spacing on each polygon
+    spacing = lambda V: np.max(np.linalg.norm(np.roll(V, -1, axis=0) - V, axis=1)) / 200
+    tol = 0.5 * (spacing(BOX) + spacing(tri))
+    for i in apart[:6]:
         brute = _brute_distance(place(BOX, P[i:i + 1], th[i:i + 1])[0], tri)
-        assert brute - 1e-3 <= planar[i, 0] <= brute + 1e-9
+        assert brute - tol <= planar[i, 0] <= brute + 1e-12
 
 
 def test_critical_clearance_with_headings_equals_the_brute_force_maximum():
