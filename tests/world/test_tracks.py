@@ -343,3 +343,21 @@ def test_a_turning_rectangle_in_a_scenario_and_a_constant_heading_that_does_not_
                                      "center = [150.0, -80.0]\n" + SQUARE))
     assert not still.obstacles[0].turning  # a constant heading: the shape as given
     np.testing.assert_allclose(still.obstacles[0].at(10.0), still.obstacles[0].vertices + [0.0, 1.6], atol=1e-15)
+
+
+def test_an_oriented_footprint_beside_a_tracked_obstacle_is_refused_in_one_line(tmp_path):
+    """The footprint's clearance and NLP rows turn the robot in the frame of an obstacle moving at
+    constant velocity only: a scene with both is refused, by the file's reader (naming the file) and
+    by Scene itself, rather than planned with a frame that ignores the track."""
+    import dataclasses
+
+    path = scene_file(tmp_path, "t,x,y\n0,150,-80\n10,150,80\n")
+    path.write_text(path.read_text().replace('preset = "paper"', 'preset = "paper"\nfootprint = [[-10, -5], [10, -5], [10, 5], [-10, 5]]'))
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(path)
+    assert str(exc.value).startswith(f"{path}: robot.footprint: an oriented footprint beside an obstacle that follows "
+                                     "a track ('walker') is not supported yet") and "\n" not in str(exc.value)
+    scene = load_scenario(scene_file(tmp_path, "t,x,y\n0,150,-80\n10,150,80\n"))
+    robot = dataclasses.replace(scene.robot, footprint=((-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)))
+    with pytest.raises(ValueError, match="robot.footprint: an oriented footprint beside an obstacle that follows a track"):
+        dataclasses.replace(scene, robot=robot)

@@ -109,6 +109,9 @@ class Scene:
         if not isinstance(self.limits, Limits):
             fail("limits", "expected a Limits", self.limits)
         _check_obstacles(self.obstacles)
+        tracked = [ob.name for ob in self.obstacles if getattr(ob, "track", None) is not None]
+        if getattr(self.robot, "footprint", None) is not None and tracked:
+            fail("robot.footprint", FOOTPRINT_WITH_TRACK.format(name=tracked[0]), self.robot.footprint)
         if not isinstance(self.maps, tuple) or not all(hasattr(m, "ros_cells") for m in self.maps):
             fail("maps", "expected a tuple of OccupancyGrid", self.maps)
         ws = _numbers("workspace", self.workspace, 4, "coordinate")
@@ -188,7 +191,10 @@ class Scene:
                           "radius": r.radius,
                           # the optional limits only when given: a scene without them writes what it did before
                           **{k: getattr(r, k) for k in ("wheel_speed_max", "motor_no_load_speed")
-                             if getattr(r, k) is not None}},
+                             if getattr(r, k) is not None},
+                          # the oriented footprint (robot frame, counter-clockwise, m) only when given
+                          **({} if getattr(r, "footprint", None) is None
+                             else {"footprint": [list(p) for p in r.footprint]})},
                 "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max,
                            **({} if self.limits.omega_max is None else {"omega_max": self.limits.omega_max})},
                 "workspace": [float(w) for w in self.workspace],
@@ -276,6 +282,12 @@ def _numbers(key: str, values, n: int, quantity: str) -> list:
     if not isinstance(values, (list, tuple)) or len(values) != n:
         fail(key, f"expected {n} numbers", values)
     return [require_quantity(f"{key}[{i}]", v, quantity) for i, v in enumerate(values)]
+
+
+#: Why a scene with an oriented footprint takes no tracked obstacle (the footprint's clearance and NLP
+#: rows turn the robot in the obstacle's frame at constant velocity only).
+FOOTPRINT_WITH_TRACK = ("an oriented footprint beside an obstacle that follows a track ('{name}') is not "
+                        "supported yet: give the robot a disc (no footprint) or the obstacle a velocity")
 
 
 def _check_obstacles(obstacles) -> None:
