@@ -48,19 +48,28 @@ def stretch_error(path, key):
     return float(np.max(np.abs(np.angle(np.exp(1j * (theta[inside] - heading)))))), arc[-1]
 
 
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    """One cache of compiled libraries for the module's plans (the two cases share their NLP's)."""
+    return tmp_path_factory.mktemp("cache")
+
+
 @pytest.mark.parametrize("refine", ["none", "full"])
 @pytest.mark.parametrize("key", list(CASES))
-def test_written_trajectories_keep_the_stretch_straight(tmp_path, key, refine, small_refine):
+def test_written_trajectories_keep_the_stretch_straight(tmp_path, key, refine, monkeypatch, cache):
+    # the refinement at its default settings, as a user runs it (compiled derivatives, in a cache of the
+    # module's own): with the suite's light ones (small_refine: fewer starts and sweep times) its
+    # minimum-time solves from the stretch's line stalled and it added no member; at the defaults it
+    # refines the whole front (80 members on both cases, about 10 s each with the derivatives compiled,
+    # 90-170 s with CasADi evaluating them)
+    monkeypatch.delenv("WMR_PYMOO_COMPILE", raising=False)
+    monkeypatch.setenv("WMR_PYMOO_CACHE", str(cache))
     p = tmp_path / "scene.toml"
     p.write_text(SCENE.format(name=key, key=key, **CASES[key]))
-    result = plan(p, pop_size=40, n_gen=30, seed=1, refine=refine,
-                  refine_options=small_refine if refine == "full" else None)
+    result = plan(p, pop_size=40, n_gen=30, seed=1, refine=refine)
     assert result.feasible
-    if refine == "full" and not any(t.x is None for t in result.trajectories):
-        # the refinement added no member: its minimum-time solves from the stretch's line stall (issue
-        # 33, a known weakness since the preset's wheel-speed and turn-rate limits apply); then the
-        # written front is the search's, checked by the "none" case
-        pytest.xfail("the refinement produced no member on this U-turn with a straight stretch")
+    if refine == "full":  # the written front is the refinement's (its members carry no decision vector)
+        assert all(t.x is None for t in result.trajectories)
     files = write_outputs(result, tmp_path / "out", export_samples=5000, export_front=True)
     scene = json.loads((tmp_path / "out" / "scene.json").read_text())
     assert scene[key] == pytest.approx(0.3) and scene[CASES[key]["heading"]] == pytest.approx(CASES[key]["angle"])
