@@ -17,7 +17,9 @@ rows that IPOPT differentiates) evaluate the same expressions:
 * ``wheel_speeds`` and ``motor_lines`` -- the wheels' angular speeds (v +- b omega) / r and the two
   lines |tau| / tau_stall +- omega_w / omega_no_load of a DC motor's torque-speed limit;
 * ``disc_distance``, ``box_distance``, ``polygon_distance`` -- the planar signed distances to a disc,
-  a rectangle in its frame and a convex polygon (``world/geometry.py``).
+  a rectangle in its frame and a convex polygon (``world/geometry.py``);
+* ``wall_distances`` and ``workspace_distance`` -- the distances from a point to the four walls of
+  the workspace box, and to the nearest of them (the workspace edge as a wall).
 
 The order of the operations is part of the result (floating point, and IPOPT's path through a solve
 is chaotic): it is the one the NumPy model used before the physics was shared, so the search's
@@ -194,3 +196,22 @@ def polygon_distance(xp, px, py, ax, ay, ex, ey, length2, inv):
     cx, cy = rx - f * ex, ry - f * ey
     gap = xp.min(cx * cx + cy * cy)
     return xp.where(side <= 0.0, side, xp.sqrt0(gap))
+
+
+def wall_distances(px, py, workspace) -> tuple:
+    """Distances (m) from points (px, py) to the four walls of the workspace box
+    ``workspace = (x_min, x_max, y_min, y_max)``, in that order: px - x_min, x_max - px, py - y_min,
+    y_max - py; positive inside the box, minus the overshoot beyond a wall outside it.  A disc of
+    radius R at the point lies inside the box exactly when all four are >= R (the refinement NLP's
+    rows, one per wall: linear in the position, smooth)."""
+    x_min, x_max, y_min, y_max = (float(w) for w in workspace)
+    return px - x_min, x_max - px, py - y_min, y_max - py
+
+
+def workspace_distance(xp, px, py, workspace):
+    """Distance (m) from points (px, py) to the nearest wall of the workspace box: the least of
+    ``wall_distances``.  Minus the footprint radius R it is the footprint's gap to the workspace
+    edge, negative by the depth to which the footprint crosses it (the search's constraint and
+    ``verify``)."""
+    dx0, dx1, dy0, dy1 = wall_distances(px, py, workspace)
+    return xp.fmin(xp.fmin(dx0, dx1), xp.fmin(dy0, dy1))

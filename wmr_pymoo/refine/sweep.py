@@ -55,7 +55,7 @@ from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.trajectory import Trajectory, TrajectoryModel, verify
 from wmr_pymoo.validation import plain
 from wmr_pymoo.refine import native
-from wmr_pymoo.refine.nlp import OPTIONAL_MARGIN, TrajectoryNLP
+from wmr_pymoo.refine.nlp import OPTIONAL_MARGIN, WALLS, TrajectoryNLP
 from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, choose_gaps, drop_redundant,
                                        front_indices, prune, walk_stops, wide_gaps)
 from wmr_pymoo.refine.solver import REPEAT_T, Solver
@@ -100,6 +100,14 @@ RESCUE_SLOWER = 1.5
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
+
+#: Where the workspace's edge is a wall, the NLP is built first without its rows, and with all four
+#: walls' rows (``nlp.WALLS``) only if a result's footprint came too near a wall (the dense check,
+#: ``Sweep.check``, judges every wall): then steps 2-5 are made again from the same starts on that
+#: NLP (``Sweep.run``; ``info["nlp_walls"]``, ``info["wall_rerun"]``).  On branch ``edge`` the rows
+#: were in every NLP at first: inactive there, they moved IPOPT's paths enough to lose app4's way
+#: ahead of its moving obstacles (seed 2: HV ratio 0.98 -> 0.47; seed 1: 0.98 -> 0.90 with the one
+#: wall near its start alone).  The shipped applications now have an open edge (no rows, no rerun).
 
 # (``PRUNE_FACTOR``, ``TWIN_EFFORT``, ``GAP_RATIO``: ``policies.py``; ``REPEAT_T``: ``solver.py``.)
 
@@ -278,15 +286,15 @@ class Sweep:
         t0 = time.perf_counter()
         starts = self.starts(front_X, front_F)
         self.build_nlp(starts)
-        self.tracks = self.fastest_tracks(starts)
-        t_fast = time.perf_counter() - t0
-        if self.tracks:
-            T_min = min(c.T for c in self.found)
-            grid = sweep_times(T_min, o.span, o.points)
-            self.sweep(grid)
-            self.walks(np.concatenate([[T_min * (1.0 + T_SLACK)], grid]))
-        if self.found and o.fill > 0.0:
-            self.split_gaps(min(c.T for c in self.found))
+        t_fast = self.solves(starts, t0)
+        rerun = bool(self.scene.walls and self.stats.n_wall_checks_failed and not self.stopped)
+        if rerun:  # a result came too near a wall: the walls become rows, steps 2-5 are made again
+            self.progress("  refine: a result's footprint came too near the workspace's wall: solving again with "
+                          "the walls as rows of the NLP")
+            first, self.found, self.tracks = self.found, [], []
+            self.build_nlp(starts, walls=WALLS)
+            t_fast = self.solves(starts, time.perf_counter())
+            self.found = first + self.found  # what the first pass found passed the check: it may stay on the front
         t_copies = time.perf_counter()
         copies = self.fill_in(self.found, front(self.found)[1])
         t_copies = time.perf_counter() - t_copies
@@ -302,10 +310,26 @@ class Sweep:
                 "n_copies": s.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "n_failed_final_check": s.n_failed_final_check,
                 "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
+                "nlp_walls": list(self.nlp.walls), "wall_rerun": rerun, "n_wall_checks_failed": s.n_wall_checks_failed,
                 "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time,
                 "linear_solver": self.nlp.linear_solver,
                 "starts_of_front": [candidates[i].name for i in keep], "interrupted": self.stopped}
         return RefineResult(trajectories, F[keep], self.model, o, info, checks)
+
+    def solves(self, starts, t0) -> float:
+        """Steps 2-5 but the copies, on the NLP built: fastest, sweep, walks, gap solves (``found`` and
+        ``tracks`` filled); the time of the fastest phase from ``t0``, s."""
+        o = self.options
+        self.tracks = self.fastest_tracks(starts)
+        t_fast = time.perf_counter() - t0
+        if self.tracks:
+            T_min = min(c.T for c in self.found)
+            grid = sweep_times(T_min, o.span, o.points)
+            self.sweep(grid)
+            self.walks(np.concatenate([[T_min * (1.0 + T_SLACK)], grid]))
+        if self.found and o.fill > 0.0:
+            self.split_gaps(min(c.T for c in self.found))
+        return t_fast
 
     # -- 1. starts ---------------------------------------------------------------------------------
 
@@ -364,12 +388,13 @@ class Sweep:
         return tuple(ob for ob in pieces
                      if np.any(ob.velocity) or float(np.min(ob.signed_distance(P))) < near)
 
-    def build_nlp(self, starts) -> None:
-        """The NLP of the starts (``nlp_obstacles``), its derivatives, and the ``solver`` on it."""
+    def build_nlp(self, starts, walls=()) -> None:
+        """The NLP of the starts (``nlp_obstacles``; the workspace ``walls``, names of ``nlp.WALLS``),
+        its derivatives, and the ``solver`` on it."""
         o = self.options
         self.nlp = TrajectoryNLP(self.scene, self.S, self.weights, degree=o.degree, m=o.m,
                                  free_geometry=o.mode == "full", obstacles=self.nlp_obstacles(starts),
-                                 max_iter=o.max_iter)
+                                 walls=walls, max_iter=o.max_iter)
         self.nlp.derivatives()
         if self.nlp.compiled and self.nlp.compile_time > 0.5:  # not found in the cache: say where the time went
             self.progress(f"  refine: compiled the NLP's derivatives in {self.nlp.compile_time:.1f} s (once per NLP; "
@@ -681,13 +706,19 @@ class Sweep:
         """Objectives on the dense grid, whether every limit and clearance holds there, and per-limit
         excess ratios (speed, acceleration, jerk, torque) and the clearance shortfall (m): against
         the limits themselves and the clearance with the between-samples margin (the check's
-        ``TrajectoryModel`` has no margin), on a grid ``options.dense`` times the NLP's."""
+        ``TrajectoryModel`` has no margin), on a grid ``options.dense`` times the NLP's.  Where the
+        workspace's edge is a wall, its gap counts as a clearance (the NLP's wall rows share the
+        clearance margin), and a result too near it is counted (``n_wall_checks_failed``)."""
         ev = self.check_model.evaluate_law(ctrl, law)
         G = ev.G[0]
         ok = bool(np.all(G <= 0.0) and np.all(np.isfinite(ev.F)))
         R = self.scene.robot.radius
         nk = self.check_model.n_kinematic  # the four limits and the optional ones, then the clearances
         clear = G[self.check_model.clearance_columns]
+        wall = self.check_model.workspace_column
+        if wall is not None:
+            self.stats.n_wall_checks_failed += int(G[wall] > 0.0)
+            clear = np.append(clear, G[wall])
         shortfall = float(max(0.0, clear.max() * R)) if clear.size else 0.0
         return ev.F[0], ok, fold_excess(np.exp(np.maximum(G[:nk], 0.0)), self.check_model.optional_limits), shortfall
 

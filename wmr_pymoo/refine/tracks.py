@@ -111,3 +111,4 @@ class SweepStats:
     n_repeats: int = 0  # solves posed again, answered from what they gave (``Solver``)
     n_copies: int = 0  # time-scaled copies checked (``Sweep.fill_in``)
     n_failed_final_check: int = 0  # front members left out by ``Sweep.exported_front``
+    n_wall_checks_failed: int = 0  # results whose footprint the dense check found too near a wall (``Sweep.check``)

@@ -31,7 +31,7 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import NurbsCurveFamily, span_power_matrices
 from wmr_pymoo.model.ops import NUMPY
-from wmr_pymoo.model.physics import acceleration, jerk, motor_lines, rational, speed, wheel_speeds
+from wmr_pymoo.model.physics import acceleration, jerk, motor_lines, rational, speed, wheel_speeds, workspace_distance
 from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
 from wmr_pymoo.model.timelaw import PiecewiseLaw, TimeLawSamples, paper_law_coefficients, time_law
 from wmr_pymoo.trajectory.samples import TrajectorySamples
@@ -193,6 +193,8 @@ class TrajectoryModel:
         self.between_samples = between_samples
         require_int("n_samples", n_samples, 5)
         self.scene = scene
+        #: whether the workspace's edge is a wall: the ``workspace`` constraint (``workspace_G``)
+        self.walls = bool(getattr(scene, "walls", False))
         self.optional_limits = optional_limits(scene.robot, scene.limits)
         #: the decision vector's layout (``spans`` None): its straight stretches are end spans (below)
         self.decision_layout = spans is None
@@ -307,11 +309,18 @@ class TrajectoryModel:
         return slice(self.n_kinematic, len(self._clearance_names()))
 
     @property
+    def workspace_column(self) -> int | None:
+        """The column of G that is the ``workspace`` constraint (the footprint inside the workspace
+        box): right after the clearances, where the scene's edge is a wall; None where it is open."""
+        return len(self._clearance_names()) if self.walls else None
+
+    @property
     def constraint_names(self) -> tuple:
-        """Names of the constraints: the kinematic limits, the clearances, the straight stretches."""
+        """Names of the constraints: the kinematic limits, the clearances, ``workspace`` (where the
+        workspace's edge is a wall), the straight stretches, ``heading_jump``."""
         ends = self.docking_ends
-        return self._clearance_names() + tuple(DOCKING_NAMES[w] for w in ends) + (
-            ("heading_jump",) if self._checks_jumps else ())
+        return self._clearance_names() + (("workspace",) if self.walls else ()) + tuple(
+            DOCKING_NAMES[w] for w in ends) + (("heading_jump",) if self._checks_jumps else ())
 
     @property
     def _checks_jumps(self) -> bool:
@@ -445,6 +454,8 @@ class TrajectoryModel:
         G = list(np.log(np.maximum(ratios * (1.0 + self.limit_margin), 1e-300)).T)
         if self.clearance.n_obstacles:
             G.extend(self.clearance_G(b).T)
+        if self.walls:
+            G.append(self.workspace_G(b))
         for which in self.docking_ends:
             G.append(self.docking_G(b, which))
         if self._checks_jumps:
@@ -517,6 +528,37 @@ class TrajectoryModel:
             short = self._subdivide(b, short, floor)
         return short / R
 
+    def wall_gap(self, pos: np.ndarray) -> np.ndarray:
+        """The footprint's gap (m) to the nearest wall of the workspace at positions (..., 2), shape
+        (...): the centre's distance to the nearest wall minus the footprint radius, negative by the
+        depth to which the footprint crosses the edge (``physics.workspace_distance``)."""
+        d = workspace_distance(NUMPY, pos[..., 0], pos[..., 1], self.scene.workspace)
+        return d - self.scene.robot.radius
+
+    def workspace_G(self, b: BatchSamples) -> np.ndarray:
+        """The workspace-edge constraint of sampled trajectories, shape (n_pop,): the footprint stays
+        inside the workspace box, with the between-samples treatment of an obstacle's clearance.
+
+        max(max_k (delta_k - g_k) / R, -floor), g_k the footprint's gap to the nearest wall at sample
+        k (``wall_gap``) and delta_k its between-samples margin (``clearance_margin``; the walls do
+        not move).  With ``between_samples="adaptive"`` the intervals clear at both ends but by less
+        than their margin are subdivided as an obstacle's are (``_certify``), for the trajectories
+        whose every sample keeps the footprint inside."""
+        n = b.h.shape[0]
+        R = self.scene.robot.radius
+        gap = self.wall_gap(b.pos)  # (n, S, m)
+        base, _ = self.clearance_margin(b.h, b.kin.v)
+        short = (base - gap).reshape(n, -1).max(axis=1)
+        if self.between_samples == "adaptive" and b.ctrl is not None and np.any(short > 0):
+            sel = np.flatnonzero((short > 0) & (gap.reshape(n, -1).min(axis=1) > 0))
+            if sel.size:
+                certified = self._certify(b, sel, gap[sel][..., None], np.zeros(1),
+                                          lambda pos, t: self.wall_gap(pos)[:, None])[:, 0]
+                short[sel] = np.minimum(short[sel], certified)
+        if self.clearance_floor is not None:
+            short = np.maximum(short, -self.clearance_floor * R)
+        return short / R
+
     # ------------------------------------------------------------- adaptive subdivision
     def _point_clearance(self, pos, t, floor, columns):
         """Clearance (m) of points (N, 2) at times (N,) per column: per obstacle, or the nearest
@@ -568,16 +610,17 @@ class TrajectoryModel:
         margin = 0.5 * dt * (vmax + speeds) + self.scene.limits.a_max * dt * dt / 8.0
         return margin - np.minimum(d[..., :-1, :], d[..., 1:, :])
 
-    def _split(self, b, sel, parents, q, level, speeds, reach, C, laws) -> np.ndarray:
+    def _split(self, b, sel, parents, q, level, speeds, point, laws) -> np.ndarray:
         """The shortfall (P, C) of sample intervals ``parents`` (rows: trajectory in ``sel``, span,
         interval j of q per span) from their ADAPTIVE_FACTOR sub-intervals: the largest of theirs,
-        each sub-interval still short (but clear at both ends) split again up to ADAPTIVE_LEVELS."""
+        each sub-interval still short (but clear at both ends) split again up to ADAPTIVE_LEVELS.
+        ``point(pos, t)``: the clearances (N, C) of points (N, 2) at times (N,)."""
         f = ADAPTIVE_FACTOR
         P = len(parents)
         pts = np.repeat(parents, f + 1, axis=0)
         pts[:, 2] = pts[:, 2] * f + np.tile(np.arange(f + 1), P)
         pos, t, v = self._at(b, sel, pts, np.linspace(0.0, 1.0, q * f + 1), laws)
-        d = self._point_clearance(pos, t, reach, C).reshape(P, 1, f + 1, C)
+        d = point(pos, t).reshape(P, 1, f + 1, -1)
         h = b.h[sel][parents[:, 0], parents[:, 1]].reshape(P, 1)
         val = self._interval_values(h, v.reshape(P, 1, f + 1), d, q * f, speeds)[:, 0]  # (P, f, C)
         if level < ADAPTIVE_LEVELS:
@@ -585,7 +628,7 @@ class TrajectoryModel:
             pi, r = np.nonzero(again)
             if pi.size:
                 children = np.column_stack([parents[pi, 0], parents[pi, 1], parents[pi, 2] * f + r])
-                val[pi, r] = np.minimum(val[pi, r], self._split(b, sel, children, q * f, level + 1, speeds, reach, C,
+                val[pi, r] = np.minimum(val[pi, r], self._split(b, sel, children, q * f, level + 1, speeds, point,
                                                                           laws))
         return val.max(axis=1)
 
@@ -621,13 +664,7 @@ class TrajectoryModel:
         reach = None if floor is None else floor + float(base.max()) + 0.5 * float(b.h[sel].max()) / (m - 1) * float(
             moving.max(initial=0.0))
         d = self._point_clearance(b.pos[sel].reshape(-1, 2), b.t[sel].reshape(-1), reach, C).reshape(k, S, m, C)
-        values = self._interval_values(b.h[sel], b.kin.v[sel], d, m - 1, speeds)  # (k, S, m - 1, C)
-        split = np.argwhere(np.any((values > 0) & (np.minimum(d[..., :-1, :], d[..., 1:, :]) > 0), axis=-1))
-        if len(split):
-            a, sp, j = split.T
-            laws = self._law_coefficients(b, sel)
-            values[a, sp, j] = np.minimum(values[a, sp, j], self._split(b, sel, split, m - 1, 1, speeds, reach, C, laws))
-        new = values.reshape(k, -1, C).max(axis=1)  # (k, C)
+        new = self._certify(b, sel, d, speeds, lambda pos, t: self._point_clearance(pos, t, reach, C))  # (k, C)
         if not per_obstacle or self.clearance_layout == "per_obstacle":
             cols = new
         else:  # the worst layout with moving obstacles: the worst obstacle
@@ -637,6 +674,22 @@ class TrajectoryModel:
         out = short.copy()
         out[sel] = np.where(short[sel] > 0, cols, short[sel])
         return out
+
+    def _certify(self, b: BatchSamples, sel, d, speeds, point) -> np.ndarray:
+        """The shortfalls (k, C) of trajectories ``sel`` (k of them) on subdivided intervals, from
+        their clearances d (k, S, m, C) at the samples: every interval clear at both ends but by less
+        than its margin split (``_split``, clearances of the inserted points by ``point(pos, t)``),
+        each interval's value the smaller of its own shortfall and its sub-intervals', a column's the
+        largest over the intervals.  ``speeds`` (C,): the speeds of what each column keeps clear of
+        (the obstacles'; 0 for the nearest obstacle and for the walls)."""
+        k, S, m = d.shape[:3]
+        values = self._interval_values(b.h[sel], b.kin.v[sel], d, m - 1, speeds)  # (k, S, m - 1, C)
+        split = np.argwhere(np.any((values > 0) & (np.minimum(d[..., :-1, :], d[..., 1:, :]) > 0), axis=-1))
+        if len(split):
+            a, sp, j = split.T
+            laws = self._law_coefficients(b, sel)
+            values[a, sp, j] = np.minimum(values[a, sp, j], self._split(b, sel, split, m - 1, 1, speeds, point, laws))
+        return values.reshape(k, -1, d.shape[-1]).max(axis=1)
 
     def trajectory(self, x: np.ndarray) -> "Trajectory":
         return Trajectory(self, x)

@@ -30,7 +30,8 @@ def verify(trajectory: "Trajectory", factor: int = VERIFY_FACTOR) -> dict:
     """Re-check a trajectory against the limits themselves on a grid ``factor`` times denser than its
     model's (every span sampled at both ends), the clearance with the between-samples margin
     (``verification_model``): the number of samples, whether every constraint holds, and each
-    constraint's value (<= 0: holds).  Every trajectory the planner writes has passed it."""
+    constraint's value (<= 0: holds); where the workspace's edge is a wall, ``workspace`` judges the
+    footprint inside the box on that grid.  Every trajectory the planner writes has passed it."""
     dense = verification_model(trajectory.model, factor)
     G = dense.evaluate_law(trajectory.control_points, trajectory.law).G[0]
     return {"n_samples": int(dense.m * dense.curve.n_spans), "feasible": bool(np.all(G <= 0)),
@@ -45,7 +46,9 @@ def margins(trajectory: "Trajectory", factor: int = VERIFY_FACTOR) -> dict:
     The graded constraint values of ``verify`` (the log of the worst ratio to the limit, the
     clearance scaled to the floor) say whether a limit holds; these say by how much, in m/s, m/s^2,
     m/s^3, N·m and m.  Keys as ``constraint_names``: ``speed``, ``acceleration``, ``jerk``,
-    ``torque``, then ``clearance:NAME`` per obstacle (or ``clearance``, the nearest obstacle).
+    ``torque``, then ``clearance:NAME`` per obstacle (or ``clearance``, the nearest obstacle), and
+    ``workspace`` where the workspace's edge is a wall: the least gap (m; negative: the footprint
+    crossed the edge) between the footprint and the edge, and its time.
     """
     dense = verification_model(trajectory.model, factor)
     scene = trajectory.model.scene
@@ -66,4 +69,8 @@ def margins(trajectory: "Trajectory", factor: int = VERIFY_FACTOR) -> dict:
     for j, name in enumerate(names):
         k = int(np.argmin(c[:, j]))
         out[name] = {"clearance": float(c[k, j]), "t": float(t[k]), "unit": "m"}
+    if dense.walls:
+        gap = dense.wall_gap(np.column_stack([s.x, s.y]))
+        k = int(np.argmin(gap))
+        out["workspace"] = {"gap": float(gap[k]), "t": float(t[k]), "unit": "m"}
     return out

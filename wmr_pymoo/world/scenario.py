@@ -26,7 +26,7 @@ from wmr_pymoo.model.robot_presets import DEFAULT_PRESET, get_preset
 from wmr_pymoo.validation import MAX_SEGMENTS, MIN_TRAVEL, RANGES, plain, require_int, require_number, require_string
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, RegionObstacle, rectangle_vertices
 from wmr_pymoo.world.polygons import PolygonError, polygon_obstacle
-from wmr_pymoo.world.scene import DOCKING_KEYS, DOCKING_POINTS, Scene, derived_duration_bounds
+from wmr_pymoo.world.scene import DOCKING_KEYS, DOCKING_POINTS, WORKSPACE_EDGES, Scene, derived_duration_bounds
 
 #: The shipped scenario files (package data).
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
@@ -207,8 +207,8 @@ class _ScenarioReader:
         return value
 
     KNOWN = {"": {"name", "description", "length_unit", "angle_unit", "start", "goal", "goal_velocity", "robot", "limits",
-                  "workspace", "path", "timing", "obstacles", "start_heading", "goal_heading",
-                  "start_departure", "goal_approach"},
+                  "workspace", "workspace_edge", "path", "timing", "obstacles", "start_heading",
+                  "goal_heading", "start_departure", "goal_approach"},
              "robot.": {"preset", "mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius",
                         "wheel_speed_max", "motor_no_load_speed"},
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max", "omega_max"}, "timing.": {"segment_duration"},
@@ -251,6 +251,9 @@ class _ScenarioReader:
                 self.fail(key, f"expected [min, max] with {lo / unit:g} <= max - min <= {hi / unit:g} {unit_name}",
                           ws[key.split(".")[1]])
         workspace = (xs[0], xs[1], ys[0], ys[1])
+        edge = self.get(d, "workspace_edge", "", "wall", False)
+        if not isinstance(edge, str) or edge not in WORKSPACE_EDGES:
+            self.fail("workspace_edge", f"expected {' or '.join(map(repr, WORKSPACE_EDGES))}", edge)
 
         start = self.vector(self.get(d, "start", ""), "start") * unit
         goal = self.vector(self.get(d, "goal", ""), "goal") * unit
@@ -320,7 +323,8 @@ class _ScenarioReader:
                       goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
                       weights=tuple(weights), duration_bounds=(1.0, 2.0) if db is None else (db[0], db[1]),
                       description=description, source=str(self.path), robot_preset=preset,
-                      between_samples=between, sampling=sampling, maps=tuple(self.maps), **headings, **docking)
+                      between_samples=between, sampling=sampling, maps=tuple(self.maps), workspace_edge=edge,
+                      **headings, **docking)
         self.check_endpoints(scene, unit)
         self.check_docking(scene, unit)
         if auto:
@@ -489,9 +493,10 @@ class _ScenarioReader:
             if not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
                 self.fail(key, "lies outside the workspace", (p / unit).tolist())
             room = min(p[0] - x0, x1 - p[0], p[1] - y0, y1 - p[1])
-            if room < R:
-                self.fail(key, f"the workspace leaves no room for the robot footprint (radius {R} m) there: "
-                               f"{room:.6g} m to the workspace's edge", (p / unit).tolist())
+            if scene.walls and room < R:
+                self.fail(key, f"the robot footprint (radius {R} m) crosses the workspace's edge, a wall "
+                               f"(workspace_edge = 'wall', the default): {room:.6g} m to the edge; move the {key}, "
+                               f"widen [workspace] or set workspace_edge = 'open'", (p / unit).tolist())
         if not np.any(scene.goal_velocity) and np.hypot(*(scene.goal - scene.start)) < MIN_TRAVEL:
             self.fail("goal", f"is within {MIN_TRAVEL:g} m of the start: nothing to plan", (scene.goal / unit).tolist())
         for ob in scene.obstacles:
@@ -551,7 +556,9 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
 
     ``scene.json``'s ``workspace`` (written since the viewer draws it) is taken as given; without one
     (an older file) the workspace is the bounding box of start, goal and obstacles at t = 0, widened
-    by ``margin`` (m) and the footprint radius.  The duration bounds are read back when the file
+    by ``margin`` (m) and the footprint radius.  Its ``workspace_edge`` is read back; a file without
+    one (written before walls existed, when only the path's centre was kept inside the box) reads
+    back as ``"open"``.  The duration bounds are read back when the file
     records them (``timing``), else a placeholder.
     Raises ``ScenarioError`` naming the key on malformed input.
     """
@@ -581,6 +588,7 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
                          segments_auto=bool(path.get("segments_auto", False)),
                          sampling=str(path.get("sampling", "corridor")))
         extra["between_samples"] = str(path.get("between_samples", "margin"))
+        extra["workspace_edge"] = data.get("workspace_edge", "open")  # the Scene refuses any other value
         if data.get("maps"):
             from wmr_pymoo.world.maps import OccupancyGrid
             extra["maps"] = tuple(OccupancyGrid.from_json(m) for m in data["maps"])

@@ -26,6 +26,9 @@ DOCKING_TOLERANCE = 0.05
 #: Free control points a straight stretch puts on its heading ray: those of its end span but the end.
 DOCKING_POINTS = 3
 
+#: The values of ``Scene.workspace_edge`` (the scenario key ``workspace_edge``).
+WORKSPACE_EDGES = ("wall", "open")
+
 
 @dataclass(frozen=True, eq=False)
 class Scene:
@@ -35,6 +38,11 @@ class Scene:
     ----------
     workspace : tuple (x_min, x_max, y_min, y_max)
         Box that bounds the path's control points (so, by the convex-hull property, the path), m.
+    workspace_edge : {"wall", "open"}
+        ``"wall"`` (default): the workspace's edge is a wall, the robot's footprint stays inside the
+        box at all times (the search's ``workspace`` constraint, the refinement NLP's wall rows,
+        ``verify``); ``"open"``: only the path's centre is kept inside the box (by its control
+        points), as in the paper, whose box bounds the decision variables and is no room.
     start, goal : ndarray, shape (2,)
         Start position and goal position at t = 0, m.
     goal_velocity : ndarray, shape (2,)
@@ -97,6 +105,7 @@ class Scene:
     maps: tuple = ()
     robot_preset: str | None = None
     duration_bounds_derived: bool = False
+    workspace_edge: str = "wall"
 
     def __post_init__(self) -> None:
         """Validate a scene however it was made (a scenario file checks the same ranges first)."""
@@ -117,6 +126,8 @@ class Scene:
                 fail("workspace", f"expected (x_min, x_max, y_min, y_max) with {lo:g} <= {key} extent <= {hi:g} m",
                      self.workspace)
         object.__setattr__(self, "workspace", tuple(ws))
+        if not isinstance(self.workspace_edge, str) or self.workspace_edge not in WORKSPACE_EDGES:
+            fail("workspace_edge", f"expected {' or '.join(map(repr, WORKSPACE_EDGES))}", self.workspace_edge)
         for key, quantity in (("start", "coordinate"), ("goal", "coordinate"), ("goal_velocity", "velocity")):
             object.__setattr__(self, key, np.array(_numbers(key, getattr(self, key), 2, quantity)))
         segments = require_int("segments", self.segments, 1, MAX_SPANS)
@@ -140,6 +151,11 @@ class Scene:
                 fail(key, f"needs {heading} (the direction of the straight stretch)", value)
             if key == "goal_approach" and np.any(self.goal_velocity != 0.0):
                 fail(key, "needs a goal at rest (goal_velocity = [0, 0])", value)
+
+    @property
+    def walls(self) -> bool:
+        """Whether the workspace's edge is a wall (``workspace_edge == "wall"``)."""
+        return self.workspace_edge == "wall"
 
     def docking(self, which: str) -> float | None:
         """The straight stretch's length (m) at ``which`` end ("start" or "goal"), or None."""
@@ -188,7 +204,7 @@ class Scene:
                              if getattr(r, k) is not None}},
                 "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max,
                            **({} if self.limits.omega_max is None else {"omega_max": self.limits.omega_max})},
-                "workspace": [float(w) for w in self.workspace],
+                "workspace": [float(w) for w in self.workspace], "workspace_edge": self.workspace_edge,
                 "start": self.start.tolist(), "goal": self.goal.tolist(),
                 "goal_velocity": self.goal_velocity.tolist(), "obstacles": obstacles,
                 "start_heading": _optional_float(self.start_heading),

@@ -18,6 +18,9 @@ b_01 = b_02 = 0, b_{S,d-2} = b_{S,d-1} = 1).  Every span is sampled at m fixed l
   + a_max dt^2/8 + dt/2 |v_obs|),
   plus an extra margin, from every obstacle at the sample's time (obstacles move at constant
   velocity; the caller's dense re-check raises the margin where this bound fell short);
+* where asked (``walls``: a scene whose workspace edge is a wall, once a result came too near it),
+  the footprint keeps the same distance (without an obstacle's speed) from each of the workspace's
+  four walls: x - x_min, x_max - x, y - y_min, y_max - y (linear rows);
 
 with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
 junctions and u' = u'' = 0 at both ends (rest, zero torque; by those constants).  A scene's start and goal headings
@@ -52,7 +55,7 @@ of them at once, and each result is re-checked densely by the NumPy model before
 """
 from wmr_pymoo.model.timelaw import bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
-from wmr_pymoo.refine.nlp.formulation import OPTIONAL_MARGIN, NLPFormulation, optional_rows
+from wmr_pymoo.refine.nlp.formulation import OPTIONAL_MARGIN, WALLS, NLPFormulation, optional_rows
 from wmr_pymoo.refine.nlp.derivatives import NLPDerivatives
 from wmr_pymoo.refine.nlp.solver import (BEST_ITERATE_GAP, CASADI_BLAS, DEFAULT_MARGINS, FEASIBLE_TOL, IPOPT_OPTIONS,
                                          STALL_PROGRESS, STALL_VIOLATION, STALL_WINDOW, WARM_OPTIONS, Solution,

@@ -18,7 +18,8 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.physics import (acceleration, box_distance, cubic, disc_distance, jerk, kinematics, motor_lines,
-                                     polygon_distance, polygon_edges, power_law, rational, speed, wheel_speeds)
+                                     polygon_distance, polygon_edges, power_law, rational, speed, wall_distances,
+                                     wheel_speeds)
 from wmr_pymoo.model.timelaw import PiecewiseLaw, bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
 from wmr_pymoo.trajectory import HEADING_MIN_DISTANCE
@@ -34,6 +35,9 @@ _SMOOTH_MAX = 1e-3
 #: line bounds the torque.  A dense check that finds an optional limit exceeded raises that margin
 #: (``refine.sweep.fold_excess``).
 OPTIONAL_MARGIN = {"wheel_speed": 0, "turn_rate": 0, "motor": 3}
+
+#: The workspace's walls, in the order of ``physics.wall_distances``.
+WALLS = ("x_min", "x_max", "y_min", "y_max")
 
 
 def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
@@ -77,10 +81,14 @@ class NLPFormulation:
     """The expressions of the NLP of one path structure (parameters as ``TrajectoryNLP``'s but
     ``max_iter``): the variables ``_x``, the parameters ``_p``, the rows ``_g`` with their bounds
     ``_lbg``, ``_ubg``, the travel time ``_T`` and the effort ``_effort``; ``pack`` and ``unpack``
-    map trajectories to variables and back, ``problem`` is the NLP as ``nlpsol`` takes it."""
+    map trajectories to variables and back, ``problem`` is the NLP as ``nlpsol`` takes it.
+
+    ``walls``: the workspace walls (names of ``WALLS``) the footprint is kept inside of, one row per
+    wall and sample after the obstacles' rows; default none (the sweep adds all four once a result
+    comes too near a wall of a scene whose edge is one: ``refine.sweep``)."""
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None):
+                 obstacles=None, walls=None):
         if m < 5 or m % 2 == 0:
             raise ValueError(f"m: expected an odd number >= 5 of samples per span, got {plain(m)}")
         if degree < 5:
@@ -90,6 +98,10 @@ class NLPFormulation:
         self.free_geometry = bool(free_geometry)
         # a non-convex obstacle enters as its convex parts, each part a constraint
         self.obstacles = convex_pieces(scene.obstacles if obstacles is None else obstacles)
+        walls = () if walls is None else tuple(walls)
+        if any(w not in WALLS for w in walls):
+            raise ValueError(f"walls: expected names among {', '.join(WALLS)}, got {plain(list(walls))}")
+        self.walls = tuple(w for w in WALLS if w in walls)
         self.P = bernstein_to_power(self.d)
         # rest at both ends, u' = u'' = 0 at t = 0 and t = T, fixes b_01 = b_02 = 0 and b_{S,d-2} =
         # b_{S,d-1} = 1 (of the inner coefficients, (d - 1, S); NaN: a variable).  They are constants,
@@ -109,7 +121,7 @@ class NLPFormulation:
 
     # ---------------------------------------------------------------- the expressions
     def _sample_function(self) -> ca.Function:
-        """Constraint rows (the limits, then the clearances, one each) and effort integrand of one
+        """Constraint rows (the limits, the clearances, one each, then the walls') and effort integrand of one
         sample of a span, as a CasADi Function of the span's path and time-law coefficients and of the
         sample's local time and its two neighbours' (the clearance reach needs their speeds); mapped
         over the samples of every span.  One sample is small enough for the C compiler to optimize
@@ -168,6 +180,11 @@ class NLPFormulation:
         for ob in self.obstacles:
             need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
             rows.append(_signed_distance(ob, px, py, t) - need)
+        # the footprint inside the workspace: each wall's distance at least R plus the margin and the
+        # reach an obstacle's row gets (the walls do not move)
+        distances = dict(zip(WALLS, wall_distances(px, py, sc.workspace)))
+        for w in self.walls:
+            rows.append(distances[w] - (robot.radius + margins[4] + reach))
         effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
         return ca.Function("sample", [a_in, wd, b, h, t0, margins, xs], [ca.vertcat(*rows), effort])
 
@@ -219,7 +236,7 @@ class NLPFormulation:
         self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
         self._n_span_rows = rows.shape[0] * m
-        n_obs = len(self.obstacles)
+        n_obs = len(self.obstacles) + len(self.walls)  # rows of the clearance form: d - need >= 0
         n_opt = rows.shape[0] - 5 - n_obs  # the optional limits' rows, in [-1, 1]
         lo = np.concatenate([np.full(3, -np.inf), np.full(2 + n_opt, -1.0), np.zeros(n_obs)])
         hi = np.concatenate([np.ones(5 + n_opt), np.full(n_obs, np.inf)])

@@ -190,14 +190,17 @@ class TrajectoryNLP(NLPDerivatives):
         Optimize the control points too (``full``); False keeps them as parameters (``retime``).
     obstacles : sequence, optional
         The obstacles to constrain (default all of the scene's).
+    walls : sequence of str, optional
+        The workspace walls the footprint is kept inside of (``formulation.WALLS``; default none: the
+        sweep adds them where a result came too near a wall).
     max_iter : int
         IPOPT's iteration cap per solve from a start (half of it for warm-started solves).
     """
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None, max_iter: int = 300):
+                 obstacles=None, walls=None, max_iter: int = 300):
         super().__init__(scene, n_spans, weights, degree=degree, m=m, free_geometry=free_geometry,
-                         obstacles=obstacles)
+                         obstacles=obstacles, walls=walls)
         self.max_iter = int(max_iter)
         self._solvers = {}
         self.linear_solver = "mumps"  # IPOPT's linear solver, "kkt" (kkt.c) or "mumps": set with the solvers
