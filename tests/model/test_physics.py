@@ -92,6 +92,14 @@ def test_distances_agree_with_exact_square_roots():
     assert_agree(numpy_side, casadi_side, 2, [dx, dy])
 
 
+def test_wall_distances_agree():
+    # the workspace's walls: plain arithmetic (the NLP's rows) and their least (the search's fmin)
+    px, py = RNG.uniform(-1, 5, K), RNG.uniform(-1, 4, K)
+    box = (0.0, 4.0, -0.5, 3.0)
+    fn = lambda xp: lambda x, y: [*physics.wall_distances(x, y, box), physics.workspace_distance(xp, x, y, box)]  # noqa: E731
+    assert_agree(fn(NUMPY), fn(CASADI), 2, [px, py])
+
+
 def test_smoothed_square_roots_stay_within_their_bound():
     # CASADI's hypot and sqrt0 are sqrt(. + EPS2): at most sqrt(EPS2) = 1e-7 m above the exact value
     # where the distance vanishes, and EPS2 / (2 d) above it at a distance d; their derivatives finite
@@ -186,6 +194,18 @@ def test_distances_of_known_points():
     poly = lambda px, py: float(physics.polygon_distance(NUMPY, np.array([[px]]), np.array([[py]]), *unit)[0])  # noqa: E731
     assert poly(0.5, 0.5) == -0.5 and poly(0.5, 0.9) == pytest.approx(-0.1)
     assert poly(2.0, 0.5) == 1.0 and poly(4.0, 5.0) == 5.0
+
+
+def test_wall_distances_of_known_points():
+    box = (0.0, 4.0, 0.0, 3.0)
+    # (1, 0.5): 1 from x_min, 3 from x_max, 0.5 from y_min, 2.5 from y_max; the nearest is y_min
+    assert physics.wall_distances(1.0, 0.5, box) == (1.0, 3.0, 0.5, 2.5)
+    assert physics.workspace_distance(NUMPY, 1.0, 0.5, box) == 0.5
+    # outside, beyond x_min by 0.2: minus the overshoot; beyond a corner, the larger overshoot
+    assert physics.workspace_distance(NUMPY, -0.2, 1.0, box) == pytest.approx(-0.2)
+    assert physics.workspace_distance(NUMPY, 4.3, -0.1, box) == pytest.approx(-0.3)
+    # a disc of radius R fits in the box exactly where the distance is >= R: (0.22, 1.5) touches x_min
+    assert physics.workspace_distance(NUMPY, 0.22, 1.5, box) - 0.22 == 0.0
 
 
 # ------------------------------------------------------------------ NumPy: the former arithmetic, to the bit

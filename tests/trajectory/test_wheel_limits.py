@@ -36,9 +36,11 @@ def curved(model, T=14.0):
 
 def test_absent_keys_give_no_constraint_and_present_ones_leave_the_others_unchanged():
     plain = TrajectoryModel(scene(obstacles=[CircleObstacle("c", np.array([1.0, 1.5]), 0.2)]))
-    assert plain.constraint_names == CONSTRAINT_NAMES_KINEMATIC + ("clearance:c",)
+    # the scene's edge is a wall (a Scene's default): the workspace column follows the clearances
+    assert plain.constraint_names == CONSTRAINT_NAMES_KINEMATIC + ("clearance:c", "workspace")
     limited = TrajectoryModel(scene(obstacles=[CircleObstacle("c", np.array([1.0, 1.5]), 0.2)], **LIMITED))
-    assert limited.constraint_names == CONSTRAINT_NAMES_KINEMATIC + ("wheel_speed", "turn_rate", "motor", "clearance:c")
+    assert limited.constraint_names == CONSTRAINT_NAMES_KINEMATIC + ("wheel_speed", "turn_rate", "motor", "clearance:c",
+                                                                     "workspace")
     X = np.random.default_rng(2).uniform(plain.xl, plain.xu, (12, plain.n_var))
     a, b = plain.evaluate(X), limited.evaluate(X)
     assert a.F.tobytes() == b.F.tobytes()

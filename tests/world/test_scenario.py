@@ -28,6 +28,14 @@ def test_application_matches_the_paper_text(app):
     np.testing.assert_allclose(s.goal, GIVEN[app][1])
 
 
+@pytest.mark.parametrize("app", APPS)
+def test_the_applications_say_their_edge_is_open(app):
+    # the paper bounds only the control points: the files say so, the default (a wall) does not apply
+    from wmr_pymoo.world.scenario import SCENARIO_DIR
+    assert 'workspace_edge = "open"' in (SCENARIO_DIR / f"{app}.toml").read_text()
+    assert load_scenario(app).workspace_edge == "open" and not load_scenario(app).walls
+
+
 def test_app_details_in_si():
     a1 = load_scenario("app1")
     sizes = sorted(tuple(np.round(np.ptp(o.vertices, axis=0), 6)) for o in a1.obstacles)
@@ -158,7 +166,47 @@ def test_workspace_without_room_for_the_footprint_at_an_end_is_refused(tmp_path,
     with pytest.raises(ScenarioError) as err:
         load_scenario(path)
     msg = str(err.value)
-    assert f": {key}: the workspace leaves no room" in msg and "0.1 m" in msg and str(path) in msg
+    assert f": {key}: the robot footprint (radius 0.16 m) crosses the workspace's edge" in msg
+    assert "0.1 m to the edge" in msg and "workspace_edge" in msg and str(path) in msg and "\n" not in msg
+    # an open edge keeps only the centre inside the workspace: the same end loads
+    scene = load_scenario(_write(tmp_path, f'workspace_edge = "open"\n{text}', "open.toml"))
+    assert scene.workspace_edge == "open" and not scene.walls
+
+
+def test_the_workspace_edge_is_a_wall_by_default_and_scene_json_carries_it(tmp_path):
+    from wmr_pymoo.world.scenario import scene_from_json
+    wall = load_scenario(_write(tmp_path, BASE, "ok.toml"))
+    assert wall.workspace_edge == "wall" and wall.walls
+    for scene in (wall, load_scenario(_write(tmp_path, f'workspace_edge = "open"\n{BASE}', "open.toml"))):
+        data = scene.to_json()
+        assert data["workspace_edge"] == scene.workspace_edge and data["workspace"] == list(scene.workspace)
+        back = scene_from_json(data)
+        assert back.workspace == scene.workspace and back.workspace_edge == scene.workspace_edge
+    # a scene.json written before walls existed has no workspace_edge: only the centre was kept inside
+    # the box then, so it reads back open (with its workspace, or without one: the made-up box)
+    data = wall.to_json()
+    del data["workspace_edge"]
+    assert scene_from_json(data).workspace_edge == "open"
+    del data["workspace"]
+    assert scene_from_json(data).workspace_edge == "open"
+
+
+@pytest.mark.parametrize("value", ['"walls"', "true", '["wall"]', '"Wall"'])
+def test_a_bad_workspace_edge_is_one_line_naming_the_file_key_and_value(tmp_path, value):
+    path = _write(tmp_path, f"workspace_edge = {value}\n{BASE}")
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    msg = str(err.value)
+    assert msg.startswith(f"{path}: workspace_edge: expected 'wall' or 'open'") and "\n" not in msg
+    assert "got" in msg and value.strip('"[]').lower().replace('"', "") in msg.lower()
+
+
+def test_a_scene_refuses_a_bad_workspace_edge_in_one_line(tmp_path):
+    from wmr_pymoo.world.scene import Scene
+    wall = load_scenario(_write(tmp_path, BASE, "ok.toml"))
+    with pytest.raises(ValueError, match=r"^workspace_edge: expected 'wall' or 'open' \(got 'room'\)$"):
+        Scene(name="s", robot=wall.robot, limits=wall.limits, workspace=wall.workspace, start=wall.start,
+              goal=wall.goal, workspace_edge="room")
 
 
 def test_mesh_obstacle_footprint(tmp_path):

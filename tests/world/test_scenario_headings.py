@@ -55,7 +55,7 @@ def test_a_heading_out_of_the_workspace_is_refused(tmp_path):
     p.write_text("goal_heading = 3.141592653589793\n" + BASE.replace("goal = [4.0, 4.0]", "goal = [5.0, 4.0]"))
     # the footprint check (the disc of radius R must fit in the workspace at the goal) refuses this
     # goal first; it implies a heading ray of at least R in every direction
-    with pytest.raises(ScenarioError, match="goal: the workspace leaves no room for the robot footprint"):
+    with pytest.raises(ScenarioError, match="goal: the robot footprint .* crosses the workspace's edge"):
         load_scenario(p)
     # the same heading with room behind the goal: 1 m to x = 5, as computed by hand
     p.write_text("goal_heading = 3.141592653589793\n" + BASE)
