@@ -13,6 +13,10 @@ its README says how it was computed: direct multiple shooting, CasADi + IPOPT, m
   a trajectory of the front reaches it) and, for comparison, log-linear interpolation between the
   front's members (*between members*); the median and the worst over the reference points;
 * **checks**: how many front members pass the dense re-check (``planner.verify``, 20x denser);
+* **edge gap**: the least gap (m) between the footprint and the workspace's edge over every front
+  member, each sampled at 4,000 times (``TrajectoryModel.wall_gap``); negative: the footprint crossed
+  the edge by that much (``--workspace-edge open`` runs the scenes with an open edge, as before walls
+  existed, to measure how far their fronts crossed it);
 * **time**: wall and CPU seconds of the whole ``plan`` call (search + refinement), one process; the CPU
   includes the C compiler's when the refinement compiled its derivatives (``compile_cpu``: 0 when
   they were found in the cache, ``refine/native.py``).
@@ -40,6 +44,7 @@ modes of one run.
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 import os
 from pathlib import Path
 import statistics
@@ -53,6 +58,7 @@ from wmr_pymoo.output.atomic import atomic_write_text, write_json
 from wmr_pymoo.indicators import hypervolume
 from wmr_pymoo.planner import plan, verify
 from wmr_pymoo.refine import MODES as REFINE_MODES, RefineOptions
+from wmr_pymoo.world.scenario import load_scenario
 
 HERE = Path(__file__).resolve().parent
 REFERENCE_DIR = HERE / "reference_fronts_ocp"
@@ -106,24 +112,35 @@ def mode_options(mode: str):
     return RefineOptions(**fields)
 
 
+def edge_gap(trajectory) -> float:
+    """The least gap (m) between a trajectory's footprint and the workspace's edge, at 4,000 times."""
+    s = trajectory.sample(n=4000)
+    return float(trajectory.model.wall_gap(np.column_stack([s.x, s.y])).min())
+
+
 def _children_cpu() -> float:
     t = os.times()
     return t.children_user + t.children_system
 
 
-def run(name: str, seed: int, mode: str) -> dict:
-    """One ``plan`` call; ``mode`` is a refine mode, or ``full-<settings>`` (see the docstring)."""
+def run(name: str, seed: int, mode: str, edge: str | None = None) -> dict:
+    """One ``plan`` call; ``mode`` is a refine mode, or ``full-<settings>`` (see the docstring);
+    ``edge``: the scene's ``workspace_edge`` replaced ("wall" or "open"; None: the scene's own)."""
     options = mode_options(mode)
+    scene = load_scenario(name) if edge is None else replace(load_scenario(name), workspace_edge=edge)
     t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
-    r = plan(name, seed=seed, refine="full" if options is not None else mode, refine_options=options)
+    r = plan(scene, seed=seed, refine="full" if options is not None else mode, refine_options=options)
     compile_cpu = _children_cpu() - k0  # the C compiler's, when the refinement's derivatives were compiled
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0 + compile_cpu
     checks = [verify(t)["feasible"] for t in r.trajectories]
+    gaps = [edge_gap(t) for t in r.trajectories]
     info = r.summary["stages"].get("refine", {})
     rec = {"scene": name, "seed": seed, "mode": mode, "wall": wall, "cpu": cpu, "compile_cpu": compile_cpu,
            "derivatives": info.get("derivatives"), "n_front": len(r.F),
            "n_solves": info.get("n_solves"), "n_copies_kept": info.get("n_copies_kept"),
            "n_checked": int(sum(checks)), "front": r.F.tolist(),
+           "edge_gap": min(gaps) if gaps else None, "edge": scene.workspace_edge,
+           "wall_rerun": info.get("wall_rerun"),
            "search_time": r.summary["stages"]["search"]["time"],
            "refine_time": info.get("time", 0.0)}
     ref = reference_front(Path(name).stem)  # a shipped name, or a scene file beside its reference
@@ -133,8 +150,8 @@ def run(name: str, seed: int, mode: str) -> dict:
 
 
 def _task(item) -> dict:
-    name, seed, mode = item
-    rec = run(name, seed, mode)
+    name, seed, mode, edge = item
+    rec = run(name, seed, mode, edge)
     rec["scene"] = Path(name).stem
     return rec
 
@@ -149,14 +166,14 @@ def render(records: list, command: str) -> str:
              "References: app1–app5, the independent optimal-control fronts of `benchmarks/reference_fronts_ocp/`; "
              "the scenes of `benchmarks/scenes/`, the fronts beside them (`NAME.csv`, made by `benchmarks/ocp_reference.py`).", "",
              "| scene | seed | refine | min T (s) | min T / ref | HV ratio | effort / ref at equal T, attained: median (worst) "
-             "| between members: median (worst) | front (checked) | wall s | CPU s |",
-             "|---|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|"]
+             "| between members: median (worst) | front (checked) | edge gap (m) | wall s | CPU s |",
+             "|---|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|"]
     for r in records:
         lines.append(f"| {r['scene']} | {r['seed']} | {r['mode']} | {fmt(r.get('min_T'))} | {fmt(r.get('min_T_ratio'))} "
                      f"| {fmt(r.get('hv_ratio'))} | {fmt(r.get('effort_ratio_attained_median'), '.2f')} "
                      f"({fmt(r.get('effort_ratio_attained_max'), '.2f')}) | "
                      f"{fmt(r.get('effort_ratio_between_median'), '.2f')} ({fmt(r.get('effort_ratio_between_max'), '.2f')}) "
-                     f"| {r['n_front']} ({r['n_checked']}) | {r['wall']:.1f} | {r['cpu']:.1f} |")
+                     f"| {r['n_front']} ({r['n_checked']}) | {fmt(r.get('edge_gap'))} | {r['wall']:.1f} | {r['cpu']:.1f} |")
     lines += ["", "## Medians over seeds", "",
               "| scene | refine | min T / ref | HV ratio | effort / ref, attained (median over points) | CPU s |",
               "|---|---|--:|--:|--:|--:|"]
@@ -178,6 +195,8 @@ def main(argv=None) -> int:
     ap.add_argument("--modes", default="none,full")
     ap.add_argument("--scenes", default="", help="'extra': also the scenes of benchmarks/scenes/*.toml")
     ap.add_argument("--out-name", default="optimality")
+    ap.add_argument("--workspace-edge", choices=("wall", "open"), default=None,
+                    help="every scene's workspace_edge replaced (default: the scene's own)")
     ap.add_argument("--workers", type=int, default=0,
                     help="0 (default): the runs one after the other in this process; N: on N worker processes "
                          "(wmr_pymoo.experiments.executor; each run stays on one core, its CPU time is its own)")
@@ -194,7 +213,8 @@ def main(argv=None) -> int:
             settings = ", ".join(f"{key}<{'int' if kind is int else 'number'}>" for key, (_, kind) in MODE_SETTINGS.items())
             ap.error(f"--modes: {mode!r} is not none, retime, full or full-<settings> "
                      f"(settings {settings}, joined by '-'): {exc}")
-    items = [(name, seed, mode) for name in names for seed in range(1, args.seeds + 1) for mode in modes]
+    items = [(name, seed, mode, args.workspace_edge) for name in names for seed in range(1, args.seeds + 1)
+             for mode in modes]
     done = {}
     if args.workers:
         limit_threads()
@@ -203,7 +223,8 @@ def main(argv=None) -> int:
             raise error
         done[item] = rec
         print(f"{rec['scene']} seed {rec['seed']} {rec['mode']}: min T {fmt(rec.get('min_T'))} HV {fmt(rec.get('hv_ratio'))} "
-              f"effort {fmt(rec.get('effort_ratio_attained_median'), '.2f')} cpu {rec['cpu']:.1f}s", flush=True)
+              f"effort {fmt(rec.get('effort_ratio_attained_median'), '.2f')} cpu {rec['cpu']:.1f}s "
+              f"edge gap {fmt(rec.get('edge_gap'), '.4f')} m", flush=True)
     records = [done[item] for item in items]
     command = "python benchmarks/bench_optimality.py " + " ".join(argv if argv is not None else sys.argv[1:])
     RESULTS.mkdir(exist_ok=True)

@@ -80,3 +80,22 @@ def test_work_size_options_are_bounded(argv, key, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"wmr-plan: error: {key}") and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("edge,start,key", [
+    ('workspace_edge = "walls"', "[30.0, 40.0]", "workspace_edge: expected 'wall' or 'open' (got 'walls')"),
+    ("", "[5.0, 40.0]", "start: the robot footprint (radius 0.16 m) crosses the workspace's edge, a wall"),
+])
+def test_a_footprint_through_the_wall_or_a_bad_edge_exits_2_with_one_line(tmp_path, capsys, edge, start, key):
+    # app1 without its open edge (so the default, a wall) and its start 5 cm from the workspace's left
+    # edge: the paper robot's 16 cm footprint crosses it; or a misspelt edge
+    from wmr_pymoo.world.scenario import SCENARIO_DIR
+    text = (SCENARIO_DIR / "app1.toml").read_text()
+    assert text.count('\nworkspace_edge = "open"') == 1 and text.count("start = [30.0, 40.0]") == 1
+    text = text.replace('\nworkspace_edge = "open"', f"\n{edge}").replace("start = [30.0, 40.0]", f"start = {start}")
+    path = tmp_path / "edge.toml"
+    path.write_text(text)
+    assert main(["run", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"wmr-plan: error: {path}: {key}") and err.count("\n") == 1, err
+    assert not (tmp_path / "o").exists()

@@ -46,8 +46,10 @@ def test_best_csv_carries_the_wheel_speeds(run_dir):
 def test_scene_json_schema(run_dir):
     scene = json.loads((run_dir[1] / "scene.json").read_text())
     assert set(scene) == {"name", "robot", "limits", "workspace", "start", "goal", "goal_velocity", "obstacles",
-                          "start_heading", "goal_heading", "start_departure", "goal_approach", "path", "timing"}
+                          "start_heading", "goal_heading", "start_departure", "goal_approach", "path", "timing",
+                          "workspace_edge"}
     assert scene["workspace"] == [0.0, 1.3, 0.0, 1.3]  # app1's [workspace], 0-130 cm in SI
+    assert scene["workspace_edge"] == "open"  # app1 says so: the paper bounds only the control points
     assert scene["start_heading"] is None and scene["goal_heading"] is None  # app1: free
     assert scene["start_departure"] is None and scene["goal_approach"] is None  # app1: no straight stretch
     assert scene["path"] == {"segments": 4, "segments_auto": False, "weights": [1.0, 2.0, 2.0, 1.0, 2.0, 2.0, 1.0],
