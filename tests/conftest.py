@@ -73,7 +73,8 @@ def block_scene():
     return Scene(name="block", robot=RobotParams(), limits=Limits(v_max=0.3, a_max=0.2, j_max=0.5),
                  workspace=(-0.5, 2.5, -1.0, 1.5), start=np.array([0.0, 0.0]), goal=np.array([2.0, 0.0]),
                  obstacles=obstacles, duration_bounds=(1.0, 20.0),
-                 sampling="corridor", between_samples="margin")  # the search these tests were set on
+                 sampling="corridor", between_samples="margin",  # the search these tests were set on
+                 workspace_edge="open")  # so is this: the box bounds the search (as the paper's), no room
 
 
 @pytest.fixture(scope="session")
