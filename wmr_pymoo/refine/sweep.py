@@ -62,6 +62,7 @@ from wmr_pymoo.refine.solver import REPEAT_T, Solver
 from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, spread_members,
                                      straight_line, straight_line_time)
 from wmr_pymoo.refine.tracks import Candidate, Outcome, SweepStats, Track, TrackState
+from wmr_pymoo.world.fields import map_field, split_obstacles
 from wmr_pymoo.world.geometry import convex_pieces
 from wmr_pymoo.world.routes import find_routes, homotopy_refs, space_time_refs, winding_angles
 
@@ -249,9 +250,14 @@ class Sweep:
         layout = problem.model.clearance_layout
         self.model = TrajectoryModel(scene, n_samples=S * options.m, clearance=layout, spans=(S, self.weights))
         self.check_model = TrajectoryModel(scene, n_samples=S * (options.dense * (options.m - 1) + 1),
-                                           limit_margin=0.0, clearance=layout, spans=(S, self.weights))
+                                           limit_margin=0.0, clearance=layout, spans=(S, self.weights),
+                                           exact_geometry=True)  # a map's true cells, not its field
         self.S = S
-        self.pieces = convex_pieces(scene.obstacles)
+        # a map's cells enter the NLP as its distance field (one row per sample), the other obstacles as
+        # their convex pieces (``world.fields.split_obstacles``; as the search's model)
+        others, maps = split_obstacles(scene, self.model.map_fields)
+        self.fields = tuple(map_field(g) for g in maps)
+        self.pieces = convex_pieces(others)
         self.moving = any(np.any(ob.velocity) for ob in self.pieces)  # some obstacle moves
         self.class_refs = space_time_refs(scene)  # (``signature``)
         self.nlp = None  # built for the starts (``build_nlp``)
@@ -301,7 +307,7 @@ class Sweep:
                 "n_repeats": s.n_repeats, "n_found": len(self.found),
                 "n_copies": s.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "n_failed_final_check": s.n_failed_final_check,
-                "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces),
+                "nlp_pieces": len(self.nlp.obstacles), "pieces": len(self.pieces), "nlp_fields": len(self.fields),
                 "derivatives": "compiled" if self.nlp.compiled else "casadi", "time_compile": self.nlp.compile_time,
                 "linear_solver": self.nlp.linear_solver,
                 "starts_of_front": [candidates[i].name for i in keep], "interrupted": self.stopped}
@@ -369,7 +375,7 @@ class Sweep:
         o = self.options
         self.nlp = TrajectoryNLP(self.scene, self.S, self.weights, degree=o.degree, m=o.m,
                                  free_geometry=o.mode == "full", obstacles=self.nlp_obstacles(starts),
-                                 max_iter=o.max_iter)
+                                 max_iter=o.max_iter, fields=self.fields)
         self.nlp.derivatives()
         if self.nlp.compiled and self.nlp.compile_time > 0.5:  # not found in the cache: say where the time went
             self.progress(f"  refine: compiled the NLP's derivatives in {self.nlp.compile_time:.1f} s (once per NLP; "

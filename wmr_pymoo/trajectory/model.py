@@ -36,7 +36,7 @@ from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
 from wmr_pymoo.model.timelaw import PiecewiseLaw, TimeLawSamples, paper_law_coefficients, time_law
 from wmr_pymoo.trajectory.samples import TrajectorySamples
 from wmr_pymoo.validation import plain, require_int
-from wmr_pymoo.world.clearance import ClearanceModel
+from wmr_pymoo.world.field_clearance import clearance_model
 from wmr_pymoo.world.scene import DOCKING_POINTS, DOCKING_TOLERANCE, Scene
 
 CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")
@@ -173,7 +173,7 @@ class TrajectoryModel:
 
     def __init__(self, scene: Scene, n_samples: int = 100, limit_margin: float = LIMIT_MARGIN,
                  clearance_floor: float | None = CLEARANCE_FLOOR, clearance: str = "auto", spans=None,
-                 between_samples: str | None = None):
+                 between_samples: str | None = None, exact_geometry: bool = False, map_fields: bool | None = None):
         if not (isinstance(limit_margin, (int, float)) and 0.0 <= limit_margin < 1.0):
             raise ValueError(f"limit_margin must be in [0, 1), got {plain(limit_margin)}")
         self.limit_margin = float(limit_margin)
@@ -183,8 +183,12 @@ class TrajectoryModel:
         self.clearance_floor = None if clearance_floor is None else float(clearance_floor)
         if clearance not in CLEARANCE_LAYOUTS:
             raise ValueError(f"clearance must be one of {', '.join(CLEARANCE_LAYOUTS)}, got {plain(clearance)}")
+        # a map's cells enter as its distance field, one obstacle (``world.field_clearance``; the exact
+        # cells with ``exact_geometry``, the dense checks'); other obstacles as before
+        self.clearance = clearance_model(scene, scene.robot.radius, exact=exact_geometry, use_fields=map_fields)
+        self.exact_geometry, self.map_fields = bool(exact_geometry), map_fields
         if clearance == "auto":
-            clearance = "per_obstacle" if len(scene.obstacles) <= AUTO_PER_OBSTACLE_MAX else "worst"
+            clearance = "per_obstacle" if self.clearance.n_obstacles <= AUTO_PER_OBSTACLE_MAX else "worst"
         self.clearance_layout = clearance
         if between_samples is None:
             between_samples = getattr(scene, "between_samples", "margin")
@@ -203,7 +207,6 @@ class TrajectoryModel:
         self.x = np.linspace(0.0, 1.0, self.m)
         self.quad = simpson_weights(self.m)
         self._power = None  # power form of the NURBS, for the adaptive subdivision
-        self.clearance = ClearanceModel(scene.obstacles, scene.robot.radius)
         self.n_free = scene.segments + 1
         x0, x1, y0, y1 = scene.workspace
         lo, hi = scene.duration_bounds
@@ -324,11 +327,11 @@ class TrajectoryModel:
 
     def _clearance_names(self) -> tuple:
         limits = CONSTRAINT_NAMES_KINEMATIC + self.optional_limits
-        if not self.scene.obstacles:
+        if not self.clearance.n_obstacles:
             return limits
         if self.clearance_layout == "worst":
             return limits + ("clearance",)
-        return limits + tuple(f"clearance:{o.name}" for o in self.scene.obstacles)
+        return limits + tuple(f"clearance:{o.name}" for o in self.clearance.obstacles)
 
     @property
     def docking_ends(self) -> tuple:

@@ -20,10 +20,12 @@ def verification_model(model: "TrajectoryModel", factor: int = VERIFY_FACTOR) ->
     with the between-samples margin.  ``verify`` judges with it every trajectory the planner writes,
     and the refinement the members of its front (``refine.sweep._Refiner.exported_front``).  Built
     once per model (the members of a front share theirs): built anew for every trajectory, a check
-    cost 3-4 times as much (``benchmarks/verify_cost.py``)."""
+    cost 3-4 times as much (``benchmarks/verify_cost.py``).  A map's cells are judged exactly
+    (``exact_geometry``: the distance to the occupied squares, never the search's distance field)."""
     spans = model.curve.n_spans
     return TrajectoryModel(model.scene, n_samples=model.m * spans * factor, limit_margin=0.0,
-                           clearance=model.clearance_layout, spans=(spans, model.curve.weights))
+                           clearance=model.clearance_layout, spans=(spans, model.curve.weights), exact_geometry=True,
+                           map_fields=getattr(model, "map_fields", None))
 
 
 def verify(trajectory: "Trajectory", factor: int = VERIFY_FACTOR) -> dict:

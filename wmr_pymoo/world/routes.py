@@ -32,6 +32,7 @@ import heapq
 import numpy as np
 
 from wmr_pymoo.validation import plain
+from wmr_pymoo.world.fields import distance_obstacles
 
 __all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "homotopy_refs", "route_graph",
            "winding_angles"]
@@ -168,12 +169,15 @@ def route_graph(scene):
     R = scene.robot.radius
     delta, need, step = R * (1 + INFLATION), R * (1 + 0.5 * INFLATION), INFLATION * R
     fixed = [ob for ob in scene.obstacles if not np.any(ob.velocity)]
+    # distances to a map from its cells (``world.fields.CellDistance``: exact, without its outlines' edges); the corners
+    # (the nodes) from its cells' outlines
+    measured = distance_obstacles(scene, fixed, 1.01 * delta)
     x0, x1, y0, y1 = scene.workspace
     nodes = _corner_nodes(fixed, delta)
     if len(nodes):
         inside = (nodes[:, 0] >= x0 + R) & (nodes[:, 0] <= x1 - R) & (nodes[:, 1] >= y0 + R) & (nodes[:, 1] <= y1 - R)
         nodes = nodes[inside]
-        nodes = nodes[_clearance(fixed, nodes) >= delta * (1 - 1e-9)] if fixed else nodes
+        nodes = nodes[_clearance(measured, nodes) >= delta * (1 - 1e-9)] if fixed else nodes
     if len(nodes) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
         a, d = scene.start, scene.goal - scene.start
         f = np.clip((nodes - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
@@ -190,7 +194,7 @@ def route_graph(scene):
         near[:2, :] = near[:, :2] = True
         keep = near[i, j]
         i, j = i[keep], j[keep]
-    ok = _segment_free(fixed, nodes[i], nodes[j], need, step)
+    ok = _segment_free(measured, nodes[i], nodes[j], need, step)
     W = np.full((n, n), np.inf)
     L = np.linalg.norm(nodes[i] - nodes[j], axis=1)
     W[i[ok], j[ok]] = W[j[ok], i[ok]] = L[ok]

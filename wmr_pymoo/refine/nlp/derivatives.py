@@ -35,10 +35,13 @@ class NLPDerivatives(NLPFormulation):
         nz = 8 + self.d - 1 + 2
         z, wd, margins = ca.SX.sym("z", nz), ca.SX.sym("wd", 4), ca.SX.sym("margins", 5)
         b = ca.vertcat(0.0, z[8:nz - 2], 1.0)
+        if self.fields and not per_sample:
+            raise ValueError("maps' fields need per-sample blocks")
         if per_sample:
             xs, weight = ca.SX.sym("x", 3), ca.SX.sym("w")
-            rows, effort = self._sample(z[:8], wd, b, z[-2], z[-1], margins, xs)
-            return [z, wd, margins, xs, weight], rows, weight * effort
+            extra = [ca.SX.sym("field", 6 * len(self.fields)), ca.SX.sym("p0", 2)] if self.fields else []
+            rows, effort = self._sample(z[:8], wd, b, z[-2], z[-1], margins, xs, *extra)
+            return [z, wd, margins, xs, weight] + extra, rows, weight * effort
         _, X, quad = self._samples()
         out = [self._sample(z[:8], wd, b, z[-2], z[-1], margins, X[:, k]) for k in range(self.m)]
         rows = ca.vertcat(*[o[0] for o in out])
@@ -46,14 +49,32 @@ class NLPDerivatives(NLPFormulation):
         rows, effort = ca.cse([rows, effort])
         return [z, wd, margins], rows, effort
 
-    def _block_arguments(self, Z, margins, per_sample: bool) -> tuple:
+    def _block_arguments(self, Z, margins, per_sample: bool, field_inputs=()) -> tuple:
         """The arguments of the blocks' functions mapped over all blocks (spans major), and the number
-        of blocks per span."""
+        of blocks per span; ``field_inputs``: the maps' (values (6 n_maps, S m), positions (2, S m))."""
         if not per_sample:
             return [Z, self._wd, margins], 1
         span, X, quad = self._samples()
         idx = span.tolist()
-        return [Z[:, idx], self._wd[:, idx], margins[:, idx], X, quad], self.m
+        return [Z[:, idx], self._wd[:, idx], margins[:, idx], X, quad, *field_inputs], self.m
+
+    def _field_symbols(self) -> list:
+        """Symbols of the maps' values and positions at the samples (``_block_arguments``), or none."""
+        if not self.fields:
+            return []
+        n = self.S * self.m
+        return [ca.MX.sym("FV", 6 * len(self.fields), n), ca.MX.sym("P0", 2, n)]
+
+    def with_fields(self, f: ca.Function, n_lead: int) -> ca.Function:
+        """``f`` (inputs: its first ``n_lead`` (x, p, ...), then the maps' values and positions) as the
+        solvers call it: the positions from (x, p) (``positions``), the fields there (``field_values``)."""
+        if not self.fields:
+            return f
+        args = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(n_lead)]
+        P0 = self._positions(args[0], args[1][:self._p.shape[0]])
+        out = f(*args, self.field_values(P0), P0)
+        return ca.Function(f.name(), args, list(out) if isinstance(out, (list, tuple)) else [out],
+                           [f.name_in(i) for i in range(n_lead)], [f.name_out(i) for i in range(f.n_out())])
 
     def _span_sums(self, per_span: int, width: int) -> ca.DM:
         """The sparse matrix that sums, right-multiplied, each span's ``per_span`` consecutive blocks of
@@ -86,7 +107,7 @@ class NLPDerivatives(NLPFormulation):
         """SX symbols x and p (without the objective's weights) and, in them, the rows after the spans'
         (junctions, ends, headings, and the last row T - T_target of ``problem()``)."""
         nr = self._n_span_rows * self.S
-        rest = ca.Function("rest", [self._x, self._p], [ca.vertcat(self._g[nr:], self._T - self._p[0])]).expand()
+        rest = ca.Function("rest", [self._x, self._p], [ca.vertcat(self._g_rest, self._T - self._p[0])]).expand()
         xs, ps = ca.SX.sym("x", self._x.shape[0]), ca.SX.sym("p", self._p.shape[0])
         return xs, ps, rest(xs, ps)
 
@@ -101,7 +122,8 @@ class NLPDerivatives(NLPFormulation):
         S, nz, nr = self.S, self._z.shape[0], self._n_span_rows
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
         sigma = lam_f * p[np_ + 1]  # the objective is w_T T + w_E effort
-        args, per_span = self._block_arguments(Z, margins, per_sample)
+        fsym = self._field_symbols()
+        args, per_span = self._block_arguments(Z, margins, per_sample, fsym)
         Hm = self._block_hessian(per_sample).map(S * per_span)(
             *args, ca.reshape(lam_g[:nr * S], nr // per_span, S * per_span), sigma)
         if per_span > 1:  # each span's Hessian, the sum of its blocks'
@@ -116,8 +138,8 @@ class NLPDerivatives(NLPFormulation):
         ls = ca.SX.sym("lam", ng - nr * S)
         rest_hess = ca.Function("rest_hess", [xs, ps, ls], [ca.hessian(ca.dot(ls, rest), xs)[0]])
         H += rest_hess(x, p[:np_], lam_g[nr * S:])
-        return ca.Function("hess_lag", [x, p, lam_f, lam_g], [ca.triu(H)],
-                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+        return ca.Function("hess_lag", [x, p, lam_f, lam_g, *fsym], [ca.triu(H)],
+                           ["x", "p", "lam_f", "lam_g"] + ["FV", "P0"][:len(fsym)], ["triu_hess_gamma_x_x"])
 
     def jacobian_function(self, per_sample: bool = True) -> ca.Function:
         """``problem()``'s rows g and their Jacobian, (x, p) -> (g, jac_g_x), as IPOPT takes them:
@@ -127,7 +149,8 @@ class NLPDerivatives(NLPFormulation):
         np_, S, nz = self._p.shape[0], self.S, self._z.shape[0]
         inputs, rows, _ = self._local_block(per_sample)
         block_jac = ca.Function("block_jac", inputs, [rows, ca.jacobian(rows, inputs[0])])
-        args, per_span = self._block_arguments(Z, margins, per_sample)
+        fsym = self._field_symbols()
+        args, per_span = self._block_arguments(Z, margins, per_sample, fsym)
         R, Jm = block_jac.map(S * per_span)(*args)
         xs, ps, rest = self._rest()
         rest_jac = ca.Function("rest_jac", [xs, ps], [rest, ca.jacobian(rest, xs)])
@@ -135,7 +158,8 @@ class NLPDerivatives(NLPFormulation):
         # a span's rows, block after block, times the map L from the variables to its local inputs
         J = ca.vertcat(*[ca.mtimes(ca.vertcat(*ca.horzsplit(Jm[:, s * per_span * nz:(s + 1) * per_span * nz], nz)),
                                    L[s * nz:(s + 1) * nz, :]) for s in range(S)], J_rest)
-        return ca.Function("jac_g", [x, p], [ca.vertcat(ca.vec(R), g_rest), J], ["x", "p"], ["g", "jac_g_x"])
+        return ca.Function("jac_g", [x, p, *fsym], [ca.vertcat(ca.vec(R), g_rest), J],
+                           ["x", "p"] + ["FV", "P0"][:len(fsym)], ["g", "jac_g_x"])
 
     def value_functions(self, per_sample: bool = True) -> tuple:
         """``problem()``'s objective, rows and objective gradient as the solvers evaluate them where
@@ -146,7 +170,8 @@ class NLPDerivatives(NLPFormulation):
         np_, S, nz, nx = self._p.shape[0], self.S, self._z.shape[0], self._x.shape[0]
         inputs, rows, effort = self._local_block(per_sample)
         block_grad = ca.Function("block_grad", inputs, [rows, effort, ca.gradient(effort, inputs[0])])
-        args, per_span = self._block_arguments(Z, margins, per_sample)
+        fsym = self._field_symbols()
+        args, per_span = self._block_arguments(Z, margins, per_sample, fsym)
         R, E, Gm = block_grad.map(S * per_span)(*args)
         xs, ps, rest = self._rest()
         g = ca.vertcat(ca.vec(R), ca.Function("rest_g", [xs, ps], [rest])(x, p[:np_]))
@@ -156,9 +181,10 @@ class NLPDerivatives(NLPFormulation):
         # each span's effort gradient in its local inputs, the sum of its blocks'
         per_span_grad = ca.mtimes(Gm, self._span_sums(per_span, 1))
         grad = w[0] * dT.T + w[1] * ca.mtimes(L.T, ca.vec(per_span_grad))
-        return (ca.Function("nlp_f", [x, p], [f], ["x", "p"], ["f"]),
-                ca.Function("nlp_g", [x, p], [g], ["x", "p"], ["g"]),
-                ca.Function("grad_f", [x, p], [f, grad], ["x", "p"], ["f", "grad_f_x"]))
+        names = ["x", "p"] + ["FV", "P0"][:len(fsym)]
+        return (ca.Function("nlp_f", [x, p, *fsym], [f], names, ["f"]),
+                ca.Function("nlp_g", [x, p, *fsym], [g], names, ["g"]),
+                ca.Function("grad_f", [x, p, *fsym], [f, grad], names, ["f", "grad_f_x"]))
 
 
     def derivatives(self) -> tuple:
@@ -181,11 +207,14 @@ class NLPDerivatives(NLPFormulation):
                 self.compile_time = time.perf_counter() - t0  # wall time (compiling, or finding it in the cache)
             if path is not None:
                 try:
-                    self._derivs = (ca.external(H.name(), path), ca.external(J.name(), path))
-                    self._values = tuple(ca.external(f.name(), path) for f in values)
+                    self._derivs = (self.with_fields(ca.external(H.name(), path), 4),
+                                    self.with_fields(ca.external(J.name(), path), 2))
+                    self._values = tuple(self.with_fields(ca.external(f.name(), path), 2) for f in values)
                 except RuntimeError:  # a library that does not load (a damaged cache file): CasADi's
                     self._values, path = None, None
-            if path is None:  # CasADi's virtual machine: per span, with fewer operations
-                self._derivs = (self.hessian_function(per_sample=False), self.jacobian_function(per_sample=False))
+            if path is None:  # CasADi's virtual machine: per span, with fewer operations (maps: per sample)
+                per = bool(self.fields)
+                self._derivs = (self.with_fields(self.hessian_function(per_sample=per), 4),
+                                self.with_fields(self.jacobian_function(per_sample=per), 2))
             self.compiled = path is not None
         return self._derivs

@@ -80,7 +80,7 @@ class NLPFormulation:
     map trajectories to variables and back, ``problem`` is the NLP as ``nlpsol`` takes it."""
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None):
+                 obstacles=None, fields=()):
         if m < 5 or m % 2 == 0:
             raise ValueError(f"m: expected an odd number >= 5 of samples per span, got {plain(m)}")
         if degree < 5:
@@ -90,6 +90,9 @@ class NLPFormulation:
         self.free_geometry = bool(free_geometry)
         # a non-convex obstacle enters as its convex parts, each part a constraint
         self.obstacles = convex_pieces(scene.obstacles if obstacles is None else obstacles)
+        # maps as distance fields (``world.fields.DistanceField``): one row per sample and map, whose value
+        # and derivatives come from the field at the sample's position (``field_values``), never compiled in
+        self.fields = tuple(fields)
         self.P = bernstein_to_power(self.d)
         # rest at both ends, u' = u'' = 0 at t = 0 and t = T, fixes b_01 = b_02 = 0 and b_{S,d-2} =
         # b_{S,d-1} = 1 (of the inner coefficients, (d - 1, S); NaN: a variable).  They are constants,
@@ -122,6 +125,9 @@ class NLPFormulation:
         h, t0 = ca.SX.sym("h"), ca.SX.sym("t0")
         margins = ca.SX.sym("margins", 5)
         xs = ca.SX.sym("x", 3)  # local times of the sample's neighbour before, the sample, the neighbour after
+        nf = len(self.fields)
+        fv = ca.SX.sym("field", 6 * nf)  # per map: its lower bound and derivatives at p0 (``field_values``)
+        p0 = ca.SX.sym("p0", 2)  # where they were evaluated: the sample's position
         coef = ca.mtimes(ca.DM(self.P), b)  # power coefficients of xi(x)
 
         def law(x, orders):  # xi and its first derivatives in time at local time x
@@ -168,8 +174,52 @@ class NLPFormulation:
         for ob in self.obstacles:
             need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
             rows.append(_signed_distance(ob, px, py, t) - need)
+        for k in range(nf):  # the field's second-order Taylor model at p0 = (px, py): at the point itself its
+            # value, gradient and Hessian in the variables are the field's, exactly (chain rule through p)
+            f0, gx, gy, hxx, hxy, hyy = (fv[6 * k + i] for i in range(6))
+            dx, dy = px - p0[0], py - p0[1]
+            taylor = f0 + gx * dx + gy * dy + 0.5 * (hxx * dx * dx + 2.0 * hxy * dx * dy + hyy * dy * dy)
+            rows.append(taylor - (robot.radius + margins[4] + reach))
         effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
-        return ca.Function("sample", [a_in, wd, b, h, t0, margins, xs], [ca.vertcat(*rows), effort])
+        inputs = [a_in, wd, b, h, t0, margins, xs] + ([fv, p0] if nf else [])
+        return ca.Function("sample", inputs, [ca.vertcat(*rows), effort])
+
+    def _position_function(self) -> ca.Function:
+        """A sample's position (2,) from its span's path and time-law coefficients and its local times
+        (``_sample_function``'s inputs): where the maps' fields are evaluated."""
+        d = self.d
+        a_in, wd, b, xs = ca.SX.sym("a", 8), ca.SX.sym("wd", 4), ca.SX.sym("b", d + 1), ca.SX.sym("x", 3)
+        a = ca.reshape(a_in, 4, 2)
+        coef = ca.mtimes(ca.DM(self.P), b)
+        xi = sum(coef[k] * xs[1] ** k for k in range(d + 1))
+        W = cubic(wd[0], wd[1], wd[2], wd[3], xi, 0)[0]
+        pos = [cubic(a[0, i], a[1, i], a[2, i], a[3, i], xi, 0)[0] / W for i in range(2)]
+        return ca.Function("position", [a_in, wd, b, xs], [ca.vertcat(*pos)])
+
+    def field_values(self, P) -> ca.MX:
+        """The maps' fields at positions P (MX, (2, n), m): per map its lower bound (field - margin) and
+        its gradient and Hessian, rows (f, f_x, f_y, f_xx, f_xy, f_yy), shape (6 n_maps, n): CasADi's
+        cubic B-spline of the field's coefficients (``Function.bspline``, exact derivatives), in the
+        CasADi virtual machine (the map's data never enter generated code)."""
+        if not hasattr(self, "_field_function"):
+            q = ca.MX.sym("q", 2)
+            outs = []
+            for k, fld in enumerate(self.fields):
+                kx, ky = fld.knots()
+                spline = ca.Function.bspline(f"field{k}", [kx.tolist(), ky.tolist()], fld.coefficients.ravel().tolist(),
+                                             [3, 3], 1, {})
+                x0, y0, yaw = fld.origin
+                c, s_ = math.cos(yaw), math.sin(yaw)
+                u = c * (q[0] - x0) + s_ * (q[1] - y0)
+                v = -s_ * (q[0] - x0) + c * (q[1] - y0)
+                # inside the spline's knots (beyond them the padding's last values, as NumPy's 'nearest')
+                u = ca.fmin(ca.fmax(u, float(kx[3]) + 1e-9), float(kx[-4]) - 1e-9)
+                v = ca.fmin(ca.fmax(v, float(ky[3]) + 1e-9), float(ky[-4]) - 1e-9)
+                val = spline(ca.vertcat(u, v)) - fld.margin
+                H, g = ca.hessian(val, q)
+                outs += [val, g[0], g[1], H[0, 0], H[0, 1], H[1, 1]]
+            self._field_function = ca.Function("field_values", [q], [ca.vertcat(*outs)])
+        return self._field_function.map(P.shape[1])(P)
 
     def _samples(self) -> tuple:
         """The S m samples' columns: the span of each (spans major), the local times (3, S m) of each
@@ -211,15 +261,23 @@ class NLPFormulation:
         self._sample = self._sample_function()
         span, X, quad = self._samples()
         a_cols = [ca.vec(a[:, 2 * s:2 * s + 2]) for s in range(S)]
-        rows, efforts = self._sample.map(S * m)(ca.horzcat(*[a_cols[s] for s in span]), wd[:, span.tolist()], B[:, span.tolist()],
-                                                h.T[:, span.tolist()], t0[:, span.tolist()], ca.repmat(margins, 1, S * m), X)
+        A_cols, wd_cols, B_cols = ca.horzcat(*[a_cols[s] for s in span]), wd[:, span.tolist()], B[:, span.tolist()]
+        extra = []
+        if self.fields:  # the maps' fields at the samples' positions (values only: ``derivatives`` takes their
+            # derivatives from the fields' own, through the rows' Taylor models)
+            self._position = self._position_function()
+            P0 = self._position.map(S * m)(A_cols, wd_cols, B_cols, X)
+            extra = [self.field_values(P0), P0]
+            self._P0 = P0
+        rows, efforts = self._sample.map(S * m)(A_cols, wd_cols, B_cols, h.T[:, span.tolist()], t0[:, span.tolist()],
+                                                ca.repmat(margins, 1, S * m), X, *extra)
         # each span's rows and effort depend on its local inputs z only (the 8 power coefficients of its
         # path, its d - 1 inner Bernstein coefficients, h and t0), which are affine in the variables (the
         # inner coefficients that rest at the ends fixes are constants in them)
         self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
         self._n_span_rows = rows.shape[0] * m
-        n_obs = len(self.obstacles)
+        n_obs = len(self.obstacles) + len(self.fields)  # the pieces' rows, then the maps'
         n_opt = rows.shape[0] - 5 - n_obs  # the optional limits' rows, in [-1, 1]
         lo = np.concatenate([np.full(3, -np.inf), np.full(2 + n_opt, -1.0), np.zeros(n_obs)])
         hi = np.concatenate([np.ones(5 + n_opt), np.full(n_obs, np.inf)])
@@ -261,10 +319,13 @@ class NLPFormulation:
         self._effort = ca.dot(ca.DM(quad), efforts)
         self._T = T
         self._g = ca.vertcat(*g)
+        self._g_rest = ca.vertcat(*g[1:])  # the rows after the spans' (no map's field in their graph)
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
         self._x = ca.vertcat(*([ca.vec(V_var)] if self.free_geometry else []), h, b_var)
         self._p = ca.vertcat(T_target, ca.vec(V_par), margins)
         self._effort_function = ca.Function("effort", [self._x, self._p], [self._effort])
+        if self.fields:  # the samples' positions (2, S m) in the variables and parameters
+            self._positions = ca.Function("positions", [self._x, self._p], [self._P0])
         self.n_free = n_free
 
     def _docking_rows(self, ctrl, which: str, c: float, s: float, length: float) -> list:

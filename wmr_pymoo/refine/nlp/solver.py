@@ -190,14 +190,16 @@ class TrajectoryNLP(NLPDerivatives):
         Optimize the control points too (``full``); False keeps them as parameters (``retime``).
     obstacles : sequence, optional
         The obstacles to constrain (default all of the scene's).
+    fields : sequence of world.fields.DistanceField
+        Maps whose cells enter as their distance fields (one row per sample and map).
     max_iter : int
         IPOPT's iteration cap per solve from a start (half of it for warm-started solves).
     """
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None, max_iter: int = 300):
+                 obstacles=None, max_iter: int = 300, fields=()):
         super().__init__(scene, n_spans, weights, degree=degree, m=m, free_geometry=free_geometry,
-                         obstacles=obstacles)
+                         obstacles=obstacles, fields=fields)
         self.max_iter = int(max_iter)
         self._solvers = {}
         self.linear_solver = "mumps"  # IPOPT's linear solver, "kkt" (kkt.c) or "mumps": set with the solvers
@@ -209,7 +211,7 @@ class TrajectoryNLP(NLPDerivatives):
             _single_threaded_blas()
             nlp = self.problem()
             opts = dict(IPOPT_OPTIONS, **{"ipopt.max_iter": self.max_iter // 2 if warm else self.max_iter,
-                                          "expand": True})
+                                          "expand": not self.fields})  # a map's B-spline does not expand
             if warm:
                 opts.update(WARM_OPTIONS)
             solver = self.linear_solver_options()

@@ -1,0 +1,356 @@
+"""Signed distance fields of occupancy grids: geometry whose cost does not grow with the map's detail.
+
+A map's occupied cells are the union O of closed squares of side ``res``.  ``DistanceField`` keeps
+
+* ``values`` (rows, cols), m: the EXACT signed distance sd(c) from every cell centre c to O (positive
+  outside, minus the distance to the free cells' squares inside), computed once by
+  ``scipy.ndimage.distance_transform_edt`` on the lattice of half cells: the nearest point of O to a
+  cell centre is a corner or an edge midpoint of some occupied square (the foot of the perpendicular
+  onto an edge at a half-integer line has an integer coordinate along it), and those points are the
+  half-cell lattice's, so the lattice's EDT is exact there;
+* the field f(x) = sum_ij B(u - j) B(v - i) sd(c_ij): the cubic B-spline whose coefficients are those
+  values (a quasi-interpolant, ``map_coordinates(order=3, prefilter=False)`` in NumPy, CasADi's
+  ``Function.bspline`` in the NLP: C2, exact derivatives).
+
+Margin (derived): the cubic B-spline's weights are >= 0, sum to 1 and reproduce linear functions, and
+sd is 1-Lipschitz, so f(x) = sum w_k sd(c_k) <= sd(x) + sum w_k |x - c_k| and the last sum, a fixed
+function of x's place in its cell, is at most ``MARGIN_CELLS`` = 0.7794 cells (its maximum, at the
+cell's centre offset by half a cell in x and y, computed on a 401 x 401 grid of places; the Jensen
+bound sqrt(2/3) = 0.8165 holds too).  Hence sd(x) >= f(x) - ``margin``: a footprint of radius R whose
+centre keeps f >= R + margin clears every occupied cell.  Near a flat wall f = sd (linear functions
+are reproduced); near a convex corner f over-estimates sd (the margin's job), along a ridge (the
+middle of a corridor) f under-estimates it by up to about a third of a cell (conservative).
+
+The grid is padded by ``PAD`` occupied cells: outside the map counts as occupied for the field (more
+conservative than the cells); the exact check (``CellDistance``) measures to the true cells only.
+
+``CellDistance`` is the exact signed distance to the occupied squares, for the dense check of every
+written trajectory: a lower bound sd(g) - |x - g| from the nearest half-cell lattice point g first
+(its EDT, exact), and where the caller needs the value below a limit, the exact point-to-square
+distance to every occupied cell whose centre lies within the bound's reach (a KD-tree of the
+occupied centres).  Inside an occupied cell the value is a negative upper bound of sd (the verdict,
+penetration, is exact).
+
+Plain NumPy and SciPy.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+#: Cells of occupied padding round the map (the cubic B-spline reaches two cells).
+PAD = 4
+
+#: max over a cell of sum_k w_k(x) |x - c_k| / res for the cubic B-spline weights (see the module
+#: docstring): the field's over-estimate of the signed distance, in cells, at most.
+MARGIN_CELLS = 0.7794
+
+#: Whether a map's cells enter the search and the refinement as its distance field (True) or as the
+#: exact rectangles (fcl pieces, the NLP's convex pieces: the cost grows with the map's detail).
+FIELD_DEFAULT = True
+
+
+def _bspline_weights_bound() -> float:
+    """``MARGIN_CELLS`` recomputed (for the tests): max of sum_k B(u - i) B(v - j) |(u - i, v - j)|."""
+    def B(t):
+        t = np.abs(t)
+        return np.where(t < 1, 2 / 3 - t ** 2 + t ** 3 / 2, np.where(t < 2, (2 - t) ** 3 / 6, 0.0))
+    u = np.linspace(0.0, 1.0, 401)
+    U, V = np.meshgrid(u, u, indexing="ij")
+    s = sum(B(U - i) * B(V - j) * np.hypot(U - i, V - j) for i in range(-2, 4) for j in range(-2, 4))
+    return float(s.max())
+
+
+def exact_centre_distances(occupied: np.ndarray, res: float) -> np.ndarray:
+    """Exact signed distance (m) from every cell centre to the union of the occupied closed squares.
+
+    Parameters
+    ----------
+    occupied : ndarray of bool, shape (rows, cols)
+        Row 0 is the LOWEST row (smallest y).
+    res : float
+        Cell side, m.
+
+    Returns
+    -------
+    ndarray, shape (rows, cols): > 0 at free centres (distance to the occupied squares), < 0 at
+    occupied ones (minus the distance to the free squares); +inf / -inf where the other kind is absent.
+    """
+    rows, cols = occupied.shape
+    fine_occ = np.zeros((2 * rows + 1, 2 * cols + 1), dtype=bool)
+    fine_free = np.zeros_like(fine_occ)
+    free = ~occupied
+    for di in range(3):  # the 3 x 3 half-cell lattice points of each closed square
+        for dj in range(3):
+            fine_occ[di:di + 2 * rows:2, dj:dj + 2 * cols:2] |= occupied
+            fine_free[di:di + 2 * rows:2, dj:dj + 2 * cols:2] |= free
+    out = np.empty((rows, cols))
+    half = 0.5 * res
+    if occupied.any():
+        d_out = ndimage.distance_transform_edt(~fine_occ)[1::2, 1::2] * half
+    else:
+        d_out = np.full((rows, cols), np.inf)
+    if free.any():
+        d_in = ndimage.distance_transform_edt(~fine_free)[1::2, 1::2] * half
+    else:
+        d_in = np.full((rows, cols), np.inf)
+    out[free] = d_out[free]
+    out[occupied] = -d_in[occupied]
+    return out
+
+
+class DistanceField:
+    """The cubic B-spline signed distance field of an occupancy grid (see the module docstring).
+
+    Parameters
+    ----------
+    grid : maps.OccupancyGrid
+        Its ``occupied`` cells (row 0 the top of the image), ``resolution`` (m), ``origin`` (x, y, yaw).
+
+    Attributes
+    ----------
+    coefficients : ndarray, shape (rows + 2 PAD, cols + 2 PAD)
+        The B-spline's coefficients, row 0 the lowest: the exact signed distances at the padded grid's
+        cell centres, m.
+    margin : float
+        ``MARGIN_CELLS`` res, m: sd(x) >= field(x) - margin everywhere.
+    """
+
+    def __init__(self, grid):
+        self.name = grid.name
+        self.resolution = float(grid.resolution)
+        self.origin = tuple(float(v) for v in grid.origin)
+        occ = np.asarray(grid.occupied, dtype=bool)[::-1]  # row 0 the lowest (smallest y)
+        padded = np.pad(occ, PAD, constant_values=True)
+        values = exact_centre_distances(padded, self.resolution)
+        self.coefficients = np.ascontiguousarray(np.clip(values, -1e3, 1e3))
+        self.shape = occ.shape
+        self.margin = MARGIN_CELLS * self.resolution
+        x, y, yaw = self.origin
+        self._c, self._s = math.cos(yaw), math.sin(yaw)
+
+    def to_map(self, points: np.ndarray) -> np.ndarray:
+        """World points (..., 2) in the map's frame (relative to its origin, unrotated), m."""
+        p = np.asarray(points, dtype=float)
+        dx, dy = p[..., 0] - self.origin[0], p[..., 1] - self.origin[1]
+        return np.stack([self._c * dx + self._s * dy, -self._s * dx + self._c * dy], axis=-1)
+
+    def index_coordinates(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fractional (row, col) of world points in ``coefficients`` (a coefficient's centre is integral)."""
+        q = self.to_map(points)
+        return q[..., 1] / self.resolution - 0.5 + PAD, q[..., 0] / self.resolution - 0.5 + PAD
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """The field at world points (..., 2), m: within ``margin`` above the exact signed distance."""
+        r, c = self.index_coordinates(points)
+        out = ndimage.map_coordinates(self.coefficients, [r.ravel(), c.ravel()], order=3, prefilter=False,
+                                      mode="nearest")
+        return out.reshape(np.shape(r))
+
+    def lower_bound(self, points: np.ndarray) -> np.ndarray:
+        """A lower bound of the exact signed distance at world points (..., 2): field - margin, m."""
+        return self(points) - self.margin
+
+    def knots(self) -> tuple[np.ndarray, np.ndarray]:
+        """The B-spline's knots in the map frame (x, then y), m: coefficient k of an axis is the
+        basis function on [t_k, t_{k+4}], centred on its cell centre (k - PAD + 1/2) res."""
+        res = self.resolution
+        ny, nx = self.coefficients.shape
+        kx = (np.arange(nx + 4) - PAD - 1.5) * res
+        ky = (np.arange(ny + 4) - PAD - 1.5) * res
+        return kx, ky
+
+
+@dataclass(frozen=True)
+class _Cells:
+    centres: np.ndarray  # (n, 2) world
+    tree: object
+
+
+class CellDistance:
+    """Exact signed distance from points to a grid's occupied squares (the dense check's truth).
+
+    Parameters
+    ----------
+    grid : maps.OccupancyGrid
+    field : DistanceField, optional
+        The grid's field (its exact centre values give the first bound); made if not given.
+    """
+
+    def __init__(self, grid, field: DistanceField | None = None):
+        from scipy.spatial import cKDTree
+        self.field = DistanceField(grid) if field is None else field
+        occ = np.asarray(grid.occupied, dtype=bool)[::-1]
+        self.occupied = occ
+        res = self.field.resolution
+        i, j = np.nonzero(occ)
+        local = np.column_stack([(j + 0.5) * res, (i + 0.5) * res])
+        x, y, yaw = self.field.origin
+        c, s = math.cos(yaw), math.sin(yaw)
+        world = local @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+        self._local = local
+        self._tree = cKDTree(local) if len(local) else None
+
+    def _exact_outside(self, q: np.ndarray, reach: np.ndarray) -> np.ndarray:
+        """Exact distance (map frame points q (K, 2)) to the occupied squares whose centres are within
+        ``reach`` (K,) of q; inf where none is."""
+        out = np.full(len(q), np.inf)
+        if self._tree is None or len(q) == 0:
+            return out
+        h = 0.5 * self.field.resolution
+        lists = self._tree.query_ball_point(q, reach)
+        counts = np.array([len(l) for l in lists], dtype=np.intp)
+        if counts.sum() == 0:
+            return out
+        pt = np.repeat(np.arange(len(q)), counts)
+        idx = np.fromiter((k for l in lists for k in l), dtype=np.intp, count=int(counts.sum()))
+        dx = np.maximum(np.abs(q[pt, 0] - self._local[idx, 0]) - h, 0.0)
+        dy = np.maximum(np.abs(q[pt, 1] - self._local[idx, 1]) - h, 0.0)
+        d = np.hypot(dx, dy)
+        np.minimum.at(out, pt, d)
+        return out
+
+    def signed_distance(self, points: np.ndarray, limit: float | None = None) -> np.ndarray:
+        """Signed distance (m) from world points (..., 2) to the occupied squares: exact outside them
+        where it is below ``limit`` (None: everywhere); where it is not, a lower bound >= ``limit``.
+        Inside an occupied square, a negative upper bound (the verdict, overlap, is exact)."""
+        f = self.field
+        shape = np.shape(points)[:-1]
+        q = f.to_map(np.asarray(points, dtype=float).reshape(-1, 2))
+        res = f.resolution
+        # the nearest half-cell lattice point g and the exact signed distance there (bilinear is exact
+        # at lattice points; the centre values are the coefficients at integer index coordinates)
+        r = q[:, 1] / res - 0.5 + PAD
+        c = q[:, 0] / res - 0.5 + PAD
+        rg, cg = np.round(2 * r) / 2, np.round(2 * c) / 2
+        dg = self._lattice_values(rg, cg)
+        gap = np.hypot(r - rg, c - cg) * res
+        lower = dg - gap
+        out = lower.copy()
+        rows, cols = self.occupied.shape
+        ci, cj = np.floor(q[:, 1] / res).astype(np.intp), np.floor(q[:, 0] / res).astype(np.intp)
+        inside_map = (ci >= 0) & (ci < rows) & (cj >= 0) & (cj < cols)
+        in_cell = np.zeros(len(q), dtype=bool)
+        in_cell[inside_map] = self.occupied[ci[inside_map], cj[inside_map]]
+        todo = ~in_cell if limit is None else (~in_cell) & (lower < limit)
+        k = np.flatnonzero(todo)
+        if k.size:
+            upper = np.maximum(dg[k] + gap[k], 0.0)
+            exact = self._exact_outside(q[k], upper + res)
+            out[k] = exact
+        inner = np.flatnonzero(in_cell)
+        if inner.size:
+            out[inner] = np.minimum(dg[inner] + gap[inner], -1e-12)
+        return out.reshape(shape)
+
+    def _lattice_values(self, rg: np.ndarray, cg: np.ndarray) -> np.ndarray:
+        """Exact signed distance of the padded grid at half-cell lattice points (index coordinates
+        multiple of 1/2): at a centre its value; elsewhere recomputed from the centre values would not be
+        exact, so the lattice EDT is kept (``_fine``)."""
+        fine = self._fine()
+        a = np.clip(np.round(2 * rg + 1).astype(np.intp), 0, fine.shape[0] - 1)
+        b = np.clip(np.round(2 * cg + 1).astype(np.intp), 0, fine.shape[1] - 1)
+        return fine[a, b]
+
+    def _fine(self) -> np.ndarray:
+        """The exact signed distance at every half-cell lattice point of the padded grid, m (padding
+        counted free here: the truth is the map's cells), computed once."""
+        if getattr(self, "_fine_values", None) is None:
+            occ = np.pad(self.occupied, PAD, constant_values=False)
+            rows, cols = occ.shape
+            fine_occ = np.zeros((2 * rows + 1, 2 * cols + 1), dtype=bool)
+            for di in range(3):
+                for dj in range(3):
+                    fine_occ[di:di + 2 * rows:2, dj:dj + 2 * cols:2] |= occ
+            half = 0.5 * self.field.resolution
+            if fine_occ.any():
+                d = ndimage.distance_transform_edt(~fine_occ) * half
+            else:
+                d = np.full(fine_occ.shape, 1e3)
+            # lattice points on or inside the occupied squares: 0 (a lower bound of the depth's negative)
+            self._fine_values = np.minimum(d, 1e3)
+        return self._fine_values
+
+
+_FIELDS: dict = {}  # id(grid) -> (grid, DistanceField, CellDistance or None): one field per loaded map
+
+
+def map_field(grid) -> DistanceField:
+    """The ``DistanceField`` of an occupancy grid, made once per grid object (cached)."""
+    entry = _FIELDS.get(id(grid))
+    if entry is None or entry[0] is not grid:
+        if len(_FIELDS) >= 8:
+            _FIELDS.pop(next(iter(_FIELDS)))
+        entry = [grid, DistanceField(grid), None]
+        _FIELDS[id(grid)] = entry
+    return entry[1]
+
+
+def map_cells(grid) -> CellDistance:
+    """The exact ``CellDistance`` of an occupancy grid, made once per grid object (cached)."""
+    map_field(grid)
+    entry = _FIELDS[id(grid)]
+    if entry[2] is None:
+        entry[2] = CellDistance(grid, entry[1])
+    return entry[2]
+
+
+def covered(scene, grid) -> list:
+    """Indices of the scene's obstacles made from ``grid``'s cells (``maps.map_obstacles`` names them
+    ``"<map>[k]"``)."""
+    prefix = f"{grid.name}["
+    return [k for k, ob in enumerate(scene.obstacles) if ob.name.startswith(prefix) and not np.any(ob.velocity)]
+
+
+def split_obstacles(scene, use_fields: bool | None = None) -> tuple:
+    """(the obstacles not made from a map, the maps that enter as fields) of a scene; with
+    ``use_fields`` False (or no maps), (all obstacles, ())."""
+    use = FIELD_DEFAULT if use_fields is None else bool(use_fields)
+    maps = tuple(getattr(scene, "maps", ()) or ())
+    if not use or not maps:
+        return tuple(scene.obstacles), ()
+    taken = set()
+    for grid in maps:
+        taken.update(covered(scene, grid))
+    return tuple(ob for k, ob in enumerate(scene.obstacles) if k not in taken), maps
+
+
+class FieldObstacle:
+    """A map as one fixed obstacle whose ``signed_distance`` is the exact distance to its occupied cells
+    below ``limit`` (m) and a lower bound >= ``limit`` above it (``CellDistance``): for code that asks
+    obstacles for distances and compares them with at most ``limit`` (``routes``), without the map's
+    outlines (whose exact distance costs one term per edge of thousands).
+
+    ``centroid`` and ``bounding_radius`` cover the whole map (it is near everything)."""
+
+    kind = "map"
+
+    def __init__(self, grid, limit: float):
+        self.name = grid.name
+        self.cells = map_cells(grid)
+        self.limit = float(limit)
+        field = self.cells.field
+        rows, cols = field.shape
+        res = field.resolution
+        hx, hy = 0.5 * cols * res, 0.5 * rows * res
+        x, y, yaw = field.origin
+        c, s = math.cos(yaw), math.sin(yaw)
+        self.centroid = np.array([x + c * hx - s * hy, y + s * hx + c * hy])
+        self.bounding_radius = float(np.hypot(hx, hy)) + 2 * res
+        self.velocity = np.zeros(2)
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        return self.cells.signed_distance(points, self.limit)
+
+
+def distance_obstacles(scene, obstacles, limit: float, use_fields: bool | None = None) -> list:
+    """``obstacles`` (some of the scene's) for distance queries compared with at most ``limit`` (m):
+    those made from a map replaced by one ``FieldObstacle`` per map."""
+    others, maps = split_obstacles(scene, use_fields)
+    if not maps:
+        return list(obstacles)
+    keep = {id(ob) for ob in others}
+    return [ob for ob in obstacles if id(ob) in keep] + [FieldObstacle(g, limit) for g in maps]
