@@ -54,7 +54,9 @@ def main(argv=None) -> int:
         start = starts[0]
         rng = np.random.default_rng(1)
         x = nlp.pack(start.ctrl, start.law)
-        p = np.concatenate([[start.law.T], start.ctrl[1:-1].T.ravel(), [0.01] * 4 + [0.0], [0.0, 1.0]])
+        from wmr_pymoo.refine.nlp.formulation import scene_parameters
+        p = np.concatenate([[start.law.T], start.ctrl[1:-1].T.ravel(), scene_parameters(nlp.scene), [0.01] * 4 + [0.0],
+                            [0.0, 1.0]])
         lam = rng.standard_normal(prob["g"].shape[0])
         print(f"{problem.scene.name}: {prob['x'].shape[0]} variables, {prob['g'].shape[0]} rows, "
               f"compiled: {nlp.compiled} (built and compiled in {build:.1f} s, compile {nlp.compile_time:.1f} s; "

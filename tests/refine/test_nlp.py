@@ -304,7 +304,9 @@ def test_sample_assembled_derivatives_and_values_equal_those_of_the_whole_nlp(co
     rng = np.random.default_rng(3)
     start = straight_line(nlp.scene, 1, 20.0)
     x = nlp.pack(start.ctrl, start.law) + 0.01 * rng.standard_normal(prob["x"].shape[0])
-    p = np.concatenate([[20.0], start.ctrl[1:-1].T.ravel(), [0.01, 0.02, 0.03, 0.04, 0.05], [0.3, 2.0]])
+    from wmr_pymoo.refine.nlp.formulation import scene_parameters
+    p = np.concatenate([[20.0], start.ctrl[1:-1].T.ravel(), scene_parameters(nlp.scene), [0.01, 0.02, 0.03, 0.04, 0.05],
+                        [0.3, 2.0]])
     lg = rng.standard_normal(prob["g"].shape[0])
     H_ref, g_ref, J_ref, f_ref, grad_ref = (np.array(ca.densify(v)) for v in reference(x, p, 1.7, lg))
     # block by block: per sample (what is compiled) and per span (what CasADi's virtual machine runs)

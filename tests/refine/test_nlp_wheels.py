@@ -10,6 +10,7 @@ ca = pytest.importorskip("casadi")
 from wmr_pymoo.model.robot import Limits, RobotParams  # noqa: E402
 from wmr_pymoo.model.timelaw import PiecewiseLaw  # noqa: E402
 from wmr_pymoo.refine.nlp import OPTIONAL_MARGIN, NLPFormulation  # noqa: E402
+from wmr_pymoo.refine.nlp.formulation import scene_parameters  # noqa: E402
 from wmr_pymoo.refine.sweep import fold_excess  # noqa: E402
 from wmr_pymoo.trajectory import Trajectory, TrajectoryModel  # noqa: E402
 from wmr_pymoo.world.geometry import CircleObstacle  # noqa: E402
@@ -28,7 +29,7 @@ def field(robot=ROBOT, limits=LIMITS):
 def rows_at(nlp, ctrl, law, margins=(0.0,) * 5):
     """The NLP's per-sample rows (S m, rows per sample) at a trajectory, the margins given."""
     g = ca.Function("g", [nlp._x, nlp._p], [nlp._g])
-    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), margins])
+    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), scene_parameters(nlp.scene), margins])
     values = np.array(g(nlp.pack(ctrl, law), p)).ravel()
     n = nlp._n_span_rows // nlp.m
     return values[:nlp._n_span_rows * nlp.S].reshape(nlp.S * nlp.m, n)
@@ -98,7 +99,7 @@ def test_the_optional_rows_derivatives_match_central_differences():
     g = ca.Function("g", [nlp._x, nlp._p], [nlp._g[idx.tolist()]])
     J = ca.Function("J", [nlp._x, nlp._p], [ca.jacobian(nlp._g[idx.tolist()], nlp._x)])
     x0 = nlp.pack(ctrl, law)
-    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), [0.01, 0.01, 0.01, 0.01, 0.0]])
+    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), scene_parameters(sc), [0.01, 0.01, 0.01, 0.01, 0.0]])
     rng = np.random.default_rng(7)
     Jx = np.array(J(x0, p))
     for _ in range(3):

@@ -126,7 +126,9 @@ def _rows(scene, ctrl, law, factor):
     S = scene.segments * factor
     f = NLPFormulation(scene, S, refined_weights(scene, factor), m=5)
     x = f.pack(ctrl, law)
-    g = ca.Function("g", [f._x, f._p], [f._g])(x, np.concatenate([[0.0], np.zeros(2 * (S + 1)), np.zeros(5)]))
+    from wmr_pymoo.refine.nlp.formulation import scene_parameters
+    g = ca.Function("g", [f._x, f._p], [f._g])(x, np.concatenate([[0.0], np.zeros(2 * (S + 1)), scene_parameters(scene),
+                                                                  np.zeros(5)]))
     return np.asarray(g).ravel(), f._lbg, f._ubg
 
 

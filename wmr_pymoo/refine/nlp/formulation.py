@@ -26,6 +26,22 @@ from wmr_pymoo.trajectory.model import optional_limits
 from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 from wmr_pymoo.validation import plain
 
+#: The scene's values that are parameters of the NLP (``scene_parameters``): start (x, y), goal at t = 0
+#: (x, y), the start heading's and the goal heading's cosine and sine (0 where there is none).
+N_SCENE_PARAMETERS = 8
+
+
+def scene_parameters(scene) -> np.ndarray:
+    """The NLP's scene parameters of ``scene`` (``N_SCENE_PARAMETERS``), in the order of ``_p``."""
+    out = np.zeros(N_SCENE_PARAMETERS)
+    out[0:2], out[2:4] = scene.start, scene.goal
+    for k, which in ((4, "start"), (6, "goal")):
+        heading = getattr(scene, f"{which}_heading", None)
+        if heading is not None:
+            out[k], out[k + 1] = math.cos(heading), math.sin(heading)
+    return out
+
+
 #: Smoothing of the largest of neighbouring speeds in the clearance reach, relative to v_max.
 _SMOOTH_MAX = 1e-3
 
@@ -249,10 +265,14 @@ class NLPFormulation:
         T_target = ca.MX.sym("T_target")
         V_par = ca.MX.sym("V_fixed", n_free, 2)
         margins = ca.MX.sym("margins", 5)
+        # the scene's start, goal and headings are parameters (``scene_parameters``), not constants: a new
+        # start, goal or heading on the same map compiles nothing (the library is found by its source)
+        where = ca.MX.sym("scene", N_SCENE_PARAMETERS)
+        start_par, goal_par = where[0:2].T, where[2:4].T
         V = V_var if self.free_geometry else V_par
         T = ca.sum1(h)
-        goal = ca.DM(sc.goal).T + T * ca.DM(sc.goal_velocity).T
-        wV = ca.mtimes(ca.DM(np.diag(self.weights)), ca.vertcat(ca.DM(sc.start).T, V, goal))  # (S + 3, 2)
+        goal = goal_par + T * ca.DM(sc.goal_velocity).T  # (the velocity a constant: z stays affine in x)
+        wV = ca.mtimes(ca.DM(np.diag(self.weights)), ca.vertcat(start_par, V, goal))  # (S + 3, 2)
         M = span_power_matrices(S)  # (S, 4, S + 3)
         a = ca.horzcat(*[ca.mtimes(ca.DM(M[s]), wV) for s in range(S)])  # (4, 2 S)
         wd = ca.DM(np.stack([M[s] @ self.weights for s in range(S)], axis=1))  # (4, S)
@@ -302,15 +322,16 @@ class NLPFormulation:
             add(ca.vertcat(d1_end[:-1] / hr[:-1] - d1_start[1:] / hr[1:],
                            d2_end[:-1] / hr[:-1] ** 2 - d2_start[1:] / hr[1:] ** 2), 0.0, 0.0)
         if self.free_geometry:  # headings: the end control points' differences along the heading rays
-            ends = {"start": (V[0, :] - ca.DM(sc.start).T, 1.0), "goal": (goal - V[n_free - 1, :], 1.0)}
+            ends = {"start": (V[0, :] - start_par, 1.0), "goal": (goal - V[n_free - 1, :], 1.0)}
             for which, (diff, _) in ends.items():
                 heading = getattr(sc, f"{which}_heading", None)
                 if heading is None:
                     continue
-                c, s_ = math.cos(heading), math.sin(heading)
+                k = 4 if which == "start" else 6
+                c, s_ = where[k], where[k + 1]  # the heading's cosine and sine
                 length = sc.docking(which) if hasattr(sc, "docking") else None
                 if length is not None:  # a straight stretch: its spans on the ray, long enough
-                    for row, low, high in self._docking_rows(ca.vertcat(ca.DM(sc.start).T, V, goal), which, c, s_,
+                    for row, low, high in self._docking_rows(ca.vertcat(start_par, V, goal), which, c, s_,
                                                              length):
                         add(row, low, high)
                     continue
@@ -322,7 +343,7 @@ class NLPFormulation:
         self._g_rest = ca.vertcat(*g[1:])  # the rows after the spans' (no map's field in their graph)
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
         self._x = ca.vertcat(*([ca.vec(V_var)] if self.free_geometry else []), h, b_var)
-        self._p = ca.vertcat(T_target, ca.vec(V_par), margins)
+        self._p = ca.vertcat(T_target, ca.vec(V_par), where, margins)
         self._effort_function = ca.Function("effort", [self._x, self._p], [self._effort])
         if self.fields:  # the samples' positions (2, S m) in the variables and parameters
             self._positions = ca.Function("positions", [self._x, self._p], [self._P0])

@@ -14,6 +14,7 @@ import numpy as np
 from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.refine import kkt
 from wmr_pymoo.refine.nlp.derivatives import NLPDerivatives
+from wmr_pymoo.refine.nlp.formulation import scene_parameters
 from wmr_pymoo.validation import plain
 
 #: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
@@ -252,7 +253,8 @@ class TrajectoryNLP(NLPDerivatives):
             x0 = self.pack(ctrl, law)
         if T is not None:  # stretch the durations to the target time
             x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
-        p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), np.asarray(margins, float)])
+        p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), scene_parameters(self.scene),
+                            np.asarray(margins, float)])
         weight, limit = 1.0, np.inf
         if kind == "min_effort":  # the effort scaled to about 1 at the start: slow motion has efforts of
             # 1e-4 and less, which the barrier terms would otherwise drown
