@@ -35,6 +35,7 @@ Plain NumPy and SciPy.
 """
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -150,6 +151,54 @@ class DistanceField:
                                       mode="nearest")
         return out.reshape(np.shape(r))
 
+    def taylor(self, points: np.ndarray, third: bool = False):
+        """The lower bound (field - margin) and its first and second derivatives in world coordinates
+        at points (n, 2): shape (n, 6), columns (f, f_x, f_y, f_xx, f_xy, f_yy), m and 1/m.  The cubic
+        B-spline's 4 x 4 coefficients round each point and its basis functions' derivatives, vectorized
+        (the NLP's map rows, ``refine.nlp``: about 60 us for 300 points).  With ``third`` also the
+        third derivatives (n, 4): (f_xxx, f_xxy, f_xyy, f_yyy), for the Jacobian of these values."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        r, c = self.index_coordinates(p)
+        ny, nx = self.coefficients.shape
+        r = np.clip(r, 0.0, ny - 1.0)
+        c = np.clip(c, 0.0, nx - 1.0)
+        r0, c0 = np.floor(r), np.floor(c)
+        tr, tc = r - r0, c - c0
+        rows = np.clip(r0.astype(np.intp)[:, None] + np.arange(-1, 3), 0, ny - 1)
+        cols = np.clip(c0.astype(np.intp)[:, None] + np.arange(-1, 3), 0, nx - 1)
+        C = self.coefficients[rows[:, :, None], cols[:, None, :]]  # (n, 4 rows, 4 cols)
+        bv, dv, hv = _basis(tr)
+        bu, du, hu = _basis(tc)
+        res = self.resolution
+        # the rows' weights first (value, first, second derivative along v), then the columns'
+        Cv = np.matmul(np.stack([bv, dv, hv])[:, :, None, :], C[None])[:, :, 0, :]  # (3, n, 4)
+        val = np.sum(Cv[0] * bu, axis=1)
+        gu = np.sum(Cv[0] * du, axis=1) / res  # along the map's x (columns)
+        gv = np.sum(Cv[1] * bu, axis=1) / res
+        huu = np.sum(Cv[0] * hu, axis=1) / res ** 2
+        huv = np.sum(Cv[1] * du, axis=1) / res ** 2
+        hvv = np.sum(Cv[2] * bu, axis=1) / res ** 2
+        co, si = self._c, self._s  # (u, v) = R (p - o), R = [[co, si], [-si, co]]: grad_p = R^T grad_q
+        gx, gy = co * gu - si * gv, si * gu + co * gv
+        hxx = co * co * huu - 2 * co * si * huv + si * si * hvv
+        hyy = si * si * huu + 2 * co * si * huv + co * co * hvv
+        hxy = co * si * (huu - hvv) + (co * co - si * si) * huv
+        out = np.column_stack([val - self.margin, gx, gy, hxx, hxy, hyy])
+        if not third:
+            return out
+        tv, tu = _basis3(len(p)), _basis3(len(p))
+        Fq = np.empty((len(p), 2, 2, 2))  # third derivatives in the map frame, index 0: u, 1: v
+        uuu = np.einsum("ni,nij,nj->n", bv, C, tu)
+        uuv = np.einsum("ni,nij,nj->n", dv, C, hu)
+        uvv = np.einsum("ni,nij,nj->n", hv, C, du)
+        vvv = np.einsum("ni,nij,nj->n", tv, C, bu)
+        for (a, b, c_), v in {(0, 0, 0): uuu, (0, 0, 1): uuv, (0, 1, 1): uvv, (1, 1, 1): vvv}.items():
+            for idx in {(a, b, c_), (a, c_, b), (b, a, c_), (b, c_, a), (c_, a, b), (c_, b, a)}:
+                Fq[(slice(None),) + idx] = v / res ** 3
+        R = np.array([[co, si], [-si, co]])
+        Fp = np.einsum("nijk,ia,jb,kc->nabc", Fq, R, R, R)
+        return out, np.column_stack([Fp[:, 0, 0, 0], Fp[:, 0, 0, 1], Fp[:, 0, 1, 1], Fp[:, 1, 1, 1]])
+
     def lower_bound(self, points: np.ndarray) -> np.ndarray:
         """A lower bound of the exact signed distance at world points (..., 2): field - margin, m."""
         return self(points) - self.margin
@@ -162,6 +211,21 @@ class DistanceField:
         kx = (np.arange(nx + 4) - PAD - 1.5) * res
         ky = (np.arange(ny + 4) - PAD - 1.5) * res
         return kx, ky
+
+
+def _basis(t: np.ndarray) -> tuple:
+    """The uniform cubic B-spline's four basis functions on a cell at fractional places t (n,), and
+    their first and second derivatives: three arrays (n, 4), coefficients at offsets -1, 0, 1, 2."""
+    t2, t3, u = t * t, t * t * t, 1.0 - t
+    b = np.column_stack([u ** 3, 3 * t3 - 6 * t2 + 4, -3 * t3 + 3 * t2 + 3 * t + 1, t3]) / 6.0
+    d = np.column_stack([-0.5 * u * u, 1.5 * t2 - 2 * t, -1.5 * t2 + t + 0.5, 0.5 * t2])
+    h = np.column_stack([u, 3 * t - 2, 1 - 3 * t, t])
+    return b, d, h
+
+
+def _basis3(n: int) -> np.ndarray:
+    """The cubic B-spline's basis functions' third derivatives (constant on a cell), shape (n, 4)."""
+    return np.tile([-1.0, 3.0, -3.0, 1.0], (n, 1))
 
 
 @dataclass(frozen=True)
@@ -201,12 +265,12 @@ class CellDistance:
         if self._tree is None or len(q) == 0:
             return out
         h = 0.5 * self.field.resolution
-        lists = self._tree.query_ball_point(q, reach)
-        counts = np.array([len(l) for l in lists], dtype=np.intp)
+        lists = self._tree.query_ball_point(q, reach, return_sorted=False)
+        counts = np.fromiter(map(len, lists), dtype=np.intp, count=len(lists))
         if counts.sum() == 0:
             return out
         pt = np.repeat(np.arange(len(q)), counts)
-        idx = np.fromiter((k for l in lists for k in l), dtype=np.intp, count=int(counts.sum()))
+        idx = np.fromiter(itertools.chain.from_iterable(lists), dtype=np.intp, count=int(counts.sum()))
         dx = np.maximum(np.abs(q[pt, 0] - self._local[idx, 0]) - h, 0.0)
         dy = np.maximum(np.abs(q[pt, 1] - self._local[idx, 1]) - h, 0.0)
         d = np.hypot(dx, dy)
@@ -244,6 +308,25 @@ class CellDistance:
         inner = np.flatnonzero(in_cell)
         if inner.size:
             out[inner] = np.minimum(dg[inner] + gap[inner], -1e-12)
+        return out.reshape(shape)
+
+    def below(self, points: np.ndarray, level: float) -> np.ndarray:
+        """Whether the exact signed distance at world points (..., 2) is below ``level`` (m), exactly:
+        decided by the lattice bounds sd(g) -+ |x - g| where they do, by the exact distance elsewhere."""
+        f = self.field
+        shape = np.shape(points)[:-1]
+        q = f.to_map(np.asarray(points, dtype=float).reshape(-1, 2))
+        res = f.resolution
+        r = q[:, 1] / res - 0.5 + PAD
+        c = q[:, 0] / res - 0.5 + PAD
+        rg, cg = np.round(2 * r) / 2, np.round(2 * c) / 2
+        dg = self._lattice_values(rg, cg)
+        gap = np.hypot(r - rg, c - cg) * res
+        out = dg + gap < level  # certainly below (the upper bound is)
+        unsure = np.flatnonzero(~out & (dg - gap < level))
+        if unsure.size:
+            pts = np.asarray(points, dtype=float).reshape(-1, 2)[unsure]
+            out[unsure] = self.signed_distance(pts, level) < level
         return out.reshape(shape)
 
     def _lattice_values(self, rg: np.ndarray, cg: np.ndarray) -> np.ndarray:
@@ -344,6 +427,10 @@ class FieldObstacle:
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         return self.cells.signed_distance(points, self.limit)
+
+    def below(self, points: np.ndarray, level: float) -> np.ndarray:
+        """Whether the exact distance to the cells is below ``level`` (``CellDistance.below``)."""
+        return self.cells.below(points, level)
 
 
 def distance_obstacles(scene, obstacles, limit: float, use_fields: bool | None = None) -> list:

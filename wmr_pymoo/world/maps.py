@@ -286,8 +286,11 @@ def map_obstacles(grid: OccupancyGrid, name: str, max_piece: float = MAX_PIECE) 
     labels, n = ndimage.label(grid.occupied)  # 4-connectivity
     max_side = max(1, int(max_piece / grid.resolution))
     out = []
-    for k in range(1, n + 1):
-        rect = grid_rectangles(labels == k, max_side)
+    # each component's rectangles from its bounding box of cells only (the whole grid per component
+    # made a map of 2,000 x 2,000 cells and 1,800 components take minutes): the same rectangles,
+    # offset back
+    for k, box in enumerate(ndimage.find_objects(labels), start=1):
+        rect = grid_rectangles(labels[box] == k, max_side) + np.array([box[0].start, box[1].start] * 2)
         lo = grid.corner(rect[:, 2], rect[:, 1])  # lower-left: below the last row, left of the first column
         hi = grid.corner(rect[:, 0], rect[:, 3])  # upper-right
         corners = lambda a, b: np.array([[a[0], a[1]], [b[0], a[1]], [b[0], b[1]], [a[0], b[1]]])

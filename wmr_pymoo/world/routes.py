@@ -156,7 +156,7 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
         rows = np.repeat(np.arange(idx.size), n)
         s = (np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
         pts = a[idx][rows] + s[:, None] * d[idx][rows]
-        bad = ob.signed_distance(pts) < need
+        bad = ob.below(pts, need) if hasattr(ob, "below") else ob.signed_distance(pts) < need
         hit = np.zeros(idx.size, dtype=bool)
         np.logical_or.at(hit, rows, bad)
         free[idx[hit]] = False

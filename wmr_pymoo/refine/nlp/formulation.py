@@ -89,6 +89,87 @@ def _signed_distance(obstacle, px, py, t):
     return polygon_distance(CASADI, px - vx * t, py - vy * t, *edges)
 
 
+class _FieldCallback(ca.Callback):
+    """The maps' lower bounds and their first and second derivatives at n points (2, n) -> (6 n_maps, n),
+    evaluated in NumPy (``DistanceField.taylor``).  No derivatives of its own: the NLP's map rows take
+    the field's derivatives from its outputs (their Taylor models), and the solvers do not compute the
+    multipliers of the parameters (``calc_lam_p`` off), the one place CasADi would differentiate it."""
+
+    def __init__(self, name: str, fields, n: int):
+        ca.Callback.__init__(self)
+        self.fields, self.n = tuple(fields), int(n)
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return 1
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(2, self.n)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(6 * len(self.fields), self.n)
+
+    def eval(self, arg):
+        P = np.array(arg[0]).T  # (n, 2)
+        return [np.vstack([f.taylor(P).T for f in self.fields])]
+
+    def has_jacobian(self):
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jacobian = _FieldJacobian(name, self.fields, self.n)
+        return self._jacobian
+
+
+def _jacobian_pattern(n_fields: int, n: int) -> ca.Sparsity:
+    """The sparsity of d vec(values (6 n_fields, n)) / d vec(P (2, n)): a dense 6 n_fields x 2 block per point."""
+    k = 6 * n_fields
+    i = np.arange(n)
+    rows = (i[:, None, None] * k + np.arange(k)[None, None, :]) + 0 * np.arange(2)[None, :, None]
+    cols = 2 * i[:, None, None] + np.arange(2)[None, :, None] + 0 * np.arange(k)[None, None, :]
+    return ca.Sparsity.triplet(k * n, 2 * n, rows.ravel().tolist(), cols.ravel().tolist())
+
+
+class _FieldJacobian(ca.Callback):
+    """The Jacobian of ``_FieldCallback``'s values in the positions (its derivatives, and the third
+    derivatives of the fields for the Hessian's entries): what CasADi's differentiation of a function
+    that holds the callback uses (IPOPT's gradient of the Lagrangian, built at its initialization)."""
+
+    def __init__(self, name: str, fields, n: int):
+        ca.Callback.__init__(self)
+        self.fields, self.n = tuple(fields), int(n)
+        self.pattern = _jacobian_pattern(len(self.fields), self.n)
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return 2
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(2, self.n) if i == 0 else ca.Sparsity.dense(6 * len(self.fields), self.n)
+
+    def get_sparsity_out(self, i):
+        return self.pattern
+
+    def eval(self, arg):
+        P = np.array(arg[0]).T
+        blocks = []
+        for f in self.fields:
+            (v, t) = f.taylor(P, third=True)
+            _, fx, fy, fxx, fxy, fyy = v.T
+            fxxx, fxxy, fxyy, fyyy = t.T
+            dx = np.column_stack([fx, fxx, fxy, fxxx, fxxy, fxyy])  # d/dx of (f, f_x, f_y, f_xx, f_xy, f_yy)
+            dy = np.column_stack([fy, fxy, fyy, fxxy, fxyy, fyyy])
+            blocks.append(np.stack([dx, dy], axis=1))  # (n, 2, 6)
+        D = np.concatenate(blocks, axis=2)  # (n, 2 axes, 6 n_fields): the nonzeros column by column
+        return [ca.DM(self.pattern, D.ravel())]
+
+
 class NLPFormulation:
     """The expressions of the NLP of one path structure (parameters as ``TrajectoryNLP``'s but
     ``max_iter``): the variables ``_x``, the parameters ``_p``, the rows ``_g`` with their bounds
@@ -109,6 +190,7 @@ class NLPFormulation:
         # maps as distance fields (``world.fields.DistanceField``): one row per sample and map, whose value
         # and derivatives come from the field at the sample's position (``field_values``), never compiled in
         self.fields = tuple(fields)
+        self._callbacks = {}  # the maps' callbacks (``field_values``), by number of points
         self.P = bernstein_to_power(self.d)
         # rest at both ends, u' = u'' = 0 at t = 0 and t = T, fixes b_01 = b_02 = 0 and b_{S,d-2} =
         # b_{S,d-1} = 1 (of the inner coefficients, (d - 1, S); NaN: a variable).  They are constants,
@@ -214,28 +296,15 @@ class NLPFormulation:
 
     def field_values(self, P) -> ca.MX:
         """The maps' fields at positions P (MX, (2, n), m): per map its lower bound (field - margin) and
-        its gradient and Hessian, rows (f, f_x, f_y, f_xx, f_xy, f_yy), shape (6 n_maps, n): CasADi's
-        cubic B-spline of the field's coefficients (``Function.bspline``, exact derivatives), in the
-        CasADi virtual machine (the map's data never enter generated code)."""
-        if not hasattr(self, "_field_function"):
-            q = ca.MX.sym("q", 2)
-            outs = []
-            for k, fld in enumerate(self.fields):
-                kx, ky = fld.knots()
-                spline = ca.Function.bspline(f"field{k}", [kx.tolist(), ky.tolist()], fld.coefficients.ravel().tolist(),
-                                             [3, 3], 1, {})
-                x0, y0, yaw = fld.origin
-                c, s_ = math.cos(yaw), math.sin(yaw)
-                u = c * (q[0] - x0) + s_ * (q[1] - y0)
-                v = -s_ * (q[0] - x0) + c * (q[1] - y0)
-                # inside the spline's knots (beyond them the padding's last values, as NumPy's 'nearest')
-                u = ca.fmin(ca.fmax(u, float(kx[3]) + 1e-9), float(kx[-4]) - 1e-9)
-                v = ca.fmin(ca.fmax(v, float(ky[3]) + 1e-9), float(ky[-4]) - 1e-9)
-                val = spline(ca.vertcat(u, v)) - fld.margin
-                H, g = ca.hessian(val, q)
-                outs += [val, g[0], g[1], H[0, 0], H[0, 1], H[1, 1]]
-            self._field_function = ca.Function("field_values", [q], [ca.vertcat(*outs)])
-        return self._field_function.map(P.shape[1])(P)
+        its gradient and Hessian, rows (f, f_x, f_y, f_xx, f_xy, f_yy), shape (6 n_maps, n), from
+        ``DistanceField.taylor`` (NumPy, the cubic B-spline's own derivatives) through a CasADi callback:
+        the map's data never enter generated code.  (CasADi's ``Function.bspline`` with its derivative
+        splines took 8 ms for 336 points in its virtual machine; this takes about 0.1 ms.)"""
+        n = int(P.shape[1])
+        key = ("field", n)
+        if key not in self._callbacks:
+            self._callbacks[key] = _FieldCallback(f"fields_{n}", self.fields, n)
+        return self._callbacks[key](P)
 
     def _samples(self) -> tuple:
         """The S m samples' columns: the span of each (spans major), the local times (3, S m) of each

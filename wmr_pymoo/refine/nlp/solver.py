@@ -215,6 +215,8 @@ class TrajectoryNLP(NLPDerivatives):
                                           "expand": not self.fields})  # a map's B-spline does not expand
             if warm:
                 opts.update(WARM_OPTIONS)
+            if self.fields:  # the maps' callback has no derivatives: no multipliers of the parameters
+                opts["calc_lam_p"] = False
             solver = self.linear_solver_options()
             opts.update(solver)
             self.linear_solver = "kkt" if solver else "mumps"
