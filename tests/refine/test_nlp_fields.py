@@ -130,13 +130,22 @@ def test_the_field_is_conservative_and_the_exact_check_judges_the_cells():
 
 
 @pytest.mark.slow
-def test_a_plan_on_a_small_map_refines_through_the_field_and_passes_the_exact_check(tmp_path, monkeypatch):
+def test_plans_on_a_small_map_refine_through_the_field_pass_the_exact_check_and_compile_once(tmp_path, monkeypatch):
     from wmr_pymoo.planner import plan
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path / "cache"))
-    scene = room_scene(start=(0.4, 0.5), goal=(2.6, 1.5))
-    result = plan(scene, "nsga2", pop_size=30, n_gen=15, seed=1, refine="full")
-    info = result.refined.info
-    assert info["nlp_fields"] == 1 and info["nlp_pieces"] == 0
-    assert len(result.refined.trajectories) > 0
-    for tr in result.refined.trajectories:
-        assert verify(tr)["feasible"]
+    compiled = []
+    real = native._compile
+
+    def counting(cc, source, name, *args, **kwargs):
+        compiled.append(name)
+        return real(cc, source, name, *args, **kwargs)
+    monkeypatch.setattr(native, "_compile", counting)
+    for start, goal in (((0.4, 0.5), (2.6, 1.5)), ((0.4, 1.5), (2.6, 0.5))):  # one map, two goals
+        scene = room_scene(start=start, goal=goal)
+        result = plan(scene, "nsga2", pop_size=30, n_gen=15, seed=1, refine="full")
+        info = result.refined.info
+        assert info["nlp_fields"] == 1 and info["nlp_pieces"] == 0
+        assert len(result.refined.trajectories) > 0
+        for tr in result.refined.trajectories:
+            assert verify(tr)["feasible"]
+    assert compiled.count("derivatives") == 1  # the second goal found the first's library

@@ -50,7 +50,7 @@ def brute_signed_distance(grid, points):
 def test_the_margin_constant_is_the_b_spline_weights_bound_and_below_the_jensen_bound():
     # sum_k w_k |x - c_k| <= sqrt(sum_k w_k |x - c_k|^2) = sqrt(2/3) (the cubic B-spline's variance 1/3
     # per axis, linear functions reproduced); the maximum over a cell is 0.7794 (computed)
-    b = _bspline_weights_bound()
+    b = _bspline_weights_bound(101)  # the module's figure is of 401 x 401 places; the maximum is at the middle
     assert b == pytest.approx(MARGIN_CELLS, abs=1e-4)
     assert b < np.sqrt(2.0 / 3.0)
 

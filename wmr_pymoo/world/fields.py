@@ -54,12 +54,13 @@ MARGIN_CELLS = 0.7794
 FIELD_DEFAULT = True
 
 
-def _bspline_weights_bound() -> float:
-    """``MARGIN_CELLS`` recomputed (for the tests): max of sum_k B(u - i) B(v - j) |(u - i, v - j)|."""
+def _bspline_weights_bound(n: int = 401) -> float:
+    """``MARGIN_CELLS`` recomputed (for the tests): max of sum_k B(u - i) B(v - j) |(u - i, v - j)| over
+    an n x n grid of places (u, v) in a cell (odd n: the cell's middle, where the maximum is, included)."""
     def B(t):
         t = np.abs(t)
         return np.where(t < 1, 2 / 3 - t ** 2 + t ** 3 / 2, np.where(t < 2, (2 - t) ** 3 / 6, 0.0))
-    u = np.linspace(0.0, 1.0, 401)
+    u = np.linspace(0.0, 1.0, n)
     U, V = np.meshgrid(u, u, indexing="ij")
     s = sum(B(U - i) * B(V - j) * np.hypot(U - i, V - j) for i in range(-2, 4) for j in range(-2, 4))
     return float(s.max())
