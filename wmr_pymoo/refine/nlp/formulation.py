@@ -98,6 +98,7 @@ class _FieldCallback(ca.Callback):
     def __init__(self, name: str, fields, n: int):
         ca.Callback.__init__(self)
         self.fields, self.n = tuple(fields), int(n)
+        self._key, self._value = None, None  # the last positions and their values
         self.construct(name, {})
 
     def get_n_in(self):
@@ -114,7 +115,10 @@ class _FieldCallback(ca.Callback):
 
     def eval(self, arg):
         P = np.array(arg[0]).T  # (n, 2)
-        return [np.vstack([f.taylor(P).T for f in self.fields])]
+        key = P.tobytes()
+        if key != self._key:  # IPOPT asks the objective, rows, Jacobian and Hessian at one point in turn
+            self._key, self._value = key, np.vstack([f.taylor(P).T for f in self.fields])
+        return [self._value]
 
     def has_jacobian(self):
         return True
