@@ -149,3 +149,14 @@ def test_plans_on_a_small_map_refine_through_the_field_pass_the_exact_check_and_
         for tr in result.refined.trajectories:
             assert verify(tr)["feasible"]
     assert compiled.count("derivatives") == 1  # the second goal found the first's library
+
+
+def test_a_trajectorys_reported_clearance_is_the_exact_distance_to_the_cells():
+    # best.csv's clearance column (Trajectory.sample) is the exact distance, not the field's bound
+    y = 1.3 + 0.1 + 0.05
+    scene = room_scene(start=(0.4, y), goal=(2.6, y))
+    tr = _straight(TrajectoryModel(scene), y)
+    s = tr.sample(n=200)
+    # the straight line at height y passes over the block's top face (y = 1.3): 5 cm clear in the middle
+    middle = (s.x > 1.35) & (s.x < 1.65)
+    np.testing.assert_allclose(s.clearance[middle], y - 1.3 - 0.1, atol=1e-9)

@@ -101,19 +101,20 @@ class FieldClearanceModel:
         return out.max(axis=1, keepdims=True) if worst else out
 
     def min_clearance(self, points: np.ndarray, times: np.ndarray, reach: float = 1.0) -> np.ndarray:
-        """Signed clearance from every point to its nearest obstacle or map, shape (n,)."""
+        """Signed clearance from every point to its nearest obstacle or map, shape (n,): a map's EXACT
+        (its cells, whatever ``exact``: what a trajectory's samples report, ``Trajectory.sample``)."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         out = self.inner.min_clearance(points, times, reach) if self.inner.n_obstacles else np.full(len(points),
                                                                                                      np.inf)
-        for j in range(len(self.maps)):
-            out = np.minimum(out, self._map_distance(j, points) - self.robot_radius)
+        for grid in self.maps:
+            out = np.minimum(out, map_cells(grid).signed_distance(points) - self.robot_radius)
         return out
 
     def clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
-        """Signed clearance from every point to every obstacle, the maps last, shape (n, n_obs)."""
+        """Signed clearance from every point to every obstacle, the maps last (exact), shape (n, n_obs)."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         cols = [self.inner.clearance(points, times)] if self.inner.n_obstacles else []
-        cols += [(self._map_distance(j, points) - self.robot_radius)[:, None] for j in range(len(self.maps))]
+        cols += [(map_cells(g).signed_distance(points) - self.robot_radius)[:, None] for g in self.maps]
         return np.concatenate(cols, axis=1) if cols else np.empty((len(points), 0))
 
 
