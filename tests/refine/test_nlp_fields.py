@@ -133,6 +133,9 @@ def test_the_field_is_conservative_and_the_exact_check_judges_the_cells():
 def test_plans_on_a_small_map_refine_through_the_field_pass_the_exact_check_and_compile_once(tmp_path, monkeypatch):
     from wmr_pymoo.planner import plan
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")  # (the test session turns compiling off)
+    if native.compiler() is None:
+        pytest.skip("no C compiler")
     compiled = []
     real = native._compile
 

@@ -17,7 +17,9 @@ b_01 = b_02 = 0, b_{S,d-2} = b_{S,d-1} = 1).  Every span is sampled at m fixed l
   (dt/2 times a smooth upper bound of the largest speed at the sample and its neighbours
   + a_max dt^2/8 + dt/2 |v_obs|),
   plus an extra margin, from every obstacle at the sample's time (obstacles move at constant
-  velocity; the caller's dense re-check raises the margin where this bound fell short);
+  velocity; the caller's dense re-check raises the margin where this bound fell short); a map
+  (``fields``) keeps it in its distance field's lower bound, one row per sample whatever the map's
+  detail, through the field's second-order Taylor model at the sample (``NLPFormulation.field_values``);
 
 with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
 junctions and u' = u'' = 0 at both ends (rest, zero torque; by those constants).  A scene's start and goal headings
@@ -36,6 +38,8 @@ class builds on the one before):
   NumPy model evaluates, written once), its square roots smoothed so that derivatives stay finite;
 * ``formulation`` -- ``NLPFormulation``: the variables, the time law in Bernstein form, the rows and
   the objective as CasADi expressions built from ``model.physics``; ``pack``, ``unpack``, ``problem``;
+  the scene's start, goal and headings are parameters (``scene_parameters``), so the generated code
+  is the same for every start and goal of one structure (compiled once);
 * ``derivatives`` -- ``NLPDerivatives``: the Hessian, the Jacobian and the gradient assembled block
   by block, their C code and its compilation (``refine.native``);
 * ``solver`` -- ``TrajectoryNLP``: IPOPT's options and linear solver (``refine.kkt``), the warm start
