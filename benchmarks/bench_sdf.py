@@ -35,7 +35,7 @@ CHILD = "import sys; from wmr_pymoo.cli import main; sys.exit(main(sys.argv[1:])
 
 def ensure_maps(maps_dir: Path, scenes) -> None:
     """Generate the maps the scenes need into ``maps_dir`` (the arena is committed in examples/maps)."""
-    for name in {s.rsplit("_", 1)[0] for s in scenes}:
+    for name in {s.rsplit("_", 1)[0] for s in scenes} & {"arena", "warehouse"}:
         if not (maps_dir / f"{name}.yaml").exists():
             subprocess.run([sys.executable, str(ROOT / "examples/maps/make_arena.py"), "--map", name, "--out",
                             str(maps_dir)], check=True)
