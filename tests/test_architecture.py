@@ -28,6 +28,7 @@ FLOORS = (
     ("algorithms", "refine"),                 # HMODE, presets, the registry; re-timing and polishing
     ("viz",),                                 # figures and animation
     ("planner", "experiments"),               # one plan; many runs (executor, benchmark, reproduction)
+    ("queries",),                             # many plans on one map (planner + executor)
     ("cli",),                                 # wmr-plan
     ("__init__",),                            # the package's re-exports
 )
@@ -46,7 +47,7 @@ HOMES = {
     "casadi": ("refine/nlp/",),
     "bokeh": ("viz/viewer.py",),
     "distributed": ("experiments/executor.py",),
-    "rosbags": ("output/rosbag.py",),
+    "rosbags": ("output/rosbag.py", "world/bags.py"),  # writes bags; reads obstacle tracks from them
 }
 #: Rooms that stay plain NumPy/SciPy: no pymoo there.
 NO_PYMOO = ("model", "world", "trajectory", "output", "validation", "extras", "memory")

@@ -146,11 +146,11 @@ def bag_messages(trajectory, t: np.ndarray, frame: str, start_ns: int):
     ns, s = rm.stamped_samples(trajectory, t, start_ns)
     right, left = trajectory.wheel_speeds(s.t)
     obstacles = scene.obstacles
-    moving = any(np.any(ob.velocity) for ob in obstacles)
+    moving = any(ob.moving for ob in obstacles)
     yield "/plan", "nav_msgs/msg/Path", start_ns, rm.path_msg(ns, s, frame, start_ns)
     for grid in scene.maps:
         yield "/map", "nav_msgs/msg/OccupancyGrid", start_ns, rm.occupancy_grid(start_ns, frame, grid)
-    if any(not np.any(ob.velocity) for ob in obstacles):
+    if any(not ob.moving for ob in obstacles):
         yield ("/obstacles/static", "visualization_msgs/msg/MarkerArray", start_ns,
                rm.obstacle_markers(start_ns, frame, obstacles, 0.0, moving=False))
     for k in range(len(ns)):
@@ -159,7 +159,8 @@ def bag_messages(trajectory, t: np.ndarray, frame: str, start_ns: int):
         yield "/odom", "nav_msgs/msg/Odometry", n, rm.odometry(n, frame, s.x[k], s.y[k], s.theta[k], s.v[k], s.omega[k])
         yield "/joint_states", "sensor_msgs/msg/JointState", n, rm.joint_state(n, right[k], left[k], s.tau_r[k], s.tau_l[k])
         yield ("/footprint", "visualization_msgs/msg/MarkerArray", n,
-               rm.footprint_markers(n, frame, s.x[k], s.y[k], s.theta[k], scene.robot.radius))
+               rm.footprint_markers(n, frame, s.x[k], s.y[k], s.theta[k], scene.robot.radius,
+                                    getattr(scene.robot, "footprint", None)))
         if moving:
             yield ("/obstacles/moving", "visualization_msgs/msg/MarkerArray", n,
                    rm.obstacle_markers(n, frame, obstacles, float(s.t[k]), moving=True))

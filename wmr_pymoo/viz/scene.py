@@ -20,6 +20,29 @@ __all__ = ["MAX_DRAWN_ONE_BY_ONE", "TIME_CMAP", "draw_scene", "fig_ax", "legend_
 MAX_DRAWN_ONE_BY_ONE = 32
 
 
+def robot_patch(robot, x: float, y: float, theta: float, **style):
+    """The robot's footprint at (x, y) m with heading theta rad: its oriented polygon
+    (``robot.footprint``) or the disc of ``robot.radius``."""
+    if getattr(robot, "footprint", None) is None:
+        return Circle((x, y), robot.radius, **style)
+    return Polygon(robot_outline(robot, x, y, theta), closed=True, **style)
+
+
+def robot_outline(robot, x: float, y: float, theta: float) -> np.ndarray:
+    """World vertices (F, 2) of the oriented footprint at (x, y), heading theta (the footprint turned
+    by theta about the robot's origin, ``model.footprint.place``)."""
+    from wmr_pymoo.model.footprint import place
+    return place(robot.footprint, np.array([x, y], dtype=float), np.asarray(theta, dtype=float))
+
+
+def move_robot(patch, robot, x: float, y: float, theta: float) -> None:
+    """Move a ``robot_patch`` to (x, y) with heading theta."""
+    if isinstance(patch, Circle):
+        patch.center = (x, y)
+    else:
+        patch.set_xy(robot_outline(robot, x, y, theta))
+
+
 def obstacle_patch(ob, t: float = 0.0, **style):
     """The patch of an obstacle at time t: a disc, a polygon, or a polygon with holes (a path)."""
     if ob.kind == "circle":
@@ -41,9 +64,8 @@ def move_patch(patch, ob, t: float) -> None:
 
 
 def _rings_path(ob, t):
-    shift = t * ob.velocity
-    return Path.make_compound_path(*[Path(np.vstack([r + shift, r[:1] + shift]), closed=True)
-                                     for r in (ob.vertices, *ob.holes)])
+    rings = [ob.place(r, t) for r in (ob.vertices, *ob.holes)]  # displaced, and turned if it turns
+    return Path.make_compound_path(*[Path(np.vstack([r, r[:1]]), closed=True) for r in rings])
 
 
 #: The colour map of time: footprints, moving obstacles and the moving goal drawn at several times.
@@ -133,7 +155,7 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
     fixed = []
     labelled_fixed = labelled_moving = False
     for ob in scene.obstacles if obstacles else ():
-        moving = bool(np.any(ob.velocity))
+        moving = ob.moving
         for i, t in enumerate(times if moving else [0.0]):
             color = colour(t) if moving else "0.35"
             alpha = 0.85 if not moving else 0.35 + 0.5 * (i + 1) / len(times)
@@ -142,6 +164,9 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
                 fixed.append(patch)
             else:
                 ax.add_patch(patch)
+        if ob.track is not None:  # the recorded track: where the obstacle's centre goes
+            path = ob.place(ob.centroid, ob.track.t)
+            ax.plot(path[:, 0], path[:, 1], ":", color="0.3", lw=0.8)
         if not many and id(ob) not in grouped:
             _label(ax, ob, window)
         labelled_fixed |= not moving
@@ -179,13 +204,14 @@ def draw_scene(ax, scene, times=(0.0,), trajectory=None, obstacles: bool = True)
         for t in times:
             k = int(np.argmin(np.abs(trajectory.t - t)))
             x, y, th = trajectory.x[k], trajectory.y[k], trajectory.theta[k]
-            ax.add_patch(Circle((x, y), r, fill=False, ec=colour(t), lw=1.2))
+            ax.add_patch(robot_patch(scene.robot, x, y, th, fill=False, ec=colour(t), lw=1.2))
             ax.plot([x, x + r * np.cos(th)], [y, y + r * np.sin(th)], color=colour(t), lw=1.2)
             ax.annotate(f"t={t:.1f}", (x, y), xytext=(x + 1.1 * r * np.cos(th + np.pi / 2),
                                                       y + 1.1 * r * np.sin(th + np.pi / 2)),
                         fontsize=6, ha="center", va="center", color="k")
-        ax.plot([], [], "o", mfc="none", mec=cmap(0.5), ms=8,
-                label=f"footprint (r = {r:g} m) and heading at t (s)")
+        shape = "oriented footprint" if getattr(scene.robot, "footprint", None) is not None else f"footprint (r = {r:g} m)"
+        ax.plot([], [], "s" if "oriented" in shape else "o", mfc="none", mec=cmap(0.5), ms=8,
+                label=f"{shape} and heading at t (s)")
     ax.set_xlim(window[0], window[1])
     ax.set_ylim(window[2], window[3])
     ax.set_aspect("equal")
@@ -208,7 +234,7 @@ def plot_scene(scene, n_times: int = 5, horizon: float | None = None, ax=None):
     Figure.
     """
     fig, ax = fig_ax(ax, (6, 6))
-    moving = any(np.any(o.velocity) for o in scene.obstacles) or np.any(scene.goal_velocity)
+    moving = any(o.moving for o in scene.obstacles) or np.any(scene.goal_velocity)
     horizon = horizon if horizon is not None else scene.duration_bounds[1] * scene.segments / 2
     times = np.linspace(0.0, horizon, n_times) if moving else [0.0]
     draw_scene(ax, scene, times)

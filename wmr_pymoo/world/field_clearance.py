@@ -30,6 +30,10 @@ class MapObstacle:
     name: str
     velocity: np.ndarray = dc_field(default_factory=lambda: np.zeros(2))
     kind = "map"
+    moving = False
+    turning = False
+    track = None
+    max_speed = 0.0
 
 
 class FieldClearanceModel:
@@ -78,14 +82,14 @@ class FieldClearanceModel:
         return map_field(grid).lower_bound(points)
 
     def critical_clearance(self, points, times, base, rate, floor=None, worst: bool = False,
-                           planar: bool = False) -> np.ndarray:
+                           planar: bool = False, headings=None) -> np.ndarray:
         """As ``ClearanceModel.critical_clearance`` (shapes, floor, ``worst``), the maps' columns last."""
         n_pop, n = points.shape[:2]
         if floor is not None and not (floor >= 0.0 and np.isfinite(floor)):
             raise ValueError(f"floor must be a finite number >= 0 or None, got {plain(floor)}")
         cols = []
         if self.inner.n_obstacles:
-            cols.append(self.inner.critical_clearance(points, times, base, rate, floor, worst, planar))
+            cols.append(self.inner.critical_clearance(points, times, base, rate, floor, worst, planar, headings))
         P = points.reshape(-1, 2)
         B = base.reshape(-1)
         for j in range(len(self.maps)):
@@ -100,28 +104,30 @@ class FieldClearanceModel:
         out = np.concatenate(cols, axis=1)
         return out.max(axis=1, keepdims=True) if worst else out
 
-    def min_clearance(self, points: np.ndarray, times: np.ndarray, reach: float = 1.0) -> np.ndarray:
+    def min_clearance(self, points: np.ndarray, times: np.ndarray, reach: float = 1.0, headings=None) -> np.ndarray:
         """Signed clearance from every point to its nearest obstacle or map, shape (n,): a map's EXACT
         (its cells, whatever ``exact``: what a trajectory's samples report, ``Trajectory.sample``)."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
-        out = self.inner.min_clearance(points, times, reach) if self.inner.n_obstacles else np.full(len(points),
+        out = self.inner.min_clearance(points, times, reach, headings) if self.inner.n_obstacles else np.full(len(points),
                                                                                                      np.inf)
         for grid in self.maps:
             out = np.minimum(out, map_cells(grid).signed_distance(points) - self.robot_radius)
         return out
 
-    def clearance(self, points: np.ndarray, times: np.ndarray) -> np.ndarray:
+    def clearance(self, points: np.ndarray, times: np.ndarray, headings=None) -> np.ndarray:
         """Signed clearance from every point to every obstacle, the maps last (exact), shape (n, n_obs)."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
-        cols = [self.inner.clearance(points, times)] if self.inner.n_obstacles else []
+        cols = [self.inner.clearance(points, times, headings)] if self.inner.n_obstacles else []
         cols += [(map_cells(g).signed_distance(points) - self.robot_radius)[:, None] for g in self.maps]
         return np.concatenate(cols, axis=1) if cols else np.empty((len(points), 0))
 
 
-def clearance_model(scene, robot_radius: float, exact: bool = False, use_fields: bool | None = None):
+def clearance_model(scene, robot_radius: float, exact: bool = False, use_fields: bool | None = None,
+                    footprint=None):
     """The clearance model of a scene: ``FieldClearanceModel`` when it has maps and fields are used
-    (``fields.FIELD_DEFAULT``), else ``ClearanceModel`` of all its obstacles (unchanged)."""
-    others, maps = split_obstacles(scene, use_fields)
+    (``fields.FIELD_DEFAULT``) and the robot is a disc, else ``ClearanceModel`` of all its obstacles
+    (unchanged; with the oriented ``footprint``)."""
+    others, maps = split_obstacles(scene, False if footprint is not None else use_fields)
     if not maps:
-        return ClearanceModel(scene.obstacles, robot_radius)
+        return ClearanceModel(scene.obstacles, robot_radius, footprint=footprint)
     return FieldClearanceModel(others, maps, robot_radius, exact=exact)

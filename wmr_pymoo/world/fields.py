@@ -425,6 +425,7 @@ class FieldObstacle:
         self.centroid = np.array([x + c * hx - s * hy, y + s * hx + c * hy])
         self.bounding_radius = float(np.hypot(hx, hy)) + 2 * res
         self.velocity = np.zeros(2)
+        self.moving, self.turning, self.track, self.max_speed = False, False, None, 0.0
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         return self.cells.signed_distance(points, self.limit)

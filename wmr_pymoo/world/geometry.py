@@ -20,9 +20,72 @@ from wmr_pymoo.model.ops import NUMPY
 from wmr_pymoo.model.physics import box_distance, disc_distance, polygon_distance, polygon_edges
 
 
-class _MovingVertices:
+class _Motion:
+    """How an obstacle moves: it translates at ``velocity`` (m/s), or follows ``track``
+    (``tracks.ObstacleTrack``, with ``velocity`` zero): its shape at t = 0 displaced by d(t) and, for
+    a polygon whose track turns, turned by the track's rotation about the track's point at t = 0
+    (the pivot): a body point u at t = 0 is at pivot + d(t) + R(rotation(t)) (u - pivot) at t."""
+
+    @property
+    def moving(self) -> bool:
+        return self.track is not None or bool(np.any(self.velocity))
+
+    @property
+    def turning(self) -> bool:
+        """Whether the shape turns (a polygon whose track's heading changes; a disc never does)."""
+        return self.track is not None and self.kind != "circle" and self.track.turning
+
+    @property
+    def max_speed(self) -> float:
+        """A bound of the speed of every point of the obstacle at all times, m/s: |velocity|, or the
+        track's fastest segment V, plus, if it turns, its fastest turn rate times the farthest vertex
+        from the pivot (docs/formulation.md, "Obstacle tracks")."""
+        if self.track is None:
+            return float(np.linalg.norm(self.velocity))
+        if not self.turning:
+            return self.track.max_speed
+        return self.track.max_speed + self.track.max_turn_rate * self.pivot_reach
+
+    @property
+    def pivot_reach(self) -> float:
+        """The farthest vertex from the pivot, m (0 without a track)."""
+        if self.track is None or self.kind == "circle":
+            return 0.0
+        return float(np.max(np.linalg.norm(self.vertices - self.track.origin, axis=1)))
+
+    def displacement(self, t) -> np.ndarray:
+        """d(t), shape (..., 2), m: how far the obstacle has moved since t = 0 (t v, or the track's)."""
+        t = np.asarray(t, dtype=float)
+        if self.track is None:
+            return t[..., None] * self.velocity
+        return self.track.displacement(t)
+
+    def place(self, points, t) -> np.ndarray:
+        """Where the body points ``points`` (..., 2) given at t = 0 are at the times t (broadcast), m."""
+        points = np.asarray(points, dtype=float)
+        if not self.turning:
+            return points + self.displacement(t)
+        a = self.track.rotation(t)[..., None]
+        c, s = np.cos(a), np.sin(a)
+        u = points - self.track.origin
+        return self.track.origin + self.displacement(t) + np.stack(
+            [c[..., 0] * u[..., 0] - s[..., 0] * u[..., 1], s[..., 0] * u[..., 0] + c[..., 0] * u[..., 1]], axis=-1)
+
+    def to_frame(self, points, t) -> np.ndarray:
+        """The inverse of ``place``: world points (..., 2) at times t in the obstacle's frame at t = 0, m
+        (where a distance to the shape at t = 0 is the distance to the obstacle at t)."""
+        points = np.asarray(points, dtype=float)
+        if not self.turning:
+            return points - self.displacement(t)
+        a = self.track.rotation(t)
+        c, s = np.cos(a), np.sin(a)
+        w = points - self.displacement(t) - self.track.origin
+        return self.track.origin + np.stack([c * w[..., 0] + s * w[..., 1], -s * w[..., 0] + c * w[..., 1]], axis=-1)
+
+
+class _MovingVertices(_Motion):
     """What a polygon and a region share: a vertex ring (the shell, for a region) at t = 0, m, that
-    translates at ``velocity``, m/s."""
+    moves as ``_Motion`` says."""
 
     @property
     def bounding_radius(self) -> float:
@@ -34,12 +97,12 @@ class _MovingVertices:
 
     def at(self, t: float) -> np.ndarray:
         """Vertices (a region's shell) at time t, shape (n, 2)."""
-        return self.vertices + t * self.velocity
+        return self.place(self.vertices, t)
 
 
 @dataclass(frozen=True, eq=False)
 class PolygonObstacle(_MovingVertices):
-    """A convex polygon translating at constant velocity.
+    """A convex polygon translating at constant velocity (or following a track).
 
     Parameters
     ----------
@@ -48,11 +111,14 @@ class PolygonObstacle(_MovingVertices):
         Vertices at t = 0 in m, counter-clockwise.
     velocity : ndarray, shape (2,)
         m/s.
+    track : tracks.ObstacleTrack or None
+        Instead of a velocity (which is then zero): the vertices move by the track's displacement.
     """
 
     name: str
     vertices: np.ndarray
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    track: object = None
     kind = "polygon"
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
@@ -60,13 +126,15 @@ class PolygonObstacle(_MovingVertices):
 
 
 @dataclass(frozen=True, eq=False)
-class CircleObstacle:
-    """A disc translating at constant velocity (centre at t = 0 in m, radius in m, velocity m/s)."""
+class CircleObstacle(_Motion):
+    """A disc translating at constant velocity (centre at t = 0 in m, radius in m, velocity m/s), or
+    following a track (``tracks.ObstacleTrack``; its centre at t = 0 is the track's p(0))."""
 
     name: str
     center: np.ndarray
     radius: float
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    track: object = None
     kind = "circle"
 
     @property
@@ -83,12 +151,12 @@ class CircleObstacle:
 
     def at(self, t: float) -> np.ndarray:
         """Centre at time t, shape (2,)."""
-        return self.center + t * self.velocity
+        return self.center + self.displacement(t)
 
 
 @dataclass(frozen=True, eq=False)
 class RegionObstacle(_MovingVertices):
-    """A simple polygon with holes, possibly non-convex, translating at constant velocity.
+    """A simple polygon with holes, possibly non-convex, translating at constant velocity (or following a track).
 
     Build it with ``polygons.polygon_obstacle``, which validates the rings and computes the parts.
 
@@ -104,6 +172,8 @@ class RegionObstacle(_MovingVertices):
         the region (the broadphase, fcl and the refinement work on these).
     velocity : ndarray, shape (2,)
         m/s.
+    track : tracks.ObstacleTrack or None
+        Instead of a velocity: the region (and its parts) move by the track's displacement.
     """
 
     name: str
@@ -111,6 +181,7 @@ class RegionObstacle(_MovingVertices):
     holes: tuple
     parts: tuple
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    track: object = None
     kind = "polygon"
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
@@ -119,11 +190,11 @@ class RegionObstacle(_MovingVertices):
 
 def convex_pieces(obstacles) -> tuple:
     """The obstacles with every ``RegionObstacle`` replaced by its convex parts (``PolygonObstacle``
-    named ``"<name>/<k>"``, same velocity): for code that handles discs and convex polygons only."""
+    named ``"<name>/<k>"``, same velocity or track): for code that handles discs and convex polygons only."""
     out = []
     for ob in obstacles:
         if isinstance(ob, RegionObstacle):
-            out += [PolygonObstacle(f"{ob.name}/{k}", p, ob.velocity) for k, p in enumerate(ob.parts)]
+            out += [PolygonObstacle(f"{ob.name}/{k}", p, ob.velocity, ob.track) for k, p in enumerate(ob.parts)]
         else:
             out.append(ob)
     return tuple(out)
@@ -310,3 +381,58 @@ def rectangle_vertices(center, size, angle_deg: float = 0.0) -> np.ndarray:
     corners = np.array([[-w, -h], [w, -h], [w, h], [-w, h]], dtype=float) / 2.0
     c, s = np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg))
     return corners @ np.array([[c, s], [-s, c]]) + np.asarray(center, dtype=float)
+
+
+# ------------------------------------------------------------------ the oriented footprint
+def _to_robot_frame(points, q, theta):
+    """Points (..., K, V, 2) or (K, 2) in the robot's frame at positions q (K, 2), headings theta (K,)."""
+    c, s = np.cos(theta), np.sin(theta)
+    if points.ndim == 3:
+        c, s, q = c[:, None], s[:, None], q[:, None, :]
+    dx, dy = points[..., 0] - q[..., 0], points[..., 1] - q[..., 1]
+    return c * dx + s * dy, -s * dx + c * dy
+
+
+def footprint_disc_distance(footprint: np.ndarray, q: np.ndarray, theta: np.ndarray, centers: np.ndarray,
+                            radii) -> np.ndarray:
+    """Exact signed distance between the oriented footprint and discs, shape (K,), m.
+
+    The footprint (F, 2), convex counter-clockwise in the robot's frame, placed at q (K, 2) with
+    headings theta (K,); discs of centres (K, 2) and radii (K,) or a float: the footprint's signed
+    distance from the disc's centre (in the robot's frame) minus the radius, exact apart and on
+    overlap (the depth of a disc in a convex polygon is its centre's depth plus its radius)."""
+    lx, ly = _to_robot_frame(np.asarray(centers, dtype=float), q, theta)
+    return polygon_distance(NUMPY, lx[:, None], ly[:, None], *polygon_edges(footprint)) - radii
+
+
+def footprint_polygon_distance(footprint: np.ndarray, q: np.ndarray, theta: np.ndarray,
+                               vertices: np.ndarray) -> np.ndarray:
+    """Exact signed distance between the oriented footprint and one convex polygon, shape (K,), m.
+
+    The footprint (F, 2) in the robot's frame at q (K, 2), headings theta (K,); the polygon's vertices
+    (V, 2), counter-clockwise.  Apart, the distance is the least of the vertices' distances to the
+    other polygon (the nearest points of two disjoint convex polygons include a vertex of one); the
+    separating-axis test over both polygons' edge normals tells apart from overlap, where the largest
+    gap along those normals is minus the penetration depth (exact for two convex polygons: the
+    minimum translation is along an edge normal of their Minkowski difference)."""
+    from wmr_pymoo.model.footprint import place
+    O = np.asarray(vertices, dtype=float)
+    W = place(footprint, q, theta)  # (K, F, 2) the footprint in the world
+    a = polygon_signed_distance(O, W)  # (K, F) its vertices to the polygon
+    lx, ly = _to_robot_frame(np.broadcast_to(O, (len(q),) + O.shape), q, theta)  # (K, V)
+    fe = polygon_edges(footprint)
+    rect = rectangle_frame(footprint)
+    if rect is not None:  # a rectangular footprint: the box's closed form, about 4 times cheaper
+        w, h, c, ang = rect
+        b = box_distance(NUMPY, lx - c[0], ly - c[1], np.cos(ang), np.sin(ang), 0.5 * w, 0.5 * h)
+    else:
+        b = polygon_distance(NUMPY, lx[..., None], ly[..., None], *fe)  # (K, V) the polygon's vertices to it
+    # separating axes: outward unit normals of the polygon's edges (world) and of the footprint's (robot frame)
+    oe = np.roll(O, -1, axis=0) - O
+    n = np.column_stack([oe[:, 1], -oe[:, 0]]) / np.hypot(oe[:, 0], oe[:, 1])[:, None]
+    gap_o = np.min(np.einsum("kfd,ed->kfe", W, n), axis=1) - np.sum(n * O, axis=1)  # (K, V)
+    ax, ay, ex, ey, _, inv = fe
+    mx, my = ey * inv, -ex * inv
+    gap_f = np.min(lx[..., None] * mx + ly[..., None] * my, axis=1) - (mx * ax + my * ay)  # (K, F)
+    sep = np.maximum(gap_o.max(axis=1), gap_f.max(axis=1))
+    return np.where(sep > 0.0, np.minimum(a.min(axis=1), b.min(axis=1)), sep)

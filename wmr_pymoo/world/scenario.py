@@ -20,13 +20,15 @@ import warnings
 
 import numpy as np
 
+from wmr_pymoo.model.footprint import check_footprint, footprint_radius
 from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.model.robot_presets import DEFAULT_PRESET, get_preset
 from wmr_pymoo.validation import MAX_SEGMENTS, MIN_TRAVEL, RANGES, plain, require_int, require_number, require_string
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, RegionObstacle, rectangle_vertices
 from wmr_pymoo.world.polygons import PolygonError, polygon_obstacle
-from wmr_pymoo.world.scene import DOCKING_KEYS, DOCKING_POINTS, Scene, derived_duration_bounds
+from wmr_pymoo.world.scene import FOOTPRINT_WITH_TRACK, DOCKING_KEYS, DOCKING_POINTS, Scene, derived_duration_bounds
+from wmr_pymoo.world.tracks import ObstacleTrack, TrackError, read_csv_track
 
 #: The shipped scenario files (package data).
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
@@ -116,6 +118,48 @@ def load_scenario(name_or_path) -> Scene:
     return _ScenarioReader(path, data).scene()
 
 
+class ScenarioFile:
+    """A scenario file read once, for scenes of the same site with other endpoints.
+
+    ``scene`` is the file's own ``Scene`` (``load_scenario``'s); ``with_endpoints`` gives the scene
+    of the same file with another start, goal and headings, checked exactly as the file's own
+    (inside the workspace, clear of the obstacles, the docking stretches, the headings' rays; the
+    segments and the duration bounds derived again where the file leaves them to the scene), but
+    with its obstacles (maps, meshes, polygons) as read the first time: a map is loaded once.
+    """
+
+    def __init__(self, name_or_path):
+        self.path = resolve_scenario(name_or_path)
+        try:
+            self.data = tomllib.loads(_read_text(self.path))
+        except tomllib.TOMLDecodeError as exc:
+            raise ScenarioError(f"{self.path}: not valid TOML: {exc}") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ScenarioError(f"{self.path}: cannot read: {exc}") from None
+        self._loaded = {}
+        self.scene = _ScenarioReader(self.path, self.data, self._loaded).scene()
+
+    @property
+    def length_unit(self) -> float:
+        """Metres per length unit of the file (``length_unit``)."""
+        return UNITS[self.data.get("length_unit", "m")]
+
+    def with_endpoints(self, start, goal, start_heading=None, goal_heading=None, where: str | None = None) -> Scene:
+        """The file's scene with these endpoints, given in the file's units (its ``length_unit``, and
+        its angle unit for the headings; None: no heading).  A bad endpoint raises ``ScenarioError``
+        naming ``where`` (e.g. a query's row) beside the file."""
+        data = {k: v for k, v in self.data.items() if k not in ("start_heading", "goal_heading")}
+        data["start"], data["goal"] = list(start), list(goal)
+        for key, value in (("start_heading", start_heading), ("goal_heading", goal_heading)):
+            if value is not None:
+                data[key] = value
+        scene = _ScenarioReader(self.path, data, self._loaded, where).scene()
+        own = self.scene.obstacles
+        if len(scene.obstacles) == len(own) and all(a is b for a, b in zip(scene.obstacles, own)):
+            scene = replace(scene, obstacles=own)  # the same tuple: what is kept per map knows it (routes)
+        return scene
+
+
 def _read_text(path: Path) -> str:
     """The text of a regular file of at most ``MAX_FILE_BYTES`` (never a device such as /dev/zero)."""
     if not path.is_file():
@@ -130,8 +174,12 @@ def _read_text(path: Path) -> str:
 class _ScenarioReader:
     """Reads one parsed TOML file into a ``Scene``; every check fails with a ``ScenarioError``."""
 
-    def __init__(self, path: Path, data: dict):
+    def __init__(self, path: Path, data: dict, loaded: dict | None = None, where: str | None = None):
         self.path, self.data = path, data
+        self.label = str(path) if where is None else f"{path} ({where})"  # where a message says it is
+        # obstacles[i] -> (its obstacles, its maps) as read before (``ScenarioFile``: the same file's
+        # obstacles for other endpoints, read once); None: read every obstacle
+        self.loaded = loaded
         self.unit_name, self.unit = "m", 1.0  # until length_unit is read
         self.maps = []  # the occupancy grids of the occupancy_grid obstacles, for Scene.maps
         self.angle_unit = None  # until angle_unit is read: None, the rule of files without it
@@ -139,14 +187,14 @@ class _ScenarioReader:
         self.pending = []  # warnings, given when the file has been read without error
 
     def fail(self, key: str, msg: str, value) -> None:
-        raise ScenarioError(f"{self.path}: {key}: {msg} (got {plain(value)})")
+        raise ScenarioError(f"{self.label}: {key}: {msg} (got {plain(value)})")
 
     def checked(self, check, *args, **kwargs):
         """A ``validation`` check whose ``ValueError`` becomes this file's ``ScenarioError``."""
         try:
             return check(*args, **kwargs)
         except ValueError as exc:
-            raise ScenarioError(f"{self.path}: {exc}") from None
+            raise ScenarioError(f"{self.label}: {exc}") from None
 
     def warn(self, key: str, msg: str) -> None:
         """A ``ScenarioWarning`` located at the scenario file (one line: no source line is shown),
@@ -155,13 +203,13 @@ class _ScenarioReader:
 
     def flush_warnings(self) -> None:
         for text in self.pending:
-            warnings.warn_explicit(text, ScenarioWarning, str(self.path), 0)
+            warnings.warn_explicit(text, ScenarioWarning, self.label, 0)
         self.pending = []
 
     def get(self, table: dict, key: str, where: str, default=None, required=True):
         if key not in table:
             if required:
-                raise ScenarioError(f"{self.path}: {where}{key}: missing required key")
+                raise ScenarioError(f"{self.label}: {where}{key}: missing required key")
             return default
         return table[key]
 
@@ -200,7 +248,7 @@ class _ScenarioReader:
         value = self.data.get(key, None)
         if value is None:
             if required:
-                raise ScenarioError(f"{self.path}: {key}: missing required table")
+                raise ScenarioError(f"{self.label}: {key}: missing required table")
             return {}
         if not isinstance(value, dict):
             self.fail(key, "expected a table", value)
@@ -210,9 +258,11 @@ class _ScenarioReader:
                   "workspace", "path", "timing", "obstacles", "start_heading", "goal_heading",
                   "start_departure", "goal_approach"},
              "robot.": {"preset", "mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius",
-                        "wheel_speed_max", "motor_no_load_speed"},
+                        "wheel_speed_max", "motor_no_load_speed", "footprint"},
              "workspace.": {"x", "y"}, "limits.": {"v_max", "a_max", "j_max", "omega_max"}, "timing.": {"segment_duration"},
              "path.": {"segments", "weights", "between_samples", "sampling"}}
+    #: The keys of every obstacle table, whatever its kind (a map refuses a velocity or a track).
+    COMMON_OBSTACLE_KEYS = {"name", "kind", "velocity", "track", "track_topic"}
     OBSTACLE_KEYS = {"rectangle": {"center", "size", "angle"}, "circle": {"center", "radius"},
                      "polygon": {"vertices", "holes"}, "mesh": {"file", "scale", "offset", "z_max"},
                      "occupancy_grid": {"file", "unknown"}}
@@ -311,11 +361,14 @@ class _ScenarioReader:
             self.fail("obstacles", "expected an array of tables [[obstacles]]", raw)
         obstacles = []
         for i, ob in enumerate(raw):
-            obstacles.extend(self.obstacle(ob, i, unit))
+            obstacles.extend(self.obstacle_once(ob, i, unit))
         repeated = [n for n, k in Counter(o.name for o in obstacles).items() if k > 1]  # linear in obstacles
         if repeated:
             self.fail("obstacles", "obstacle names must be unique", repeated[0])
 
+        tracked = [ob.name for ob in obstacles if getattr(ob, "track", None) is not None]
+        if robot.footprint is not None and tracked:
+            self.fail("robot.footprint", FOOTPRINT_WITH_TRACK.format(name=tracked[0]), d["robot"].get("footprint"))
         scene = Scene(name=name, robot=robot, limits=limits, workspace=workspace, start=start, goal=goal,
                       goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
                       weights=tuple(weights), duration_bounds=(1.0, 2.0) if db is None else (db[0], db[1]),
@@ -345,12 +398,14 @@ class _ScenarioReader:
             self.warn("robot", f"no [robot] table: planning for the paper's robot (preset '{DEFAULT_PRESET}'); "
                                f"name yours with [robot] preset = \"...\" ('wmr-plan robots' lists them)")
         rob = self.table("robot", required=False)
-        if "footprint" in rob:  # named by issue 33, not yet used
-            self.fail("robot.footprint", "not used by the planner yet (oriented footprints are to come, issue 33); "
-                                         "remove it", rob["footprint"])
         self.check_keys(rob, "robot.", self.KNOWN["robot."])
         preset = self.checked(get_preset, rob.get("preset", DEFAULT_PRESET))
-        given = {k: self.number(v, f"robot.{k}", positive=True) for k, v in rob.items() if k != "preset"}
+        given = {k: self.number(v, f"robot.{k}", positive=True) for k, v in rob.items()
+                 if k not in ("preset", "footprint")}
+        if "footprint" in rob:
+            given["footprint"] = self.footprint(rob["footprint"], preset)
+            if "radius" not in given:  # the disc that bounds it in every heading (broadphase, heuristics)
+                given["radius"] = footprint_radius(given["footprint"])
         robot = self.checked(replace, preset.robot, **given)
         lim = self.table("limits", required=any(k not in preset.limits for k in ("v_max", "a_max", "j_max")))
         values = {}
@@ -359,10 +414,42 @@ class _ScenarioReader:
                                    if "omega_max" in lim else preset.limits["omega_max"])
         for k in ("v_max", "a_max", "j_max"):
             if k not in lim and k not in preset.limits:
-                raise ScenarioError(f"{self.path}: limits.{k}: missing required key (robot preset "
+                raise ScenarioError(f"{self.label}: limits.{k}: missing required key (robot preset "
                                     f"'{preset.name}' gives none)")
             values[k] = self.number(lim[k], f"limits.{k}", positive=True) if k in lim else preset.limits[k]
         return robot, Limits(**values), preset.name
+
+    def obstacle_once(self, ob, i: int, unit: float) -> list:
+        """``obstacle``, or what it gave for this file's obstacle i before (``self.loaded``)."""
+        if self.loaded is None:
+            return self.obstacle(ob, i, unit)
+        if i not in self.loaded:
+            n_maps = len(self.maps)
+            self.loaded[i] = (tuple(self.obstacle(ob, i, unit)), tuple(self.maps[n_maps:]))
+        else:
+            self.maps.extend(self.loaded[i][1])
+        return list(self.loaded[i][0])
+
+    def footprint(self, raw, preset) -> tuple:
+        """``[robot] footprint``: a convex polygon in the robot's frame (x forward) in the file's length
+        unit, or "preset" for the preset's own; its vertices in m, counter-clockwise
+        (``model.footprint.check_footprint``: one line per mistake)."""
+        key = "robot.footprint"
+        if raw == "preset":
+            if preset.footprint is None:
+                self.fail(key, f"robot preset '{preset.name}' gives no footprint", raw)
+            V = preset.footprint
+        else:
+            if not isinstance(raw, list) or not all(isinstance(p, list) and len(p) == 2 for p in raw):
+                self.fail(key, "expected a list of [x, y] points (the robot's frame, x forward, in the "
+                               "file's length unit) or \"preset\"", raw)
+            V = [[self.checked(require_number, f"{key}[{i}][{j}]", c) * self.unit for j, c in enumerate(p)]
+                 for i, p in enumerate(raw)]
+        try:
+            V = check_footprint(V)
+        except ValueError as exc:
+            self.fail(key, str(exc).split(": ", 1)[1].rsplit(" (got ", 1)[0], raw)
+        return tuple((float(x), float(y)) for x, y in V)
 
     def obstacle(self, ob, i: int, unit: float) -> list:
         where = f"obstacles[{i}]."
@@ -373,14 +460,15 @@ class _ScenarioReader:
             self.fail(where + "name", "expected a non-empty string", name)
         kind = self.get(ob, "kind", where)
         if isinstance(kind, str) and kind in self.OBSTACLE_KEYS:  # any other kind ends in the last line's message
-            self.check_keys(ob, where, {"name", "kind", "velocity"} | self.OBSTACLE_KEYS[kind])
+            self.check_keys(ob, where, self.COMMON_OBSTACLE_KEYS | self.OBSTACLE_KEYS[kind])
         velocity = self.vector(self.get(ob, "velocity", where, [0.0, 0.0], False), where + "velocity") * unit
+        track = self.track(ob, where, kind, unit)
         if kind == "circle":
-            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+            center = self.center(ob, where, track, unit)
             radius = self.number(self.get(ob, "radius", where), where + "radius", positive=True) * unit
-            return [CircleObstacle(name, center, radius, velocity)]
+            return [CircleObstacle(name, center, radius, velocity, track)]
         if kind == "rectangle":
-            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+            center = self.center(ob, where, track, unit)
             size = self.vector(self.get(ob, "size", where), where + "size")
             for j in range(2):
                 self.number(size[j], f"{where}size[{j}]", positive=True)
@@ -393,7 +481,7 @@ class _ScenarioReader:
                                                "angle of the file is in one stated unit")
                 rad = self.angle(ob["angle"], where + "angle")
                 angle_deg = float(ob["angle"]) if (self.angle_unit or "deg") == "deg" else float(np.degrees(rad))
-            return [PolygonObstacle(name, rectangle_vertices(center, size * unit, angle_deg), velocity)]
+            return [PolygonObstacle(name, rectangle_vertices(center, size * unit, angle_deg), velocity, track)]
         if kind == "polygon":
             raw = self.get(ob, "vertices", where)
             v = self.points(raw, where + "vertices") * unit
@@ -401,7 +489,7 @@ class _ScenarioReader:
             if not isinstance(raw_holes, list):
                 self.fail(where + "holes", "expected a list of rings, each a list of [x, y] points", raw_holes)
             holes = [self.points(h, f"{where}holes[{j}]") * unit for j, h in enumerate(raw_holes)]
-            return [self.polygon(name, v, holes, velocity, where + "vertices", raw)]
+            return [self.polygon(name, v, holes, velocity, where + "vertices", raw, track)]
         if kind == "mesh":
             from wmr_pymoo.world.meshes import mesh_footprints  # trimesh is imported there only
             mesh_path = self.file_of(ob, where)
@@ -417,7 +505,7 @@ class _ScenarioReader:
             for k, (shell, holes) in enumerate(footprints):
                 label = name if len(footprints) == 1 else f"{name}[{k + 1}]"
                 out.append(self.polygon(label, shell * unit + offset, [h * unit + offset for h in holes], velocity,
-                                        where + "file", ob["file"]))
+                                        where + "file", ob["file"], track))
             return out
         if kind == "occupancy_grid":
             from wmr_pymoo.world.maps import MapError, load_occupancy_grid, map_obstacles
@@ -427,10 +515,12 @@ class _ScenarioReader:
                 self.fail(where + "unknown", "expected 'occupied' or 'free'", unknown)
             if np.any(velocity):
                 self.fail(where + "velocity", "a map does not move", ob["velocity"])
+            if track is not None:
+                self.fail(where + "track", "a map does not move", ob["track"])
             try:
                 grid = load_occupancy_grid(map_path, unknown_occupied=unknown == "occupied")
             except MapError as exc:
-                raise ScenarioError(f"{self.path}: {where}file: {exc}") from None
+                raise ScenarioError(f"{self.label}: {where}file: {exc}") from None
             out = map_obstacles(grid, name)
             self.maps.append(replace(grid, name=name))
             if not out:
@@ -443,16 +533,58 @@ class _ScenarioReader:
             self.fail(key, "expected a list of at least 3 [x, y] points", raw)
         return np.array([self.vector(p, f"{key}[{j}]") for j, p in enumerate(raw)])
 
-    def file_of(self, ob: dict, where: str) -> Path:
-        file = self.get(ob, "file", where)
-        if not isinstance(file, str):
-            self.fail(where + "file", "expected a path string", file)
+    def file_of(self, ob: dict, where: str, key: str = "file") -> Path:
+        file = self.get(ob, key, where)
+        if not isinstance(file, str) or not file:
+            self.fail(where + key, "expected a path string", file)
         return (self.path.parent / file) if not Path(file).is_absolute() else Path(file)
 
-    def polygon(self, name, v, holes, velocity, key, raw):
+    def track(self, ob: dict, where: str, kind, unit: float):
+        """The obstacle's ``track`` (``tracks.ObstacleTrack``, SI), or None without the key: a CSV file
+        (t, x, y[, heading] in s, the file's length and angle units), or with ``track_topic`` a ROS 2
+        bag's ``PoseStamped`` topic (``bags.py``, m and rad).  Refused with ``velocity``.  A polygon
+        whose heading changes turns with it about the track's point at t = 0 (docs/scenes.md)."""
+        if "track" not in ob:
+            if "track_topic" in ob:
+                self.fail(where + "track_topic", "needs track (the bag that holds the topic)", ob["track_topic"])
+            return None
+        if "velocity" in ob:
+            self.fail(where + "track", "give either velocity or track, not both", ob["track"])
+        path = self.file_of(ob, where, "track")
+        topic = ob.get("track_topic")
+        try:
+            if topic is not None:
+                if not isinstance(topic, str) or not topic.startswith("/"):
+                    self.fail(where + "track_topic", "expected a topic name such as \"/people/0/pose\"", topic)
+                from wmr_pymoo.world.bags import read_bag_track  # rosbags is imported there only
+                track = read_bag_track(path, topic)
+            elif path.suffix.lower() != ".csv":
+                self.fail(where + "track", "expected a .csv file (t, x, y[, heading]), or a ROS 2 bag with track_topic",
+                          ob["track"])
+            else:
+                track = read_csv_track(path, unit, self.unit_name, self.angle_unit or "rad")
+        except (TrackError, ImportError) as exc:
+            raise ScenarioError(f"{self.path}: {where}track: {exc}") from None
+        return track
+
+    def center(self, ob: dict, where: str, track, unit: float) -> np.ndarray:
+        """A circle's or rectangle's ``center``, m: required without a track; with one, the track's
+        position at t = 0 unless given, and refused if it is given elsewhere (by more than 1e-9 m)."""
+        if track is None or "center" in ob:
+            center = self.vector(self.get(ob, "center", where), where + "center") * unit
+        else:
+            return track.origin.copy()
+        if track is not None and float(np.max(np.abs(center - track.origin))) > 1e-9:
+            o = track.origin / unit
+            self.fail(where + "center", f"contradicts the track, which is at [{o[0]:.17g}, {o[1]:.17g}] "
+                                        f"{self.unit_name} at t = 0: omit center (the track places the obstacle) "
+                                        "or make them agree", ob["center"])
+        return center
+
+    def polygon(self, name, v, holes, velocity, key, raw, track=None):
         """A ``PolygonObstacle`` if convex without holes, else a ``RegionObstacle`` (exact parts)."""
         try:
-            return polygon_obstacle(name, v, tuple(holes), velocity)
+            return polygon_obstacle(name, v, tuple(holes), velocity, track)
         except PolygonError as exc:
             self.fail(key, f"obstacle '{name}': {exc}", raw)
 
@@ -478,7 +610,7 @@ class _ScenarioReader:
             end = scene.start if which == "start" else scene.goal
             pts = end + np.linspace(0.0, L, int(np.ceil(L / (DOCKING_CHECK_STEP * R))) + 1)[:, None] * e
             for ob in scene.obstacles:
-                if not np.any(ob.velocity) and float(np.min(ob.signed_distance(pts))) < R:
+                if not ob.moving and float(np.min(ob.signed_distance(pts))) < R:
                     self.fail(key, f"the straight stretch along {which}_heading meets obstacle '{ob.name}' "
                                    f"(robot footprint radius {R} m)", value)
 
@@ -495,7 +627,7 @@ class _ScenarioReader:
         if not np.any(scene.goal_velocity) and np.hypot(*(scene.goal - scene.start)) < MIN_TRAVEL:
             self.fail("goal", f"is within {MIN_TRAVEL:g} m of the start: nothing to plan", (scene.goal / unit).tolist())
         for ob in scene.obstacles:
-            if not np.any(ob.velocity) and _box_gap(ob, scene.workspace) > R:
+            if not ob.moving and _box_gap(ob, scene.workspace) > R:
                 self.warn("obstacles", f"obstacle '{ob.name}' lies wholly outside the workspace (farther than "
                                        f"the footprint radius {R} m from it): it can never be met")
         static_goal = not np.any(scene.goal_velocity)
@@ -509,7 +641,7 @@ class _ScenarioReader:
             if d < R:
                 self.fail("start", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}' at t = 0",
                           (scene.start / unit).tolist())
-            if not np.any(ob.velocity) and static_goal:
+            if not ob.moving and static_goal:
                 if float(ob.signed_distance(scene.goal[None])[0]) < R:
                     self.fail("goal", f"robot footprint (radius {R} m) overlaps obstacle '{ob.name}'",
                               (scene.goal / unit).tolist())
@@ -563,10 +695,12 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
     try:
         optional = lambda d, key: None if d.get(key) is None else float(d[key])  # absent: no such limit
         rob = need(data, "robot")
+        footprint = rob.get("footprint")
         robot = RobotParams(**{k: float(need(rob, k, "robot."))
                                for k in ("mass", "wheel_radius", "half_track", "inertia", "tau_max", "radius")},
                             wheel_speed_max=optional(rob, "wheel_speed_max"),
-                            motor_no_load_speed=optional(rob, "motor_no_load_speed"))
+                            motor_no_load_speed=optional(rob, "motor_no_load_speed"),
+                            footprint=None if footprint is None else tuple((float(x), float(y)) for x, y in footprint))
         lim = need(data, "limits")
         limits = Limits(*(float(need(lim, k, "limits.")) for k in ("v_max", "a_max", "j_max")),
                         omega_max=optional(lim, "omega_max"))
@@ -594,23 +728,29 @@ def scene_from_json(data: dict, source: str = "scene.json", margin: float = 0.0)
         for i, ob in enumerate(need(data, "obstacles")):
             kind = need(ob, "kind", f"obstacles[{i}].")
             vel = np.asarray(ob.get("velocity", [0.0, 0.0]), dtype=float).reshape(2)
+            track = None
+            if ob.get("track") is not None:  # the samples, as the run recorded them
+                try:
+                    track = ObstacleTrack.from_json(ob["track"], f"{source}: obstacles[{i}].track")
+                except (KeyError, TypeError, ValueError) as exc:
+                    raise ScenarioError(f"{source}: obstacles[{i}].track: malformed track: {exc}") from None
             if kind == "circle":
                 obstacles.append(CircleObstacle(str(ob.get("name", f"obstacle {i + 1}")),
                                                 np.asarray(need(ob, "center", f"obstacles[{i}]."), float).reshape(2),
-                                                float(need(ob, "radius", f"obstacles[{i}].")), vel))
+                                                float(need(ob, "radius", f"obstacles[{i}].")), vel, track))
             elif "holes" in ob or "parts" in ob:  # a non-convex or holed polygon (RegionObstacle)
                 shell = np.asarray(need(ob, "vertices", f"obstacles[{i}]."), float).reshape(-1, 2)
                 holes = tuple(np.asarray(h, float).reshape(-1, 2) for h in ob.get("holes", []))
                 name = str(ob.get("name", f"obstacle {i + 1}"))
                 if "parts" in ob:  # as recorded: the same pieces as the run that wrote the file
                     parts = tuple(np.asarray(p, float).reshape(-1, 2) for p in ob["parts"])
-                    obstacles.append(RegionObstacle(name, shell, holes, parts, vel))
+                    obstacles.append(RegionObstacle(name, shell, holes, parts, vel, track))
                 else:
-                    obstacles.append(polygon_obstacle(name, shell, holes, vel))
+                    obstacles.append(polygon_obstacle(name, shell, holes, vel, track))
             else:
                 obstacles.append(PolygonObstacle(str(ob.get("name", f"obstacle {i + 1}")),
                                                  np.asarray(need(ob, "vertices", f"obstacles[{i}]."), float).reshape(-1, 2),
-                                                 vel))
+                                                 vel, track))
     except (TypeError, ValueError) as exc:
         if isinstance(exc, ScenarioError):
             raise

@@ -15,6 +15,7 @@ from wmr_pymoo.model.nurbs import repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.validation import (MAX_SPANS, RANGES, fail, require_int, require_number, require_quantity,
                                   require_string)
+from wmr_pymoo.world.tracks import ObstacleTrack
 
 
 #: The straight stretches at the ends (m) and the heading each one needs.
@@ -108,6 +109,9 @@ class Scene:
         if not isinstance(self.limits, Limits):
             fail("limits", "expected a Limits", self.limits)
         _check_obstacles(self.obstacles)
+        tracked = [ob.name for ob in self.obstacles if getattr(ob, "track", None) is not None]
+        if getattr(self.robot, "footprint", None) is not None and tracked:
+            fail("robot.footprint", FOOTPRINT_WITH_TRACK.format(name=tracked[0]), self.robot.footprint)
         if not isinstance(self.maps, tuple) or not all(hasattr(m, "ros_cells") for m in self.maps):
             fail("maps", "expected a tuple of OccupancyGrid", self.maps)
         ws = _numbers("workspace", self.workspace, 4, "coordinate")
@@ -178,6 +182,8 @@ class Scene:
                 if hasattr(ob, "holes"):  # a non-convex or holed polygon: its outline and its convex parts
                     obstacles[-1]["holes"] = [h.tolist() for h in ob.holes]
                     obstacles[-1]["parts"] = [p.tolist() for p in ob.parts]
+            if ob.track is not None:  # the samples themselves: the run folder needs no track file
+                obstacles[-1]["track"] = ob.track.to_json()
         r = self.robot
         return {"name": self.name,
                 "robot": {"preset": self.robot_preset, "mass": r.mass, "wheel_radius": r.wheel_radius,
@@ -185,7 +191,10 @@ class Scene:
                           "radius": r.radius,
                           # the optional limits only when given: a scene without them writes what it did before
                           **{k: getattr(r, k) for k in ("wheel_speed_max", "motor_no_load_speed")
-                             if getattr(r, k) is not None}},
+                             if getattr(r, k) is not None},
+                          # the oriented footprint (robot frame, counter-clockwise, m) only when given
+                          **({} if getattr(r, "footprint", None) is None
+                             else {"footprint": [list(p) for p in r.footprint]})},
                 "limits": {"v_max": self.limits.v_max, "a_max": self.limits.a_max, "j_max": self.limits.j_max,
                            **({} if self.limits.omega_max is None else {"omega_max": self.limits.omega_max})},
                 "workspace": [float(w) for w in self.workspace],
@@ -219,6 +228,16 @@ def rest_to_rest_time(distance, v_max: float, a_max: float):
     return np.where(D >= v_max * v_max / a_max, D / v_max + v_max / a_max, 2.0 * np.sqrt(D / a_max))
 
 
+def straight_line_limits(scene: "Scene") -> tuple[float, float]:
+    """The top speed (m/s) and acceleration (m/s^2) of driving straight: v_max, or r wheel_speed_max
+    (the wheels' top speed) if less; a_max, or the wheels' straight-line acceleration 2 tau_max / (m r)
+    (eq. 20 with omegadot = 0, ``k_linear``) if less."""
+    r, lim = scene.robot, scene.limits
+    a = min(lim.a_max, r.tau_max / r.k_linear)
+    v_top = lim.v_max if r.wheel_speed_max is None else min(lim.v_max, r.wheel_speed_max * r.wheel_radius)
+    return v_top, a
+
+
 def derived_duration_bounds(scene: "Scene") -> tuple[float, float]:
     """Bounds (h_min, h_max) of each of the search's segment durations, s, from the scene alone.
 
@@ -236,9 +255,8 @@ def derived_duration_bounds(scene: "Scene") -> tuple[float, float]:
 
     Both are clipped to the accepted range of a duration (``RANGES["duration"]``).
     """
-    r, lim, S = scene.robot, scene.limits, scene.segments
-    a = min(lim.a_max, r.tau_max / r.k_linear)
-    v_top = lim.v_max if r.wheel_speed_max is None else min(lim.v_max, r.wheel_speed_max * r.wheel_radius)
+    r, S = scene.robot, scene.segments
+    v_top, a = straight_line_limits(scene)
     T = float(rest_to_rest_time(np.linalg.norm(scene.goal - scene.start), v_top, a))
     if np.any(scene.goal_velocity):
         for _ in range(100):  # the goal moves while the robot drives: T = T_line(|goal(T) - start|)
@@ -266,6 +284,12 @@ def _numbers(key: str, values, n: int, quantity: str) -> list:
     return [require_quantity(f"{key}[{i}]", v, quantity) for i, v in enumerate(values)]
 
 
+#: Why a scene with an oriented footprint takes no tracked obstacle (the footprint's clearance and NLP
+#: rows turn the robot in the obstacle's frame at constant velocity only).
+FOOTPRINT_WITH_TRACK = ("an oriented footprint beside an obstacle that follows a track ('{name}') is not "
+                        "supported yet: give the robot a disc (no footprint) or the obstacle a velocity")
+
+
 def _check_obstacles(obstacles) -> None:
     """Obstacles as a tuple with unique names, finite coordinates and velocities in range; linear time."""
     if not isinstance(obstacles, tuple):
@@ -281,6 +305,11 @@ def _check_obstacles(obstacles) -> None:
             fail(f"obstacles[{i}]", "expected a PolygonObstacle or CircleObstacle", obstacles[i])
         if not isinstance(obstacles[i].name, str) or not obstacles[i].name:
             require_string(f"obstacles[{i}].name", obstacles[i].name)
+    for i in [i for i, ob in enumerate(obstacles) if getattr(ob, "track", None) is not None]:
+        if not isinstance(obstacles[i].track, ObstacleTrack):
+            fail(f"obstacles[{i}].track", "expected an ObstacleTrack (world.tracks)", obstacles[i].track)
+        if np.any(np.asarray(obstacles[i].velocity, dtype=float) != 0.0):
+            fail(f"obstacles[{i}].track", "give either a velocity or a track, not both", obstacles[i].velocity)
     # one array check over all obstacles; the loop below only names the first offender
     points = [_floats(ob.vertices if k == "polygon" else ob.center) for ob, k in zip(obstacles, kinds)]
     vel = [_floats(ob.velocity) for ob in obstacles]

@@ -22,7 +22,7 @@ from wmr_pymoo.model.physics import (acceleration, box_distance, cubic, disc_dis
 from wmr_pymoo.model.timelaw import PiecewiseLaw, bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
 from wmr_pymoo.trajectory import HEADING_MIN_DISTANCE
-from wmr_pymoo.trajectory.model import optional_limits
+from wmr_pymoo.trajectory.model import optional_limits, turn_bounds
 from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 from wmr_pymoo.validation import plain
 
@@ -73,20 +73,123 @@ def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
     return rows
 
 
-def _signed_distance(obstacle, px, py, t):
+def track_function(track, name: str):
+    """A function of time t (a CasADi expression) giving the track's position p(t) = [x, y] (m), and
+    its unwrapped heading theta(t) (rad) third where it turns (``ObstacleTrack.turning``):
+    one ``interpolant("linear")`` with these as outputs (one lookup for all), of t
+    clamped to the samples' span (``fmin``/``fmax``: the first and the last pose held, as the NumPy
+    ``ObstacleTrack.position``).  Piecewise linear: its first derivative is the segment's slope (one-
+    sided at a sample time), its second zero.  The lookup is ``exact`` (an index computed, O(1)) on
+    evenly spaced samples and ``binary`` (bisection) otherwise; CasADi's default scans the grid
+    (``benchmarks/bench_tracks.py``, app4's obstacles as 1,000-sample tracks: a solve took 2.0x the
+    velocity obstacles' with it, 1.52x with bisection, 1.46x with the exact lookup)."""
+    t = track.t
+    step = np.diff(t)
+    even = bool(np.all(np.abs(step - step.mean()) <= 1e-12 * step.mean()))
+    columns = [track.xy] + ([track.unwrapped_heading[:, None]] if track.turning else [])
+    values = np.hstack(columns).ravel()  # the outputs of a sample next to each other (x_0, y_0, x_1, ...)
+    f = None
+    if even:
+        try:
+            f = ca.interpolant(name, "linear", [t], values, {"lookup_mode": ["exact"]})
+        except RuntimeError:  # CasADi does not take the grid as even: bisection
+            f = None
+    if f is None:
+        f = ca.interpolant(name, "linear", [t], values, {"lookup_mode": ["binary"]})
+    lo, hi = float(t[0]), float(t[-1])
+    return lambda time: f(ca.fmin(ca.fmax(time, lo), hi))
+
+
+def _displacement(obstacle, t, track=None):
+    """CasADi expressions (dx, dy) of the obstacle's displacement since t = 0 at time t (m): t v, or
+    its track's p(t) - p(0) through ``track`` (``track_function``)."""
+    if obstacle.track is None:
+        vx, vy = (float(v) for v in obstacle.velocity)
+        return vx * t, vy * t
+    p = track(t)
+    ox, oy = (float(o) for o in obstacle.track.origin)
+    return p[0] - ox, p[1] - oy
+
+
+def _turned_back(obstacle, px, py, p):
+    """The point (px, py) in the frame at t = 0 of a turning obstacle whose track is at p = [x, y,
+    theta] (``track_function``): pivot + R(-(theta - theta(0))) ((px, py) - (x, y)), as
+    ``geometry._Motion.to_frame``."""
+    ox, oy = (float(o) for o in obstacle.track.origin)
+    a = p[2] - float(obstacle.track.rotation_origin)
+    c, s = ca.cos(a), ca.sin(a)
+    wx, wy = px - p[0], py - p[1]
+    return ox + c * wx + s * wy, oy - s * wx + c * wy
+
+
+def _signed_distance(obstacle, px, py, t, track=None):
     """CasADi expression of the planar signed distance from points (px, py) to the obstacle at time t
-    (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed)."""
-    vx, vy = (float(v) for v in obstacle.velocity)
+    (``model.physics``' distances in the ``CASADI`` namespace, whose square roots are smoothed); an
+    obstacle with a track needs its ``track_function``'s expression ``track(t)``."""
+    if obstacle.turning:  # the point turned back into the obstacle's frame at t = 0
+        px, py = _turned_back(obstacle, px, py, track(t))
+        dx = dy = 0.0
+    else:
+        dx, dy = _displacement(obstacle, t, track)
     if isinstance(obstacle, CircleObstacle):
-        return disc_distance(CASADI, px - obstacle.center[0] - vx * t, py - obstacle.center[1] - vy * t,
+        return disc_distance(CASADI, px - obstacle.center[0] - dx, py - obstacle.center[1] - dy,
                              obstacle.radius)
     frame = rectangle_frame(obstacle.vertices)
     if frame is not None:
         width, height, center, angle = frame
-        return box_distance(CASADI, px - center[0] - vx * t, py - center[1] - vy * t, math.cos(angle),
+        return box_distance(CASADI, px - center[0] - dx, py - center[1] - dy, math.cos(angle),
                             math.sin(angle), 0.5 * width, 0.5 * height)
     edges = [CASADI.constant(e) for e in polygon_edges(obstacle.vertices)]  # convex, counter-clockwise
-    return polygon_distance(CASADI, px - vx * t, py - vy * t, *edges)
+    return polygon_distance(CASADI, px - dx, py - dy, *edges)
+
+
+#: Smoothing of |omega| in the oriented footprint's reach, rad/s.
+_SMOOTH_OMEGA = 1e-3
+
+
+def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra, omegas) -> list:
+    """The clearance rows (each >= 0) of the oriented footprint at one sample, CasADi expressions.
+
+    The heading is the path's tangent, cos theta = x1 / |P'|, sin theta = y1 / |P'| (P' = dC/du, not
+    zero at rest).  Per obstacle (a convex piece): every footprint vertex p + R(theta) c_i against
+    the obstacle (its signed distance, as the disc's rows with radius 0), and every obstacle vertex
+    (a disc: its centre, minus its radius) against the oriented footprint (the polygon's signed
+    distance in the robot's frame).  Two convex polygons apart are as far apart as their nearest
+    vertex-polygon pair, so where the rows hold the footprint keeps the required clearance exactly
+    (no cover, no excess); a disc's single row is exact apart and on overlap.  The one configuration
+    the rows do not see is two polygons crossing with no vertex of either inside the other (a long
+    robot straddling a thin wall); the dense check (fcl, exact) rejects it.  The required clearance
+    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8)
+    (``TrajectoryModel.turn_margin`` without the turn-rate cap: larger, so conservative), plus the
+    NLP's extra margin and the obstacle's motion."""
+    rho, alpha, _ = turn_bounds(robot, limits)
+    e2 = _SMOOTH_OMEGA ** 2
+    w = [ca.sqrt(o * o + e2) for o in omegas]  # smooth |omega|
+    w_near = 0.5 * (w[0] + w[2] + ca.sqrt((w[0] - w[2]) ** 2 + e2))
+    w_near = 0.5 * (w_near + w[1] + ca.sqrt((w_near - w[1]) ** 2 + e2))
+    turn = rho * (0.5 * dt * w_near + alpha * dt * dt / 8.0)
+    sp = ca.sqrt(x1 * x1 + y1 * y1)
+    c, s = x1 / sp, y1 / sp
+    F = np.asarray(robot.footprint, dtype=float)
+    edges = [CASADI.constant(e) for e in polygon_edges(F)]
+    rows = []
+    for ob in obstacles:
+        vx, vy = (float(v) for v in ob.velocity)
+        need = extra + reach + turn + 0.5 * dt * math.hypot(vx, vy)
+
+        def local(ox, oy):  # a world point in the robot's frame
+            dx, dy = ox + vx * t - px, oy + vy * t - py
+            return c * dx + s * dy, -s * dx + c * dy
+        if isinstance(ob, CircleObstacle):
+            lx, ly = local(float(ob.center[0]), float(ob.center[1]))
+            rows.append(polygon_distance(CASADI, lx, ly, *edges) - float(ob.radius) - need)
+            continue
+        for fx, fy in F:
+            rows.append(_signed_distance(ob, px + c * fx - s * fy, py + s * fx + c * fy, t) - need)
+        for ox, oy in np.asarray(ob.vertices, dtype=float):
+            lx, ly = local(float(ox), float(oy))
+            rows.append(polygon_distance(CASADI, lx, ly, *edges) - need)
+    return rows
 
 
 class _FieldCallback(ca.Callback):
@@ -273,15 +376,33 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
-        for ob in self.obstacles:
-            need = robot.radius + margins[4] + reach + 0.5 * dt * float(np.linalg.norm(ob.velocity))
-            rows.append(_signed_distance(ob, px, py, t) - need)
-        for k in range(nf):  # the field's second-order Taylor model at p0 = (px, py): at the point itself its
-            # value, gradient and Hessian in the variables are the field's, exactly (chain rule through p)
+        n_before = len(rows)
+        if getattr(robot, "footprint", None) is None:
+            # a track's position, once per track and sample (the parts of a region share their obstacle's)
+            tracks = {}
+            for ob in self.obstacles:
+                if ob.track is not None and id(ob.track) not in tracks:
+                    at = track_function(ob.track, f"track{len(tracks)}")(t)
+                    tracks[id(ob.track)] = lambda _, at=at: at
+            for ob in self.obstacles:
+                # between samples the obstacle moves at most max_speed: |v|, or its track's fastest segment
+                need = robot.radius + margins[4] + reach + 0.5 * dt * ob.max_speed
+                rows.append(_signed_distance(ob, px, py, t, tracks.get(id(ob.track))) - need)
+        else:  # an oriented footprint (its obstacles move at constant velocity: Scene refuses tracks beside it)
+            def omega_at(x):
+                xi_, s1_ = law(x, 2)
+                (_, a1, a2), (_, b1, b2) = path(xi_, 2)
+                return (a1 * b2 - b1 * a2) / (a1 * a1 + b1 * b1) * s1_
+
+            rows += footprint_rows(robot, lim, self.obstacles, px, py, x1, y1, t, dt, reach, margins[4],
+                                   [omega_at(xs[0]), kin.omega, omega_at(xs[2])])
+        for k in range(nf):  # a map: the field's second-order Taylor model at p0 = (px, py): at the point
+            # itself its value, gradient and Hessian in the variables are the field's (chain rule through p)
             f0, gx, gy, hxx, hxy, hyy = (fv[6 * k + i] for i in range(6))
             dx, dy = px - p0[0], py - p0[1]
             taylor = f0 + gx * dx + gy * dy + 0.5 * (hxx * dx * dx + 2.0 * hxy * dx * dy + hyy * dy * dy)
             rows.append(taylor - (robot.radius + margins[4] + reach))
+        self._n_clearance_rows = len(rows) - n_before
         effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
         inputs = [a_in, wd, b, h, t0, margins, xs] + ([fv, p0] if nf else [])
         return ca.Function("sample", inputs, [ca.vertcat(*rows), effort])
@@ -370,7 +491,7 @@ class NLPFormulation:
         self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
         self._n_span_rows = rows.shape[0] * m
-        n_obs = len(self.obstacles) + len(self.fields)  # the pieces' rows, then the maps'
+        n_obs = self._n_clearance_rows  # one per obstacle for the disc (``footprint_rows`` for a footprint), then the maps'
         n_opt = rows.shape[0] - 5 - n_obs  # the optional limits' rows, in [-1, 1]
         lo = np.concatenate([np.full(3, -np.inf), np.full(2 + n_opt, -1.0), np.zeros(n_obs)])
         hi = np.concatenate([np.ones(5 + n_opt), np.full(n_obs, np.inf)])
