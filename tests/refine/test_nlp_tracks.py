@@ -12,7 +12,7 @@ ca = pytest.importorskip("casadi")
 from wmr_pymoo.model.robot import Limits, RobotParams  # noqa: E402
 from wmr_pymoo.model.timelaw import PiecewiseLaw  # noqa: E402
 from wmr_pymoo.refine.nlp import NLPFormulation  # noqa: E402
-from wmr_pymoo.refine.nlp.formulation import _signed_distance, track_function  # noqa: E402
+from wmr_pymoo.refine.nlp.formulation import _signed_distance, scene_parameters, track_function  # noqa: E402
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices  # noqa: E402
 from wmr_pymoo.world.scene import Scene  # noqa: E402
 from wmr_pymoo.world.tracks import ObstacleTrack  # noqa: E402
@@ -107,7 +107,7 @@ def test_a_track_of_a_constant_velocity_gives_the_velocity_obstacles_rows():
     for ob in (moving, tracked):
         nlp = NLPFormulation(scene_with(ob), S, (1.0,) * (S + 3), m=m)
         g, _ = rows_function(nlp)
-        p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), [0.0, 0.0, 0.0, 0.0, 0.01]])
+        p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), scene_parameters(nlp.scene), [0.0, 0.0, 0.0, 0.0, 0.01]])
         values.append(np.array(g(nlp.pack(ctrl, law), p)).ravel())
     np.testing.assert_allclose(values[1], values[0], rtol=0, atol=1e-12)
 
@@ -129,7 +129,7 @@ def test_the_rows_derivatives_match_central_differences():
     g = ca.Function("g", [nlp._x, nlp._p], [nlp._g[idx]])
     J = ca.Function("J", [nlp._x, nlp._p], [ca.jacobian(nlp._g[idx], nlp._x)])
     x0 = nlp.pack(ctrl, law)
-    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), [0.01, 0.01, 0.01, 0.01, 0.0]])
+    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), scene_parameters(nlp.scene), [0.01, 0.01, 0.01, 0.01, 0.0]])
     Jx = np.array(J(x0, p))
     assert np.count_nonzero(Jx[:, S * 0 + 2 * nlp.n_free:2 * nlp.n_free + S]) > 0  # the durations move the obstacle's time
     rng = np.random.default_rng(11)
@@ -157,7 +157,8 @@ def test_the_hessian_ipopt_is_given_matches_differences_of_the_gradient(tmp_path
     grad = ca.Function("grad", [prob["x"], prob["p"], lam_g], [ca.gradient(lagrangian, prob["x"])])
     ctrl, law = trajectory(S)
     x0 = nlp.pack(ctrl, law)
-    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), [0.01, 0.02, 0.03, 0.04, 0.05], [0.3, 2.0]])
+    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), scene_parameters(nlp.scene), [0.01, 0.02, 0.03, 0.04, 0.05],
+                        [0.3, 2.0]])
     rng = np.random.default_rng(2)
     lg = rng.standard_normal(prob["g"].shape[0])
     if compiled:

@@ -11,7 +11,7 @@ from wmr_pymoo.model.physics import wall_distances
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.refine.nlp import DEFAULT_MARGINS
-from wmr_pymoo.refine.nlp.formulation import _SMOOTH_MAX, WALLS, NLPFormulation
+from wmr_pymoo.refine.nlp.formulation import _SMOOTH_MAX, WALLS, NLPFormulation, scene_parameters
 from wmr_pymoo.refine.starts import refined_weights
 from wmr_pymoo.trajectory import TrajectoryModel
 from wmr_pymoo.world.geometry import CircleObstacle
@@ -29,7 +29,7 @@ def scene(edge="wall", y=0.5, obstacles=()):
 def rows_of(nlp, ctrl, law, margins):
     """The NLP's per-sample rows (S m, rows per sample) at a trajectory, by CasADi."""
     g = ca.Function("g", [nlp._x, nlp._p], [nlp._g])
-    p = np.concatenate([[law.T], ctrl[1:-1].ravel(), margins])
+    p = np.concatenate([[law.T], ctrl[1:-1].T.ravel(), scene_parameters(nlp.scene), margins])
     values = np.asarray(g(nlp.pack(ctrl, law), p)).ravel()
     n = nlp._n_span_rows // nlp.m
     return values[:n * nlp.S * nlp.m].reshape(nlp.S * nlp.m, n)

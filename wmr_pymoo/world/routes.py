@@ -32,6 +32,7 @@ import heapq
 import numpy as np
 
 from wmr_pymoo.validation import plain
+from wmr_pymoo.world.fields import distance_obstacles
 
 __all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "homotopy_refs", "route_graph",
            "route_time_bound",
@@ -156,7 +157,7 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
         rows = np.repeat(np.arange(idx.size), n)
         s = (np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
         pts = a[idx][rows] + s[:, None] * d[idx][rows]
-        bad = ob.signed_distance(pts) < need
+        bad = ob.below(pts, need) if hasattr(ob, "below") else ob.signed_distance(pts) < need
         hit = np.zeros(idx.size, dtype=bool)
         np.logical_or.at(hit, rows, bad)
         free[idx[hit]] = False
@@ -174,7 +175,10 @@ def route_graph(scene):
     R = scene.robot.radius
     need, step = R * (1 + 0.5 * INFLATION), INFLATION * R
     fixed = [ob for ob in scene.obstacles if not ob.moving]
-    base, known = _map_graph(scene, fixed)
+    # distances to a map from its cells (``world.fields.CellDistance``: exact, without its outlines'
+    # thousands of edges); the corners (the nodes) from its cells' outlines
+    measured = distance_obstacles(scene, fixed, 1.01 * R * (1 + INFLATION))
+    base, known = _map_graph(scene, fixed, measured)
     ids = np.arange(len(base))
     if len(base) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
         a, d = scene.start, scene.goal - scene.start
@@ -197,7 +201,7 @@ def route_graph(scene):
     pairs = [(min(a, b), max(a, b)) if a >= 0 and b >= 0 else None for a, b in zip(ids[i].tolist(), ids[j].tolist())]
     todo = np.array([k for k, pair in enumerate(pairs) if pair is None or pair not in known], dtype=int)
     if todo.size:
-        ok[todo] = _segment_free(fixed, nodes[i[todo]], nodes[j[todo]], need, step)
+        ok[todo] = _segment_free(measured, nodes[i[todo]], nodes[j[todo]], need, step)
     for k, pair in enumerate(pairs):
         if pair is not None:
             if pair in known:
@@ -210,7 +214,7 @@ def route_graph(scene):
     return nodes, W
 
 
-def _map_graph(scene, fixed) -> tuple:
+def _map_graph(scene, fixed, measured=None) -> tuple:
     """The map's nodes (m, 2) -- the inflated corners inside the workspace and clear of the fixed
     obstacles -- and the edges between them found free so far ({(a, b): bool}, a < b), kept for the
     scene's obstacles (by identity, the last ``_GRAPHS_KEPT`` of them)."""
@@ -225,7 +229,7 @@ def _map_graph(scene, fixed) -> tuple:
     if len(nodes):
         inside = (nodes[:, 0] >= x0 + R) & (nodes[:, 0] <= x1 - R) & (nodes[:, 1] >= y0 + R) & (nodes[:, 1] <= y1 - R)
         nodes = nodes[inside]
-        nodes = nodes[_clearance(fixed, nodes) >= delta * (1 - 1e-9)] if fixed else nodes
+        nodes = nodes[_clearance(fixed if measured is None else measured, nodes) >= delta * (1 - 1e-9)] if fixed else nodes
     nodes = nodes.reshape(-1, 2)
     if len(_GRAPHS) >= _GRAPHS_KEPT:
         _GRAPHS.pop(next(iter(_GRAPHS)))

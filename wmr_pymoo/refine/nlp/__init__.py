@@ -20,7 +20,9 @@ b_01 = b_02 = 0, b_{S,d-2} = b_{S,d-1} = 1).  Every span is sampled at m fixed l
   velocity; the caller's dense re-check raises the margin where this bound fell short);
 * where asked (``walls``: a scene whose workspace edge is a wall, once a result came too near it),
   the footprint keeps the same distance (without an obstacle's speed) from each of the workspace's
-  four walls: x - x_min, x_max - x, y - y_min, y_max - y (linear rows);
+  four walls: x - x_min, x_max - x, y - y_min, y_max - y (linear rows); a map
+  (``fields``) keeps it in its distance field's lower bound, one row per sample whatever the map's
+  detail, through the field's second-order Taylor model at the sample (``NLPFormulation.field_values``);
 
 with b_s,k+1 >= b_sk (so xi is increasing: the robot never reverses), u' and u'' continuous at the
 junctions and u' = u'' = 0 at both ends (rest, zero torque; by those constants).  A scene's start and goal headings
@@ -39,6 +41,8 @@ class builds on the one before):
   NumPy model evaluates, written once), its square roots smoothed so that derivatives stay finite;
 * ``formulation`` -- ``NLPFormulation``: the variables, the time law in Bernstein form, the rows and
   the objective as CasADi expressions built from ``model.physics``; ``pack``, ``unpack``, ``problem``;
+  the scene's start, goal and headings are parameters (``scene_parameters``), so the generated code
+  is the same for every start and goal of one structure (compiled once);
 * ``derivatives`` -- ``NLPDerivatives``: the Hessian, the Jacobian and the gradient assembled block
   by block, their C code and its compilation (``refine.native``);
 * ``solver`` -- ``TrajectoryNLP``: IPOPT's options and linear solver (``refine.kkt``), the warm start

@@ -27,6 +27,22 @@ from wmr_pymoo.trajectory.model import optional_limits, turn_bounds
 from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 from wmr_pymoo.validation import plain
 
+#: The scene's values that are parameters of the NLP (``scene_parameters``): start (x, y), goal at t = 0
+#: (x, y), the start heading's and the goal heading's cosine and sine (0 where there is none).
+N_SCENE_PARAMETERS = 8
+
+
+def scene_parameters(scene) -> np.ndarray:
+    """The NLP's scene parameters of ``scene`` (``N_SCENE_PARAMETERS``), in the order of ``_p``."""
+    out = np.zeros(N_SCENE_PARAMETERS)
+    out[0:2], out[2:4] = scene.start, scene.goal
+    for k, which in ((4, "start"), (6, "goal")):
+        heading = getattr(scene, f"{which}_heading", None)
+        if heading is not None:
+            out[k], out[k + 1] = math.cos(heading), math.sin(heading)
+    return out
+
+
 #: Smoothing of the largest of neighbouring speeds in the clearance reach, relative to v_max.
 _SMOOTH_MAX = 1e-3
 
@@ -180,6 +196,91 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     return rows
 
 
+class _FieldCallback(ca.Callback):
+    """The maps' lower bounds and their first and second derivatives at n points (2, n) -> (6 n_maps, n),
+    evaluated in NumPy (``DistanceField.taylor``).  No derivatives of its own: the NLP's map rows take
+    the field's derivatives from its outputs (their Taylor models), and the solvers do not compute the
+    multipliers of the parameters (``calc_lam_p`` off), the one place CasADi would differentiate it."""
+
+    def __init__(self, name: str, fields, n: int):
+        ca.Callback.__init__(self)
+        self.fields, self.n = tuple(fields), int(n)
+        self._key, self._value = None, None  # the last positions and their values
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return 1
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(2, self.n)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(6 * len(self.fields), self.n)
+
+    def eval(self, arg):
+        P = np.array(arg[0]).T  # (n, 2)
+        key = P.tobytes()
+        if key != self._key:  # IPOPT asks the objective, rows, Jacobian and Hessian at one point in turn
+            self._key, self._value = key, np.vstack([f.taylor(P).T for f in self.fields])
+        return [self._value]
+
+    def has_jacobian(self):
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jacobian = _FieldJacobian(name, self.fields, self.n)
+        return self._jacobian
+
+
+def _jacobian_pattern(n_fields: int, n: int) -> ca.Sparsity:
+    """The sparsity of d vec(values (6 n_fields, n)) / d vec(P (2, n)): a dense 6 n_fields x 2 block per point."""
+    k = 6 * n_fields
+    i = np.arange(n)
+    rows = (i[:, None, None] * k + np.arange(k)[None, None, :]) + 0 * np.arange(2)[None, :, None]
+    cols = 2 * i[:, None, None] + np.arange(2)[None, :, None] + 0 * np.arange(k)[None, None, :]
+    return ca.Sparsity.triplet(k * n, 2 * n, rows.ravel().tolist(), cols.ravel().tolist())
+
+
+class _FieldJacobian(ca.Callback):
+    """The Jacobian of ``_FieldCallback``'s values in the positions (its derivatives, and the third
+    derivatives of the fields for the Hessian's entries): what CasADi's differentiation of a function
+    that holds the callback uses (IPOPT's gradient of the Lagrangian, built at its initialization)."""
+
+    def __init__(self, name: str, fields, n: int):
+        ca.Callback.__init__(self)
+        self.fields, self.n = tuple(fields), int(n)
+        self.pattern = _jacobian_pattern(len(self.fields), self.n)
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return 2
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(2, self.n) if i == 0 else ca.Sparsity.dense(6 * len(self.fields), self.n)
+
+    def get_sparsity_out(self, i):
+        return self.pattern
+
+    def eval(self, arg):
+        P = np.array(arg[0]).T
+        blocks = []
+        for f in self.fields:
+            (v, t) = f.taylor(P, third=True)
+            _, fx, fy, fxx, fxy, fyy = v.T
+            fxxx, fxxy, fxyy, fyyy = t.T
+            dx = np.column_stack([fx, fxx, fxy, fxxx, fxxy, fxyy])  # d/dx of (f, f_x, f_y, f_xx, f_xy, f_yy)
+            dy = np.column_stack([fy, fxy, fyy, fxxy, fxyy, fyyy])
+            blocks.append(np.stack([dx, dy], axis=1))  # (n, 2, 6)
+        D = np.concatenate(blocks, axis=2)  # (n, 2 axes, 6 n_fields): the nonzeros column by column
+        return [ca.DM(self.pattern, D.ravel())]
+
+
 class NLPFormulation:
     """The expressions of the NLP of one path structure (parameters as ``TrajectoryNLP``'s but
     ``max_iter``): the variables ``_x``, the parameters ``_p``, the rows ``_g`` with their bounds
@@ -191,7 +292,7 @@ class NLPFormulation:
     comes too near a wall of a scene whose edge is one: ``refine.sweep``)."""
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None, walls=None):
+                 obstacles=None, walls=None, fields=()):
         if m < 5 or m % 2 == 0:
             raise ValueError(f"m: expected an odd number >= 5 of samples per span, got {plain(m)}")
         if degree < 5:
@@ -205,6 +306,10 @@ class NLPFormulation:
         if any(w not in WALLS for w in walls):
             raise ValueError(f"walls: expected names among {', '.join(WALLS)}, got {plain(list(walls))}")
         self.walls = tuple(w for w in WALLS if w in walls)
+        # maps as distance fields (``world.fields.DistanceField``): one row per sample and map, whose value
+        # and derivatives come from the field at the sample's position (``field_values``), never compiled in
+        self.fields = tuple(fields)
+        self._callbacks = {}  # the maps' callbacks (``field_values``), by number of points
         self.P = bernstein_to_power(self.d)
         # rest at both ends, u' = u'' = 0 at t = 0 and t = T, fixes b_01 = b_02 = 0 and b_{S,d-2} =
         # b_{S,d-1} = 1 (of the inner coefficients, (d - 1, S); NaN: a variable).  They are constants,
@@ -237,6 +342,9 @@ class NLPFormulation:
         h, t0 = ca.SX.sym("h"), ca.SX.sym("t0")
         margins = ca.SX.sym("margins", 5)
         xs = ca.SX.sym("x", 3)  # local times of the sample's neighbour before, the sample, the neighbour after
+        nf = len(self.fields)
+        fv = ca.SX.sym("field", 6 * nf)  # per map: its lower bound and derivatives at p0 (``field_values``)
+        p0 = ca.SX.sym("p0", 2)  # where they were evaluated: the sample's position
         coef = ca.mtimes(ca.DM(self.P), b)  # power coefficients of xi(x)
 
         def law(x, orders):  # xi and its first derivatives in time at local time x
@@ -305,9 +413,40 @@ class NLPFormulation:
         distances = dict(zip(WALLS, wall_distances(px, py, sc.workspace)))
         for w in self.walls:
             rows.append(distances[w] - (robot.radius + margins[4] + reach))
-        self._n_clearance_rows = len(rows) - n_before  # the obstacles' and the walls'
+        for k in range(nf):  # a map: the field's second-order Taylor model at p0 = (px, py): at the point
+            # itself its value, gradient and Hessian in the variables are the field's (chain rule through p)
+            f0, gx, gy, hxx, hxy, hyy = (fv[6 * k + i] for i in range(6))
+            dx, dy = px - p0[0], py - p0[1]
+            taylor = f0 + gx * dx + gy * dy + 0.5 * (hxx * dx * dx + 2.0 * hxy * dx * dy + hyy * dy * dy)
+            rows.append(taylor - (robot.radius + margins[4] + reach))
+        self._n_clearance_rows = len(rows) - n_before  # the obstacles', the walls' and the maps'
         effort = h * (tau_r * tau_r + tau_l * tau_l) / robot.tau_max ** 2  # times the sample's quadrature weight
-        return ca.Function("sample", [a_in, wd, b, h, t0, margins, xs], [ca.vertcat(*rows), effort])
+        inputs = [a_in, wd, b, h, t0, margins, xs] + ([fv, p0] if nf else [])
+        return ca.Function("sample", inputs, [ca.vertcat(*rows), effort])
+
+    def _position_function(self) -> ca.Function:
+        """A sample's position (2,) from its span's path and time-law coefficients and its local times
+        (``_sample_function``'s inputs): where the maps' fields are evaluated."""
+        d = self.d
+        a_in, wd, b, xs = ca.SX.sym("a", 8), ca.SX.sym("wd", 4), ca.SX.sym("b", d + 1), ca.SX.sym("x", 3)
+        a = ca.reshape(a_in, 4, 2)
+        coef = ca.mtimes(ca.DM(self.P), b)
+        xi = sum(coef[k] * xs[1] ** k for k in range(d + 1))
+        W = cubic(wd[0], wd[1], wd[2], wd[3], xi, 0)[0]
+        pos = [cubic(a[0, i], a[1, i], a[2, i], a[3, i], xi, 0)[0] / W for i in range(2)]
+        return ca.Function("position", [a_in, wd, b, xs], [ca.vertcat(*pos)])
+
+    def field_values(self, P) -> ca.MX:
+        """The maps' fields at positions P (MX, (2, n), m): per map its lower bound (field - margin) and
+        its gradient and Hessian, rows (f, f_x, f_y, f_xx, f_xy, f_yy), shape (6 n_maps, n), from
+        ``DistanceField.taylor`` (NumPy, the cubic B-spline's own derivatives) through a CasADi callback:
+        the map's data never enter generated code.  (CasADi's ``Function.bspline`` with its derivative
+        splines took 8 ms for 336 points in its virtual machine; this takes about 0.1 ms.)"""
+        n = int(P.shape[1])
+        key = ("field", n)
+        if key not in self._callbacks:
+            self._callbacks[key] = _FieldCallback(f"fields_{n}", self.fields, n)
+        return self._callbacks[key](P)
 
     def _samples(self) -> tuple:
         """The S m samples' columns: the span of each (spans major), the local times (3, S m) of each
@@ -337,10 +476,14 @@ class NLPFormulation:
         T_target = ca.MX.sym("T_target")
         V_par = ca.MX.sym("V_fixed", n_free, 2)
         margins = ca.MX.sym("margins", 5)
+        # the scene's start, goal and headings are parameters (``scene_parameters``), not constants: a new
+        # start, goal or heading on the same map compiles nothing (the library is found by its source)
+        where = ca.MX.sym("scene", N_SCENE_PARAMETERS)
+        start_par, goal_par = where[0:2].T, where[2:4].T
         V = V_var if self.free_geometry else V_par
         T = ca.sum1(h)
-        goal = ca.DM(sc.goal).T + T * ca.DM(sc.goal_velocity).T
-        wV = ca.mtimes(ca.DM(np.diag(self.weights)), ca.vertcat(ca.DM(sc.start).T, V, goal))  # (S + 3, 2)
+        goal = goal_par + T * ca.DM(sc.goal_velocity).T  # (the velocity a constant: z stays affine in x)
+        wV = ca.mtimes(ca.DM(np.diag(self.weights)), ca.vertcat(start_par, V, goal))  # (S + 3, 2)
         M = span_power_matrices(S)  # (S, 4, S + 3)
         a = ca.horzcat(*[ca.mtimes(ca.DM(M[s]), wV) for s in range(S)])  # (4, 2 S)
         wd = ca.DM(np.stack([M[s] @ self.weights for s in range(S)], axis=1))  # (4, S)
@@ -349,15 +492,23 @@ class NLPFormulation:
         self._sample = self._sample_function()
         span, X, quad = self._samples()
         a_cols = [ca.vec(a[:, 2 * s:2 * s + 2]) for s in range(S)]
-        rows, efforts = self._sample.map(S * m)(ca.horzcat(*[a_cols[s] for s in span]), wd[:, span.tolist()], B[:, span.tolist()],
-                                                h.T[:, span.tolist()], t0[:, span.tolist()], ca.repmat(margins, 1, S * m), X)
+        A_cols, wd_cols, B_cols = ca.horzcat(*[a_cols[s] for s in span]), wd[:, span.tolist()], B[:, span.tolist()]
+        extra = []
+        if self.fields:  # the maps' fields at the samples' positions (values only: ``derivatives`` takes their
+            # derivatives from the fields' own, through the rows' Taylor models)
+            self._position = self._position_function()
+            P0 = self._position.map(S * m)(A_cols, wd_cols, B_cols, X)
+            extra = [self.field_values(P0), P0]
+            self._P0 = P0
+        rows, efforts = self._sample.map(S * m)(A_cols, wd_cols, B_cols, h.T[:, span.tolist()], t0[:, span.tolist()],
+                                                ca.repmat(margins, 1, S * m), X, *extra)
         # each span's rows and effort depend on its local inputs z only (the 8 power coefficients of its
         # path, its d - 1 inner Bernstein coefficients, h and t0), which are affine in the variables (the
         # inner coefficients that rest at the ends fixes are constants in them)
         self._z = ca.horzcat(*[ca.vertcat(a_cols[s], B[1:-1, s], h[s], t0[s]) for s in range(S)])
         self._wd = wd
         self._n_span_rows = rows.shape[0] * m
-        n_obs = self._n_clearance_rows  # the rows d - need >= 0: the obstacles' and the walls'
+        n_obs = self._n_clearance_rows  # the rows d - need >= 0: the obstacles', the walls' and the maps'
         n_opt = rows.shape[0] - 5 - n_obs  # the optional limits' rows, in [-1, 1]
         lo = np.concatenate([np.full(3, -np.inf), np.full(2 + n_opt, -1.0), np.zeros(n_obs)])
         hi = np.concatenate([np.ones(5 + n_opt), np.full(n_obs, np.inf)])
@@ -382,15 +533,16 @@ class NLPFormulation:
             add(ca.vertcat(d1_end[:-1] / hr[:-1] - d1_start[1:] / hr[1:],
                            d2_end[:-1] / hr[:-1] ** 2 - d2_start[1:] / hr[1:] ** 2), 0.0, 0.0)
         if self.free_geometry:  # headings: the end control points' differences along the heading rays
-            ends = {"start": (V[0, :] - ca.DM(sc.start).T, 1.0), "goal": (goal - V[n_free - 1, :], 1.0)}
+            ends = {"start": (V[0, :] - start_par, 1.0), "goal": (goal - V[n_free - 1, :], 1.0)}
             for which, (diff, _) in ends.items():
                 heading = getattr(sc, f"{which}_heading", None)
                 if heading is None:
                     continue
-                c, s_ = math.cos(heading), math.sin(heading)
+                k = 4 if which == "start" else 6
+                c, s_ = where[k], where[k + 1]  # the heading's cosine and sine
                 length = sc.docking(which) if hasattr(sc, "docking") else None
                 if length is not None:  # a straight stretch: its spans on the ray, long enough
-                    for row, low, high in self._docking_rows(ca.vertcat(ca.DM(sc.start).T, V, goal), which, c, s_,
+                    for row, low, high in self._docking_rows(ca.vertcat(start_par, V, goal), which, c, s_,
                                                              length):
                         add(row, low, high)
                     continue
@@ -399,10 +551,13 @@ class NLPFormulation:
         self._effort = ca.dot(ca.DM(quad), efforts)
         self._T = T
         self._g = ca.vertcat(*g)
+        self._g_rest = ca.vertcat(*g[1:])  # the rows after the spans' (no map's field in their graph)
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
         self._x = ca.vertcat(*([ca.vec(V_var)] if self.free_geometry else []), h, b_var)
-        self._p = ca.vertcat(T_target, ca.vec(V_par), margins)
+        self._p = ca.vertcat(T_target, ca.vec(V_par), where, margins)
         self._effort_function = ca.Function("effort", [self._x, self._p], [self._effort])
+        if self.fields:  # the samples' positions (2, S m) in the variables and parameters
+            self._positions = ca.Function("positions", [self._x, self._p], [self._P0])
         self.n_free = n_free
 
     def _docking_rows(self, ctrl, which: str, c: float, s: float, length: float) -> list:

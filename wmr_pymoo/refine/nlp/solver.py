@@ -14,6 +14,7 @@ import numpy as np
 from wmr_pymoo.model.timelaw import PiecewiseLaw
 from wmr_pymoo.refine import kkt
 from wmr_pymoo.refine.nlp.derivatives import NLPDerivatives
+from wmr_pymoo.refine.nlp.formulation import scene_parameters
 from wmr_pymoo.validation import plain
 
 #: Relative margins on speed, acceleration, jerk and torque, and the extra clearance (m), with which
@@ -193,14 +194,16 @@ class TrajectoryNLP(NLPDerivatives):
     walls : sequence of str, optional
         The workspace walls the footprint is kept inside of (``formulation.WALLS``; default none: the
         sweep adds them where a result came too near a wall).
+    fields : sequence of world.fields.DistanceField
+        Maps whose cells enter as their distance fields (one row per sample and map).
     max_iter : int
         IPOPT's iteration cap per solve from a start (half of it for warm-started solves).
     """
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None, walls=None, max_iter: int = 300):
+                 obstacles=None, walls=None, max_iter: int = 300, fields=()):
         super().__init__(scene, n_spans, weights, degree=degree, m=m, free_geometry=free_geometry,
-                         obstacles=obstacles, walls=walls)
+                         obstacles=obstacles, walls=walls, fields=fields)
         self.max_iter = int(max_iter)
         self._solvers = {}
         self.linear_solver = "mumps"  # IPOPT's linear solver, "kkt" (kkt.c) or "mumps": set with the solvers
@@ -212,9 +215,11 @@ class TrajectoryNLP(NLPDerivatives):
             _single_threaded_blas()
             nlp = self.problem()
             opts = dict(IPOPT_OPTIONS, **{"ipopt.max_iter": self.max_iter // 2 if warm else self.max_iter,
-                                          "expand": True})
+                                          "expand": not self.fields})  # a map's B-spline does not expand
             if warm:
                 opts.update(WARM_OPTIONS)
+            if self.fields:  # the maps' callback has no derivatives: no multipliers of the parameters
+                opts["calc_lam_p"] = False
             solver = self.linear_solver_options()
             opts.update(solver)
             self.linear_solver = "kkt" if solver else "mumps"
@@ -253,7 +258,8 @@ class TrajectoryNLP(NLPDerivatives):
             x0 = self.pack(ctrl, law)
         if T is not None:  # stretch the durations to the target time
             x0[k:k + self.S] *= T / x0[k:k + self.S].sum()
-        p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), np.asarray(margins, float)])
+        p = np.concatenate([[T if T is not None else 0.0], V_fixed.T.ravel(), scene_parameters(self.scene),
+                            np.asarray(margins, float)])
         weight, limit = 1.0, np.inf
         if kind == "min_effort":  # the effort scaled to about 1 at the start: slow motion has efforts of
             # 1e-4 and less, which the barrier terms would otherwise drown
