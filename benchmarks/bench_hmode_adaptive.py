@@ -39,6 +39,16 @@ ALGORITHMS = ("hmode-adaptive", "hmode", "nsga2")
 REFERENCE = "hmode-adaptive"
 APPS = ("app1", "app2", "app3", "app4", "app5")
 STANDARD = ("zdt1", "zdt4", "dtlz2", "mw1", "c1dtlz1")
+#: Problems this script runs beyond the suite's grid (``--problems``), registered in the suite's table
+#: for this process only: DTLZ1 with 6 variables and 2 objectives, the unconstrained C1-DTLZ1.
+EXTRA = {"dtlz1": (("n_var", 6), ("n_obj", 2))}
+
+
+def register_extra() -> None:
+    from wmr_pymoo.experiments.benchmark.suite import PROBLEMS, ProblemSpec
+
+    for name, kw in EXTRA.items():
+        PROBLEMS.setdefault(name, ProblemSpec(name, name, kw, note="bench_hmode_adaptive.py only"))
 
 
 def run(job, budget: int) -> dict:
@@ -47,6 +57,7 @@ def run(job, budget: int) -> dict:
     from wmr_pymoo.experiments.benchmark.suite import RunSpec
 
     problem, algorithm, seed = job
+    register_extra()  # also in a Dask worker
     rec = run_one(RunSpec(problem, algorithm, int(seed), int(budget)))
     return {"problem": problem, "algorithm": algorithm, "seed": int(seed), "front_F": rec["front_F"],
             "n_front": rec["n_front"], "n_eval": rec["n_eval"], "wall_s": rec["wall_s"],
@@ -141,7 +152,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds 1..N (default 5)")
     ap.add_argument("--budget", type=int, default=10_000)
-    ap.add_argument("--problems", default=",".join(APPS + STANDARD))
+    ap.add_argument("--problems", default=",".join(APPS + STANDARD),
+                    help="comma-separated suite problem names, or dtlz1 (EXTRA); default the apps and " + ", ".join(STANDARD))
     ap.add_argument("--workers", type=int, default=0, help="Dask worker processes (default 0: serial, no Dask)")
     ap.add_argument("--out-dir", default=str(Path(__file__).resolve().parent / "results"))
     ap.add_argument("--out-name", default="hmode_adaptive", help="file names OUT_NAME.md and OUT_NAME.json")
@@ -155,6 +167,7 @@ def main(argv=None):
     from wmr_pymoo.output.atomic import atomic_write_text, write_json
 
     limit_threads()
+    register_extra()
     grid = [(p, a, s) for s in seeds for p in problems for a in ALGORITHMS]  # seed-major, algorithms interleaved
     meta = {"command": "python benchmarks/bench_hmode_adaptive.py"
                        + "".join(" " + shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)),

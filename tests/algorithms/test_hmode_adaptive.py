@@ -83,7 +83,7 @@ def test_adaptive_runs_keep_island_sizes_and_archive_in_bounds():
     res = minimize(get_problem("zdt1"), algo, ("n_gen", 25), seed=2, callback=cb)
     sizes = [s for s in cb.data["sizes"] if len(s)]
     assert len(sizes) == 24  # every generation after the initial one
-    assert all(s.sum() == 40 and s.min() >= 4 and len(s) == 5 for s in sizes)  # floor round(0.1 * 40)
+    assert all(s.sum() == 40 and s.min() >= 4 and len(s) == 6 for s in sizes)  # floor round(0.1 * 40); 5 DE + SBX
     assert len({tuple(s) for s in sizes}) > 1  # the sizes do move
     assert max(cb.data["archive"]) == 20  # archive_rate 0.5 x 40, reached: 40 parents per generation compete
     st = res.algorithm.mating.state

@@ -54,6 +54,7 @@ from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check
                                           check_variants, draw_scaling_factors, generate_mutants, n_random_indices,
                                           variant_code)
 from wmr_pymoo.operators.choice import make_sampling
+from wmr_pymoo.operators.sbx_island import draw_mates, redraw_duplicates, sbx_pm_trials, tournament_parents
 from wmr_pymoo.operators.selection import constrained_first_front
 from wmr_pymoo.validation import plain
 from wmr_pymoo.memory import require_population_fits
@@ -190,7 +191,7 @@ def island_of(sizes, random_state):
 
 
 def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retries, random_state, pm_eta=None,
-                    pool=None):
+                    pool=None, sbx=None, rank_pos=None):
     """One generation of the adaptive HMODE's trial vectors, pure NumPy.
 
     Parameters
@@ -214,6 +215,15 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
         Distribution index of a polynomial mutation of every trial with probability ``1 / n_var``
         per variable (pymoo's ``mut_pm``), as MOEA/D-DE follows its DE step (H. Li and Q. Zhang,
         IEEE TEC 13(2), 2009: eta 20); None: none.  Needs finite bounds.
+    sbx : (float, float) or None
+        ``(eta_c, eta_m)``: one more island after the DE ones (index ``len(codes_of_nodes)``, so
+        ``sizes`` and the state have ``len(codes_of_nodes) + 1`` rows), whose members' trials are
+        NSGA-II's SBX + polynomial mutation (``sbx_pm_trials``), copies of a member re-mutated
+        (``redraw_duplicates``); needs finite bounds.  None: DE islands only.
+    rank_pos : ndarray of int, shape (n_pop,), optional
+        Position of each member in the best-first order (``sorted_order``): the SBX island's parents
+        are then binary-tournament winners as in NSGA-II (``tournament_parents``, what the adaptive
+        HMODE does); None: the target and a random mate (``draw_mates``).
 
     Returns
     -------
@@ -223,23 +233,37 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
 
     Notes
     -----
-    Draws, in order: the island permutation, CR and F (``sample_parameters``), the mutation
-    (``generate_mutants``), the crossover numbers, the polynomial mutation's.
+    Draws, in order: the island permutation, CR and F (``sample_parameters``, for every member), the
+    mutation of the DE islands' members (``generate_mutants``), their crossover numbers, the
+    polynomial mutation's; then the SBX island's parents, SBX and mutation, the duplicates' re-draws.
+    Without the SBX island this is the stream of the adaptive HMODE before it (bit-identical runs).
     """
     n_pop = len(X)
     codes_of_nodes = np.asarray(codes_of_nodes, dtype=np.intp)
     node = island_of(sizes, random_state)
     CR, F = sample_parameters(state.M_CR, state.M_F, node, random_state)
     pool = constrained_first_front(F_obj, CV) if pool is None else pool
-    codes = codes_of_nodes[node]
-    res = generate_mutants(X, np.arange(n_pop), codes, pool, F, F, xl, xu, max_retries, random_state,
+    n_de = len(codes_of_nodes)
+    de = np.flatnonzero(node < n_de)
+    codes = codes_of_nodes[node[de]]
+    res = generate_mutants(X, de, codes, pool, F[de], F[de], xl, xu, max_retries, random_state,
                            k=n_random_indices(codes_of_nodes), archive=state.archive)
-    mutant = res.mutant
-    trial, _ = binomial_crossover(X, mutant, CR, random_state)
+    trial = np.empty_like(X)
+    trial[de], _ = binomial_crossover(X[de], res.mutant, CR[de], random_state)
     if pm_eta is not None and xl is not None and xu is not None:
         n_var = X.shape[1]
-        trial = mut_pm(trial, np.asarray(xl, float), np.asarray(xu, float), np.full(n_pop, float(pm_eta)),
-                       np.full(n_pop, 1.0 / n_var), at_least_once=False, random_state=random_state)
+        trial[de] = mut_pm(trial[de], np.asarray(xl, float), np.asarray(xu, float), np.full(len(de), float(pm_eta)),
+                           np.full(len(de), 1.0 / n_var), at_least_once=False, random_state=random_state)
+    ga = np.flatnonzero(node >= n_de)
+    if len(ga):
+        if sbx is None or xl is None or xu is None:
+            raise ValueError("the SBX island needs finite bounds and sbx=(eta_c, eta_m)")
+        if rank_pos is None:  # the target and a random mate
+            p1, p2 = ga, draw_mates(ga, n_pop, random_state)
+        else:  # NSGA-II: two binary-tournament winners
+            p1, p2 = tournament_parents(rank_pos, len(ga), random_state)
+        trial[ga] = redraw_duplicates(sbx_pm_trials(X, p1, p2, xl, xu, sbx[0], sbx[1], random_state), X, xl, xu,
+                                      sbx[1], random_state)
     return trial, dict(node=node, CR=CR, F=F)
 
 
@@ -353,16 +377,22 @@ class AdaptiveHMODEMating(HMODEMating):
             raise ValueError("AdaptiveHMODEMating needs a numpy Generator (random_state)")
         X, F_obj, CV = pop.get("X", "F", "CV")
         X = X.astype(float)
-        n_isl = len(self.codes)
+        xl, xu = (problem.xl, problem.xu) if problem.has_bounds() else (None, None)
+        bounded = xl is not None and xu is not None and np.all(np.isfinite(xl)) and np.all(np.isfinite(xu))
+        sbx = ((self.adaptation.sbx_eta, self.adaptation.sbx_pm_eta)
+               if self.adaptation.sbx_island and bounded else None)
+        n_isl = len(self.codes) + (sbx is not None)
         if self.state is None:
             self.state = new_state(n_isl, self.adaptation.memory_size, X.shape[1])
         self.sizes = allocate_islands(self.state.quality, len(X), self.adaptation.floor(len(X), n_isl))
-        xl, xu = (problem.xl, problem.xu) if problem.has_bounds() else (None, None)
         pool = None
+        order = sorted_order(pop)
         if self.adaptation.p_best > 0:  # JADE's p-best: the best 100 p % by rank, then crowding
-            pool = sorted_order(pop)[: max(2, int(round(self.adaptation.p_best * len(X))))]
+            pool = order[: max(2, int(round(self.adaptation.p_best * len(X))))]
+        rank_pos = np.empty(len(X), dtype=np.intp)  # the SBX island's tournaments
+        rank_pos[order] = np.arange(len(X))
         trial, info = adaptive_trials(X, F_obj, CV, xl, xu, self.codes, self.state, self.sizes, self.max_retries,
-                                      random_state, pm_eta=self.adaptation.pm_eta, pool=pool)
+                                      random_state, pm_eta=self.adaptation.pm_eta, pool=pool, sbx=sbx, rank_pos=rank_pos)
         n = len(trial) if n_offsprings is None else min(n_offsprings, len(trial))
         off = Population.new(X=trial[:n], hm_target=np.arange(n), hm_island=info["node"][:n],
                              hm_CR=info["CR"][:n], hm_F=info["F"][:n])
@@ -395,7 +425,7 @@ class AdaptiveHMODEMating(HMODEMating):
         delta = np.where(surv, improvement(Fp, CVp, Ft, CVt, f_range), 0.0)
         st = self.state
         update_memory(st, island, CR, F, delta)
-        st.quality = update_quality(st.quality, island, surv, len(self.codes),
+        st.quality = update_quality(st.quality, island, surv, len(st.quality),
                                     self.adaptation.quality_rate)
         replaced = np.array([id(ind) not in kept for ind in parents], dtype=bool)
         st.archive = update_archive(st.archive, np.asarray(parents.get("X"), float)[replaced],

@@ -71,6 +71,15 @@ class Adaptation:
         members by rank, then crowding distance (JADE's p-best, p in [0.05, 0.2]); 0: from the
         first front under constrained domination (the paper's rule), which early on a multimodal
         problem is a handful of points that pull the whole population together.
+    sbx_island : bool
+        A sixth island (after the DE variants' islands) whose trials are NSGA-II's variation
+        (``sbx_pm_trials``: pymoo's SBX with ``sbx_eta`` and polynomial mutation with
+        ``sbx_pm_eta``, probability ``1 / n_var`` per variable), re-sized by the same survivor
+        shares as the DE islands, so the allocation grows it where DE stalls (multimodal ZDT4,
+        DTLZ1).  Default True; False gives the five DE islands only.
+    sbx_eta, sbx_pm_eta : float in [1, 1000]
+        Distribution indices of that island's SBX and polynomial mutation (pymoo's NSGA-II
+        defaults: 15 and 20).
 
     Raises ``ValueError`` naming the value outside these ranges.
     """
@@ -81,6 +90,9 @@ class Adaptation:
     quality_rate: float = 0.5
     pm_eta: float | None = None
     p_best: float = 0.2
+    sbx_island: bool = True
+    sbx_eta: float = 15.0
+    sbx_pm_eta: float = 20.0
 
     def __post_init__(self):
         m = self.memory_size
@@ -95,6 +107,13 @@ class Adaptation:
                 raise ValueError(f"{name} must be a number in {'(' if open_lo else '['}{lo:g}, {hi:g}], "
                                  f"got {name}={v!r}")
 
+        if not isinstance(self.sbx_island, (bool, np.bool_)):
+            raise ValueError(f"sbx_island must be True or False, got sbx_island={self.sbx_island!r}")
+        for name in ("sbx_eta", "sbx_pm_eta"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                    or not 1.0 <= v <= 1000.0:
+                raise ValueError(f"{name} must be a number in [1, 1000], got {name}={v!r}")
         e = self.pm_eta
         if e is not None and (isinstance(e, bool) or not isinstance(e, (int, float, np.integer, np.floating))
                               or not 1.0 <= e <= 1000.0):
