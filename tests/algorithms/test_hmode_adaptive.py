@@ -42,15 +42,53 @@ np.savez(sys.argv[1], *out)
 """
 
 
-def _old_package(tmp_path):
+def _old_package(tmp_path, commit=BEFORE_ADAPTIVE):
     try:
-        blob = subprocess.run(["git", "-C", str(REPO), "archive", BEFORE_ADAPTIVE, "wmr_pymoo"],
+        blob = subprocess.run(["git", "-C", str(REPO), "archive", commit, "wmr_pymoo"],
                               check=True, capture_output=True).stdout
     except (OSError, subprocess.CalledProcessError):
-        pytest.skip(f"git or commit {BEFORE_ADAPTIVE[:7]} not available")
+        pytest.skip(f"git or commit {commit[:7]} not available")
     with tarfile.open(fileobj=io.BytesIO(blob)) as tar:
         tar.extractall(tmp_path / "old", filter="data")
     return tmp_path / "old"
+
+
+def _same_runs(tmp_path, commit, old_script, new_script):
+    """Final populations of ``old_script`` under the package of ``commit`` (subprocess) and ``new_script`` here."""
+    old = _old_package(tmp_path, commit)
+    env = dict(os.environ, PYTHONPATH=str(old))
+    subprocess.run([sys.executable, "-c", old_script, str(tmp_path / "old.npz")], check=True, env=env, cwd=tmp_path)
+    sys_argv = sys.argv
+    try:  # the same runs in this process: the code under test
+        sys.argv = ["runs", str(tmp_path / "new.npz")]
+        exec(compile(new_script, "runs", "exec"), {"__name__": "runs"})
+    finally:
+        sys.argv = sys_argv
+    return np.load(tmp_path / "old.npz"), np.load(tmp_path / "new.npz")
+
+
+#: main before the adaptive HMODE's sixth (SBX) island: its adaptive HMODE is what
+#: ``Adaptation(sbx_island=False)`` must still be.
+BEFORE_SBX_ISLAND = "9c7c7ca"
+ADAPTIVE_RUNS = """
+import sys, numpy as np
+from pymoo.optimize import minimize
+from pymoo.problems import get_problem
+from wmr_pymoo.algorithms import HMODE
+from wmr_pymoo.operators.adaptation import Adaptation
+out = [minimize(get_problem("zdt1"), HMODE(pop_size=20, adaptive=ADAPTIVE), ("n_gen", 15), seed=3).pop.get("X")]
+np.savez(sys.argv[1], *out)
+"""
+
+
+@pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
+def test_adaptive_without_the_sbx_island_is_the_adaptive_hmode_before_it(tmp_path):
+    a, b = _same_runs(tmp_path, BEFORE_SBX_ISLAND, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
+                      ADAPTIVE_RUNS.replace("ADAPTIVE", "Adaptation(sbx_island=False)"))
+    np.testing.assert_array_equal(a["arr_0"], b["arr_0"])  # bit for bit
+    _, c = _same_runs(tmp_path, BEFORE_SBX_ISLAND, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
+                      ADAPTIVE_RUNS.replace("ADAPTIVE", "True"))
+    assert not np.array_equal(a["arr_0"], c["arr_0"])  # with the island (the default) the run differs
 
 
 @pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
