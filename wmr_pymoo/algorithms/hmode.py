@@ -481,6 +481,13 @@ class HMODE(GeneticAlgorithm):
     output : pymoo Output, optional
         Default ``PlanningOutput()``: pymoo's ``MultiObjectiveOutput`` and, for a problem
         that names its objectives, ``min T`` (``SingleObjectiveOutput()`` for one objective).
+    adaptive : bool or Adaptation
+        False (default): the paper's HMODE.  True (``Adaptation()``) or an ``Adaptation``: the
+        adaptive HMODE (registry name ``hmode-adaptive``; ``docs/hmode.md``): SHADE memories of CR
+        and F per DE island, p-best, JADE's archive, island sizes following their survivor shares,
+        and a sixth island with NSGA-II's SBX + polynomial mutation on a bounded problem
+        (``Adaptation(sbx_island=False)``: the five DE islands only).  ``CR`` and ``F_range`` are
+        then not used.
     **kwargs
         Passed to :class:`pymoo.core.algorithm.Algorithm` (``termination``,
         ``callback``, ``save_history``, ``verbose``, ``seed``, ...: ``ALGORITHM_KEYWORDS``).
