@@ -1,7 +1,9 @@
-"""The tracked-obstacle example (examples/scenes/tracked_obstacle.toml) plans at the default settings,
-and every written front member keeps clear of the walking person in continuous time: checked
-independently of the planner's own dense re-check, on a grid 20x denser than the export, against
-the recorded samples interpolated here with np.interp."""
+"""The tracked-obstacle example (examples/scenes/tracked_obstacle.toml) plans, and every written front
+member keeps clear of the walking person in continuous time: checked independently of the planner's
+own dense re-check, against the recorded samples interpolated here with np.interp, on 4,000 times
+with the between-samples bound (neither robot nor person moves more than (v_max + the track's top
+speed) dt / 2 from a sample).  The example at the default settings is measured by
+benchmarks/bench_robot_scenes.py."""
 from pathlib import Path
 
 import numpy as np
@@ -10,23 +12,40 @@ import pytest
 from wmr_pymoo.planner import plan
 
 ROOT = Path(__file__).resolve().parent.parent
+N_CHECK = 4000
 
 
-@pytest.mark.slow  # a default run with the refinement: 50-170 s on the shared machine
-def test_the_tracked_obstacle_example_plans_at_the_default_settings_clear_of_the_person():
-    r = plan(ROOT / "examples" / "scenes" / "tracked_obstacle.toml", seed=1)
-    assert r.feasible
+def clear_in_continuous_time(gap, s, v_max, obstacle_speed):
+    """Whether sampled gaps (m) at the uniform times s.t keep the shapes apart between samples too."""
+    dt = float(s.t[1] - s.t[0])
+    return gap.min() > 0.5 * dt * (v_max + obstacle_speed)
+
+
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory):
+    """The refinement as a user runs it (compiled derivatives) in a cache of the module's own."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.delenv("WMR_PYMOO_COMPILE", raising=False)
+        mp.setenv("WMR_PYMOO_CACHE", str(tmp_path_factory.mktemp("cache")))
+        yield
+
+
+@pytest.mark.slow  # a search and the light refinement
+def test_the_tracked_obstacle_example_plans_clear_of_the_person(small_refine, compiled):
+    r = plan(ROOT / "examples" / "scenes" / "tracked_obstacle.toml", seed=1, pop_size=40, n_gen=40,
+             refine_options=small_refine)
+    assert r.feasible and all(t.x is None for t in r.trajectories)  # refined members
     scene = r.problem.scene
     person = next(ob for ob in scene.obstacles if ob.name == "person")
     tr, R = person.track, scene.robot.radius
     for traj in r.trajectories:
-        s = traj.sample(n=40_000)
+        s = traj.sample(n=N_CHECK)
         centre = np.column_stack([np.interp(s.t, tr.t, tr.xy[:, 0]), np.interp(s.t, tr.t, tr.xy[:, 1])])
         gap = np.hypot(s.x - centre[:, 0], s.y - centre[:, 1]) - person.radius - R
-        assert gap.min() > 0.0
+        assert clear_in_continuous_time(gap, s, scene.limits.v_max, person.max_speed)
     # the person is in the way: the fastest plan comes within a few centimetres of it
     fastest = min(r.trajectories, key=lambda t: t.T)
-    s = fastest.sample(n=40_000)
+    s = fastest.sample(n=N_CHECK)
     centre = np.column_stack([np.interp(s.t, tr.t, tr.xy[:, 0]), np.interp(s.t, tr.t, tr.xy[:, 1])])
     assert (np.hypot(s.x - centre[:, 0], s.y - centre[:, 1]) - person.radius - R).min() < 0.1
 
@@ -51,20 +70,22 @@ track = "arm.csv"  # turns about (2, 1) at 0.4 rad/s for 10 s, then stands
 """
 
 
-@pytest.mark.slow  # a small search and the refinement: 60-130 s on the shared machine
-def test_a_plan_past_a_turning_arm_keeps_clear_of_it_at_every_instant(tmp_path):
-    # independent of the planner: the arm rebuilt at each dense time from its samples (rectangle_vertices
-    # at the interpolated angle), the robot's distance to it by the exact NumPy polygon distance
-    from wmr_pymoo.world.geometry import PolygonObstacle, rectangle_vertices
+@pytest.mark.slow  # a small search and the light refinement
+def test_a_plan_past_a_turning_arm_keeps_clear_of_it_at_every_instant(tmp_path, small_refine, compiled):
+    # independent of the planner: the arm's rectangle at each dense time from its samples (the angle
+    # interpolated here), the robot's distance to it by the closed form of a box in its own frame
     t = np.linspace(0.0, 10.0, 21)
     (tmp_path / "arm.csv").write_text("t,x,y,heading\n" + "".join(f"{a!r},2.0,1.0,{0.4 * a!r}\n" for a in t.tolist()))
     (tmp_path / "s.toml").write_text(TURNING)
-    r = plan(tmp_path / "s.toml", pop_size=30, n_gen=30, seed=1)
+    r = plan(tmp_path / "s.toml", pop_size=30, n_gen=30, seed=1, refine_options=small_refine)
     assert r.feasible and r.problem.scene.obstacles[0].turning
-    R = r.problem.scene.robot.radius
+    scene = r.problem.scene
+    R, arm = scene.robot.radius, scene.obstacles[0]
     for traj in r.trajectories:
-        s = traj.sample(n=4000)
-        angle = np.degrees(np.interp(s.t, t, 0.4 * t))
-        gap = [PolygonObstacle("arm", rectangle_vertices([2.0, 1.0], (1.2, 0.1), a)).signed_distance(np.array([[x, y]]))[0]
-               for a, x, y in zip(angle, s.x, s.y)]
-        assert min(gap) > R
+        s = traj.sample(n=N_CHECK)
+        a = np.interp(s.t, t, 0.4 * t)
+        dx, dy = s.x - 2.0, s.y - 1.0
+        qx = np.abs(np.cos(a) * dx + np.sin(a) * dy) - 0.6  # the arm's frame: half length 0.6 m
+        qy = np.abs(-np.sin(a) * dx + np.cos(a) * dy) - 0.05  # half width 0.05 m
+        gap = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0) - R
+        assert clear_in_continuous_time(gap, s, scene.limits.v_max, arm.max_speed)

@@ -67,10 +67,11 @@ def test_the_search_keeps_the_wheels_within_a_limit_below_v_max_over_r(tmp_path)
 
 
 @pytest.mark.slow
-def test_the_refinement_keeps_the_wheels_within_the_limit(tmp_path):
+def test_the_refinement_keeps_the_wheels_within_the_limit(tmp_path, small_refine):
     path = tmp_path / "s.toml"
     path.write_text(SCENE)
-    r = plan(path, pop_size=40, n_gen=60, seed=1)
+    r = plan(path, pop_size=40, n_gen=60, seed=1, refine_options=small_refine)
+    assert all(t.x is None for t in r.trajectories)  # the refinement's members
     # every member within the limit on the dense grid (the NLP keeps 1 % at its samples; the fastest
     # member's wheels reached 0.991 of the limit with compiled derivatives, 0.79 with the suite's
     # CasADi-evaluated ones, whose last bits steer IPOPT elsewhere: no bound on how near it comes)

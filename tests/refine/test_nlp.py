@@ -431,8 +431,8 @@ def test_a_stalled_solve_is_stopped_where_it_would_only_have_failed_at_the_cap(n
     # Which of these symmetric solves stall depends on rounding (IPOPT's path through a symmetric
     # start turns on the last bits: the order the tests run in a process moved the first case to the
     # cap once); the rule must stop the first of them that stalls, and each case below did stall on
-    # some machine state, so the first that does is the test's case
-    for radius, T in ((0.3, 30.0), (0.4, 25.0), (0.5, 40.0), (0.35, 20.0)):
+    # some machine state (CasADi-evaluated derivatives), so the first that does is the test's case
+    for radius, T in ((0.3, 30.0), (0.5, 40.0), (0.35, 20.0), (0.45, 30.0)):
         scene = open_field([CircleObstacle("disc", np.array([0.5 * D, 0.0]), radius)])
         disc = TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11, max_iter=100)
         start = straight_line(scene, 2, T)

@@ -1,5 +1,7 @@
-"""The issue-33 target for oriented footprints, at the default settings (slow lane): a 0.6 x 0.3 m robot
-through a 0.4 m corridor, narrower than its circumscribed disc (0.671 m across) but wider than the robot."""
+"""The issue-33 case for oriented footprints (slow lane): a 0.6 x 0.3 m robot through a 0.4 m corridor,
+narrower than its circumscribed disc (0.671 m across) but wider than the robot, searched and refined
+with the suite's light settings (14 s); the target at the default settings on seeds 1-3 is measured by
+benchmarks/bench_footprint.py (84-175 members, every one verified, 0.05 m least exact clearance)."""
 from pathlib import Path
 
 import numpy as np
@@ -15,11 +17,12 @@ SCENE = Path(__file__).resolve().parents[2] / "examples" / "scenes" / "rectangul
 
 
 @pytest.mark.slow
-def test_a_rectangular_robot_passes_a_corridor_its_disc_cannot():
+def test_a_rectangular_robot_passes_a_corridor_its_disc_cannot(small_refine):
     scene = load_scenario(SCENE)
     assert 2 * scene.robot.radius > 0.4 > 0.3  # the disc cannot pass, the rectangle can (lengthwise)
-    res = plan(scene, seed=1)
+    res = plan(scene, seed=1, pop_size=40, n_gen=40, refine_options=small_refine)
     assert res.feasible and len(res.trajectories) > 10
+    assert all(t.x is None for t in res.trajectories)  # the refinement's (its NLP's exact vertex rows)
     for tr in res.trajectories:
         assert verify(tr)["feasible"]
         # the exact oriented footprint (fcl, every wall) clears on the dense re-check's grid

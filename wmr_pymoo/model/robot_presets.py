@@ -162,11 +162,13 @@ PRESETS = {p.name: p for p in (
                  "a_max": "jackal: control.yaml max_acceleration 20 m/s^2 (the torque estimate "
                           "binds first: 4.9 m/s^2)",
                  "j_max": f"estimate: a_max reached in {_JERK_RISE} s",
-                 "omega_max": "jackal: control.yaml angular max_velocity 4.0 rad/s (recalled)",
+                 "omega_max": "jackal: control.yaml angular max_velocity 4.0 rad/s (github.com/jackal/jackal, "
+                              "jackal_control/config/control.yaml, read again in a stored copy)",
                  "wheel_speed_max": "derived: v_max / wheel_radius = 20.4 rad/s",
                  "footprint": "estimate: the spec sheet's outer 508 x 430 mm (recalled), centred on "
-                              "the axles' midpoint; the navigation footprint, 0.42 x 0.33 m, is narrower "
-                              "than the wheels (track + wheel width 0.416 m) and padded by 0.1 m"}),
+                              "the axles' midpoint; the navigation footprint, 0.42 x 0.33 m "
+                              "(jackal_navigation/params/costmap_common_params.yaml), is narrower than the "
+                              "wheels (track + wheel width 0.416 m) and padded by 0.1 m"}),
 )}
 
 #: The preset a scenario without ``[robot]`` plans for.
