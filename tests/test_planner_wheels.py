@@ -1,11 +1,15 @@
 """Planning under a wheel-speed limit below v_max / r (issue 33 item 2): the search alone (small
 budget) and with the refinement (slow lane), every written trajectory's wheel speeds within the
-limit on a dense grid.  The TurtleBot3 example scene at the default settings (the issue's target) is
-measured by benchmarks/bench_robot_scenes.py, not here."""
+limit on a dense grid; the TurtleBot3 example scene with light settings (at the default settings,
+the issue's target, it is measured by benchmarks/bench_robot_scenes.py)."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from wmr_pymoo.planner import plan, verify
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 #: The paper's robot (r = 0.15 m) at v_max = 0.3 m/s would turn its wheels at 2 rad/s; the limit is 1.5.
@@ -76,3 +80,14 @@ def test_the_refinement_keeps_the_wheels_within_the_limit(tmp_path, small_refine
     # member's wheels reached 0.991 of the limit with compiled derivatives, 0.79 with the suite's
     # CasADi-evaluated ones, whose last bits steer IPOPT elsewhere: no bound on how near it comes)
     assert check_written(r, 1.5, 0.3) <= 1.0
+
+
+@pytest.mark.slow
+def test_the_turtlebot3_scene_plans_within_its_motor_limit(small_refine):
+    """The TurtleBot3 example with a light search and refinement (its default settings, seeds 1-3, are
+    benchmarks/bench_robot_scenes.py's: peak wheel speed 0.992-0.995 of the limit)."""
+    r = plan(ROOT / "examples" / "scenes" / "turtlebot3_room.toml", pop_size=40, n_gen=40, seed=1,
+             refine_options=small_refine)
+    sc = r.problem.scene
+    assert sc.robot.wheel_speed_max == pytest.approx(0.22 / 0.033) and sc.limits.omega_max == 2.84
+    check_written(r, sc.robot.wheel_speed_max, sc.limits.omega_max)
