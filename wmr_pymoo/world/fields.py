@@ -278,21 +278,26 @@ class CellDistance:
         np.minimum.at(out, pt, d)
         return out
 
+    def _nearest_lattice(self, points: np.ndarray) -> tuple:
+        """Map coordinates q (N, 2) of world points (..., 2), the exact signed distance dg (N,) at the
+        nearest half-cell lattice point g (bilinear is exact at lattice points; the centre values are
+        the coefficients at integer index coordinates), and |q - g| (N,), m: dg -+ |q - g| bound the
+        exact distance at q (distance is 1-Lipschitz)."""
+        f = self.field
+        q = f.to_map(np.asarray(points, dtype=float).reshape(-1, 2))
+        res = f.resolution
+        r = q[:, 1] / res - 0.5 + PAD
+        c = q[:, 0] / res - 0.5 + PAD
+        rg, cg = np.round(2 * r) / 2, np.round(2 * c) / 2
+        return q, self._lattice_values(rg, cg), np.hypot(r - rg, c - cg) * res
+
     def signed_distance(self, points: np.ndarray, limit: float | None = None) -> np.ndarray:
         """Signed distance (m) from world points (..., 2) to the occupied squares: exact outside them
         where it is below ``limit`` (None: everywhere); where it is not, a lower bound >= ``limit``.
         Inside an occupied square, a negative upper bound (the verdict, overlap, is exact)."""
-        f = self.field
         shape = np.shape(points)[:-1]
-        q = f.to_map(np.asarray(points, dtype=float).reshape(-1, 2))
-        res = f.resolution
-        # the nearest half-cell lattice point g and the exact signed distance there (bilinear is exact
-        # at lattice points; the centre values are the coefficients at integer index coordinates)
-        r = q[:, 1] / res - 0.5 + PAD
-        c = q[:, 0] / res - 0.5 + PAD
-        rg, cg = np.round(2 * r) / 2, np.round(2 * c) / 2
-        dg = self._lattice_values(rg, cg)
-        gap = np.hypot(r - rg, c - cg) * res
+        q, dg, gap = self._nearest_lattice(points)
+        res = self.field.resolution
         lower = dg - gap
         out = lower.copy()
         rows, cols = self.occupied.shape
@@ -314,15 +319,8 @@ class CellDistance:
     def below(self, points: np.ndarray, level: float) -> np.ndarray:
         """Whether the exact signed distance at world points (..., 2) is below ``level`` (m), exactly:
         decided by the lattice bounds sd(g) -+ |x - g| where they do, by the exact distance elsewhere."""
-        f = self.field
         shape = np.shape(points)[:-1]
-        q = f.to_map(np.asarray(points, dtype=float).reshape(-1, 2))
-        res = f.resolution
-        r = q[:, 1] / res - 0.5 + PAD
-        c = q[:, 0] / res - 0.5 + PAD
-        rg, cg = np.round(2 * r) / 2, np.round(2 * c) / 2
-        dg = self._lattice_values(rg, cg)
-        gap = np.hypot(r - rg, c - cg) * res
+        _, dg, gap = self._nearest_lattice(points)
         out = dg + gap < level  # certainly below (the upper bound is)
         unsure = np.flatnonzero(~out & (dg - gap < level))
         if unsure.size:
