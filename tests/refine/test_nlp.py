@@ -432,20 +432,21 @@ def test_a_stalled_solve_is_stopped_where_it_would_only_have_failed_at_the_cap(n
     # start turns on the last bits: the order the tests run in a process moved the first case to the
     # cap once); the rule must stop the first of them that stalls, and each case below did stall on
     # some machine state (CasADi-evaluated derivatives), so the first that does is the test's case
+    CAP = 3 * N.STALL_WINDOW  # room for the rule (it needs 2 windows) and a cap a stalled solve would reach
     for radius, T in ((0.3, 30.0), (0.5, 40.0), (0.35, 20.0), (0.45, 30.0)):
         scene = open_field([CircleObstacle("disc", np.array([0.5 * D, 0.0]), radius)])
-        disc = TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11, max_iter=100)
+        disc = TrajectoryNLP(scene, n_spans=8, weights=refined_weights(scene, 2), m=11, max_iter=CAP)
         start = straight_line(scene, 2, T)
         stopped = disc.solve("min_time", start.ctrl, start.law)
         if stopped.stalled:
             break
     assert stopped.stalled and stopped.status == "User_Requested_Stop" and not stopped.success
-    assert 2 * N.STALL_WINDOW <= stopped.iterations < 100
+    assert 2 * N.STALL_WINDOW <= stopped.iterations < CAP
     assert stopped.violation > N.STALL_VIOLATION
     from wmr_pymoo.refine.nlp import solver
     monkeypatch.setattr(solver, "stalled", lambda violations: False)  # the rule off: the same solve runs to
     capped = disc.solve("min_time", start.ctrl, start.law)  # the cap and fails there
-    assert not capped.stalled and capped.iterations == 100 and not capped.success
+    assert not capped.stalled and capped.iterations == CAP and not capped.success
     # a solve that converges is not stopped (the fixtures' rest-to-rest motion)
     plain = nlp.solve("min_effort", *(lambda s: (s.ctrl, s.law))(straight_line(nlp.scene, 2, SETTLED_T)), T=SETTLED_T)
     assert plain.success and not plain.stalled

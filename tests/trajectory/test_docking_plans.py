@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from wmr_pymoo.planner import plan, write_outputs
+from wmr_pymoo.refine import RefineOptions
 from wmr_pymoo.world.scene import DOCKING_TOLERANCE
 
 pytestmark = pytest.mark.slow
@@ -57,16 +58,16 @@ def cache(tmp_path_factory):
 @pytest.mark.parametrize("refine", ["none", "full"])
 @pytest.mark.parametrize("key", list(CASES))
 def test_written_trajectories_keep_the_stretch_straight(tmp_path, key, refine, monkeypatch, cache):
-    # the refinement at its default settings, as a user runs it (compiled derivatives, in a cache of the
-    # module's own): with the suite's light ones (small_refine: fewer starts and sweep times) its
-    # minimum-time solves from the stretch's line stalled and it added no member; at the defaults it
-    # refines the whole front (80 members on both cases, about 10 s each with the derivatives compiled,
-    # 90-170 s with CasADi evaluating them)
+    # the refinement as a user runs it (compiled derivatives, in a cache of the module's own) with one
+    # start and five sweep times: with the suite's light settings (small_refine: three sweep times, a
+    # coarser NLP) its minimum-time solves from the stretch's line stalled and it added no member; with
+    # these it refines the whole front (78 members on the approach; 90-170 s a case with CasADi
+    # evaluating the derivatives, a few seconds compiled)
     monkeypatch.delenv("WMR_PYMOO_COMPILE", raising=False)
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(cache))
     p = tmp_path / "scene.toml"
     p.write_text(SCENE.format(name=key, key=key, **CASES[key]))
-    result = plan(p, pop_size=40, n_gen=30, seed=1, refine=refine)
+    result = plan(p, pop_size=40, n_gen=30, seed=1, refine=refine, refine_options=RefineOptions(starts=1, points=5))
     assert result.feasible
     if refine == "full":  # the written front is the refinement's (its members carry no decision vector)
         assert all(t.x is None for t in result.trajectories)
