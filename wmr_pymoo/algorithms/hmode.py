@@ -327,16 +327,23 @@ class HMODEMating(InfillCriterion):
         self.max_retries = check_max_retries(max_retries)
         self.node_assignment = node_assignment
 
-    def do(self, problem, pop, n_offsprings=None, random_state=None, algorithm=None, **kwargs):
+    def _inputs(self, problem, pop, random_state, algorithm) -> tuple:
+        """What a generation's trials are made from: the random stream (the one given, else the
+        algorithm's; pymoo passes it), the population's X (float), F and CV, and the bounds (None
+        without them)."""
         if random_state is None:
             random_state = algorithm.random_state if algorithm is not None else None
         if random_state is None:
-            raise ValueError("HMODEMating needs a numpy Generator (random_state)")
+            raise ValueError(f"{type(self).__name__} needs a numpy Generator (random_state)")
         X, F_obj, CV = pop.get("X", "F", "CV")
         xl, xu = (problem.xl, problem.xu) if problem.has_bounds() else (None, None)
+        return random_state, X.astype(float), F_obj, CV, xl, xu
+
+    def do(self, problem, pop, n_offsprings=None, random_state=None, algorithm=None, **kwargs):
+        random_state, X, F_obj, CV, xl, xu = self._inputs(problem, pop, random_state, algorithm)
         order = sorted_order(pop) if self.node_assignment == "sorted" else None
         trial, info = hmode_trials(
-            X.astype(float), F_obj, CV, xl, xu, self.codes, self.CR, self.F_range,
+            X, F_obj, CV, xl, xu, self.codes, self.CR, self.F_range,
             self.max_retries, random_state, node_assignment=self.node_assignment, order=order,
         )
         if n_offsprings is not None and n_offsprings < len(trial):  # inside another algorithm
@@ -371,13 +378,7 @@ class AdaptiveHMODEMating(HMODEMating):
         self.sizes = None
 
     def do(self, problem, pop, n_offsprings=None, random_state=None, algorithm=None, **kwargs):
-        if random_state is None:
-            random_state = algorithm.random_state if algorithm is not None else None
-        if random_state is None:
-            raise ValueError("AdaptiveHMODEMating needs a numpy Generator (random_state)")
-        X, F_obj, CV = pop.get("X", "F", "CV")
-        X = X.astype(float)
-        xl, xu = (problem.xl, problem.xu) if problem.has_bounds() else (None, None)
+        random_state, X, F_obj, CV, xl, xu = self._inputs(problem, pop, random_state, algorithm)
         bounded = xl is not None and xu is not None and np.all(np.isfinite(xl)) and np.all(np.isfinite(xu))
         sbx = ((self.adaptation.sbx_eta, self.adaptation.sbx_pm_eta)
                if self.adaptation.sbx_island and bounded else None)
