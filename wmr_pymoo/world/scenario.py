@@ -109,13 +109,17 @@ def resolve_scenario(name_or_path) -> Path:
 def load_scenario(name_or_path) -> Scene:
     """Load and validate a scenario by shipped name or path; raises ``ScenarioError``."""
     path = resolve_scenario(name_or_path)
+    return _ScenarioReader(path, _parse(path)).scene()
+
+
+def _parse(path: Path) -> dict:
+    """The parsed TOML of a scenario file; ``ScenarioError`` (one line) if it cannot be read or parsed."""
     try:
-        data = tomllib.loads(_read_text(path))
+        return tomllib.loads(_read_text(path))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read: {exc}") from None
-    return _ScenarioReader(path, data).scene()
 
 
 class ScenarioFile:
@@ -130,12 +134,7 @@ class ScenarioFile:
 
     def __init__(self, name_or_path):
         self.path = resolve_scenario(name_or_path)
-        try:
-            self.data = tomllib.loads(_read_text(self.path))
-        except tomllib.TOMLDecodeError as exc:
-            raise ScenarioError(f"{self.path}: not valid TOML: {exc}") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ScenarioError(f"{self.path}: cannot read: {exc}") from None
+        self.data = _parse(self.path)
         self._loaded = {}
         self.scene = _ScenarioReader(self.path, self.data, self._loaded).scene()
 
