@@ -329,7 +329,7 @@ def cmd_queries(args) -> int:
     from wmr_pymoo.model.robot_presets import describe_robot
     from wmr_pymoo.output.atomic import atomic_write_text, format_float, write_json
     from wmr_pymoo.output.rundir import RunFolder
-    from wmr_pymoo.queries import MapPlanner, read_queries
+    from wmr_pymoo.queries import MapPlanner, query_row, read_queries
 
     if args.out == "":
         raise ValueError("--out: expected a folder name, got ''")
@@ -355,8 +355,7 @@ def cmd_queries(args) -> int:
         for q, row, err in planner.plan_many(queries, out=out, workers=args.workers, scheduler=args.scheduler,
                                              figures=not args.no_figures, **plan_options(args)):
             if err is not None:
-                row = {"name": q.name, "start": list(q.start), "goal": list(q.goal), "start_heading": q.start_heading,
-                       "goal_heading": q.goal_heading, "error": f"{type(err).__name__}: {err}".splitlines()[0]}
+                row = {**query_row(q), "error": f"{type(err).__name__}: {err}".splitlines()[0]}
             rows[q.name] = row
             if not args.quiet:
                 if err is not None:

@@ -106,6 +106,12 @@ def read_queries(path) -> list[Query]:
     return queries
 
 
+def query_row(query: Query) -> dict:
+    """The query's own entries of its row in the batch's table: name, endpoints and headings."""
+    return {"name": query.name, "start": list(query.start), "goal": list(query.goal),
+            "start_heading": query.start_heading, "goal_heading": query.goal_heading}
+
+
 def _plan_query(query: Query, planner: "MapPlanner", out, options: dict, figures: bool = True) -> dict:
     """One query planned (and written to ``out / query.name`` when ``out`` is given): its row of the
     batch's table (plain data, so that it travels back from a Dask worker)."""
@@ -118,9 +124,7 @@ def _plan_query(query: Query, planner: "MapPlanner", out, options: dict, figures
         write_outputs(result, Path(out) / query.name, figures=figures)
     s = result.summary
     F = result.F
-    return {"name": query.name, "start": list(query.start), "goal": list(query.goal),
-            "start_heading": query.start_heading, "goal_heading": query.goal_heading,
-            "feasible": bool(result.feasible), "n_front": int(len(F)) if result.feasible else 0,
+    return {**query_row(query), "feasible": bool(result.feasible), "n_front": int(len(F)) if result.feasible else 0,
             "min_T": float(F[:, 0].min()) if result.feasible else None,
             "best_T": float(s["best"]["T"]), "best_effort": float(s["best"]["effort"]),
             "verified": bool(s["verification"]["feasible"]), "plan_s": wall,
