@@ -81,14 +81,29 @@ np.savez(sys.argv[1], *out)
 """
 
 
+#: The settings of the adaptive HMODE before the multiplicative island qualities (main at 4a04ece).
+SMOOTH = 'quality_rule="smooth", island_floor=0.05'
+BEFORE_MULTIPLICATIVE = "4a04ece"
+
+
 @pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
 def test_adaptive_without_the_sbx_island_is_the_adaptive_hmode_before_it(tmp_path):
     a, b = _same_runs(tmp_path, BEFORE_SBX_ISLAND, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
-                      ADAPTIVE_RUNS.replace("ADAPTIVE", "Adaptation(sbx_island=False)"))
+                      ADAPTIVE_RUNS.replace("ADAPTIVE", f"Adaptation(sbx_island=False, {SMOOTH})"))
     np.testing.assert_array_equal(a["arr_0"], b["arr_0"])  # bit for bit
     _, c = _same_runs(tmp_path, BEFORE_SBX_ISLAND, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
                       ADAPTIVE_RUNS.replace("ADAPTIVE", "True"))
     assert not np.array_equal(a["arr_0"], c["arr_0"])  # with the island (the default) the run differs
+
+
+@pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
+def test_smooth_qualities_are_the_adaptive_hmode_before_the_multiplicative_rule(tmp_path):
+    a, b = _same_runs(tmp_path, BEFORE_MULTIPLICATIVE, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
+                      ADAPTIVE_RUNS.replace("ADAPTIVE", f"Adaptation({SMOOTH})"))
+    np.testing.assert_array_equal(a["arr_0"], b["arr_0"])  # bit for bit
+    _, c = _same_runs(tmp_path, BEFORE_MULTIPLICATIVE, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
+                      ADAPTIVE_RUNS.replace("ADAPTIVE", "True"))
+    assert not np.array_equal(a["arr_0"], c["arr_0"])  # the default (multiplicative, floor 0.02) differs
 
 
 @pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package

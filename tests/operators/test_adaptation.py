@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from wmr_pymoo.operators.adaptation import (Adaptation, allocate_islands, improvement, new_state, sample_parameters,
-                                            update_archive, update_memory, update_quality, weighted_lehmer_mean)
+                                            update_archive, update_memory, update_quality, update_quality_multiplicative,
+                                            weighted_lehmer_mean)
 
 
 def test_weighted_lehmer_mean_by_hand():
@@ -78,6 +79,38 @@ def test_quality_is_the_smoothed_survivor_share():
     np.testing.assert_allclose(q, [0.625, 1.0, 0.4])
 
 
+def test_multiplicative_quality_by_hand():
+    # shares 2/2, 1/2, 0/2, island 3 without trials; mean share 3/6 = 0.5; factors
+    # exp(0.5 * (1 - 0.5) / 0.5), exp(0), exp(0.5 * (0 - 0.5) / 0.5), 1 (no trials), then / sum
+    q0 = np.array([1.0, 1.0, 1.0, 2.0])
+    q = update_quality_multiplicative(q0, np.array([0, 0, 1, 1, 2, 2]), np.array([1, 1, 1, 0, 0, 0], bool), 4, 0.5)
+    raw = np.array([np.exp(0.5), 1.0, np.exp(-0.5), 2.0])
+    np.testing.assert_allclose(q, raw / raw.sum())
+    # nothing survived: unchanged; the floor QUALITY_MIN (1e-3 here) holds a losing island up
+    np.testing.assert_array_equal(update_quality_multiplicative(q0, np.array([0, 1]), np.zeros(2, bool), 4, 0.5), q0)
+    low = update_quality_multiplicative(np.array([1.0, 1e-6]), np.array([0, 1]), np.array([1, 0], bool), 2, 0.5)
+    assert low[1] == 1e-3 and low[0] == pytest.approx(1.0)
+
+
+def test_multiplicative_quality_accumulates_where_the_smoothed_share_does_not():
+    # constant shares 0.4, 0.2, 0.2 (equal trial counts, mean 0.8/3) for 10 generations: the smoothed share
+    # stays proportional 2 : 1 : 1, the multiplicative one grows by exp(0.5 (0.4 - 0.2) / (0.8 / 3)) =
+    # exp(0.375) per generation, exp(3.75) after 10
+    island = np.repeat([0, 1, 2], 5)
+    surv = np.array([1, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0], bool)
+    qm, qs = np.ones(3), np.ones(3)
+    for _ in range(10):
+        qm = update_quality_multiplicative(qm, island, surv, 3, 0.5)
+        qs = update_quality(qs, island, surv, 3, 0.5)
+    assert qm[0] / qm[1] == pytest.approx(np.exp(3.75)) and qm[1] == pytest.approx(qm[2])
+    a = 0.5 ** 10  # the smoothed share after 10 generations from 1: a * 1 + (1 - a) * share
+    assert qs[0] / qs[1] == pytest.approx((a + (1 - a) * 0.4) / (a + (1 - a) * 0.2))
+    # 94 members beyond the floors of 2: 94 * 42.5 / 44.5 = 89.8 -> 90 (largest remainder), 94 / 44.5 = 2.1 -> 2;
+    # smoothed: 94 * 0.499 = 46.9 -> 47, 94 * 0.250 = 23.5 -> 24 and 23 (a tie goes to the lower index)
+    np.testing.assert_array_equal(allocate_islands(qm, 100, 2), [92, 4, 4])
+    np.testing.assert_array_equal(allocate_islands(qs, 100, 2), [49, 26, 25])
+
+
 def test_archive_is_bounded_and_keeps_only_given_rows():
     rng = np.random.default_rng(1)
     A = np.empty((0, 3))
@@ -108,9 +141,11 @@ def test_improvement_follows_constrained_dominance():
                                           (dict(island_floor=1.5), "island_floor=1.5"),
                                           (dict(quality_rate=0), "quality_rate=0"),
                                           (dict(pm_eta=0.5), "pm_eta=0.5"),
-                                          (dict(p_best=2), "p_best=2")])
+                                          (dict(p_best=2), "p_best=2"),
+                                          (dict(quality_eta=0), "quality_eta=0"),
+                                          (dict(quality_rule="sharp"), "quality_rule='sharp'")])
 def test_adaptation_settings_are_checked(kwargs, text):
     with pytest.raises(ValueError, match=text):
         Adaptation(**kwargs)
     a = Adaptation()
-    assert a.floor(100, 5) == 5 and a.floor(10, 5) == 1 and a.floor(12, 5) == 1 and a.archive_size(100) == 100
+    assert a.floor(100, 5) == 2 and a.floor(10, 5) == 1 and a.floor(12, 5) == 1 and a.archive_size(100) == 100

@@ -49,7 +49,8 @@ from pymoo.util.display.single import SingleObjectiveOutput
 from wmr_pymoo.algorithms.output import PlanningOutput
 from wmr_pymoo.operators.crossover import binomial_crossover, check_CR
 from wmr_pymoo.operators.adaptation import (Adaptation, allocate_islands, improvement, new_state,
-                                            sample_parameters, update_archive, update_memory, update_quality)
+                                            sample_parameters, update_archive, update_memory, update_quality,
+                                            update_quality_multiplicative)
 from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check_max_retries,
                                           check_variants, draw_scaling_factors, generate_mutants, n_random_indices,
                                           variant_code)
@@ -426,8 +427,12 @@ class AdaptiveHMODEMating(HMODEMating):
         delta = np.where(surv, improvement(Fp, CVp, Ft, CVt, f_range), 0.0)
         st = self.state
         update_memory(st, island, CR, F, delta)
-        st.quality = update_quality(st.quality, island, surv, len(st.quality),
-                                    self.adaptation.quality_rate)
+        if self.adaptation.quality_rule == "multiplicative":
+            st.quality = update_quality_multiplicative(st.quality, island, surv, len(st.quality),
+                                                       self.adaptation.quality_eta)
+        else:
+            st.quality = update_quality(st.quality, island, surv, len(st.quality),
+                                        self.adaptation.quality_rate)
         replaced = np.array([id(ind) not in kept for ind in parents], dtype=bool)
         st.archive = update_archive(st.archive, np.asarray(parents.get("X"), float)[replaced],
                                     self.adaptation.archive_size(len(parents)), random_state)

@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["Adaptation", "AdaptiveState", "CR_SIGMA", "F_SCALE", "allocate_islands", "improvement", "new_state",
-           "sample_parameters", "update_archive", "update_memory", "update_quality", "weighted_lehmer_mean"]
+           "sample_parameters", "update_archive", "update_memory", "update_quality", "update_quality_multiplicative",
+           "weighted_lehmer_mean", "QUALITY_RULES", "QUALITY_MIN"]
 
 #: Standard deviation of the normal distribution of CR and scale of the Cauchy distribution of F
 #: around a memory cell (SHADE's 0.1).
@@ -41,6 +42,11 @@ MEMORY_INIT = 0.5
 #: >= 0 is positive with probability >= 1/2, so 50 rounds leave a row with probability <= 2**-50).
 MAX_F_REDRAWS = 50
 F_MIN = 1e-3
+#: Rules of the island qualities (``Adaptation.quality_rule``).
+QUALITY_RULES = ("multiplicative", "smooth")
+#: Least quality of an island under the multiplicative rule (the qualities sum to about 1), so an island
+#: that lost for a long time can grow back within about ``log(1 / QUALITY_MIN) / eta`` winning generations.
+QUALITY_MIN = 1e-3
 
 
 @dataclass(frozen=True)
@@ -58,9 +64,21 @@ class Adaptation:
     island_floor : float in [0, 1]
         Every island keeps at least ``max(1, round(island_floor * NP))`` members (at most
         ``NP // n_islands``), so a variant that produced no survivor for a while can come back.
+        Default 0.02 (2 of 100; 0.05 before the multiplicative rule).
+    quality_rule : {"multiplicative", "smooth"}
+        How the islands' survivor shares become the qualities that ``allocate_islands`` divides the
+        population by.  ``"multiplicative"`` (default, ``update_quality_multiplicative``): every
+        generation each quality is multiplied by ``exp(quality_eta * (share - mean) / mean)``, so an
+        island whose trials survive more often than the average trial keeps growing for as long as
+        that lasts.  ``"smooth"`` (the rule before, ``update_quality``): the exponentially smoothed
+        share itself, whose proportions stay near 1/n_islands whenever the shares are of one order
+        (measured on ZDT4: the SBX island's trials survived about twice as often as the DE islands'
+        and it still held only a fifth of the population).
     quality_rate : float in (0, 1]
-        Smoothing of the islands' survivor shares (``update_quality``): 1 uses the last
-        generation only.
+        ``"smooth"`` only: smoothing of the islands' survivor shares (``update_quality``): 1 uses
+        the last generation only.
+    quality_eta : float in (0, 10]
+        ``"multiplicative"`` only: the learning rate (0.5).
     pm_eta : float in [1, 1000] or None
         Polynomial mutation of every trial after the crossover, probability ``1 / n_var`` per
         variable, with this distribution index (MOEA/D-DE's DE + PM, Li and Zhang 2009, use 20);
@@ -86,20 +104,23 @@ class Adaptation:
 
     memory_size: int = 6
     archive_rate: float = 1.0
-    island_floor: float = 0.05
+    island_floor: float = 0.02
     quality_rate: float = 0.5
     pm_eta: float | None = None
     p_best: float = 0.2
     sbx_island: bool = True
     sbx_eta: float = 15.0
     sbx_pm_eta: float = 20.0
+    quality_rule: str = "multiplicative"
+    quality_eta: float = 0.5
 
     def __post_init__(self):
         m = self.memory_size
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m <= 100:
             raise ValueError(f"memory_size must be an integer in [1, 100], got memory_size={m!r}")
         for name, lo, hi, open_lo in (("archive_rate", 0.0, 10.0, False), ("island_floor", 0.0, 1.0, False),
-                                      ("quality_rate", 0.0, 1.0, True), ("p_best", 0.0, 1.0, False)):
+                                      ("quality_rate", 0.0, 1.0, True), ("p_best", 0.0, 1.0, False),
+                                      ("quality_eta", 0.0, 10.0, True)):
             v = getattr(self, name)
             ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) \
                 and np.isfinite(v) and (lo < v if open_lo else lo <= v) and v <= hi
@@ -107,6 +128,9 @@ class Adaptation:
                 raise ValueError(f"{name} must be a number in {'(' if open_lo else '['}{lo:g}, {hi:g}], "
                                  f"got {name}={v!r}")
 
+        if not isinstance(self.quality_rule, str) or self.quality_rule not in QUALITY_RULES:
+            raise ValueError(f"quality_rule must be one of {', '.join(QUALITY_RULES)}, "
+                             f"got quality_rule={self.quality_rule!r}")
         if not isinstance(self.sbx_island, (bool, np.bool_)):
             raise ValueError(f"sbx_island must be True or False, got sbx_island={self.sbx_island!r}")
         for name in ("sbx_eta", "sbx_pm_eta"):
@@ -279,6 +303,42 @@ def update_quality(quality, island, survived, n_islands: int, rate: float):
     s = np.bincount(island, weights=np.asarray(survived, float), minlength=n_islands)
     share = np.divide(s, n, out=np.zeros(n_islands), where=n > 0)
     return np.where(n > 0, (1.0 - rate) * quality + rate * share, quality)
+
+
+def update_quality_multiplicative(quality, island, survived, n_islands: int, eta: float, q_min: float = QUALITY_MIN):
+    """Multiplicative weights on the islands' survivor shares.
+
+    With ``share_k`` the share of island ``k``'s trials that survived this generation and ``mean``
+    the share of all trials, ``q_k <- q_k * exp(eta * (share_k - mean) / mean)`` for every island with
+    trials (the others keep their factor 1); then the qualities are divided by their sum and raised to
+    at least ``q_min``.  When no trial survived (``mean == 0``) nothing changes.  Unlike the smoothed
+    share (``update_quality``) the evidence accumulates: an island whose trials keep surviving twice
+    as often as the average keeps growing, whatever the level of the shares.
+
+    Parameters
+    ----------
+    quality : ndarray, shape (n_islands,), > 0
+    island : ndarray of int, shape (m,)
+    survived : ndarray of bool, shape (m,)
+    n_islands : int
+    eta : float > 0
+    q_min : float >= 0
+
+    Returns
+    -------
+    ndarray, shape (n_islands,)
+    """
+    island = np.asarray(island, dtype=np.intp)
+    surv = np.asarray(survived, dtype=float)
+    n = np.bincount(island, minlength=n_islands).astype(float)
+    s = np.bincount(island, weights=surv, minlength=n_islands)
+    q = np.asarray(quality, dtype=float)
+    if n.sum() == 0 or s.sum() == 0:
+        return q.copy()
+    mean = s.sum() / n.sum()
+    share = np.divide(s, n, out=np.zeros(n_islands), where=n > 0)
+    q = q * np.exp(np.where(n > 0, eta * (share - mean) / mean, 0.0))
+    return np.maximum(q / q.sum(), q_min)
 
 
 def allocate_islands(quality, n_pop: int, floor: int):
