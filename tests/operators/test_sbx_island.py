@@ -86,8 +86,10 @@ def _pop(X, F, **kw):
     return Population.new(X=X, F=F, CV=np.zeros((len(X), 1)), **kw)
 
 
-def test_island_sizes_grow_for_the_island_whose_trials_survive():
-    mating = AdaptiveHMODEMating(adaptation=Adaptation(quality_rate=1.0, island_floor=0.05))
+def _learn_one_generation(adaptation):
+    """One ``learn`` of a mating with ``adaptation``: 60 members in 6 islands of 10; all 10 trials of the SBX
+    island (5) survive, 2 of island 0's, none of the others'."""
+    mating = AdaptiveHMODEMating(adaptation=adaptation)
     n, n_isl = 60, 6
     mating.state = new_state(n_isl, 6, 2)
     rng = np.random.default_rng(0)
@@ -101,11 +103,28 @@ def test_island_sizes_grow_for_the_island_whose_trials_survive():
     keep_off = [i for i in range(n) if island[i] == 5] + [0, 1]
     survivors = Population.merge(parents[np.arange(n - len(keep_off))], off[keep_off])
     mating.learn(parents, off, survivors, np.random.default_rng(0))
+    return mating
+
+
+def test_island_sizes_grow_for_the_island_whose_trials_survive():
+    n, n_isl = 60, 6
+    mating = _learn_one_generation(Adaptation(quality_rule="smooth", quality_rate=1.0, island_floor=0.05))
     # quality = the share of each island's trials that survived (quality_rate 1: this generation only)
     np.testing.assert_allclose(mating.state.quality, [0.2, 0, 0, 0, 0, 1.0])
-    sizes = allocate_islands(mating.state.quality, n, Adaptation().floor(n, n_isl))
+    sizes = allocate_islands(mating.state.quality, n, Adaptation(island_floor=0.05).floor(n, n_isl))
     # floor 3 each (round(0.05 * 60)), the other 42 shared 0.2 : 1 -> 7 and 35
     assert sizes.tolist() == [10, 3, 3, 3, 3, 38]
+
+
+def test_multiplicative_qualities_after_one_learn():
+    # the default rule: shares 0.2, 0, 0, 0, 0, 1 of 10 trials each, mean 12 / 60 = 0.2; from qualities 1 the
+    # factors are exp(0.5 (share - 0.2) / 0.2): 1, exp(-0.5) (four times), exp(2); then divided by their sum
+    mating = _learn_one_generation(Adaptation())
+    raw = np.array([1.0] + [np.exp(-0.5)] * 4 + [np.exp(2.0)])
+    np.testing.assert_allclose(mating.state.quality, raw / raw.sum())
+    # floor round(0.02 * 60) = 1 each, the other 54 shared (raw sums to 10.815): 54 * raw / sum = 4.99, 3.03 (x4),
+    # 36.89 -> 4, 3, 3, 3, 3, 36 = 52, the 2 left by largest remainder to island 0 (0.99) and 5 (0.89)
+    assert allocate_islands(mating.state.quality, 60, Adaptation().floor(60, 6)).tolist() == [6, 4, 4, 4, 4, 38]
 
 
 def test_adaptation_checks_the_sbx_settings_and_can_turn_the_island_off():
