@@ -1,13 +1,14 @@
 """The adaptive HMODE's kernels (wmr_pymoo.operators.adaptation): the memory update is SHADE's
 weighted Lehmer mean, island sizes sum to the population and keep the floor, the archive stays
-bounded, the success weights follow constrained dominance.  Expected values are computed here
+bounded, the success weights follow constrained dominance, the multiplicative island qualities
+accumulate where the smoothed share does not.  Expected values are computed here
 independently of the module (loops and the formulas of Tanabe & Fukunaga 2013/2014, JADE 2009)."""
 import numpy as np
 import pytest
 
 from wmr_pymoo.operators.adaptation import (Adaptation, allocate_islands, improvement, new_state, sample_parameters,
-                                            update_archive, update_memory, update_quality, update_quality_multiplicative,
-                                            weighted_lehmer_mean)
+                                            update_archive, update_memory, update_quality,
+                                            update_quality_multiplicative, weighted_lehmer_mean)
 
 
 def test_weighted_lehmer_mean_by_hand():

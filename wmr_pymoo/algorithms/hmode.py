@@ -490,8 +490,9 @@ class HMODE(GeneticAlgorithm):
     adaptive : bool or Adaptation
         False (default): the paper's HMODE.  True (``Adaptation()``) or an ``Adaptation``: the
         adaptive HMODE (registry name ``hmode-adaptive``; ``docs/hmode.md``): SHADE memories of CR
-        and F per DE island, p-best, JADE's archive, island sizes following their survivor shares,
-        and a sixth island with NSGA-II's SBX + polynomial mutation on a bounded problem
+        and F per DE island, p-best, JADE's archive, island sizes following multiplicative weights
+        on their survivor shares, and a sixth island with NSGA-II's SBX + polynomial mutation on a
+        bounded problem
         (``Adaptation(sbx_island=False)``: the five DE islands only).  ``CR`` and ``F_range`` are
         then not used.
     **kwargs

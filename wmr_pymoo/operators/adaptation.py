@@ -20,7 +20,8 @@ Plain NumPy kernels that take an explicit ``random_state`` (``numpy.random.Gener
 A multi-objective survival has no one-to-one replacement, so a trial counts as a *success* when it
 survives into the next population and constrained-dominates its parent (its target); its weight is
 its improvement over the parent in constrained dominance (``improvement``).  The island sizes
-follow the share of each island's trials that survived at all.
+follow the share of each island's trials that survived at all, through multiplicative weights
+(``update_quality_multiplicative``, the default) or the smoothed share itself (``update_quality``).
 """
 from __future__ import annotations
 

@@ -4,7 +4,8 @@ DE with success-history memories stalls on multimodal problems such as ZDT4 and 
 learn large F, the trials jump between local fronts); pymoo's NSGA-II, whose SBX children stay near
 their parents and whose polynomial mutation moves one variable at a time, does not.  The adaptive
 HMODE therefore keeps one island whose trials are made as NSGA-II makes its offspring, re-sized each
-generation by the same survivor shares as the DE islands (``allocate_islands``).
+generation by the same survivor shares as the DE islands (``allocate_islands``; under the default
+multiplicative rule it holds most of the population for as long as its trials survive more often).
 
 Plain NumPy around pymoo's own kernels (``cross_sbx``, ``mut_pm``), with an explicit
 ``random_state`` (``numpy.random.Generator``).
