@@ -26,6 +26,7 @@ Usage::
 
     python benchmarks/bench_search_refine.py                          # app1..app5, seeds 1..3
     python benchmarks/bench_search_refine.py --apps app1 --seeds 1 --out-name search_refine_try
+    python benchmarks/bench_search_refine.py --render benchmarks/results/NAME.json --out-name NAME  # table only
 
 Writes ``benchmarks/results/OUT_NAME.md`` and ``OUT_NAME.json`` (every front, full precision).
 """
@@ -47,7 +48,8 @@ APPS = ("app1", "app2", "app3", "app4", "app5")
 ALGORITHMS = ("hmode-adaptive", "nsga2")
 MODES = ("none", "full")
 #: Measures compared, and whether higher is better.
-MEASURES = (("hv_ratio", True), ("min_T_ratio", False), ("effort_ratio_attained_median", False), ("refine_time", False))
+MEASURES = (("hv_ratio", True), ("min_T_ratio", False), ("effort_ratio_attained_median", False), ("refine_time", False),
+            ("cpu", False))
 
 
 def run(item) -> dict:
@@ -115,11 +117,12 @@ def render(meta: dict, res: dict, apps: list, algorithms: list) -> str:
          "for every algorithm; `none`: the search alone, `full`: the default refinement of that same search "
          "(same seed). Measures against the optimal-control reference front (`bench_optimality.compare`): "
          "HV ratio (higher is better), min T / reference, effort / reference at equal T (attained, median over "
-         "the reference points), the refinement's wall time. Cells: medians over the seeds, "
+         "the reference points), the refinement's wall time, the CPU time of the whole `plan` call (process "
+         "plus C compiler; `full - none` is the refinement's). Cells: medians over the seeds, "
          f"`{a0}` / " + " / ".join(f"`{a}`" for a in algorithms[1:]) + "; in brackets the rank-sum p "
          "(Holm over the measures of one app and mode) when it is below 0.05.", "",
-         "| app | refine | HV ratio | min T / ref | effort / ref | refine s | front size |",
-         "|---|---|--:|--:|--:|--:|--:|"]
+         "| app | refine | HV ratio | min T / ref | effort / ref | refine wall s | plan CPU s | front size |",
+         "|---|---|--:|--:|--:|--:|--:|--:|"]
     for app in apps:
         for mode in MODES:
             d = res.get(f"{app}/{mode}")
@@ -128,7 +131,7 @@ def render(meta: dict, res: dict, apps: list, algorithms: list) -> str:
             cells = []
             for key, _ in MEASURES:
                 med = d["median"][key]
-                c = " / ".join(fmt(med[a], ".2f" if key == "refine_time" else ".3f") for a in algorithms)
+                c = " / ".join(fmt(med[a], ".2f" if key in ("refine_time", "cpu") else ".3f") for a in algorithms)
                 for a, t in d["tests"].get(key, {}).items():
                     if t["p_holm"] is not None and t["p_holm"] < 0.05:
                         c += f" ({t['verdict']}, p {t['p_holm']:.3f})"
@@ -159,7 +162,24 @@ def main(argv=None) -> int:
                          "(default hmode-adaptive,nsga2)")
     ap.add_argument("--seeds", type=int, default=3, help="seeds 1..N (default 3)")
     ap.add_argument("--out-name", default="search_refine")
+    ap.add_argument("--render", metavar="JSON", default=None,
+                    help="no runs: write OUT_NAME.md again from an OUT_NAME.json of this script")
     args = ap.parse_args(argv)
+    if args.render is not None:
+        from wmr_pymoo.output.atomic import atomic_write_text
+
+        try:
+            import json
+            data = json.loads(Path(args.render).read_text())
+            meta, records = data["meta"], data["records"]
+        except (OSError, ValueError, KeyError) as exc:
+            ap.error(f"--render: {args.render} is not a JSON of this script ({exc})")
+        apps = list(dict.fromkeys(r["app"] for r in records))
+        algorithms = list(dict.fromkeys(r["algorithm"] for r in records))
+        atomic_write_text(RESULTS / f"{args.out_name}.md",
+                          render({**meta, "_records": records}, analyse(records, apps, algorithms), apps, algorithms))
+        print(f"wrote {RESULTS / (args.out_name + '.md')}")
+        return 0
     from wmr_pymoo.algorithms.registry import RUN_ALGORITHMS
 
     apps = [a for a in args.apps.split(",") if a]
