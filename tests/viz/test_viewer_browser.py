@@ -3,34 +3,55 @@ the page with the network cut, clicks a front member, moves the time slider, and
 that member's T and draw the robot where the plan's CSV puts it at the slider's time."""
 import csv
 import importlib.util
+import os
 import re
+import time
 from pathlib import Path
 import shutil
 
 import numpy as np
 import pytest
 
-CHROMIUM = next((p for p in (shutil.which("chromium"), "/usr/bin/chromium") if p and Path(p).is_file()), None)
-# skipped before any fixture runs (the shared planned run among them) when there is nothing to drive
+# .ci/run installs chromium while the suite runs and names here the file it writes when it is done
+INSTALL_DONE = os.environ.get("WMR_PYMOO_CHROMIUM_INSTALL")
 pytestmark = [
     pytest.mark.slow,  # a planning run (moving_run) and a browser
-    pytest.mark.skipif(CHROMIUM is None, reason="no browser: install Debian's chromium package to run the "
-                                                "viewer's browser test"),
     pytest.mark.skipif(importlib.util.find_spec("playwright") is None,
                        reason="Playwright is not installed (the test extra)"),
 ]
+
+
+def find_chromium(done_file=INSTALL_DONE, timeout: float = 600.0) -> str | None:
+    """The path of Debian's chromium, or None; while ``done_file`` (an install under way) is named and
+    absent, it waits for it (up to ``timeout`` s)."""
+    t0 = time.monotonic()
+    while done_file and not Path(done_file).exists() and time.monotonic() - t0 < timeout:
+        time.sleep(1.0)
+    return next((p for p in (shutil.which("chromium"), "/usr/bin/chromium") if p and Path(p).is_file()), None)
+
+
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 
+@pytest.fixture(scope="session")
+def chromium():
+    """The browser's path; the test is skipped, before the shared planned run (a session fixture
+    requested after this one), when there is none."""
+    path = find_chromium()
+    if path is None:
+        pytest.skip("no browser: install Debian's chromium package to run the viewer's browser test")
+    return path
+
+
 @pytest.fixture(scope="module")
-def browser_page(tmp_path_factory):
+def browser_page(chromium, tmp_path_factory):
     """A Playwright page of headless Chromium with a fresh profile; every request but file:// is
     refused and recorded (the page must need none)."""
     from playwright import sync_api
     profile = tmp_path_factory.mktemp("chromium-profile")
     with sync_api.sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(str(profile), executable_path=CHROMIUM, headless=True,
+        context = p.chromium.launch_persistent_context(str(profile), executable_path=chromium, headless=True,
                                                        args=FLAGS, viewport={"width": 1300, "height": 1500})
         refused = []
 
@@ -69,7 +90,7 @@ def _table(path):
     return rows[0], np.array(rows[1:], dtype=float)
 
 
-def test_click_a_member_and_move_the_slider(moving_run, browser_page, tmp_path):
+def test_click_a_member_and_move_the_slider(chromium, moving_run, browser_page, tmp_path):
     from wmr_pymoo.viz.view_data import VIEW_SAMPLES
     from wmr_pymoo.viz.viewer import write_view
 
@@ -159,3 +180,24 @@ def test_click_a_member_and_move_the_slider(moving_run, browser_page, tmp_path):
     page.wait_for_timeout(200)
     assert page.evaluate(value) == stopped
     assert refused == [] and errors == []
+
+
+def test_find_chromium_waits_for_the_install_under_way(tmp_path, monkeypatch):
+    # .ci/run's install writes its file when it ends: until then the lookup waits, then looks
+    done = tmp_path / "installed"
+    monkeypatch.setattr(shutil, "which", lambda name: str(tmp_path / "chromium"))
+    (tmp_path / "chromium").write_text("")
+    sleeps = []
+
+    def sleep(s):
+        sleeps.append(s)
+        if len(sleeps) == 3:
+            done.write_text("")
+
+    monkeypatch.setattr(time, "sleep", sleep)
+    assert find_chromium(str(done)) == str(tmp_path / "chromium") and len(sleeps) == 3
+    # no install under way (nothing named): no wait; a browser that is not there: None
+    sleeps.clear()
+    (tmp_path / "chromium").unlink()
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    assert find_chromium(None) in (None, "/usr/bin/chromium") and sleeps == []
