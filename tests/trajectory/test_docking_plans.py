@@ -3,7 +3,6 @@ in a U-turn scene (the goal heading opposite to the straight line's direction), 
 over the last 0.3 m of every written trajectory is within 0.05 rad, read back from the written files
 (5,000 samples per trajectory), after the search and after the refinement; the same for
 ``start_departure`` (the start heading opposite to the direction of the goal).  Slow: planning runs."""
-import csv
 import json
 
 import numpy as np
@@ -41,8 +40,9 @@ def stretch_error(path, key):
     arc length by the chords of its samples, which is below the path's, so every sample of the
     stretch is counted."""
     with open(path) as f:
-        rows = list(csv.DictReader(f))
-    x, y, theta = (np.array([float(r[c]) for r in rows]) for c in ("x", "y", "theta"))
+        header = f.readline().strip().split(",")
+    table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    x, y, theta = (table[:, header.index(c)] for c in ("x", "y", "theta"))
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
     inside = arc <= 0.3 if key == "start_departure" else arc[-1] - arc <= 0.3
     heading = CASES[key]["angle"]
@@ -71,7 +71,8 @@ def test_written_trajectories_keep_the_stretch_straight(tmp_path, key, refine, m
     assert result.feasible
     if refine == "full":  # the written front is the refinement's (its members carry no decision vector)
         assert all(t.x is None for t in result.trajectories)
-    files = write_outputs(result, tmp_path / "out", export_samples=5000, export_front=True)
+    # (no figures: the assertions read the CSV files)
+    write_outputs(result, tmp_path / "out", export_samples=5000, export_front=True, figures=False)
     scene = json.loads((tmp_path / "out" / "scene.json").read_text())
     assert scene[key] == pytest.approx(0.3) and scene[CASES[key]["heading"]] == pytest.approx(CASES[key]["angle"])
     written = sorted((tmp_path / "out" / "front_samples").glob("*.csv")) + [tmp_path / "out" / "best.csv"]

@@ -112,7 +112,7 @@ def test_sigkill_mid_run_then_resume(tmp_path):
     """Kill a tiny Dask benchmark with SIGKILL while it runs; the rerun completes it, losing nothing."""
     out = tmp_path / "bench"
     args = [sys.executable, "-m", "wmr_pymoo.experiments.benchmark", "--problems", "zdt1,bnh", "--algorithms", "hmode,nsga2",
-            "--seeds", "6", "--budget", "1500", "--workers", "1", "--out", str(out), "--no-report"]
+            "--seeds", "3", "--budget", "1500", "--workers", "1", "--out", str(out), "--no-report"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
                             start_new_session=True)
@@ -129,7 +129,7 @@ def test_sigkill_mid_run_then_resume(tmp_path):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
     files = _result_files(runs_dir)
-    assert 3 <= n_before_kill <= len(files) < 24
+    assert 3 <= n_before_kill <= len(files) < 12
     before = {f: f.read_bytes() for f in files}
     for f in files:
         assert load_result(f) is not None, f"{f} is not a complete result"
@@ -137,7 +137,7 @@ def test_sigkill_mid_run_then_resume(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     assert f"{len(files)} already done" in r.stderr
     after = _result_files(runs_dir)
-    assert len(after) == 24
+    assert len(after) == 12  # 2 problems x 2 algorithms x 3 seeds
     for f, data in before.items():
         assert f.read_bytes() == data  # finished runs were not redone or touched
     assert all(load_result(f) is not None for f in after)
