@@ -25,6 +25,16 @@ def client():
         yield c
 
 
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory):
+    """The refinement as a user runs it (compiled derivatives) in a cache of the module's own: for
+    planning tests whose NLP solves cost more than the compile (the tracked obstacles, the headings)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.delenv("WMR_PYMOO_COMPILE", raising=False)
+        mp.setenv("WMR_PYMOO_CACHE", str(tmp_path_factory.mktemp("cache")))
+        yield
+
+
 @pytest.fixture
 def hand_population():
     """12 individuals, 4 variables in [0, 1]; bi-objective values with a known first

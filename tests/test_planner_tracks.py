@@ -21,15 +21,6 @@ def clear_in_continuous_time(gap, s, v_max, obstacle_speed):
     return gap.min() > 0.5 * dt * (v_max + obstacle_speed)
 
 
-@pytest.fixture(scope="module")
-def compiled(tmp_path_factory):
-    """The refinement as a user runs it (compiled derivatives) in a cache of the module's own."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.delenv("WMR_PYMOO_COMPILE", raising=False)
-        mp.setenv("WMR_PYMOO_CACHE", str(tmp_path_factory.mktemp("cache")))
-        yield
-
-
 @pytest.mark.slow  # a search and the light refinement
 def test_the_tracked_obstacle_example_plans_clear_of_the_person(small_refine, compiled):
     r = plan(ROOT / "examples" / "scenes" / "tracked_obstacle.toml", seed=1, pop_size=40, n_gen=40,

@@ -100,7 +100,7 @@ def test_search_front_keeps_the_headings(seed):
 
 
 @pytest.mark.slow  # a planning run with refinement
-def test_refined_front_keeps_the_headings(small_refine):
+def test_refined_front_keeps_the_headings(small_refine, compiled):  # compiled: 7.3 s CPU against 12.4 s
     result = plan(docked_scene(), pop_size=40, n_gen=30, seed=1, refine="full", refine_options=small_refine)
     assert result.refine_mode == "full" and result.refined is not None
     refined = [t for t in result.trajectories if t.x is None]  # members the refinement produced
