@@ -130,7 +130,8 @@ def test_the_field_is_conservative_and_the_exact_check_judges_the_cells():
 
 
 @pytest.mark.slow
-def test_plans_on_a_small_map_refine_through_the_field_pass_the_exact_check_and_compile_once(tmp_path, monkeypatch):
+def test_plans_on_a_small_map_refine_through_the_field_pass_the_exact_check_and_compile_once(tmp_path, monkeypatch,
+                                                                                              small_refine):
     from wmr_pymoo.planner import plan
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path / "cache"))
     monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")  # (the test session turns compiling off)
@@ -145,7 +146,7 @@ def test_plans_on_a_small_map_refine_through_the_field_pass_the_exact_check_and_
     monkeypatch.setattr(native, "_compile", counting)
     for start, goal in (((0.4, 0.5), (2.6, 1.5)), ((0.4, 1.5), (2.6, 0.5))):  # one map, two goals
         scene = room_scene(start=start, goal=goal)
-        result = plan(scene, "nsga2", pop_size=30, n_gen=15, seed=1, refine="full")
+        result = plan(scene, "nsga2", pop_size=30, n_gen=15, seed=1, refine="full", refine_options=small_refine)
         info = result.refined.info
         assert info["nlp_fields"] == 1 and info["nlp_pieces"] == 0
         assert len(result.refined.trajectories) > 0
