@@ -98,6 +98,13 @@ BETWEEN_SAMPLES = ("adaptive", "margin")
 ADAPTIVE_FACTOR = 4
 ADAPTIVE_LEVELS = 2
 
+def docking_length(scene, which: str) -> float | None:
+    """The straight stretch's length (m) at ``which`` end ("start", "goal"), or None: also for a
+    duck-typed scene without ``docking`` (one that predates straight stretches)."""
+    docking = getattr(scene, "docking", None)
+    return None if docking is None else docking(which)
+
+
 #: Names of the straight stretches' constraints (``docking_G``), by end.
 DOCKING_NAMES = {"start": "departure", "goal": "approach"}
 
@@ -246,7 +253,7 @@ class TrajectoryModel:
             if d_max <= d_min:
                 raise ValueError(f"{which}_heading = {plain(heading)} rad: the heading ray from the {which} leaves the "
                                  f"workspace at once (no room for the control point that fixes the heading)")
-            length = scene.docking(which) if hasattr(scene, "docking") else None
+            length = docking_length(scene, which)
             if length is None:
                 self.rays[which] = (i, e)
                 xl[2 * i], xu[2 * i], xl[2 * i + 1], xu[2 * i + 1] = d_min, d_max, np.nan, np.nan
@@ -365,7 +372,7 @@ class TrajectoryModel:
     @property
     def docking_ends(self) -> tuple:
         """The ends ("start", "goal") with a straight stretch, in the order of their constraints."""
-        return tuple(w for w in ("start", "goal") if getattr(self.scene, "docking", lambda _: None)(w) is not None)
+        return tuple(w for w in ("start", "goal") if docking_length(self.scene, w) is not None)
 
     def decode(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Control points (n_pop, S + 3, 2) in m and durations (n_pop, S) in s."""
