@@ -512,10 +512,11 @@ def planner_front(scenario, cache=None):
 
 
 def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, straight=(1.5, 3.0), cache=None,
-                    at_planner_times=True, end_torque=True, log=print):
+                    at_planner_times=True, end_torque=True, route_times=False, route_smoothing=(1.0,), log=print):
     """(front (n, 2), every checked point (m, 3) with the track index, facts)."""
     scene = load_scenario(scenario)
-    F_plan, samples, plan_cpu = planner_front(scenario, cache)
+    F_plan, samples, plan_cpu = planner_front(scenario, cache) if n_planner or at_planner_times else (
+        np.zeros((0, 2)), [], 0.0)
     c0 = time.process_time()
     ocp = OCP(scene, end_torque=end_torque)
     log(f"{scene.name}: {ocp.ng} constraints, {len(ocp.pieces)} obstacle pieces; planner front {len(F_plan)} "
@@ -628,6 +629,20 @@ def reference_front(scenario, span=2.5, points=15, n_planner=5, n_routes=4, stra
                 r = solve_checked(ocp, tr, found[i][3].rescaled(Tp), Tp, log)
                 if r is not None:
                     found.append((Tp, r[1], found[i][2], r[0]))
+    # from the routes, fresh at every sweep time: each route's polyline smoothed and traversed at T
+    # (no carrying), least effort at that T; through a narrow passage the continuation of a track
+    # from its least T may stay on a fast shape while a slow traversal is another local optimum
+    if route_times:
+        for j, rt in enumerate(routes):
+            tr = Track(f"route{j} fresh", None)
+            tracks.append(tr)
+            for Tj in np.concatenate([[T0 * (1 + 1e-3)], grid]):
+                for smooth in route_smoothing:
+                    tr.margins = default_margins()
+                    G = polyline_guess(scene, f"route{j}@{Tj:.3f}", rt.points, Tj, smooth * scene.robot.radius)
+                    r = solve_checked(ocp, tr, G, Tj, log)
+                    if r is not None:
+                        found.append((Tj, r[1], len(tracks) - 1, r[0]))
     P = np.array([f[:3] for f in found]).reshape(-1, 3)
     F = P[:, :2]
     front = F[non_dominated_mask(F)]
@@ -649,16 +664,29 @@ def main(argv=None) -> int:
     ap.add_argument("--span", type=float, default=2.5)
     ap.add_argument("--planner-starts", type=int, default=5)
     ap.add_argument("--routes", type=int, default=4)
+    ap.add_argument("--route-times", action="store_true",
+                    help="also solve the least effort at every sweep time fresh from each route (narrow passages)")
+    ap.add_argument("--route-smoothing", default="1",
+                    help="with --route-times: the routes' smoothing widths in footprint radii, comma-separated")
+    ap.add_argument("--json", help="also write the facts of the run (command, CPU, tracks, front) to this JSON file")
     ap.add_argument("--free-end-torques", action="store_true",
                     help="rest at both ends but a, alpha free there (the setting of reference_fronts_ocp/)")
     args = ap.parse_args(argv)
     front, P, facts = reference_front(args.scenario, span=args.span, points=args.points,
                                       n_planner=args.planner_starts, n_routes=args.routes, cache=args.cache,
-                                      end_torque=not args.free_end_torques)
+                                      end_torque=not args.free_end_torques, route_times=args.route_times,
+                                      route_smoothing=tuple(float(x) for x in args.route_smoothing.split(",")),
+                                      at_planner_times=args.planner_starts > 0)
     out = Path(args.out) if args.out else Path(args.scenario).with_suffix(".csv")
     write_csv(out, ["T", "effort"], front)
     print(f"wrote {out} ({len(front)} points of {len(P)} checked; OCP CPU {facts['cpu']:.1f} s, planner CPU "
           f"{facts['plan_cpu']:.1f} s)")
+    if args.json:
+        from wmr_pymoo.output.atomic import write_json
+        write_json(args.json, {"command": "python benchmarks/ocp_reference.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+                               "cpu": facts["cpu"], "plan_cpu": facts["plan_cpu"], "tracks": facts["tracks"],
+                               "n_checked": len(P), "front": front.tolist(),
+                               "checked": P.tolist()})
     Fp = facts.get("plan_F")
     if Fp is not None and len(Fp) and len(front):
         print(f"min T: reference {front[0, 0]:.4f}, planner {Fp[:, 0].min():.4f}")
