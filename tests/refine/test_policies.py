@@ -3,8 +3,8 @@ from the rule's definition: no solve, no trajectory."""
 import numpy as np
 import pytest
 
-from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, choose_gaps, drop_redundant,
-                                       front_indices, prune, walk_stops, wide_gaps)
+from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, REACH_SAFETY, TWIN_EFFORT, choose_gaps, drop_redundant,
+                                       front_indices, prune, reach_fraction, walk_stops, wide_gaps)
 from wmr_pymoo.refine.tracks import TrackState
 
 ACTIVE, BEHIND, DROPPED = TrackState.ACTIVE, TrackState.BEHIND, TrackState.DROPPED
@@ -154,3 +154,38 @@ def test_the_front_is_the_non_dominated_rows_by_travel_time():
     assert front_indices(F).tolist() == [1, 2, 0]
     assert front_indices(F, np.array([True, True, False, True])).tolist() == [1, 3, 0]
     assert front_indices(np.empty((0, 2))).tolist() == []
+
+
+# -- reach_fraction ---------------------------------------------------------------------------------
+
+def test_reach_fraction_is_safety_times_the_check_share_plus_the_chord_dip():
+    # 3 cm between samples, R = 0.16 m, a check 8 times denser: 1/8 + 0.03 / 0.64 = 0.171875, times 1.5
+    assert reach_fraction(0.03, 0.16, 8) == pytest.approx(1.5 * (0.125 + 0.046875), rel=1e-12)
+    assert REACH_SAFETY == 1.5
+    assert reach_fraction(0.03, 0.16, 8, safety=1.0) == pytest.approx(0.171875, rel=1e-12)
+
+
+def test_reach_fraction_is_the_full_bound_at_most():
+    # samples 0.5 m apart on a 0.16 m robot: 1/8 + 0.78 > 1, so the rows keep the whole reach
+    assert reach_fraction(0.5, 0.16, 8) == 1.0
+    assert reach_fraction(0.0, 0.16, 1) == 1.0  # a check no denser than the NLP: nothing to leave to it
+
+
+@pytest.mark.parametrize("spacing, d", [(0.03, 0.16), (0.06, 0.16), (0.03, 0.5), (0.1, 0.2)])
+def test_with_no_safety_the_fraction_covers_the_check_and_the_dip_past_a_vertex(spacing, d):
+    # independent geometry: a straight chord between two NLP samples `spacing` apart passes a vertex at
+    # least distance d >= R; the samples are sqrt(d^2 + (s/2)^2) from it, the nearest point d.  A sample
+    # that keeps R + f r (r = s/2) leaves the chord's nearest point at least R + f r - dip, and the
+    # dense check asks R + r / dense there: f r - dip >= r / dense must hold
+    R, dense = 0.16, 8
+    r = spacing / 2
+    dip = np.hypot(d, spacing / 2) - d
+    f = reach_fraction(spacing, R, dense, safety=1.0)
+    assert f * r - dip >= r / dense - 1e-15
+    assert f < 1.0
+
+
+@pytest.mark.parametrize("args", [(-0.01, 0.16, 8), (0.03, 0.0, 8), (0.03, 0.16, 0), (0.03, 0.16, 8, 0.0)])
+def test_reach_fraction_refuses_impossible_inputs(args):
+    with pytest.raises(ValueError, match="reach_fraction"):
+        reach_fraction(*args)

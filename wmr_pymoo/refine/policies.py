@@ -7,7 +7,9 @@
 * ``walk_stops``: whether a walk down stops (``PRUNE_FACTOR`` times another track's efforts twice
   running);
 * ``wide_gaps``, ``choose_gaps``: which gaps of the front are solved in (``GAP_RATIO``);
-* ``front_indices``: the non-dominated members of a set of objectives, by travel time.
+* ``front_indices``: the non-dominated members of a set of objectives, by travel time;
+* ``reach_fraction``: how much of the between-samples reach the NLP's clearance rows keep
+  (``REACH_SAFETY``).
 
 Efforts are float arrays with NaN where there is none (a failed solve, a time not reached, a track
 not carried); no function here solves, checks or reads a trajectory.
@@ -32,6 +34,10 @@ TWIN_EFFORT = 0.02
 #: (``choose_gaps``): the time-scaled copies then leave the front that far above its trade-offs, at
 #: worst.
 GAP_RATIO = 1.25
+
+#: The NLP's clearance rows keep this many times what the dense check needs of the between-samples
+#: reach (``reach_fraction``).
+REACH_SAFETY = 1.5
 
 _NEXT = {TrackState.ACTIVE: TrackState.BEHIND, TrackState.BEHIND: TrackState.DROPPED}
 
@@ -130,3 +136,26 @@ def front_indices(F, among=None) -> np.ndarray:
     pool = np.arange(len(F)) if among is None else np.flatnonzero(among)
     keep = pool[non_dominated_mask(F[pool])] if len(pool) else np.empty(0, int)
     return keep[np.argsort(F[keep, 0], kind="stable")]
+
+
+def reach_fraction(spacing: float, radius: float, dense: int, safety: float = REACH_SAFETY) -> float:
+    """The fraction of the between-samples reach r (the distance the robot covers within half a
+    sample interval, r ~ spacing / 2) that the NLP's clearance rows keep above the footprint's
+    radius, so that a result passes the sweep's dense check, in (0, 1].
+
+    The dense check (``dense`` times as many samples) asks r / ``dense`` at its own samples; between
+    two NLP samples ``spacing`` apart on a straight chord, the distance to an obstacle's vertex dips
+    below the samples' by at most spacing^2 / (8 d) <= spacing^2 / (8 radius) = r spacing / (4 radius)
+    (sqrt(d^2 + (s/2)^2) <= d + s^2 / (8 d)).  So a fraction 1 / dense + spacing / (4 radius) of r
+    suffices there; ``safety`` times that, at most 1 (1: the full bound, which needs no check).
+    Where the path bends towards an obstacle between samples the check finds the shortfall and the
+    sweep raises the clearance margin (``Solver``), as for any limit.  Through a passage 2 cm wider
+    per side than the footprint the full bound (about 1.5 cm at 13 samples per span) closed three
+    quarters of it: the NLP then bent the path harder than it needed (docs/formulation.md).
+
+    ``spacing``: m, the distance between neighbouring NLP samples; ``radius``: m, the footprint's.
+    """
+    if not (spacing >= 0.0 and radius > 0.0 and dense >= 1 and safety > 0.0):
+        raise ValueError(f"reach_fraction: expected spacing >= 0, radius > 0, dense >= 1, safety > 0, got "
+                         f"{spacing!r}, {radius!r}, {dense!r}, {safety!r}")
+    return float(min(1.0, safety * (1.0 / dense + spacing / (4.0 * radius))))

@@ -289,10 +289,18 @@ class NLPFormulation:
 
     ``walls``: the workspace walls (names of ``WALLS``) the footprint is kept inside of, one row per
     wall and sample after the obstacles' rows; default none (the sweep adds all four once a result
-    comes too near a wall of a scene whose edge is one: ``refine.sweep``)."""
+    comes too near a wall of a scene whose edge is one: ``refine.sweep``).
+
+    ``reach``: the fraction (0, 1] of the between-samples reach (dt/2 times the nearby speed, plus
+    a_max dt^2/8) that the clearance rows keep on top of the radius; 1 (default) is the bound that
+    holds whatever the path does between samples.  A smaller fraction leaves the continuous-time
+    guarantee to the caller's dense check (the sweep's, on a grid ``dense`` times finer, which raises
+    the extra margin where the path dips between samples): through a passage a few cm wider than the
+    footprint the full bound (1.5 cm at 13 samples per span) closes most of it
+    (``refine.policies.reach_fraction``)."""
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None, walls=None, fields=()):
+                 obstacles=None, walls=None, fields=(), reach: float = 1.0):
         if m < 5 or m % 2 == 0:
             raise ValueError(f"m: expected an odd number >= 5 of samples per span, got {plain(m)}")
         if degree < 5:
@@ -306,6 +314,9 @@ class NLPFormulation:
         if any(w not in WALLS for w in walls):
             raise ValueError(f"walls: expected names among {', '.join(WALLS)}, got {plain(list(walls))}")
         self.walls = tuple(w for w in WALLS if w in walls)
+        if isinstance(reach, bool) or not isinstance(reach, (int, float)) or not 0.0 < reach <= 1.0:
+            raise ValueError(f"reach: expected a fraction in (0, 1], got {plain(reach)}")
+        self.reach = float(reach)
         # maps as distance fields (``world.fields.DistanceField``): one row per sample and map, whose value
         # and derivatives come from the field at the sample's position (``field_values``), never compiled in
         self.fields = tuple(fields)
@@ -388,6 +399,8 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
+        if self.reach != 1.0:  # a fraction of that bound, the dense check the guarantee (``reach``)
+            reach = self.reach * reach
         n_before = len(rows)
         if getattr(robot, "footprint", None) is None:
             # a track's position, once per track and sample (the parts of a region share their obstacle's)

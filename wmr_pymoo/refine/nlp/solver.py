@@ -201,9 +201,9 @@ class TrajectoryNLP(NLPDerivatives):
     """
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
-                 obstacles=None, walls=None, max_iter: int = 300, fields=()):
+                 obstacles=None, walls=None, max_iter: int = 300, fields=(), reach: float = 1.0):
         super().__init__(scene, n_spans, weights, degree=degree, m=m, free_geometry=free_geometry,
-                         obstacles=obstacles, walls=walls, fields=fields)
+                         obstacles=obstacles, walls=walls, fields=fields, reach=reach)
         self.max_iter = int(max_iter)
         self._solvers = {}
         self.linear_solver = "mumps"  # IPOPT's linear solver, "kkt" (kkt.c) or "mumps": set with the solvers
