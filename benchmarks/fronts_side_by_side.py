@@ -11,12 +11,16 @@ version's package first on ``PYTHONPATH``::
 ``compare old.json new.json`` prints, per scene and seed, both CPU times and solve counts, the fronts'
 sizes and their hypervolumes, both normalized by the ideal and nadir of the two fronts together
 (reference point 1.1, as ``bench_optimality``'s HV ratio), and the largest difference between the
-two fronts' points where they have as many (0: the same front).
+two fronts' points where they have as many (0: the same front).  Where the scene has a reference
+front (``bench_optimality.reference_front``: ``benchmarks/scenes/NAME.csv``), ``compare`` also prints
+both fronts against it (``bench_optimality.compare``): the HV ratio and the effort at equal T,
+attained, median over the reference's points (worst).
 """
 from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 import sys
 
 import numpy as np
@@ -37,9 +41,30 @@ def run(out: str, scenes: list[str], seeds: int) -> None:
         json.dump({"command": " ".join(sys.argv), "records": records}, f, indent=1)
 
 
+def against_reference(a: str, b: str, A: dict, B: dict) -> None:
+    """Both versions' fronts against each scene's reference front, where one exists."""
+    from bench_optimality import compare as to_reference, reference_front
+
+    rows = []
+    for key in A:
+        ref = reference_front(Path(key[0]).stem)
+        if key not in B or ref is None:
+            continue
+        ca, cb = (to_reference(np.array(X[key]["front"]), ref) for X in (A, B))
+        eff = lambda c: f"{c['effort_ratio_attained_median']:.3f} ({c['effort_ratio_attained_max']:.2f})"
+        rows.append(f"| {Path(key[0]).stem} | {key[1]} | {ca['min_T_ratio']:.4f} → {cb['min_T_ratio']:.4f} "
+                    f"| {ca['hv_ratio']:.4f} → {cb['hv_ratio']:.4f} | {eff(ca)} → {eff(cb)} |")
+    if rows:
+        print(f"\nAgainst the reference fronts (A = {a}, B = {b}):\n")
+        print("| scene | seed | min T / ref, A → B | HV ratio, A → B | effort / ref at equal T, median (worst), A → B |")
+        print("|---|--:|--:|--:|--:|")
+        print("\n".join(rows))
+
+
 def compare(a: str, b: str) -> None:
-    A = {(r["scene"], r["seed"]): r for r in json.load(open(a))["records"]}
-    B = {(r["scene"], r["seed"]): r for r in json.load(open(b))["records"]}
+    # by the scene file's stem: one scene run from two worktrees is one scene
+    A = {(Path(r["scene"]).stem, r["seed"]): r for r in json.load(open(a))["records"]}
+    B = {(Path(r["scene"]).stem, r["seed"]): r for r in json.load(open(b))["records"]}
     print("| scene | seed | CPU s, A → B | solves, A → B | members (checked), A → B | HV A → B | largest difference |")
     print("|---|--:|--:|--:|--:|--:|--:|")
     for key in A:
@@ -53,6 +78,7 @@ def compare(a: str, b: str) -> None:
         name = key[0].rsplit("/", 1)[-1]
         print(f"| {name} | {key[1]} | {A[key]['cpu']:.1f} → {B[key]['cpu']:.1f} | {A[key]['n_solves']} → "
               f"{B[key]['n_solves']} | {len(FA)} ({A[key]['n_checked']}) → {len(FB)} ({B[key]['n_checked']}) | {ha:.4f} → {hb:.4f} | {diff} |")
+    against_reference(a, b, A, B)
 
 
 def main(argv=None) -> None:

@@ -49,14 +49,21 @@ started from the track's previous point, time-rescaled), and a planner member's 
 from the member's own T (another local branch).  Tracks that end on the same least-T trajectory are
 swept once.  Last, at each travel time of the planner's front (at or above the least T), the least
 effort is solved from the two front points around it (nearest below and above in T), so that the
-reference is compared with the planner at equal T without interpolation.  The reference front is the
-non-dominated set of every point that passed the dense re-check.  A local method: like the
-planner's, a better optimum may exist.
+reference is compared with the planner at equal T without interpolation.  With ``--route-times``
+(the narrow-passage scenes), every route is also solved fresh at every sweep time and at the least
+T: its polyline smoothed (Gaussian of each ``--route-smoothing`` width, in footprint radii) and
+traversed at that T with the rest-to-rest smoothstep, the least effort at that T from it, no track
+carried: a slow traversal of a passage may be another local optimum than the fast one carried up.
+``--planner-starts 0`` leaves the planner out entirely (no run, no starts, no solves at its times).
+The reference front is the non-dominated set of every point that passed the dense re-check: the
+best found at each T.  A local method: like the planner's, a better optimum may exist.
 
 Usage::
 
     python benchmarks/ocp_reference.py benchmarks/scenes/crossing.toml     # writes crossing.csv beside it
     python benchmarks/ocp_reference.py app1 --out /tmp/app1.csv --cache /tmp/plan_app1.npz
+    python benchmarks/ocp_reference.py benchmarks/scenes/door_narrow.toml --route-times --route-smoothing 0.5,2 \
+        --json benchmarks/results/ocp_reference_door_door_narrow.json     # the narrow-passage scenes
 
 ``--free-end-torques`` leaves a and alpha free at both ends (rest only, v = omega = 0: the setting
 of ``benchmarks/reference_fronts_ocp/``), to compare with those fronts.  ``--cache`` keeps the
