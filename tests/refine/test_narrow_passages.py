@@ -26,9 +26,10 @@ def test_a_bent_corridor_two_cm_wider_per_side_is_planned_near_its_reference():
     F = result.F[np.argsort(result.F[:, 0])]
     assert len(F) >= 5
     # every member is collision-free in continuous time by the exact dense check, although the NLP's rows
-    # kept only a fraction of the between-samples reach (0.26 here: 1.5 (1/8 + s/(4R)), s = 4.29 m / 144)
+    # kept only a fraction of the between-samples reach: the corridor leaves 2 cm per side, at least
+    # twice the full reach (about s/2 = 1.5 cm), so 1.5 (1/8 + s/(4R)) = 0.26, s = 4.29 m / 144
     chord = float(np.linalg.norm(scene.goal - scene.start))
-    assert reach_fraction(chord / 144, 0.16, 8) == pytest.approx(0.2574, abs=1e-4)
+    assert reach_fraction(chord / 144, 0.16, 8, 0.02) == pytest.approx(0.2574, abs=1e-4)
     assert all(verify(t)["feasible"] for t in result.trajectories)
     # the passage only admits centre paths 4 cm wide.  These light settings gave, on main (the rows kept
     # the full reach) and with the reach fraction: least T 1.141 -> 1.082 x the reference's, HV ratio

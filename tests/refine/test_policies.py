@@ -3,8 +3,9 @@ from the rule's definition: no solve, no trajectory."""
 import numpy as np
 import pytest
 
-from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, REACH_SAFETY, TWIN_EFFORT, choose_gaps, drop_redundant,
-                                       front_indices, prune, reach_fraction, walk_stops, wide_gaps)
+from wmr_pymoo.refine.policies import (GAP_RATIO, NARROW_SHARE, PRUNE_FACTOR, REACH_SAFETY, TWIN_EFFORT, choose_gaps,
+                                       drop_redundant, front_indices, passage_spare, prune, reach_fraction,
+                                       walk_stops, wide_gaps)
 from wmr_pymoo.refine.tracks import TrackState
 
 ACTIVE, BEHIND, DROPPED = TrackState.ACTIVE, TrackState.BEHIND, TrackState.DROPPED
@@ -156,19 +157,30 @@ def test_the_front_is_the_non_dominated_rows_by_travel_time():
     assert front_indices(np.empty((0, 2))).tolist() == []
 
 
-# -- reach_fraction ---------------------------------------------------------------------------------
+# -- reach_fraction, passage_spare -------------------------------------------------------------------
 
-def test_reach_fraction_is_safety_times_the_check_share_plus_the_chord_dip():
-    # 3 cm between samples, R = 0.16 m, a check 8 times denser: 1/8 + 0.03 / 0.64 = 0.171875, times 1.5
-    assert reach_fraction(0.03, 0.16, 8) == pytest.approx(1.5 * (0.125 + 0.046875), rel=1e-12)
+DOOR = 0.02  # m per side: a door 0.36 m wide for a footprint of radius 0.16 m
+
+
+def test_reach_fraction_is_safety_times_the_check_share_plus_the_chord_dip_in_a_narrow_passage():
+    # 3 cm between samples (r = 1.5 cm, at least half of a 2 cm spare), R = 0.16 m, a check 8 times
+    # denser: 1/8 + 0.03 / 0.64 = 0.171875, times 1.5
+    assert reach_fraction(0.03, 0.16, 8, DOOR) == pytest.approx(1.5 * (0.125 + 0.046875), rel=1e-12)
     assert REACH_SAFETY == 1.5
-    assert reach_fraction(0.03, 0.16, 8, safety=1.0) == pytest.approx(0.171875, rel=1e-12)
+    assert reach_fraction(0.03, 0.16, 8, DOOR, safety=1.0) == pytest.approx(0.171875, rel=1e-12)
+
+
+def test_the_full_reach_stays_where_it_takes_less_than_half_the_passage_spare():
+    assert NARROW_SHARE == 0.5
+    assert reach_fraction(0.03, 0.16, 8) == 1.0  # no passage: the full bound
+    assert reach_fraction(0.03, 0.16, 8, 0.0301) == 1.0  # r = 0.015 < 0.5 x 0.0301
+    assert reach_fraction(0.03, 0.16, 8, 0.03) < 1.0  # r = 0.5 x 0.03: the fraction
 
 
 def test_reach_fraction_is_the_full_bound_at_most():
     # samples 0.5 m apart on a 0.16 m robot: 1/8 + 0.78 > 1, so the rows keep the whole reach
-    assert reach_fraction(0.5, 0.16, 8) == 1.0
-    assert reach_fraction(0.0, 0.16, 1) == 1.0  # a check no denser than the NLP: nothing to leave to it
+    assert reach_fraction(0.5, 0.16, 8, DOOR) == 1.0
+    assert reach_fraction(0.03, 0.16, 1, DOOR) == 1.0  # a check no denser than the NLP: nothing to leave to it
 
 
 @pytest.mark.parametrize("spacing, d", [(0.03, 0.16), (0.06, 0.16), (0.03, 0.5), (0.1, 0.2)])
@@ -180,12 +192,47 @@ def test_with_no_safety_the_fraction_covers_the_check_and_the_dip_past_a_vertex(
     R, dense = 0.16, 8
     r = spacing / 2
     dip = np.hypot(d, spacing / 2) - d
-    f = reach_fraction(spacing, R, dense, safety=1.0)
+    f = reach_fraction(spacing, R, dense, DOOR, safety=1.0)
     assert f * r - dip >= r / dense - 1e-15
     assert f < 1.0
 
 
-@pytest.mark.parametrize("args", [(-0.01, 0.16, 8), (0.03, 0.0, 8), (0.03, 0.16, 0), (0.03, 0.16, 8, 0.0)])
+@pytest.mark.parametrize("args", [(-0.01, 0.16, 8), (0.03, 0.0, 8), (0.03, 0.16, 0), (0.03, 0.16, 8, DOOR, 0.0),
+                                  (0.03, 0.16, 8, np.nan)])
 def test_reach_fraction_refuses_impossible_inputs(args):
     with pytest.raises(ValueError, match="reach_fraction"):
         reach_fraction(*args)
+
+
+def _boxes(*boxes):
+    """Signed distances (n_boxes, n) to axis-aligned boxes (x0, x1, y0, y1), the exact closed form."""
+    def distance(P):
+        out = []
+        for x0, x1, y0, y1 in boxes:
+            cx, cy, hx, hy = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2
+            qx, qy = np.abs(P[:, 0] - cx) - hx, np.abs(P[:, 1] - cy) - hy
+            out.append(np.hypot(np.maximum(qx, 0), np.maximum(qy, 0)) + np.minimum(np.maximum(qx, qy), 0))
+        return np.array(out)
+    return distance
+
+
+def test_the_spare_of_a_door_is_its_width_less_the_footprint_halved():
+    # a wall at x in [1.9, 2.1] with a door y in [0.82, 1.18] (0.36 m): a path through it off centre by
+    # 5 mm has 0.18 - 0.005 to one jamb and 0.18 + 0.005 to the other, so (0.36 - 0.32) / 2 = 0.02
+    walls = _boxes((1.9, 2.1, -3.0, 0.82), (1.9, 2.1, 1.18, 3.0))
+    P = np.column_stack([np.linspace(1.0, 3.0, 201), np.full(201, 1.005)])
+    assert passage_spare(walls, P, 0.16, 1.0) == pytest.approx(0.02, abs=1e-4)
+
+
+def test_a_path_past_one_obstacle_has_no_passage_and_colliding_points_are_ignored():
+    # one box: away from it nothing is met within reach (inf); points inside the footprint's radius of
+    # it (a path through it) count for nothing
+    box = _boxes((1.0, 2.0, 0.5, 1.5))
+    P = np.column_stack([np.linspace(0.0, 3.0, 101), np.full(101, 0.3)])
+    assert passage_spare(box, P, 0.16, 1.0) == np.inf
+    through = np.column_stack([np.linspace(0.0, 3.0, 101), np.full(101, 1.0)])
+    assert passage_spare(box, through, 0.16, 1.0) == np.inf
+    # a second box 0.5 m across the path (y in [-0.5, 0.0]): width 0.2 + 0.3 = 0.5 at x in [1, 2]
+    two = _boxes((1.0, 2.0, 0.5, 1.5), (1.0, 2.0, -1.0, 0.0))
+    assert passage_spare(two, P, 0.16, 1.0) == pytest.approx((0.5 - 0.32) / 2, abs=1e-4)
+    assert passage_spare(two, P, 0.16, 0.1) == np.inf  # the other side lies beyond the reach traced

@@ -39,6 +39,10 @@ GAP_RATIO = 1.25
 #: reach (``reach_fraction``).
 REACH_SAFETY = 1.5
 
+#: ... where the full reach would take at least this share of the spare per side of the narrowest
+#: passage the starts go through (``reach_fraction``); elsewhere they keep the full reach.
+NARROW_SHARE = 0.5
+
 _NEXT = {TrackState.ACTIVE: TrackState.BEHIND, TrackState.BEHIND: TrackState.DROPPED}
 
 
@@ -138,10 +142,13 @@ def front_indices(F, among=None) -> np.ndarray:
     return keep[np.argsort(F[keep, 0], kind="stable")]
 
 
-def reach_fraction(spacing: float, radius: float, dense: int, safety: float = REACH_SAFETY) -> float:
+def reach_fraction(spacing: float, radius: float, dense: int, spare: float = np.inf,
+                   safety: float = REACH_SAFETY, share: float = NARROW_SHARE) -> float:
     """The fraction of the between-samples reach r (the distance the robot covers within half a
     sample interval, r ~ spacing / 2) that the NLP's clearance rows keep above the footprint's
-    radius, so that a result passes the sweep's dense check, in (0, 1].
+    radius, in (0, 1]: 1 (the full bound) unless r is at least ``share`` of ``spare`` (m, the room
+    per side of the narrowest passage the starts' paths go through: its width less the footprint's
+    diameter, halved), and there a fraction that still passes the sweep's dense check.
 
     The dense check (``dense`` times as many samples) asks r / ``dense`` at its own samples; between
     two NLP samples ``spacing`` apart on a straight chord, the distance to an obstacle's vertex dips
@@ -153,9 +160,53 @@ def reach_fraction(spacing: float, radius: float, dense: int, safety: float = RE
     per side than the footprint the full bound (about 1.5 cm at 13 samples per span) closed three
     quarters of it: the NLP then bent the path harder than it needed (docs/formulation.md).
 
+    Elsewhere the full bound stays: on the shipped applications, whose ways leave far more room than
+    that, a fraction moved the fronts by more than their quality allows (app2: effort at equal T
+    1.19 -> 1.29 x the reference's, median over seeds, with a fraction 0.35).
+
     ``spacing``: m, the distance between neighbouring NLP samples; ``radius``: m, the footprint's.
     """
-    if not (spacing >= 0.0 and radius > 0.0 and dense >= 1 and safety > 0.0):
-        raise ValueError(f"reach_fraction: expected spacing >= 0, radius > 0, dense >= 1, safety > 0, got "
-                         f"{spacing!r}, {radius!r}, {dense!r}, {safety!r}")
+    if not (spacing >= 0.0 and radius > 0.0 and dense >= 1 and safety > 0.0 and share > 0.0 and spare == spare):
+        raise ValueError(f"reach_fraction: expected spacing >= 0, radius > 0, dense >= 1, safety > 0, share > 0, "
+                         f"a spare, got {spacing!r}, {radius!r}, {dense!r}, {safety!r}, {share!r}, {spare!r}")
+    if spacing / 2.0 < share * spare:
+        return 1.0
     return float(min(1.0, safety * (1.0 / dense + spacing / (4.0 * radius))))
+
+
+def passage_spare(distance, points, radius: float, reach: float) -> float:
+    """The room per side (m) of the narrowest passage through which a path runs: at each of its
+    ``points`` (n, 2) clear of the obstacles by ``radius``, the free width along the direction away
+    from the nearest obstacle (the distance to it, plus the distance to the first obstacle met along
+    that direction, by sphere tracing up to ``reach`` m), less the footprint's diameter, halved; the
+    least over the points, inf where no point has a second obstacle within reach.
+
+    ``distance(P)``: (n_pieces, n) signed distances of points P (n, 2) to each obstacle piece (m).
+    A pure function of the geometry it is given (no solve, no trajectory)."""
+    P = np.asarray(points, dtype=float).reshape(-1, 2)
+    D = np.asarray(distance(P), dtype=float).reshape(-1, len(P))
+    if D.size == 0:
+        return np.inf
+    near = D.min(axis=0)
+    P, D, near = P[near >= radius], D[:, near >= radius], near[near >= radius]
+    if not len(P):
+        return np.inf
+    j = D.argmin(axis=0)
+    h = 1e-5  # the nearest piece's own gradient (smooth outside it), by central differences
+    grad = np.empty_like(P)
+    for axis in (0, 1):
+        e = np.zeros(2)
+        e[axis] = h
+        grad[:, axis] = (np.asarray(distance(P + e))[j, np.arange(len(P))]
+                         - np.asarray(distance(P - e))[j, np.arange(len(P))]) / (2 * h)
+    n = grad / np.maximum(np.linalg.norm(grad, axis=1, keepdims=True), 1e-12)
+    t = np.zeros(len(P))  # along n from each point until another obstacle's surface (or beyond reach)
+    for _ in range(64):
+        d = np.asarray(distance(P + t[:, None] * n)).min(axis=0)
+        t = np.where(d > 1e-5, t + np.maximum(d, 1e-5), t)
+        if np.all((d <= 1e-5) | (t > reach)):
+            break
+    hit = t <= reach
+    if not np.any(hit):
+        return np.inf
+    return float(np.min((near[hit] + t[hit] - 2.0 * radius) / 2.0))

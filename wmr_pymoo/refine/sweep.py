@@ -57,7 +57,7 @@ from wmr_pymoo.validation import plain
 from wmr_pymoo.refine import native
 from wmr_pymoo.refine.nlp import OPTIONAL_MARGIN, WALLS, TrajectoryNLP
 from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, choose_gaps, drop_redundant,
-                                       front_indices, prune, reach_fraction, walk_stops, wide_gaps)
+                                       front_indices, passage_spare, prune, reach_fraction, walk_stops, wide_gaps)
 from wmr_pymoo.refine.solver import REPEAT_T, Solver
 from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, spread_members,
                                      straight_line, straight_line_time)
@@ -400,21 +400,33 @@ class Sweep:
         o = self.options
         self.nlp = TrajectoryNLP(self.scene, self.S, self.weights, degree=o.degree, m=o.m,
                                  free_geometry=o.mode == "full", obstacles=self.nlp_obstacles(starts),
-                                 walls=walls, max_iter=o.max_iter, fields=self.fields, reach=self.reach())
+                                 walls=walls, max_iter=o.max_iter, fields=self.fields, reach=self.reach(starts))
         self.nlp.derivatives()
         if self.nlp.compiled and self.nlp.compile_time > 0.5:  # not found in the cache: say where the time went
             self.progress(f"  refine: compiled the NLP's derivatives in {self.nlp.compile_time:.1f} s (once per NLP; "
                           f"kept in {native.storage_dir()})")
         self.solver = Solver(self.nlp, self.check, o.max_tightenings, self.stop_asked, self.stats)
 
-    def reach(self) -> float:
+    def reach(self, starts) -> float:
         """The fraction of the between-samples reach the NLP's clearance rows keep
-        (``policies.reach_fraction``), from the NLP's mean sample spacing along the straight line
-        from the start to the goal (``S (m - 1)`` intervals): a function of the scene and the
-        structure alone, so that the NLP's code, compiled once, serves every run of the scene."""
+        (``policies.reach_fraction``): 1 unless the starts' paths go through a passage whose spare
+        per side (``policies.passage_spare``, against the fixed obstacles' convex pieces, at 200
+        points of each start's path) the full reach would halve, and there a function of the NLP's
+        mean sample spacing along the straight line from the start to the goal (``S (m - 1)``
+        intervals) and the footprint's radius: one of two values per scene and structure, so that
+        the NLP's code, compiled once, serves every run of the scene."""
         chord = float(np.linalg.norm(self.scene.goal - self.scene.start))
         spacing = chord / (self.S * (self.options.m - 1))
-        return reach_fraction(spacing, self.scene.robot.radius, self.options.dense)
+        R = self.scene.robot.radius
+        fixed = [ob for ob in self.pieces if not ob.moving]
+        if not fixed or not starts:
+            return 1.0
+        u = np.linspace(0.0, self.model.curve.n_spans, 200)
+        P = np.concatenate([self.model.curve.evaluate_at(st.ctrl, u, order=0)[0] for st in starts])
+        spare = passage_spare(lambda Q: np.stack([ob.signed_distance(Q) for ob in fixed]), P, R,
+                              2.0 * R + 4.0 * spacing)
+        self.passage_spare = spare
+        return reach_fraction(spacing, R, self.options.dense, spare)
 
     # -- 2. fastest --------------------------------------------------------------------------------
 
