@@ -164,10 +164,10 @@ DOOR = 0.02  # m per side: a door 0.36 m wide for a footprint of radius 0.16 m
 
 def test_reach_fraction_is_safety_times_the_check_share_plus_the_chord_dip_in_a_narrow_passage():
     # 3 cm between samples (r = 1.5 cm, at least half of a 2 cm spare), R = 0.16 m, a check 8 times
-    # denser: 1/8 + 0.03 / 0.64 = 0.171875, times 1.5
-    assert reach_fraction(0.03, 0.16, 8, DOOR) == pytest.approx(1.5 * (0.125 + 0.046875), rel=1e-12)
-    assert REACH_SAFETY == 1.5
-    assert reach_fraction(0.03, 0.16, 8, DOOR, safety=1.0) == pytest.approx(0.171875, rel=1e-12)
+    # denser: 1/8 + 0.03 / 0.64 = 0.171875 (times REACH_SAFETY = 1)
+    assert REACH_SAFETY == 1.0
+    assert reach_fraction(0.03, 0.16, 8, DOOR) == pytest.approx(0.125 + 0.046875, rel=1e-12)
+    assert reach_fraction(0.03, 0.16, 8, DOOR, safety=1.5) == pytest.approx(1.5 * 0.171875, rel=1e-12)
 
 
 def test_the_full_reach_stays_where_it_takes_less_than_half_the_passage_spare():
@@ -178,9 +178,11 @@ def test_the_full_reach_stays_where_it_takes_less_than_half_the_passage_spare():
 
 
 def test_reach_fraction_is_the_full_bound_at_most():
-    # samples 0.5 m apart on a 0.16 m robot: 1/8 + 0.78 > 1, so the rows keep the whole reach
-    assert reach_fraction(0.5, 0.16, 8, DOOR) == 1.0
+    # samples 0.6 m apart on a 0.16 m robot: 1/8 + 0.6 / 0.64 > 1, so the rows keep the whole reach
+    assert reach_fraction(0.6, 0.16, 8, DOOR) == 1.0
+    assert reach_fraction(0.5, 0.16, 8, DOOR) == pytest.approx(0.125 + 0.5 / 0.64, rel=1e-12)  # just below
     assert reach_fraction(0.03, 0.16, 1, DOOR) == 1.0  # a check no denser than the NLP: nothing to leave to it
+    assert reach_fraction(0.03, 0.16, 2, DOOR, safety=2.0) == 1.0  # 2 (1/2 + 0.047) > 1
 
 
 @pytest.mark.parametrize("spacing, d", [(0.03, 0.16), (0.06, 0.16), (0.03, 0.5), (0.1, 0.2)])

@@ -36,8 +36,10 @@ TWIN_EFFORT = 0.02
 GAP_RATIO = 1.25
 
 #: The NLP's clearance rows keep this many times what the dense check needs of the between-samples
-#: reach (``reach_fraction``).
-REACH_SAFETY = 1.5
+#: reach (``reach_fraction``): 1, no more than the check and a straight chord's dip need (on
+#: corridor_bend, seeds 1-3: effort at equal T 1.487 x the reference's on every seed with 1, 1.482-1.537
+#: with 1.5; HV 0.985 against 0.975-0.977; 22-23 solves against 27-28).
+REACH_SAFETY = 1.0
 
 #: ... where the full reach would take at least this share of the spare per side of the narrowest
 #: passage the starts go through (``reach_fraction``); elsewhere they keep the full reach.
@@ -154,7 +156,7 @@ def reach_fraction(spacing: float, radius: float, dense: int, spare: float = np.
     two NLP samples ``spacing`` apart on a straight chord, the distance to an obstacle's vertex dips
     below the samples' by at most spacing^2 / (8 d) <= spacing^2 / (8 radius) = r spacing / (4 radius)
     (sqrt(d^2 + (s/2)^2) <= d + s^2 / (8 d)).  So a fraction 1 / dense + spacing / (4 radius) of r
-    suffices there; ``safety`` times that, at most 1 (1: the full bound, which needs no check).
+    suffices there; ``safety`` times that, at most 1 (a fraction 1: the full bound, which needs no check).
     Where the path bends towards an obstacle between samples the check finds the shortfall and the
     sweep raises the clearance margin (``Solver``), as for any limit.  Through a passage 2 cm wider
     per side than the footprint the full bound (about 1.5 cm at 13 samples per span) closed three
@@ -162,7 +164,7 @@ def reach_fraction(spacing: float, radius: float, dense: int, spare: float = np.
 
     Elsewhere the full bound stays: on the shipped applications, whose ways leave far more room than
     that, a fraction moved the fronts by more than their quality allows (app2: effort at equal T
-    1.19 -> 1.29 x the reference's, median over seeds, with a fraction 0.35).
+    1.19 -> 1.29 x the reference's, median over seeds, with a fraction 0.35 at a safety of 1.5).
 
     ``spacing``: m, the distance between neighbouring NLP samples; ``radius``: m, the footprint's.
     """
