@@ -18,7 +18,7 @@ SCENES = Path(__file__).resolve().parents[2] / "benchmarks" / "scenes"
 
 
 @pytest.mark.slow
-def test_a_bent_corridor_two_cm_wider_per_side_is_planned_near_its_reference():
+def test_a_bent_corridor_two_cm_wider_per_side_is_planned_near_its_reference(compiled):
     scene = load_scenario(SCENES / "corridor_bend.toml")
     ref = np.loadtxt(SCENES / "corridor_bend.csv", delimiter=",", skiprows=1, ndmin=2)
     # light search, the default refined structure (12 spans, 13 samples: the reach fraction of a run)
