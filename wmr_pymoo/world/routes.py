@@ -21,8 +21,14 @@ initial population from them (``operators/routes.py``) and the refinement may st
   differ by whole turns otherwise), so each (node, class) is settled once, each node in at most k
   classes, and the first k arrivals at the goal are the k shortest routes in distinct classes.
 
-Plain NumPy.  Scenes with more than ``MAX_NODES`` nodes are reduced to the obstacles
-nearest the start-goal segment; see docs/formulation.md ("Routes").
+Plain NumPy (and scipy's graph search for the guide).  Scenes with more than ``MAX_NODES`` nodes
+are reduced to the nodes nearest a *guide*: the shortest 8-connected way from the start to the goal
+over a grid of the workspace (``_guide_path``: cells of about R, at most ``GUIDE_CELLS``, a cell
+free when its centre keeps ``R (1 + INFLATION / 2)``), some of whose points become nodes too -- on
+a large map the nodes nearest the start-goal segment may not join up (the 100 m warehouse of
+examples/maps/make_arena.py: 6,389 nodes, no route among the 400 nearest its diagonal); where the
+grid finds no way (a passage narrower than its cells), the nodes nearest the start-goal segment.
+See docs/formulation.md ("Routes").
 """
 from __future__ import annotations
 
@@ -34,8 +40,8 @@ import numpy as np
 from wmr_pymoo.validation import plain
 from wmr_pymoo.world.fields import distance_obstacles
 
-__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "homotopy_refs", "route_graph",
-           "route_time_bound",
+__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "fit_clearance", "fit_route",
+           "homotopy_refs", "rational_basis", "route_graph", "route_time_bound",
            "winding_angles"]
 
 #: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
@@ -46,6 +52,10 @@ MAX_NODES = 400
 #: goal are tried to every node): with 100 generated obstacles (~540 corners) the full graph took 49 s.
 NEIGHBOURS = 24
 _DISC_SIDES = 16
+#: Largest grid of the guide (``_guide_path``), cells; its cell is R or larger.
+GUIDE_CELLS = 400_000
+#: Points of the guide that become nodes of the graph, at most.
+GUIDE_NODES = 100
 #: A route's turn counts as a bend for ``auto_segments`` above this angle (rad, 20 degrees).
 BEND_ANGLE = np.radians(20.0)
 
@@ -180,12 +190,21 @@ def route_graph(scene):
     measured = distance_obstacles(scene, fixed, 1.01 * R * (1 + INFLATION))
     base, known = _map_graph(scene, fixed, measured)
     ids = np.arange(len(base))
-    if len(base) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
-        a, d = scene.start, scene.goal - scene.start
-        f = np.clip((base - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
-        ids = np.argsort(np.linalg.norm(a + f[:, None] * d - base, axis=1))[:MAX_NODES - 2]
-    nodes = np.vstack([scene.start, scene.goal, base[ids]])
-    ids = np.concatenate([[-1, -1], ids])  # each node's index among the map's nodes; -1: start, goal
+    extra = np.empty((0, 2))
+    if len(base) > MAX_NODES - 2:  # keep the nodes nearest the guide, else the start-goal segment
+        guide = _guide_path(scene, measured, need)
+        if guide is not None:
+            from scipy.spatial import cKDTree
+            extra = guide[np.unique(np.linspace(0, len(guide) - 1, min(GUIDE_NODES, len(guide))).round().astype(int))]
+            off = cKDTree(guide).query(base)[0]
+        else:
+            a, d = scene.start, scene.goal - scene.start
+            f = np.clip((base - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
+            off = np.linalg.norm(a + f[:, None] * d - base, axis=1)
+        ids = np.argsort(off, kind="stable")[:MAX_NODES - 2 - len(extra)]
+    nodes = np.vstack([scene.start, scene.goal, extra, base[ids]])
+    # each node's index among the map's nodes; -1: start, goal and the guide's points
+    ids = np.concatenate([np.full(2 + len(extra), -1), ids])
     n = len(nodes)
     i, j = np.triu_indices(n, 1)
     if n > NEIGHBOURS + 2:  # candidate edges: to each node's nearest nodes, and start and goal to all
@@ -212,6 +231,59 @@ def route_graph(scene):
     L = np.linalg.norm(nodes[i] - nodes[j], axis=1)
     W[i[ok], j[ok]] = W[j[ok], i[ok]] = L[ok]
     return nodes, W
+
+
+def _guide_path(scene, measured, need: float):
+    """The shortest 8-connected way (points (n, 2), start and goal excluded) from the start's cell to
+    the goal's over a grid of the workspace whose cells (square, of side max(R, sqrt(area /
+    GUIDE_CELLS))) are free when their centre keeps ``need`` from ``measured`` and R from the
+    workspace's edge; None where the grid holds no such way (or the start or goal has no free cell
+    within two cells).  A guide for the visibility graph's nodes only: its own steps are not checked
+    (the graph's edges are)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    R = scene.robot.radius
+    x0, x1, y0, y1 = scene.workspace
+    h = max(R, float(np.sqrt((x1 - x0) * (y1 - y0) / GUIDE_CELLS)))
+    xs = np.arange(x0 + R, x1 - R + 1e-12, h)
+    ys = np.arange(y0 + R, y1 - R + 1e-12, h)
+    if len(xs) < 2 or len(ys) < 2:
+        return None
+    X, Y = np.meshgrid(xs, ys)  # (ny, nx), cell id = row * nx + col
+    P = np.column_stack([X.ravel(), Y.ravel()])
+    free = np.ones(len(P), dtype=bool)
+    for ob in measured:
+        free &= ~(ob.below(P, need) if hasattr(ob, "below") else ob.signed_distance(P) < need)
+    ny, nx = X.shape
+    grid = free.reshape(ny, nx)
+    idx = np.arange(ny * nx).reshape(ny, nx)
+    rows, cols, w = [], [], []
+    for di, dj, step in ((0, 1, h), (1, 0, h), (1, 1, h * np.sqrt(2)), (1, -1, h * np.sqrt(2))):
+        j0, j1 = max(0, -dj), nx - max(0, dj)  # cell (i, j) and its neighbour (i + di, j + dj)
+        a, b = grid[:ny - di, j0:j1], grid[di:, j0 + dj:j1 + dj]
+        ia, ib = idx[:ny - di, j0:j1], idx[di:, j0 + dj:j1 + dj]
+        both = a & b
+        rows.append(ia[both])
+        cols.append(ib[both])
+        w.append(np.full(int(both.sum()), step))
+    G = coo_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(ny * nx, ny * nx)).tocsr()
+
+    def cell(p):  # the free cell nearest p, within two cells
+        d = np.hypot(P[:, 0] - p[0], P[:, 1] - p[1])
+        d[~free] = np.inf
+        k = int(np.argmin(d))
+        return k if d[k] <= 2 * h else None
+    s, g = cell(scene.start), cell(scene.goal)
+    if s is None or g is None:
+        return None
+    dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
+    if not np.isfinite(dist[g]):
+        return None
+    path = [g]
+    while path[-1] != s:
+        path.append(int(pred[path[-1]]))
+    return P[np.array(path[::-1])]
 
 
 def _map_graph(scene, fixed, measured=None) -> tuple:
@@ -359,17 +431,90 @@ def _find_routes(scene, k: int) -> tuple:
 
 
 #: ``auto_segments`` bounds: the paper's four segments at least, at most this many.
-MAX_AUTO_SEGMENTS = 10
+MAX_AUTO_SEGMENTS = 16
+#: ``auto_segments``: the fitted path's centre keeps this many robot radii from the obstacles.
+FIT_CLEARANCE = 0.25
+
+
+def fit_route(points: np.ndarray, segments: int, weights) -> np.ndarray:
+    """Control points (segments + 3, 2) of the scene's NURBS family (clamped uniform cubic, ``weights``)
+    that fit the polyline ``points`` (n, 2) in least squares, its ends fixed: the curve at u = S s / L
+    (s the arc length, L the route's length) against the route's point at s, at ``fit_samples``
+    points."""
+    points = np.asarray(points, dtype=float)
+    S = int(segments)
+    s, target = _arc_samples(points, fit_samples(points, S))
+    B = rational_basis(S, weights, S * s / s[-1])
+    rhs = target - np.outer(B[:, 0], points[0]) - np.outer(B[:, -1], points[-1])
+    inner = np.linalg.lstsq(B[:, 1:-1], rhs, rcond=None)[0]
+    return np.vstack([points[0], inner, points[-1]])
+
+
+def fit_samples(points: np.ndarray, segments: int) -> int:
+    """Samples of ``fit_route`` and ``fit_clearance``: 40 per segment, and one per 2 cm of the route."""
+    L = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+    return int(max(40 * segments, np.ceil(L / 0.02)))
+
+
+def _arc_samples(points: np.ndarray, n: int) -> tuple:
+    """Arc lengths (n,) from 0 to L and the polyline's points (n, 2) there."""
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    s = np.linspace(0.0, cum[-1], n)
+    return s, np.column_stack([np.interp(s, cum, points[:, 0]), np.interp(s, cum, points[:, 1])])
+
+
+def rational_basis(segments: int, weights, u: np.ndarray) -> np.ndarray:
+    """The NURBS basis R_i(u) = N_i(u) w_i / sum_j N_j(u) w_j (m, segments + 3) of the clamped uniform
+    cubic on [0, segments] (``model.nurbs.NurbsCurveFamily``): the curve is R @ ctrl."""
+    from scipy.interpolate import BSpline
+
+    from wmr_pymoo.model.nurbs import clamped_uniform_knots
+
+    S = int(segments)
+    w = np.asarray(weights, dtype=float)
+    N = BSpline(clamped_uniform_knots(S), np.eye(S + 3), 3)(np.clip(u, 0.0, S * (1 - 1e-12))) * w
+    return N / N.sum(axis=1, keepdims=True)
+
+
+def fit_clearance(scene, points: np.ndarray, segments: int, measured) -> float:
+    """The least clearance (m) of ``fit_route``'s curve's centre from ``measured`` (the scene's fixed
+    obstacles, ``fields.distance_obstacles``) and, where the edge is a wall, from the workspace's
+    edge, at ``fit_samples`` points; 0 where it enters an obstacle (the field's values are exact only
+    up to its limit: compare with less than the limit)."""
+    from wmr_pymoo.model.nurbs import repeat_segment_weights
+
+    S = int(segments)
+    ctrl = fit_route(points, S, repeat_segment_weights(S))
+    curve = rational_basis(S, repeat_segment_weights(S), np.linspace(0.0, S, fit_samples(points, S))) @ ctrl
+    c = np.maximum(_clearance(measured, curve), 0.0) if measured else np.full(len(curve), np.inf)
+    if getattr(scene, "workspace_edge", "wall") == "wall":
+        x0, x1, y0, y1 = scene.workspace
+        edge = np.min(np.column_stack([curve[:, 0] - x0, x1 - curve[:, 0], curve[:, 1] - y0, y1 - curve[:, 1]]), axis=1)
+        c = np.minimum(c, np.maximum(edge - scene.robot.radius, 0.0))
+    return float(np.min(c))
 
 
 def auto_segments(scene, k: int = 4) -> int:
-    """Segments a scene's path needs (``path.segments = "auto"``): two more than the bends (turns of
-    more than ``BEND_ANGLE``) of its shortest route (so that each bend has a control point of its
-    own and the path a free point after the start and before the goal), between 4 and
-    ``MAX_AUTO_SEGMENTS``."""
-    routes = find_routes(scene, k) if scene.obstacles else ()
-    bends = routes[0].bends if routes else 0
-    return int(min(max(4, bends + 2), MAX_AUTO_SEGMENTS))
+    """Segments a scene's path needs (``path.segments = "auto"``): the fewest, from 4 to
+    ``MAX_AUTO_SEGMENTS``, whose NURBS can follow the scene's shortest route: the least-squares fit
+    of that many uniform cubic spans to the route (``fit_route``) keeps its centre at least
+    ``FIT_CLEARANCE`` R from the fixed obstacles (``fit_clearance``) -- where it does, the search's
+    paths along the route are in the route's free region and at most (1 - FIT_CLEARANCE) R from
+    clearing it; with too few segments the curve cuts the route's corners through the obstacles (a
+    92 m aisle of the 100 m warehouse with 4 segments: every NLP solve stalled infeasible).  4 where
+    no fixed obstacle or no route is found or the straight line is free; ``MAX_AUTO_SEGMENTS`` where
+    no count up to it keeps the clearance.  The rule scales with the route's length, its bends and
+    the map's clearance together, since the fit sees all three (docs/scenes.md)."""
+    fixed = [ob for ob in scene.obstacles if not ob.moving]
+    routes = find_routes(scene, k) if fixed else ()
+    if not routes or routes[0].corners == 0:
+        return 4
+    R = scene.robot.radius
+    measured = distance_obstacles(scene, fixed, 2.0 * FIT_CLEARANCE * R)
+    for S in range(4, MAX_AUTO_SEGMENTS + 1):
+        if fit_clearance(scene, routes[0].points, S, measured) >= FIT_CLEARANCE * R:
+            return S
+    return MAX_AUTO_SEGMENTS
 
 
 def route_time_bound(scene) -> dict | None:
