@@ -40,8 +40,8 @@ import numpy as np
 from wmr_pymoo.validation import plain
 from wmr_pymoo.world.fields import distance_obstacles
 
-__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "fit_clearance", "fit_route",
-           "homotopy_refs", "rational_basis", "route_graph", "route_time_bound",
+__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "fit_clearance",
+           "homotopy_refs", "route_graph", "route_time_bound",
            "winding_angles"]
 
 #: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
@@ -432,87 +432,53 @@ def _find_routes(scene, k: int) -> tuple:
 
 #: ``auto_segments`` bounds: the paper's four segments at least, at most this many.
 MAX_AUTO_SEGMENTS = 16
-#: ``auto_segments``: the fitted path's centre keeps this many robot radii from the obstacles.
-FIT_CLEARANCE = 0.25
-
-
-def fit_route(points: np.ndarray, segments: int, weights) -> np.ndarray:
-    """Control points (segments + 3, 2) of the scene's NURBS family (clamped uniform cubic, ``weights``)
-    that fit the polyline ``points`` (n, 2) in least squares, its ends fixed: the curve at u = S s / L
-    (s the arc length, L the route's length) against the route's point at s, at ``fit_samples``
-    points."""
-    points = np.asarray(points, dtype=float)
-    S = int(segments)
-    s, target = _arc_samples(points, fit_samples(points, S))
-    B = rational_basis(S, weights, S * s / s[-1])
-    rhs = target - np.outer(B[:, 0], points[0]) - np.outer(B[:, -1], points[-1])
-    inner = np.linalg.lstsq(B[:, 1:-1], rhs, rcond=None)[0]
-    return np.vstack([points[0], inner, points[-1]])
-
-
-def fit_samples(points: np.ndarray, segments: int) -> int:
-    """Samples of ``fit_route`` and ``fit_clearance``: 40 per segment, and one per 2 cm of the route."""
-    L = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
-    return int(max(40 * segments, np.ceil(L / 0.02)))
-
-
-def _arc_samples(points: np.ndarray, n: int) -> tuple:
-    """Arc lengths (n,) from 0 to L and the polyline's points (n, 2) there."""
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-    s = np.linspace(0.0, cum[-1], n)
-    return s, np.column_stack([np.interp(s, cum, points[:, 0]), np.interp(s, cum, points[:, 1])])
-
-
-def rational_basis(segments: int, weights, u: np.ndarray) -> np.ndarray:
-    """The NURBS basis R_i(u) = N_i(u) w_i / sum_j N_j(u) w_j (m, segments + 3) of the clamped uniform
-    cubic on [0, segments] (``model.nurbs.NurbsCurveFamily``): the curve is R @ ctrl."""
-    from scipy.interpolate import BSpline
-
-    from wmr_pymoo.model.nurbs import clamped_uniform_knots
-
-    S = int(segments)
-    w = np.asarray(weights, dtype=float)
-    N = BSpline(clamped_uniform_knots(S), np.eye(S + 3), 3)(np.clip(u, 0.0, S * (1 - 1e-12))) * w
-    return N / N.sum(axis=1, keepdims=True)
+#: ``auto_segments``: the route-fitted path's centre keeps this many robot radii from the obstacles.
+FIT_CLEARANCE = 0.5
 
 
 def fit_clearance(scene, points: np.ndarray, segments: int, measured) -> float:
-    """The least clearance (m) of ``fit_route``'s curve's centre from ``measured`` (the scene's fixed
-    obstacles, ``fields.distance_obstacles``) and, where the edge is a wall, from the workspace's
-    edge, at ``fit_samples`` points; 0 where it enters an obstacle (the field's values are exact only
-    up to its limit: compare with less than the limit)."""
-    from wmr_pymoo.model.nurbs import repeat_segment_weights
+    """The least clearance (m) of the centre of the NURBS with ``segments`` spans (the scene's weight
+    pattern, ``repeat_segment_weights``) that the search and the refinement lay along the polyline
+    ``points`` (``operators.routes.route_control_points``: the route's corners get control points of
+    their own), from ``measured`` (the scene's fixed obstacles, ``fields.distance_obstacles``) and,
+    where the edge is a wall, from the workspace's edge less R, sampled every 2 cm of the route (at
+    least 40 samples a span); 0 where the centre enters an obstacle (the field's values are exact
+    only up to its limit: compare with less than the limit)."""
+    from wmr_pymoo.model.nurbs import NurbsCurveFamily, repeat_segment_weights
+    from wmr_pymoo.operators.routes import route_control_points  # the fit the planner starts from
 
     S = int(segments)
-    ctrl = fit_route(points, S, repeat_segment_weights(S))
-    curve = rational_basis(S, repeat_segment_weights(S), np.linspace(0.0, S, fit_samples(points, S))) @ ctrl
-    c = np.maximum(_clearance(measured, curve), 0.0) if measured else np.full(len(curve), np.inf)
+    points = np.asarray(points, dtype=float)
+    curve = NurbsCurveFamily(S, repeat_segment_weights(S))
+    ctrl = np.vstack([points[0], route_control_points(points, curve), points[-1]])
+    L = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+    path = curve.evaluate_at(ctrl, np.linspace(0.0, S, int(max(40 * S, np.ceil(L / 0.02)))), order=0)[0]
+    c = np.maximum(_clearance(measured, path), 0.0) if measured else np.full(len(path), np.inf)
     if getattr(scene, "workspace_edge", "wall") == "wall":
         x0, x1, y0, y1 = scene.workspace
-        edge = np.min(np.column_stack([curve[:, 0] - x0, x1 - curve[:, 0], curve[:, 1] - y0, y1 - curve[:, 1]]), axis=1)
+        edge = np.min(np.column_stack([path[:, 0] - x0, x1 - path[:, 0], path[:, 1] - y0, y1 - path[:, 1]]), axis=1)
         c = np.minimum(c, np.maximum(edge - scene.robot.radius, 0.0))
     return float(np.min(c))
 
 
 def auto_segments(scene, k: int = 4) -> int:
     """Segments a scene's path needs (``path.segments = "auto"``): the fewest, from 4 to
-    ``MAX_AUTO_SEGMENTS``, whose NURBS can follow the scene's shortest route: the least-squares fit
-    of that many uniform cubic spans to the route (``fit_route``) keeps its centre at least
-    ``FIT_CLEARANCE`` R from the fixed obstacles (``fit_clearance``) -- where it does, the search's
-    paths along the route are in the route's free region and at most (1 - FIT_CLEARANCE) R from
-    clearing it; with too few segments the curve cuts the route's corners through the obstacles (a
-    92 m aisle of the 100 m warehouse with 4 segments: every NLP solve stalled infeasible).  4 where
+    ``MAX_AUTO_SEGMENTS``, whose NURBS laid along the scene's shortest route -- the path the search's
+    population and the refinement's route start are drawn around (``fit_clearance``) -- keeps its
+    centre at least ``FIT_CLEARANCE`` R from the fixed obstacles: then those paths lie in the route's
+    free region, at most half a radius from clearing it.  With too few spans the curve cannot turn
+    where the route turns and cuts its corners through the obstacles (a 92 m aisle of the 100 m
+    warehouse of examples/maps/make_arena.py with 4 segments: every NLP solve stalled infeasible).
+    The count so follows the route's length, its bends and the map's clearance together.  4 where
     no fixed obstacle or no route is found or the straight line is free; ``MAX_AUTO_SEGMENTS`` where
-    no count up to it keeps the clearance.  The rule scales with the route's length, its bends and
-    the map's clearance together, since the fit sees all three (docs/scenes.md)."""
+    no count up to it keeps the clearance (docs/scenes.md)."""
     fixed = [ob for ob in scene.obstacles if not ob.moving]
     routes = find_routes(scene, k) if fixed else ()
     if not routes or routes[0].corners == 0:
         return 4
-    R = scene.robot.radius
-    measured = distance_obstacles(scene, fixed, 2.0 * FIT_CLEARANCE * R)
+    measured = distance_obstacles(scene, fixed, 2.0 * FIT_CLEARANCE * scene.robot.radius)
     for S in range(4, MAX_AUTO_SEGMENTS + 1):
-        if fit_clearance(scene, routes[0].points, S, measured) >= FIT_CLEARANCE * R:
+        if fit_clearance(scene, routes[0].points, S, measured) >= FIT_CLEARANCE * scene.robot.radius:
             return S
     return MAX_AUTO_SEGMENTS
 
