@@ -15,6 +15,12 @@ cache (``WMR_PYMOO_CACHE``), so the run compiles its NLP; ``warm``: the same cac
 first compile).  The scenes of one map share the cache: the second goal's ``time_compile`` says
 whether it compiled (a cache hit takes milliseconds).
 
+With ``summary.json``'s ``route_bound`` (a feasible run on a static map): the shortest route's length,
+its rest-to-rest time at the straight-line limits and the gap of the run's fastest trajectory to it
+(issue 32 item 6: within 10 % where turning is not the limit); ``segments`` is the scene's count
+(``path.segments = "auto"``: ``world.routes.auto_segments``).  ``--summary`` prints a table of the
+records of a results file.
+
 The machine is shared: compare figures from one run only; do not run two benchmarks at once.
 """
 from __future__ import annotations
@@ -63,9 +69,33 @@ def one_run(tree: str, scene: Path, out: Path, cache: Path, timeout: float) -> d
                     "refine_s": ref.get("time"), "time_compile": ref.get("time_compile"),
                     "n_solves": ref.get("n_solves"), "nlp_pieces": ref.get("nlp_pieces"),
                     "nlp_fields": ref.get("nlp_fields"), "n_failed_final_check": ref.get("n_failed_final_check"),
-                    "fastest_T": min((f[0] for f in ref.get("front", [])), default=None)})
+                    "fastest_T": min((f[0] for f in ref.get("front", [])), default=None),
+                    "segments": json.loads((out / "scene.json").read_text())["path"]["segments"]
+                    if (out / "scene.json").exists() else None})
+        bound = s.get("route_bound")  # the run's own optimality gap on its fastest trajectory
+        if bound:
+            rec.update({"route_length": bound["route_length"], "route_bound_s": bound["time"],
+                        "run_fastest_T": bound["fastest_T"], "gap": bound["gap"]})
     rec["dense_check_passed"] = "dense re-check passed" in res.stdout
     return rec
+
+
+def summary_table(results: dict) -> str:
+    """A markdown table of a results file: per tree, scene and run, the segments, CPU, wall, peak
+    memory, fastest T, the route bound and the gap."""
+    def f(v, fmt):
+        return "" if v is None else format(v, fmt)
+    rows = ["| tree | scene | run | segments | CPU s | wall s | peak MB | dense check | fastest T s | route m | bound s | gap |",
+            "|---|---|---|--:|--:|--:|--:|---|--:|--:|--:|--:|"]
+    for label, scenes in results.items():
+        for scene, runs in scenes.items() if isinstance(scenes, dict) else ():
+            for run, r in runs.items() if isinstance(runs, dict) else ():
+                rows.append(f"| {label} | {scene} | {run} | {r.get('segments', '')} | {f(r.get('cpu_s'), '.1f')} | "
+                            f"{f(r.get('wall_s'), '.1f')} | {f(r.get('peak_rss_mb'), '.0f')} | "
+                            f"{'passed' if r.get('dense_check_passed') else 'no feasible member' if r.get('returncode') == 3 else r.get('returncode', r.get('timeout_s'))} | "
+                            f"{f(r.get('fastest_T'), '.2f')} | {f(r.get('route_length'), '.2f')} | "
+                            f"{f(r.get('route_bound_s'), '.2f')} | {'' if r.get('gap') is None else format(100 * r['gap'], '+.1f') + ' %'} |")
+    return "\n".join(rows)
 
 
 def main(argv=None):
@@ -77,7 +107,11 @@ def main(argv=None):
     ap.add_argument("--maps-dir", default=str(ROOT / "examples/maps"))
     ap.add_argument("--timeout", type=float, default=3600.0)
     ap.add_argument("--out", default=None, help="JSON file (results are added to it)")
+    ap.add_argument("--summary", action="store_true", help="print the table of --out's records and stop")
     args = ap.parse_args(argv)
+    if args.summary:
+        print(summary_table(json.loads(Path(args.out).read_text())))
+        return
     scenes = args.scenes.split(",")
     maps_dir = Path(args.maps_dir)
     ensure_maps(maps_dir, scenes)

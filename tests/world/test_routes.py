@@ -4,7 +4,7 @@ import pytest
 
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
-from wmr_pymoo.world.routes import INFLATION, auto_segments, find_routes, winding_angles
+from wmr_pymoo.world.routes import FIT_CLEARANCE, INFLATION, MAX_AUTO_SEGMENTS, auto_segments, find_routes, winding_angles
 from wmr_pymoo.world.scene import Scene
 
 R = RobotParams().radius
@@ -87,16 +87,69 @@ def test_winding_around_a_moving_point_tells_passing_ahead_from_passing_behind()
     assert winding_angles(ahead, ref, t, np.zeros((1, 2)))[0] == pytest.approx(winding_angles(ahead, ref)[0], abs=1e-12)
 
 
-def test_auto_segments_follow_the_bends():
-    assert auto_segments(scene_with()) == 4  # straight: the paper's four
+def _start_clearance(scene, points, S):
+    """Independent of ``fit_clearance``: the centre's least distance to the polygons (shapely) along
+    the NURBS (scipy's BSpline, numerator over denominator) of the control points the planner lays
+    along ``points`` with S spans, sampled every 5 mm."""
+    import shapely
+    from scipy.interpolate import BSpline
+
+    from wmr_pymoo.model.nurbs import NurbsCurveFamily, repeat_segment_weights
+    from wmr_pymoo.operators.routes import route_control_points
+
+    w = np.asarray(repeat_segment_weights(S))
+    ctrl = np.vstack([points[0], route_control_points(points, NurbsCurveFamily(S, tuple(w))), points[-1]])
+    knots = np.concatenate([np.zeros(4), np.arange(1, S), np.full(4, float(S))])
+    u = np.linspace(0.0, S, 4000 * S)
+    path = BSpline(knots, w[:, None] * ctrl, 3)(u) / BSpline(knots, w, 3)(u)[:, None]
+    geoms = [shapely.Polygon(ob.vertices) for ob in scene.obstacles]
+    pts = shapely.points(path)
+    return float(np.min([shapely.distance(pts, g) for g in geoms]))
+
+
+def test_auto_segments_are_the_fewest_whose_route_start_keeps_half_a_radius():
+    assert auto_segments(scene_with()) == 4  # no obstacle: the paper's four
+    # one square: two corners, four spans lay a path clear of it (by the independent check below)
     square = scene_with(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])))
-    assert auto_segments(square) == 4  # two bends + 2
-    # a slalom of three offset walls: the shortest way bends at both ends of every gap
-    walls = [PolygonObstacle(f"w{i}", rectangle_vertices([x, y], [0.1, 4.0]))
-             for i, (x, y) in enumerate([(-1.0, 1.2), (0.0, -1.2), (1.0, 1.2)])]
-    slalom = scene_with(*walls, start=(-2.0, 0.0), goal=(2.0, 0.0))
-    bends = find_routes(slalom, 4)[0].bends
-    assert bends >= 4 and auto_segments(slalom) == min(find_routes(slalom, 4)[0].bends + 2, 10)
+    assert auto_segments(square) == 4
+    assert _start_clearance(square, find_routes(square, 4)[0].points, 4) >= FIT_CLEARANCE * R
+    # a slalom of five offset walls: the route turns at both ends of every gap (10 corners); the count
+    # is the fewest S whose path (evaluated independently) keeps FIT_CLEARANCE R: 7 (the independent
+    # clearances for S = 4 ... 8 are 0, 0, 0, 0.64 R, 0.79 R), so every fewer S cuts in
+    walls = [PolygonObstacle(f"w{i}", rectangle_vertices([x, 1.2 if i % 2 == 0 else -1.2], [0.1, 4.0]))
+             for i, x in enumerate(np.linspace(-2.0, 2.0, 5))]
+    slalom = scene_with(*walls, start=(-2.6, 0.0), goal=(2.6, 0.0))
+    S = auto_segments(slalom)
+    points = find_routes(slalom, 4)[0].points
+    assert S == 7
+    assert _start_clearance(slalom, points, S) >= FIT_CLEARANCE * R - 1e-3  # sampled 2 cm apart there
+    for fewer in range(4, S):
+        assert _start_clearance(slalom, points, fewer) < FIT_CLEARANCE * R
+
+
+def test_a_large_map_keeps_the_nodes_along_the_grid_guide(monkeypatch):
+    # a wall from the bottom edge to y = 8.5 between start (1, 2) and goal (9, 2), and a row of small
+    # squares low along the start-goal line: with room for 30 nodes, the 28 nearest the line are all
+    # the squares' (no route over the wall); the guide goes over the wall, so its two top corners stay
+    import wmr_pymoo.world.routes as routes
+
+    monkeypatch.setattr(routes, "MAX_NODES", 30)
+    monkeypatch.setattr(routes, "GUIDE_NODES", 6)
+    squares = [PolygonObstacle(f"s{i}", rectangle_vertices([x, 0.6], [0.2, 0.2]))
+               for i, x in enumerate(list(np.linspace(1.5, 4.2, 6)) + list(np.linspace(5.8, 8.5, 6)))]
+    wall = PolygonObstacle("wall", rectangle_vertices([5.0, 4.25], [0.2, 8.5]))
+    scene = scene_with(wall, *squares, start=(1.0, 2.0), goal=(9.0, 2.0), workspace=(0.0, 10.0, 0.0, 10.0))
+    assert len(routes._map_graph(scene, list(scene.obstacles))[0]) > 30  # the reduction is needed
+    routes._CACHE.clear()
+    route = routes._find_routes(scene, 1)[0]
+    # by hand: over the wall's inflated top corners (the mitre of a right angle puts them (delta, delta)
+    # off the corner), straight from the start and on to the goal
+    a, b = np.array([4.9 - DELTA, 8.5 + DELTA]), np.array([5.1 + DELTA, 8.5 + DELTA])
+    by_hand = np.linalg.norm(a - [1.0, 2.0]) + np.linalg.norm(b - a) + np.linalg.norm([9.0, 2.0] - b)
+    assert route.length == pytest.approx(by_hand, rel=1e-9)
+    assert route_clearance(scene, route) >= R - 1e-9
+    monkeypatch.setattr(routes, "_guide_path", lambda *args: None)  # the old reduction: no route
+    assert routes._find_routes(scene, 1) == ()
 
 
 def test_bad_k_is_refused():
