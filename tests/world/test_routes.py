@@ -4,7 +4,9 @@ import pytest
 
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
-from wmr_pymoo.world.routes import FIT_CLEARANCE, INFLATION, MAX_AUTO_SEGMENTS, auto_segments, find_routes, winding_angles
+from wmr_pymoo.world.routes import (INFLATION, MAX_AUTO_SEGMENTS, SPAN_CLEARANCES, auto_segments, find_routes,
+                                    winding_angles)
+from wmr_pymoo.world.routes import route_clearance as route_clearance_median
 from wmr_pymoo.world.scene import Scene
 
 R = RobotParams().radius
@@ -87,44 +89,44 @@ def test_winding_around_a_moving_point_tells_passing_ahead_from_passing_behind()
     assert winding_angles(ahead, ref, t, np.zeros((1, 2)))[0] == pytest.approx(winding_angles(ahead, ref)[0], abs=1e-12)
 
 
-def _start_clearance(scene, points, S):
-    """Independent of ``fit_clearance``: the centre's least distance to the polygons (shapely) along
-    the NURBS (scipy's BSpline, numerator over denominator) of the control points the planner lays
-    along ``points`` with S spans, sampled every 5 mm."""
-    import shapely
-    from scipy.interpolate import BSpline
-
-    from wmr_pymoo.model.nurbs import NurbsCurveFamily, repeat_segment_weights
-    from wmr_pymoo.operators.routes import route_control_points
-
-    w = np.asarray(repeat_segment_weights(S))
-    ctrl = np.vstack([points[0], route_control_points(points, NurbsCurveFamily(S, tuple(w))), points[-1]])
-    knots = np.concatenate([np.zeros(4), np.arange(1, S), np.full(4, float(S))])
-    u = np.linspace(0.0, S, 4000 * S)
-    path = BSpline(knots, w[:, None] * ctrl, 3)(u) / BSpline(knots, w, 3)(u)[:, None]
-    geoms = [shapely.Polygon(ob.vertices) for ob in scene.obstacles]
-    pts = shapely.points(path)
-    return float(np.min([shapely.distance(pts, g) for g in geoms]))
+def _walls(x0=-21.0, x1=21.0):
+    """Two long walls |y| in [1, 1.5] for x in [x0, x1]: a corridor of half-width 1 m."""
+    c, w = [0.5 * (x0 + x1), 1.25], [x1 - x0, 0.5]
+    return (PolygonObstacle("north", rectangle_vertices(c, w)),
+            PolygonObstacle("south", rectangle_vertices([c[0], -1.25], w)))
 
 
-def test_auto_segments_are_the_fewest_whose_route_start_keeps_half_a_radius():
+def test_route_clearance_is_the_median_distance_along_the_route():
+    scene = scene_with(*_walls(), start=(-20.0, 0.0), goal=(20.0, 0.0), workspace=(-22.0, 22.0, -3.0, 3.0))
+    # along the corridor's axis every point is 1 m from both walls: the median is 1
+    assert route_clearance_median(scene, np.array([[-10.0, 0.0], [10.0, 0.0]])) == pytest.approx(1.0, abs=1e-12)
+    # 10 m at 0.5 m off the axis (0.5 m from the north wall), a 0.5 m step down, 10 m on the axis: the
+    # middle by arc length is the step's midpoint, 0.75 m from the wall, and the 2,000 samples lie
+    # symmetric about it (half below 0.75 m, half above): median 0.75
+    bent = np.array([[-10.0, 0.5], [0.0, 0.5], [0.0, 0.0], [10.0, 0.0]])
+    half = np.sum(np.linalg.norm(np.diff(bent, axis=0), axis=1)) / 2
+    assert half == pytest.approx(10.25)
+    assert route_clearance_median(scene, bent) == pytest.approx(0.75, abs=1e-12)
+
+
+def test_auto_segments_are_the_route_length_over_five_median_clearances():
     assert auto_segments(scene_with()) == 4  # no obstacle: the paper's four
-    # one square: two corners, four spans lay a path clear of it (by the independent check below)
     square = scene_with(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])))
-    assert auto_segments(square) == 4
-    assert _start_clearance(square, find_routes(square, 4)[0].points, 4) >= FIT_CLEARANCE * R
-    # a slalom of five offset walls: the route turns at both ends of every gap (10 corners); the count
-    # is the fewest S whose path (evaluated independently) keeps FIT_CLEARANCE R: 7 (the independent
-    # clearances for S = 4 ... 8 are 0, 0, 0, 0.64 R, 0.79 R), so every fewer S cuts in
-    walls = [PolygonObstacle(f"w{i}", rectangle_vertices([x, 1.2 if i % 2 == 0 else -1.2], [0.1, 4.0]))
-             for i, x in enumerate(np.linspace(-2.0, 2.0, 5))]
-    slalom = scene_with(*walls, start=(-2.6, 0.0), goal=(2.6, 0.0))
-    S = auto_segments(slalom)
-    points = find_routes(slalom, 4)[0].points
-    assert S == 7
-    assert _start_clearance(slalom, points, S) >= FIT_CLEARANCE * R - 1e-3  # sampled 2 cm apart there
-    for fewer in range(4, S):
-        assert _start_clearance(slalom, points, fewer) < FIT_CLEARANCE * R
+    assert auto_segments(square) == 4  # a 4.6 m route: round(L / 5c) < 4, the least is 4
+    # a 40 m corridor with a post on its axis: the route bends round the post; its median clearance
+    # computed here independently (shapely's distances to the polygons at the same 2,000 points)
+    import shapely
+
+    post = PolygonObstacle("post", rectangle_vertices([0.0, 0.0], [0.4, 0.4]))
+    scene = scene_with(*_walls(), post, start=(-20.0, 0.0), goal=(20.0, 0.0), workspace=(-22.0, 22.0, -3.0, 3.0))
+    route = find_routes(scene, 4)[0]
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route.points, axis=0), axis=1))])
+    s = np.linspace(0.0, cum[-1], 2000)
+    pts = shapely.points(np.interp(s, cum, route.points[:, 0]), np.interp(s, cum, route.points[:, 1]))
+    d = np.min([shapely.distance(pts, shapely.Polygon(ob.vertices)) for ob in scene.obstacles], axis=0)
+    expected = int(round(route.length / (SPAN_CLEARANCES * np.median(d))))
+    assert 4 < expected < MAX_AUTO_SEGMENTS  # the rule, not its bounds, decides here
+    assert auto_segments(scene) == expected
 
 
 def test_a_large_map_keeps_the_nodes_along_the_grid_guide(monkeypatch):

@@ -40,8 +40,8 @@ import numpy as np
 from wmr_pymoo.validation import plain
 from wmr_pymoo.world.fields import distance_obstacles
 
-__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "fit_clearance",
-           "homotopy_refs", "route_graph", "route_time_bound",
+__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes",
+           "homotopy_refs", "route_clearance", "route_graph", "route_time_bound",
            "winding_angles"]
 
 #: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
@@ -432,55 +432,49 @@ def _find_routes(scene, k: int) -> tuple:
 
 #: ``auto_segments`` bounds: the paper's four segments at least, at most this many.
 MAX_AUTO_SEGMENTS = 16
-#: ``auto_segments``: the route-fitted path's centre keeps this many robot radii from the obstacles.
-FIT_CLEARANCE = 0.5
+#: ``auto_segments``: one segment per this many clearances of route (length over median clearance).
+SPAN_CLEARANCES = 5.0
+#: ``route_clearance``: distances are measured up to this many robot radii (open space counts as that).
+CLEARANCE_CAP = 20.0
 
 
-def fit_clearance(scene, points: np.ndarray, segments: int, measured) -> float:
-    """The least clearance (m) of the centre of the NURBS with ``segments`` spans (the scene's weight
-    pattern, ``repeat_segment_weights``) that the search and the refinement lay along the polyline
-    ``points`` (``operators.routes.route_control_points``: the route's corners get control points of
-    their own), from ``measured`` (the scene's fixed obstacles, ``fields.distance_obstacles``) and,
-    where the edge is a wall, from the workspace's edge less R, sampled every 2 cm of the route (at
-    least 40 samples a span); 0 where the centre enters an obstacle (the field's values are exact
-    only up to its limit: compare with less than the limit)."""
-    from wmr_pymoo.model.nurbs import NurbsCurveFamily, repeat_segment_weights
-    from wmr_pymoo.operators.routes import route_control_points  # the fit the planner starts from
-
-    S = int(segments)
+def route_clearance(scene, points: np.ndarray, measured=None) -> float:
+    """The median clearance (m) of the polyline ``points`` (n, 2) from the scene's fixed obstacles,
+    sampled at 2,000 points evenly by arc length, each distance capped at ``CLEARANCE_CAP`` R (a map's
+    field is exact only up to its limit): how far a path along the route may swing, the scale of the
+    free space it runs through.  ``measured``: the obstacles for distances (``fields.distance_obstacles``
+    with a limit of at least the cap), made when not given."""
+    R = scene.robot.radius
+    if measured is None:
+        fixed = [ob for ob in scene.obstacles if not ob.moving]
+        measured = distance_obstacles(scene, fixed, CLEARANCE_CAP * R)
     points = np.asarray(points, dtype=float)
-    curve = NurbsCurveFamily(S, repeat_segment_weights(S))
-    ctrl = np.vstack([points[0], route_control_points(points, curve), points[-1]])
-    L = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
-    path = curve.evaluate_at(ctrl, np.linspace(0.0, S, int(max(40 * S, np.ceil(L / 0.02)))), order=0)[0]
-    c = np.maximum(_clearance(measured, path), 0.0) if measured else np.full(len(path), np.inf)
-    if getattr(scene, "workspace_edge", "wall") == "wall":
-        x0, x1, y0, y1 = scene.workspace
-        edge = np.min(np.column_stack([path[:, 0] - x0, x1 - path[:, 0], path[:, 1] - y0, y1 - path[:, 1]]), axis=1)
-        c = np.minimum(c, np.maximum(edge - scene.robot.radius, 0.0))
-    return float(np.min(c))
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    s = np.linspace(0.0, cum[-1], 2000)
+    P = np.column_stack([np.interp(s, cum, points[:, 0]), np.interp(s, cum, points[:, 1])])
+    c = _clearance(measured, P) if measured else np.full(len(P), np.inf)
+    return float(np.median(np.minimum(c, CLEARANCE_CAP * R)))
 
 
 def auto_segments(scene, k: int = 4) -> int:
-    """Segments a scene's path needs (``path.segments = "auto"``): the fewest, from 4 to
-    ``MAX_AUTO_SEGMENTS``, whose NURBS laid along the scene's shortest route -- the path the search's
-    population and the refinement's route start are drawn around (``fit_clearance``) -- keeps its
-    centre at least ``FIT_CLEARANCE`` R from the fixed obstacles: then those paths lie in the route's
-    free region, at most half a radius from clearing it.  With too few spans the curve cannot turn
-    where the route turns and cuts its corners through the obstacles (a 92 m aisle of the 100 m
-    warehouse of examples/maps/make_arena.py with 4 segments: every NLP solve stalled infeasible).
-    The count so follows the route's length, its bends and the map's clearance together.  4 where
-    no fixed obstacle or no route is found or the straight line is free; ``MAX_AUTO_SEGMENTS`` where
-    no count up to it keeps the clearance (docs/scenes.md)."""
+    """Segments a scene's path needs (``path.segments = "auto"``): the shortest route's length L over
+    ``SPAN_CLEARANCES`` times its median clearance c (``route_clearance``), rounded, between 4 and
+    ``MAX_AUTO_SEGMENTS``; 4 where no fixed obstacle or no route is found or the straight line is free.
+
+    A cubic span bends the path once, by about as much as the free space around it lets it swing: a
+    route of L / c = 30 clearances through doors and between pillars needs some six spans.  On the
+    20 m arena of examples/maps/make_arena.py (docs/measurements.md, "Segments on maps"): arena_1
+    (L / c = 31.4) planned +60 % above its route bound with 4 segments, +4.4 % with 6, +9.6 % with 8;
+    arena_2 (24.7) found nothing with 4, +15 % with 6, +53 % with 10; arena_3 (17.2) +1.5 % with 4,
+    +40 % with 6, +68 % with 8 -- too many spans cost the search and the refinement as much as too
+    few.  The count of bends it replaces (two more than the turns of more than 20 degrees) saw 0
+    bends on a route of many small turns and 8 on one of a few sharp ones."""
     fixed = [ob for ob in scene.obstacles if not ob.moving]
     routes = find_routes(scene, k) if fixed else ()
     if not routes or routes[0].corners == 0:
         return 4
-    measured = distance_obstacles(scene, fixed, 2.0 * FIT_CLEARANCE * scene.robot.radius)
-    for S in range(4, MAX_AUTO_SEGMENTS + 1):
-        if fit_clearance(scene, routes[0].points, S, measured) >= FIT_CLEARANCE * scene.robot.radius:
-            return S
-    return MAX_AUTO_SEGMENTS
+    c = route_clearance(scene, routes[0].points)
+    return int(min(max(4, round(routes[0].length / (SPAN_CLEARANCES * max(c, 1e-9)))), MAX_AUTO_SEGMENTS))
 
 
 def route_time_bound(scene) -> dict | None:
