@@ -112,7 +112,7 @@ def test_route_clearance_is_the_median_distance_along_the_route():
 def test_auto_segments_are_the_route_length_over_some_median_clearances():
     assert auto_segments(scene_with()) == 4  # no obstacle: the paper's four
     square = scene_with(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])))
-    assert auto_segments(square) == 4  # a 4.6 m route: L / (4.5 c) < 4, the least is 4
+    assert auto_segments(square) == 4  # a 4.6 m route: L / (4 c) < 4, the least is 4
     # a 40 m corridor with a post on its axis: the route bends round the post; its median clearance
     # computed here independently (shapely's distances to the polygons at the same 2,000 points)
     import shapely
@@ -124,7 +124,7 @@ def test_auto_segments_are_the_route_length_over_some_median_clearances():
     s = np.linspace(0.0, cum[-1], 2000)
     pts = shapely.points(np.interp(s, cum, route.points[:, 0]), np.interp(s, cum, route.points[:, 1]))
     d = np.min([shapely.distance(pts, shapely.Polygon(ob.vertices)) for ob in scene.obstacles], axis=0)
-    expected = int(np.ceil(route.length / (SPAN_CLEARANCES * np.median(d))))
+    expected = int(np.floor(route.length / (SPAN_CLEARANCES * np.median(d)) + 0.5))
     assert 4 < expected < MAX_AUTO_SEGMENTS  # the rule, not its bounds, decides here
     assert auto_segments(scene) == expected
 

@@ -433,7 +433,7 @@ def _find_routes(scene, k: int) -> tuple:
 #: ``auto_segments`` bounds: the paper's four segments at least, at most this many.
 MAX_AUTO_SEGMENTS = 16
 #: ``auto_segments``: one segment per this many clearances of route (length over median clearance).
-SPAN_CLEARANCES = 4.5
+SPAN_CLEARANCES = 4.0
 #: ``route_clearance``: distances are measured up to this many robot radii (open space counts as that).
 CLEARANCE_CAP = 20.0
 
@@ -458,23 +458,24 @@ def route_clearance(scene, points: np.ndarray, measured=None) -> float:
 
 def auto_segments(scene, k: int = 4) -> int:
     """Segments a scene's path needs (``path.segments = "auto"``): the shortest route's length L over
-    ``SPAN_CLEARANCES`` times its median clearance c (``route_clearance``), rounded up, between 4 and
+    ``SPAN_CLEARANCES`` times its median clearance c (``route_clearance``), rounded, between 4 and
     ``MAX_AUTO_SEGMENTS``; 4 where no fixed obstacle or no route is found or the straight line is free.
 
     A cubic span bends the path once, by about as much as the free space around it lets it swing: a
     route of L / c = 25-30 clearances through doors and between pillars needs some six spans.  The
-    factor is measured (single runs, seed 1) on the 20 m arena of examples/maps/make_arena.py
+    factor is chosen from single runs (seed 1) on the 20 m arena of examples/maps/make_arena.py
     (docs/formulation.md, "Segments"): arena_1 (L / c = 31.4) planned +60 % above its route bound
-    with 4 segments, +4.4 % with 6, +9.6 % with 8; arena_2 (24.7) found nothing with 4, +101 % with 5,
+    with 4 segments, +4.4 % with 6, nothing feasible with 7, +9.6 % with 8; arena_2 (24.7) found nothing with 4, +101 % with 5,
     +15 % with 6, +53 % with 10; arena_3 (17.2) +1.5 % with 4, +40 % with 6, +68 % with 8 -- too many
-    spans cost the search and the refinement as much as too few.  The count of bends it replaces (two
+    spans cost the search and the refinement as much as too few; 4 gives 8, 6 and 4, each feasible.  The count of bends it replaces (two
     more than the turns of more than 20 degrees) saw 0 bends on a route of many small turns."""
     fixed = [ob for ob in scene.obstacles if not ob.moving]
     routes = find_routes(scene, k) if fixed else ()
     if not routes or routes[0].corners == 0:
         return 4
     c = route_clearance(scene, routes[0].points)
-    return int(min(max(4, np.ceil(routes[0].length / (SPAN_CLEARANCES * max(c, 1e-9)))), MAX_AUTO_SEGMENTS))
+    S = int(np.floor(routes[0].length / (SPAN_CLEARANCES * max(c, 1e-9)) + 0.5))  # rounded, halves up
+    return min(max(4, S), MAX_AUTO_SEGMENTS)
 
 
 def route_time_bound(scene) -> dict | None:
