@@ -85,16 +85,21 @@ def summary_table(results: dict) -> str:
     memory, fastest T, the route bound and the gap."""
     def f(v, fmt):
         return "" if v is None else format(v, fmt)
-    rows = ["| tree | scene | run | segments | CPU s | wall s | peak MB | dense check | fastest T s | route m | bound s | gap |",
-            "|---|---|---|--:|--:|--:|--:|---|--:|--:|--:|--:|"]
+
+    def check(r):
+        if r.get("dense_check_passed"):
+            return "passed"
+        return "no feasible member" if r.get("returncode") == 3 else str(r.get("returncode", r.get("timeout_s")))
+    rows = ["| tree | scene | run | segments | CPU s | wall s | peak MB | dense check | fastest T s | route m | "
+            "bound s | gap |", "|---|---|---|--:|--:|--:|--:|---|--:|--:|--:|--:|"]
     for label, scenes in results.items():
         for scene, runs in scenes.items() if isinstance(scenes, dict) else ():
             for run, r in runs.items() if isinstance(runs, dict) else ():
+                gap = "" if r.get("gap") is None else format(100 * r["gap"], "+.1f") + " %"
                 rows.append(f"| {label} | {scene} | {run} | {r.get('segments', '')} | {f(r.get('cpu_s'), '.1f')} | "
-                            f"{f(r.get('wall_s'), '.1f')} | {f(r.get('peak_rss_mb'), '.0f')} | "
-                            f"{'passed' if r.get('dense_check_passed') else 'no feasible member' if r.get('returncode') == 3 else r.get('returncode', r.get('timeout_s'))} | "
+                            f"{f(r.get('wall_s'), '.1f')} | {f(r.get('peak_rss_mb'), '.0f')} | {check(r)} | "
                             f"{f(r.get('fastest_T'), '.2f')} | {f(r.get('route_length'), '.2f')} | "
-                            f"{f(r.get('route_bound_s'), '.2f')} | {'' if r.get('gap') is None else format(100 * r['gap'], '+.1f') + ' %'} |")
+                            f"{f(r.get('route_bound_s'), '.2f')} | {gap} |")
     return "\n".join(rows)
 
 

@@ -56,7 +56,7 @@ _DISC_SIDES = 16
 GUIDE_CELLS = 400_000
 #: Points of the guide that become nodes of the graph, at most.
 GUIDE_NODES = 100
-#: A route's turn counts as a bend for ``auto_segments`` above this angle (rad, 20 degrees).
+#: A route's turn counts as a bend (``Route.bends``, reported with the route bound) above this angle (rad).
 BEND_ANGLE = np.radians(20.0)
 
 
@@ -464,11 +464,13 @@ def auto_segments(scene, k: int = 4) -> int:
     A cubic span bends the path once, by about as much as the free space around it lets it swing: a
     route of L / c = 25-30 clearances through doors and between pillars needs some six spans.  The
     factor is chosen from single runs (seed 1) on the 20 m arena of examples/maps/make_arena.py
-    (docs/formulation.md, "Segments"): arena_1 (L / c = 31.4) planned +60 % above its route bound
-    with 4 segments, +4.4 % with 6, nothing feasible with 7, +9.6 % with 8; arena_2 (24.7) found nothing with 4, +101 % with 5,
-    +15 % with 6, +53 % with 10; arena_3 (17.2) +1.5 % with 4, +40 % with 6, +68 % with 8 -- too many
-    spans cost the search and the refinement as much as too few; 4 gives 8, 6 and 4, each feasible.  The count of bends it replaces (two
-    more than the turns of more than 20 degrees) saw 0 bends on a route of many small turns."""
+    (docs/formulation.md, "Segments"; benchmarks/results/sdf_maps3.json): arena_1 (L / c = 31.4)
+    planned +60 % above its route bound with 4 segments, +4.4 % with 6, nothing feasible with 7,
+    +9.6 % with 8; arena_2 (24.7) nothing with 4, +101 % with 5, +15 % with 6, +53 % with 10; arena_3
+    (17.2) +2.0 % with 4, +40 % with 6, +68 % with 8 -- too many spans cost the search and the
+    refinement as much as too few; the factor 4 gives 8, 6 and 4, each feasible.  The count of bends
+    it replaces (two more than the turns of more than 20 degrees) saw 0 bends on a route of many
+    small turns."""
     fixed = [ob for ob in scene.obstacles if not ob.moving]
     routes = find_routes(scene, k) if fixed else ()
     if not routes or routes[0].corners == 0:
