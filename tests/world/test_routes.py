@@ -4,9 +4,7 @@ import pytest
 
 from wmr_pymoo.model.robot import Limits, RobotParams
 from wmr_pymoo.world.geometry import CircleObstacle, PolygonObstacle, rectangle_vertices
-from wmr_pymoo.world.routes import (INFLATION, MAX_AUTO_SEGMENTS, SPAN_CLEARANCES, auto_segments, find_routes,
-                                    winding_angles)
-from wmr_pymoo.world.routes import route_clearance as route_clearance_median
+from wmr_pymoo.world.routes import INFLATION, auto_segments, find_routes, winding_angles
 from wmr_pymoo.world.scene import Scene
 
 R = RobotParams().radius
@@ -89,47 +87,19 @@ def test_winding_around_a_moving_point_tells_passing_ahead_from_passing_behind()
     assert winding_angles(ahead, ref, t, np.zeros((1, 2)))[0] == pytest.approx(winding_angles(ahead, ref)[0], abs=1e-12)
 
 
-def _walls(x0=-21.0, x1=21.0):
-    """Two long walls |y| in [1, 1.5] for x in [x0, x1]: a corridor of half-width 1 m."""
-    c, w = [0.5 * (x0 + x1), 1.25], [x1 - x0, 0.5]
-    return (PolygonObstacle("north", rectangle_vertices(c, w)),
-            PolygonObstacle("south", rectangle_vertices([c[0], -1.25], w)))
-
-
-def test_route_clearance_is_the_median_distance_along_the_route():
-    scene = scene_with(*_walls(), start=(-20.0, 0.0), goal=(20.0, 0.0), workspace=(-22.0, 22.0, -3.0, 3.0))
-    # along the corridor's axis every point is 1 m from both walls: the median is 1
-    assert route_clearance_median(scene, np.array([[-10.0, 0.0], [10.0, 0.0]])) == pytest.approx(1.0, abs=1e-12)
-    # 10 m at 0.5 m off the axis (0.5 m from the north wall), a 0.5 m step down, 10 m on the axis: the
-    # middle by arc length is the step's midpoint, 0.75 m from the wall, and the 2,000 samples lie
-    # symmetric about it (half below 0.75 m, half above): median 0.75
-    bent = np.array([[-10.0, 0.5], [0.0, 0.5], [0.0, 0.0], [10.0, 0.0]])
-    half = np.sum(np.linalg.norm(np.diff(bent, axis=0), axis=1)) / 2
-    assert half == pytest.approx(10.25)
-    assert route_clearance_median(scene, bent) == pytest.approx(0.75, abs=1e-12)
-
-
-def test_auto_segments_are_the_route_length_over_some_median_clearances():
-    assert auto_segments(scene_with()) == 4  # no obstacle: the paper's four
+def test_auto_segments_follow_the_bends():
+    assert auto_segments(scene_with()) == 4  # straight: the paper's four
     square = scene_with(PolygonObstacle("square", rectangle_vertices([0.0, 0.0], [1.0, 1.0])))
-    assert auto_segments(square) == 4  # a 4.6 m route: L / (4 c) < 4, the least is 4
-    # a 40 m corridor with a post on its axis: the route bends round the post; its median clearance
-    # computed here independently (shapely's distances to the polygons at the same 2,000 points)
-    import shapely
-
-    post = PolygonObstacle("post", rectangle_vertices([0.0, 0.0], [0.4, 0.4]))
-    scene = scene_with(*_walls(), post, start=(-20.0, 0.0), goal=(20.0, 0.0), workspace=(-22.0, 22.0, -3.0, 3.0))
-    route = find_routes(scene, 4)[0]
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route.points, axis=0), axis=1))])
-    s = np.linspace(0.0, cum[-1], 2000)
-    pts = shapely.points(np.interp(s, cum, route.points[:, 0]), np.interp(s, cum, route.points[:, 1]))
-    d = np.min([shapely.distance(pts, shapely.Polygon(ob.vertices)) for ob in scene.obstacles], axis=0)
-    expected = int(np.floor(route.length / (SPAN_CLEARANCES * np.median(d)) + 0.5))
-    assert 4 < expected < MAX_AUTO_SEGMENTS  # the rule, not its bounds, decides here
-    assert auto_segments(scene) == expected
+    assert auto_segments(square) == 4  # two bends + 2
+    # a slalom of three offset walls: the shortest way bends at both ends of every gap
+    walls = [PolygonObstacle(f"w{i}", rectangle_vertices([x, y], [0.1, 4.0]))
+             for i, (x, y) in enumerate([(-1.0, 1.2), (0.0, -1.2), (1.0, 1.2)])]
+    slalom = scene_with(*walls, start=(-2.0, 0.0), goal=(2.0, 0.0))
+    bends = find_routes(slalom, 4)[0].bends
+    assert bends >= 4 and auto_segments(slalom) == min(find_routes(slalom, 4)[0].bends + 2, 10)
 
 
-def test_a_large_map_keeps_the_nodes_along_the_grid_guide(monkeypatch):
+def test_a_large_map_without_a_route_near_its_diagonal_keeps_the_nodes_along_the_grid_guide(monkeypatch):
     # a wall from the bottom edge to y = 8.5 between start (1, 2) and goal (9, 2), and a row of small
     # squares low along the start-goal line: with room for 30 nodes, the 28 nearest the line are all
     # the squares' (no route over the wall); the guide goes over the wall, so its two top corners stay
@@ -150,7 +120,9 @@ def test_a_large_map_keeps_the_nodes_along_the_grid_guide(monkeypatch):
     by_hand = np.linalg.norm(a - [1.0, 2.0]) + np.linalg.norm(b - a) + np.linalg.norm([9.0, 2.0] - b)
     assert route.length == pytest.approx(by_hand, rel=1e-9)
     assert route_clearance(scene, route) >= R - 1e-9
-    monkeypatch.setattr(routes, "_guide_path", lambda *args: None)  # the old reduction: no route
+    nodes, W = routes.route_graph(scene)  # the first graph, the nodes nearest the line: no route
+    assert routes._routes_of_graph(scene, 1, (nodes, W)) == ()
+    monkeypatch.setattr(routes, "_guide_path", lambda *args: None)  # no guide (a passage too narrow for it)
     assert routes._find_routes(scene, 1) == ()
 
 

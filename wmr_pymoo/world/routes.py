@@ -22,12 +22,12 @@ initial population from them (``operators/routes.py``) and the refinement may st
   classes, and the first k arrivals at the goal are the k shortest routes in distinct classes.
 
 Plain NumPy (and scipy's graph search for the guide).  Scenes with more than ``MAX_NODES`` nodes
-are reduced to the nodes nearest a *guide*: the shortest 8-connected way from the start to the goal
-over a grid of the workspace (``_guide_path``: cells of about R, at most ``GUIDE_CELLS``, a cell
-free when its centre keeps ``R (1 + INFLATION / 2)``), some of whose points become nodes too -- on
-a large map the nodes nearest the start-goal segment may not join up (the 100 m warehouse of
-examples/maps/make_arena.py: 6,389 nodes, no route among the 400 nearest its diagonal); where the
-grid finds no way (a passage narrower than its cells), the nodes nearest the start-goal segment.
+are reduced to the nodes nearest the start-goal segment; where those hold no route (on a large map
+they may not join up: the 100 m warehouse of examples/maps/make_arena.py, pair 1: 6,389 nodes, no
+route among the 400 nearest its diagonal), to the nodes nearest a *guide* -- the shortest
+8-connected way from the start to the goal over a grid of the workspace (``_guide_path``: cells of
+about R, at most ``GUIDE_CELLS``, a cell free when its centre keeps ``R (1 + INFLATION / 2)``) --
+and ``GUIDE_NODES`` points of the guide itself.
 See docs/formulation.md ("Routes").
 """
 from __future__ import annotations
@@ -40,8 +40,8 @@ import numpy as np
 from wmr_pymoo.validation import plain
 from wmr_pymoo.world.fields import distance_obstacles
 
-__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes",
-           "homotopy_refs", "route_clearance", "route_graph", "route_time_bound",
+__all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "homotopy_refs", "route_graph",
+           "route_time_bound",
            "winding_angles"]
 
 #: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
@@ -56,7 +56,7 @@ _DISC_SIDES = 16
 GUIDE_CELLS = 400_000
 #: Points of the guide that become nodes of the graph, at most.
 GUIDE_NODES = 100
-#: A route's turn counts as a bend (``Route.bends``, reported with the route bound) above this angle (rad).
+#: A route's turn counts as a bend for ``auto_segments`` above this angle (rad, 20 degrees).
 BEND_ANGLE = np.radians(20.0)
 
 
@@ -174,14 +174,16 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
     return free
 
 
-def route_graph(scene):
+def route_graph(scene, guide: bool = False):
     """The visibility graph of the inflated map: nodes (n, 2) (start first, goal second) and the
     symmetric matrix (n, n) of edge lengths (m, inf where there is no edge).
 
     The map's part -- its corner nodes and whether an edge between two of them is free -- depends on
     the fixed obstacles, the workspace and the footprint only, and is kept (``_map_graph``) for the
     next graph of the same scene's obstacles with other endpoints (``queries.MapPlanner``): a new
-    start and goal cost their own edges only."""
+    start and goal cost their own edges only.  Beyond ``MAX_NODES`` the nodes nearest the start-goal
+    segment are kept, or with ``guide`` those nearest the grid guide (``_guide_path``) and points of
+    the guide itself."""
     R = scene.robot.radius
     need, step = R * (1 + 0.5 * INFLATION), INFLATION * R
     fixed = [ob for ob in scene.obstacles if not ob.moving]
@@ -191,17 +193,16 @@ def route_graph(scene):
     base, known = _map_graph(scene, fixed, measured)
     ids = np.arange(len(base))
     extra = np.empty((0, 2))
-    if len(base) > MAX_NODES - 2:  # keep the nodes nearest the guide, else the start-goal segment
-        guide = _guide_path(scene, measured, need)
-        if guide is not None:
+    if len(base) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment, or the guide
+        way = _guide_path(scene, measured, need) if guide else None
+        if way is not None:
             from scipy.spatial import cKDTree
-            extra = guide[np.unique(np.linspace(0, len(guide) - 1, min(GUIDE_NODES, len(guide))).round().astype(int))]
-            off = cKDTree(guide).query(base)[0]
+            extra = way[np.unique(np.linspace(0, len(way) - 1, min(GUIDE_NODES, len(way))).round().astype(int))]
+            ids = np.argsort(cKDTree(way).query(base)[0], kind="stable")[:MAX_NODES - 2 - len(extra)]
         else:
             a, d = scene.start, scene.goal - scene.start
             f = np.clip((base - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
-            off = np.linalg.norm(a + f[:, None] * d - base, axis=1)
-        ids = np.argsort(off, kind="stable")[:MAX_NODES - 2 - len(extra)]
+            ids = np.argsort(np.linalg.norm(a + f[:, None] * d - base, axis=1))[:MAX_NODES - 2]
     nodes = np.vstack([scene.start, scene.goal, extra, base[ids]])
     # each node's index among the map's nodes; -1: start, goal and the guide's points
     ids = np.concatenate([np.full(2 + len(extra), -1), ids])
@@ -420,7 +421,14 @@ _CACHE: dict = {}
 
 
 def _find_routes(scene, k: int) -> tuple:
-    nodes, W = route_graph(scene)
+    routes = _routes_of_graph(scene, k, route_graph(scene))
+    if not routes and len(_map_graph(scene, [ob for ob in scene.obstacles if not ob.moving])[0]) > MAX_NODES - 2:
+        routes = _routes_of_graph(scene, k, route_graph(scene, guide=True))  # the nodes along the grid guide
+    return routes
+
+
+def _routes_of_graph(scene, k: int, graph) -> tuple:
+    nodes, W = graph
     fixed = [ob for ob in scene.obstacles if not ob.moving]
     refs = np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
     routes = []
@@ -431,53 +439,17 @@ def _find_routes(scene, k: int) -> tuple:
 
 
 #: ``auto_segments`` bounds: the paper's four segments at least, at most this many.
-MAX_AUTO_SEGMENTS = 16
-#: ``auto_segments``: one segment per this many clearances of route (length over median clearance).
-SPAN_CLEARANCES = 4.0
-#: ``route_clearance``: distances are measured up to this many robot radii (open space counts as that).
-CLEARANCE_CAP = 20.0
-
-
-def route_clearance(scene, points: np.ndarray, measured=None) -> float:
-    """The median clearance (m) of the polyline ``points`` (n, 2) from the scene's fixed obstacles,
-    sampled at 2,000 points evenly by arc length, each distance capped at ``CLEARANCE_CAP`` R (a map's
-    field is exact only up to its limit): how far a path along the route may swing, the scale of the
-    free space it runs through.  ``measured``: the obstacles for distances (``fields.distance_obstacles``
-    with a limit of at least the cap), made when not given."""
-    R = scene.robot.radius
-    if measured is None:
-        fixed = [ob for ob in scene.obstacles if not ob.moving]
-        measured = distance_obstacles(scene, fixed, CLEARANCE_CAP * R)
-    points = np.asarray(points, dtype=float)
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-    s = np.linspace(0.0, cum[-1], 2000)
-    P = np.column_stack([np.interp(s, cum, points[:, 0]), np.interp(s, cum, points[:, 1])])
-    c = _clearance(measured, P) if measured else np.full(len(P), np.inf)
-    return float(np.median(np.minimum(c, CLEARANCE_CAP * R)))
+MAX_AUTO_SEGMENTS = 10
 
 
 def auto_segments(scene, k: int = 4) -> int:
-    """Segments a scene's path needs (``path.segments = "auto"``): the shortest route's length L over
-    ``SPAN_CLEARANCES`` times its median clearance c (``route_clearance``), rounded, between 4 and
-    ``MAX_AUTO_SEGMENTS``; 4 where no fixed obstacle or no route is found or the straight line is free.
-
-    A cubic span bends the path once, by about as much as the free space around it lets it swing: a
-    route of L / c = 25-30 clearances through doors and between pillars needs some six spans.  The
-    factor is chosen from single runs (seed 1) on the 20 m arena of examples/maps/make_arena.py
-    (docs/formulation.md, "Segments"; benchmarks/results/sdf_maps3.json): arena_1 (L / c = 31.4)
-    planned +60 % above its route bound with 4 segments, +4.4 % with 6, nothing feasible with 7,
-    +9.6 % with 8; arena_2 (24.7) nothing with 4, +101 % with 5, +15 % with 6, +53 % with 10; arena_3
-    (17.2) +2.0 % with 4, +40 % with 6, +68 % with 8 -- too many spans cost the search and the
-    refinement as much as too few; the factor 4 gives 8, 6 and 4, each feasible.  The count of bends
-    it replaces (two more than the turns of more than 20 degrees) saw 0 bends on a route of many
-    small turns."""
-    fixed = [ob for ob in scene.obstacles if not ob.moving]
-    routes = find_routes(scene, k) if fixed else ()
-    if not routes or routes[0].corners == 0:
-        return 4
-    c = route_clearance(scene, routes[0].points)
-    S = int(np.floor(routes[0].length / (SPAN_CLEARANCES * max(c, 1e-9)) + 0.5))  # rounded, halves up
-    return min(max(4, S), MAX_AUTO_SEGMENTS)
+    """Segments a scene's path needs (``path.segments = "auto"``): two more than the bends (turns of
+    more than ``BEND_ANGLE``) of its shortest route (so that each bend has a control point of its
+    own and the path a free point after the start and before the goal), between 4 and
+    ``MAX_AUTO_SEGMENTS``."""
+    routes = find_routes(scene, k) if scene.obstacles else ()
+    bends = routes[0].bends if routes else 0
+    return int(min(max(4, bends + 2), MAX_AUTO_SEGMENTS))
 
 
 def route_time_bound(scene) -> dict | None:
