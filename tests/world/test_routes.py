@@ -99,6 +99,33 @@ def test_auto_segments_follow_the_bends():
     assert bends >= 4 and auto_segments(slalom) == min(find_routes(slalom, 4)[0].bends + 2, 10)
 
 
+def test_a_large_map_without_a_route_near_its_diagonal_keeps_the_nodes_along_the_grid_guide(monkeypatch):
+    # a wall from the bottom edge to y = 8.5 between start (1, 2) and goal (9, 2), and a row of small
+    # squares low along the start-goal line: with room for 30 nodes, the 28 nearest the line are all
+    # the squares' (no route over the wall); the guide goes over the wall, so its two top corners stay
+    import wmr_pymoo.world.routes as routes
+
+    monkeypatch.setattr(routes, "MAX_NODES", 30)
+    monkeypatch.setattr(routes, "GUIDE_NODES", 6)
+    squares = [PolygonObstacle(f"s{i}", rectangle_vertices([x, 0.6], [0.2, 0.2]))
+               for i, x in enumerate(list(np.linspace(1.5, 4.2, 6)) + list(np.linspace(5.8, 8.5, 6)))]
+    wall = PolygonObstacle("wall", rectangle_vertices([5.0, 4.25], [0.2, 8.5]))
+    scene = scene_with(wall, *squares, start=(1.0, 2.0), goal=(9.0, 2.0), workspace=(0.0, 10.0, 0.0, 10.0))
+    assert len(routes._map_graph(scene, list(scene.obstacles))[0]) > 30  # the reduction is needed
+    routes._CACHE.clear()
+    route = routes._find_routes(scene, 1)[0]
+    # by hand: over the wall's inflated top corners (the mitre of a right angle puts them (delta, delta)
+    # off the corner), straight from the start and on to the goal
+    a, b = np.array([4.9 - DELTA, 8.5 + DELTA]), np.array([5.1 + DELTA, 8.5 + DELTA])
+    by_hand = np.linalg.norm(a - [1.0, 2.0]) + np.linalg.norm(b - a) + np.linalg.norm([9.0, 2.0] - b)
+    assert route.length == pytest.approx(by_hand, rel=1e-9)
+    assert route_clearance(scene, route) >= R - 1e-9
+    nodes, W = routes.route_graph(scene)  # the first graph, the nodes nearest the line: no route
+    assert routes._routes_of_graph(scene, 1, (nodes, W)) == ()
+    monkeypatch.setattr(routes, "_guide_path", lambda *args: None)  # no guide (a passage too narrow for it)
+    assert routes._find_routes(scene, 1) == ()
+
+
 def test_bad_k_is_refused():
     with pytest.raises(ValueError, match="k must be a positive integer"):
         find_routes(scene_with(), 0)

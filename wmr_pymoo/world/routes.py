@@ -21,8 +21,14 @@ initial population from them (``operators/routes.py``) and the refinement may st
   differ by whole turns otherwise), so each (node, class) is settled once, each node in at most k
   classes, and the first k arrivals at the goal are the k shortest routes in distinct classes.
 
-Plain NumPy.  Scenes with more than ``MAX_NODES`` nodes are reduced to the obstacles
-nearest the start-goal segment; see docs/formulation.md ("Routes").
+Plain NumPy (and scipy's graph search for the guide).  Scenes with more than ``MAX_NODES`` nodes
+are reduced to the nodes nearest the start-goal segment; where those hold no route (on a large map
+they may not join up: the 100 m warehouse of examples/maps/make_arena.py, pair 1: 6,389 nodes, no
+route among the 400 nearest its diagonal), to the nodes nearest a *guide* -- the shortest
+8-connected way from the start to the goal over a grid of the workspace (``_guide_path``: cells of
+about R, at most ``GUIDE_CELLS``, a cell free when its centre keeps ``R (1 + INFLATION / 2)``) --
+and ``GUIDE_NODES`` points of the guide itself.
+See docs/formulation.md ("Routes").
 """
 from __future__ import annotations
 
@@ -46,6 +52,10 @@ MAX_NODES = 400
 #: goal are tried to every node): with 100 generated obstacles (~540 corners) the full graph took 49 s.
 NEIGHBOURS = 24
 _DISC_SIDES = 16
+#: Largest grid of the guide (``_guide_path``), cells; its cell is R or larger.
+GUIDE_CELLS = 400_000
+#: Points of the guide that become nodes of the graph, at most.
+GUIDE_NODES = 100
 #: A route's turn counts as a bend for ``auto_segments`` above this angle (rad, 20 degrees).
 BEND_ANGLE = np.radians(20.0)
 
@@ -164,14 +174,16 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
     return free
 
 
-def route_graph(scene):
+def route_graph(scene, guide: bool = False):
     """The visibility graph of the inflated map: nodes (n, 2) (start first, goal second) and the
     symmetric matrix (n, n) of edge lengths (m, inf where there is no edge).
 
     The map's part -- its corner nodes and whether an edge between two of them is free -- depends on
     the fixed obstacles, the workspace and the footprint only, and is kept (``_map_graph``) for the
     next graph of the same scene's obstacles with other endpoints (``queries.MapPlanner``): a new
-    start and goal cost their own edges only."""
+    start and goal cost their own edges only.  Beyond ``MAX_NODES`` the nodes nearest the start-goal
+    segment are kept, or with ``guide`` those nearest the grid guide (``_guide_path``) and points of
+    the guide itself."""
     R = scene.robot.radius
     need, step = R * (1 + 0.5 * INFLATION), INFLATION * R
     fixed = [ob for ob in scene.obstacles if not ob.moving]
@@ -180,12 +192,20 @@ def route_graph(scene):
     measured = distance_obstacles(scene, fixed, 1.01 * R * (1 + INFLATION))
     base, known = _map_graph(scene, fixed, measured)
     ids = np.arange(len(base))
-    if len(base) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment
-        a, d = scene.start, scene.goal - scene.start
-        f = np.clip((base - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
-        ids = np.argsort(np.linalg.norm(a + f[:, None] * d - base, axis=1))[:MAX_NODES - 2]
-    nodes = np.vstack([scene.start, scene.goal, base[ids]])
-    ids = np.concatenate([[-1, -1], ids])  # each node's index among the map's nodes; -1: start, goal
+    extra = np.empty((0, 2))
+    if len(base) > MAX_NODES - 2:  # keep the nodes nearest the start-goal segment, or the guide
+        way = _guide_path(scene, measured, need) if guide else None
+        if way is not None:
+            from scipy.spatial import cKDTree
+            extra = way[np.unique(np.linspace(0, len(way) - 1, min(GUIDE_NODES, len(way))).round().astype(int))]
+            ids = np.argsort(cKDTree(way).query(base)[0], kind="stable")[:MAX_NODES - 2 - len(extra)]
+        else:
+            a, d = scene.start, scene.goal - scene.start
+            f = np.clip((base - a) @ d / max(float(d @ d), 1e-30), 0.0, 1.0)
+            ids = np.argsort(np.linalg.norm(a + f[:, None] * d - base, axis=1))[:MAX_NODES - 2]
+    nodes = np.vstack([scene.start, scene.goal, extra, base[ids]])
+    # each node's index among the map's nodes; -1: start, goal and the guide's points
+    ids = np.concatenate([np.full(2 + len(extra), -1), ids])
     n = len(nodes)
     i, j = np.triu_indices(n, 1)
     if n > NEIGHBOURS + 2:  # candidate edges: to each node's nearest nodes, and start and goal to all
@@ -212,6 +232,59 @@ def route_graph(scene):
     L = np.linalg.norm(nodes[i] - nodes[j], axis=1)
     W[i[ok], j[ok]] = W[j[ok], i[ok]] = L[ok]
     return nodes, W
+
+
+def _guide_path(scene, measured, need: float):
+    """The shortest 8-connected way (points (n, 2), start and goal excluded) from the start's cell to
+    the goal's over a grid of the workspace whose cells (square, of side max(R, sqrt(area /
+    GUIDE_CELLS))) are free when their centre keeps ``need`` from ``measured`` and R from the
+    workspace's edge; None where the grid holds no such way (or the start or goal has no free cell
+    within two cells).  A guide for the visibility graph's nodes only: its own steps are not checked
+    (the graph's edges are)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    R = scene.robot.radius
+    x0, x1, y0, y1 = scene.workspace
+    h = max(R, float(np.sqrt((x1 - x0) * (y1 - y0) / GUIDE_CELLS)))
+    xs = np.arange(x0 + R, x1 - R + 1e-12, h)
+    ys = np.arange(y0 + R, y1 - R + 1e-12, h)
+    if len(xs) < 2 or len(ys) < 2:
+        return None
+    X, Y = np.meshgrid(xs, ys)  # (ny, nx), cell id = row * nx + col
+    P = np.column_stack([X.ravel(), Y.ravel()])
+    free = np.ones(len(P), dtype=bool)
+    for ob in measured:
+        free &= ~(ob.below(P, need) if hasattr(ob, "below") else ob.signed_distance(P) < need)
+    ny, nx = X.shape
+    grid = free.reshape(ny, nx)
+    idx = np.arange(ny * nx).reshape(ny, nx)
+    rows, cols, w = [], [], []
+    for di, dj, step in ((0, 1, h), (1, 0, h), (1, 1, h * np.sqrt(2)), (1, -1, h * np.sqrt(2))):
+        j0, j1 = max(0, -dj), nx - max(0, dj)  # cell (i, j) and its neighbour (i + di, j + dj)
+        a, b = grid[:ny - di, j0:j1], grid[di:, j0 + dj:j1 + dj]
+        ia, ib = idx[:ny - di, j0:j1], idx[di:, j0 + dj:j1 + dj]
+        both = a & b
+        rows.append(ia[both])
+        cols.append(ib[both])
+        w.append(np.full(int(both.sum()), step))
+    G = coo_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(ny * nx, ny * nx)).tocsr()
+
+    def cell(p):  # the free cell nearest p, within two cells
+        d = np.hypot(P[:, 0] - p[0], P[:, 1] - p[1])
+        d[~free] = np.inf
+        k = int(np.argmin(d))
+        return k if d[k] <= 2 * h else None
+    s, g = cell(scene.start), cell(scene.goal)
+    if s is None or g is None:
+        return None
+    dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
+    if not np.isfinite(dist[g]):
+        return None
+    path = [g]
+    while path[-1] != s:
+        path.append(int(pred[path[-1]]))
+    return P[np.array(path[::-1])]
 
 
 def _map_graph(scene, fixed, measured=None) -> tuple:
@@ -348,7 +421,14 @@ _CACHE: dict = {}
 
 
 def _find_routes(scene, k: int) -> tuple:
-    nodes, W = route_graph(scene)
+    routes = _routes_of_graph(scene, k, route_graph(scene))
+    if not routes and len(_map_graph(scene, [ob for ob in scene.obstacles if not ob.moving])[0]) > MAX_NODES - 2:
+        routes = _routes_of_graph(scene, k, route_graph(scene, guide=True))  # the nodes along the grid guide
+    return routes
+
+
+def _routes_of_graph(scene, k: int, graph) -> tuple:
+    nodes, W = graph
     fixed = [ob for ob in scene.obstacles if not ob.moving]
     refs = np.array([_interior_point(ob) for ob in fixed]).reshape(-1, 2)
     routes = []
