@@ -13,6 +13,9 @@ import pytest
 # suite evaluates them with CasADi instead (the same values: tests/refine/test_nlp.py), but for the
 # tests of the compiled path, which turn it on.
 os.environ.setdefault("WMR_PYMOO_COMPILE", "0")
+# pytest-xdist runs a process per core: one BLAS thread each, where OpenBLAS would start one per core in
+# every process (measured: two planning tests side by side took 5-8 % less CPU); child processes inherit it
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 @pytest.fixture(scope="module")

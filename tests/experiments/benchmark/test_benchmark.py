@@ -133,7 +133,9 @@ def test_sigkill_mid_run_then_resume(tmp_path):
     before = {f: f.read_bytes() for f in files}
     for f in files:
         assert load_result(f) is not None, f"{f} is not a complete result"
-    r = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
+    # resumed serially (--workers 0: the same runner and files, without starting a second cluster)
+    resume = [("0" if a == "1" and args[i - 1] == "--workers" else a) for i, a in enumerate(args)]
+    r = subprocess.run(resume, capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     assert f"{len(files)} already done" in r.stderr
     after = _result_files(runs_dir)
