@@ -17,7 +17,7 @@ SCENE = Path(__file__).resolve().parents[2] / "examples" / "scenes" / "rectangul
 
 
 @pytest.mark.slow
-def test_a_rectangular_robot_passes_a_corridor_its_disc_cannot(small_refine):
+def test_a_rectangular_robot_passes_a_corridor_its_disc_cannot(small_refine, compiled):  # compiled: 10 % less CPU
     scene = load_scenario(SCENE)
     assert 2 * scene.robot.radius > 0.4 > 0.3  # the disc cannot pass, the rectangle can (lengthwise)
     res = plan(scene, seed=1, pop_size=40, n_gen=40, refine_options=small_refine)
