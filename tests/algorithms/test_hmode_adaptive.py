@@ -53,18 +53,23 @@ def _old_package(tmp_path, commit=BEFORE_ADAPTIVE):
     return tmp_path / "old"
 
 
+def _runs_here(tmp_path, script, name="new"):
+    """Final populations of ``script`` run in this process: the code under test."""
+    sys_argv = sys.argv
+    try:
+        sys.argv = ["runs", str(tmp_path / f"{name}.npz")]
+        exec(compile(script, "runs", "exec"), {"__name__": "runs"})
+    finally:
+        sys.argv = sys_argv
+    return np.load(tmp_path / f"{name}.npz")
+
+
 def _same_runs(tmp_path, commit, old_script, new_script):
     """Final populations of ``old_script`` under the package of ``commit`` (subprocess) and ``new_script`` here."""
     old = _old_package(tmp_path, commit)
     env = dict(os.environ, PYTHONPATH=str(old))
     subprocess.run([sys.executable, "-c", old_script, str(tmp_path / "old.npz")], check=True, env=env, cwd=tmp_path)
-    sys_argv = sys.argv
-    try:  # the same runs in this process: the code under test
-        sys.argv = ["runs", str(tmp_path / "new.npz")]
-        exec(compile(new_script, "runs", "exec"), {"__name__": "runs"})
-    finally:
-        sys.argv = sys_argv
-    return np.load(tmp_path / "old.npz"), np.load(tmp_path / "new.npz")
+    return np.load(tmp_path / "old.npz"), _runs_here(tmp_path, new_script)
 
 
 #: main before the adaptive HMODE's sixth (SBX) island: its adaptive HMODE is what
@@ -87,23 +92,16 @@ BEFORE_MULTIPLICATIVE = "4a04ece"
 
 
 @pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
-def test_adaptive_without_the_sbx_island_is_the_adaptive_hmode_before_it(tmp_path):
-    a, b = _same_runs(tmp_path, BEFORE_SBX_ISLAND, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
-                      ADAPTIVE_RUNS.replace("ADAPTIVE", f"Adaptation(sbx_island=False, {SMOOTH})"))
-    np.testing.assert_array_equal(a["arr_0"], b["arr_0"])  # bit for bit
-    _, c = _same_runs(tmp_path, BEFORE_SBX_ISLAND, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
-                      ADAPTIVE_RUNS.replace("ADAPTIVE", "True"))
-    assert not np.array_equal(a["arr_0"], c["arr_0"])  # with the island (the default) the run differs
-
-
-@pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
-def test_smooth_qualities_are_the_adaptive_hmode_before_the_multiplicative_rule(tmp_path):
-    a, b = _same_runs(tmp_path, BEFORE_MULTIPLICATIVE, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
-                      ADAPTIVE_RUNS.replace("ADAPTIVE", f"Adaptation({SMOOTH})"))
-    np.testing.assert_array_equal(a["arr_0"], b["arr_0"])  # bit for bit
-    _, c = _same_runs(tmp_path, BEFORE_MULTIPLICATIVE, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
-                      ADAPTIVE_RUNS.replace("ADAPTIVE", "True"))
-    assert not np.array_equal(a["arr_0"], c["arr_0"])  # the default (multiplicative, floor 0.02) differs
+@pytest.mark.parametrize("commit, settings", [
+    (BEFORE_SBX_ISLAND, f"Adaptation(sbx_island=False, {SMOOTH})"),  # before the sixth (SBX) island
+    (BEFORE_MULTIPLICATIVE, f"Adaptation({SMOOTH})"),  # before the multiplicative island qualities
+], ids=["sbx_island", "multiplicative"])
+def test_the_adaptive_hmode_before_a_change_is_the_setting_that_turns_it_off(tmp_path, commit, settings):
+    old, new = _same_runs(tmp_path, commit, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
+                          ADAPTIVE_RUNS.replace("ADAPTIVE", settings))
+    np.testing.assert_array_equal(old["arr_0"], new["arr_0"])  # bit for bit
+    default = _runs_here(tmp_path, ADAPTIVE_RUNS.replace("ADAPTIVE", "True"), "default")
+    assert not np.array_equal(old["arr_0"], default["arr_0"])  # with the change (the default) the run differs
 
 
 @pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
