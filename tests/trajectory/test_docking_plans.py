@@ -1,8 +1,9 @@
 """Planning runs with a straight stretch (issue 33 item 4 target): with ``goal_approach = 0.3`` (m)
 in a U-turn scene (the goal heading opposite to the straight line's direction), the heading error
 over the last 0.3 m of every written trajectory is within 0.05 rad, read back from the written files
-(5,000 samples per trajectory), after the search and after the refinement; the same for
-``start_departure`` (the start heading opposite to the direction of the goal).  Slow: planning runs."""
+(2,000 samples per trajectory, the export's default: about 1.4 mm apart on these 2.7 m paths), after
+the search and after the refinement; the same for ``start_departure`` (the start heading opposite to
+the direction of the goal).  Slow: planning runs."""
 import json
 
 import numpy as np
@@ -72,7 +73,7 @@ def test_written_trajectories_keep_the_stretch_straight(tmp_path, key, refine, m
     if refine == "full":  # the written front is the refinement's (its members carry no decision vector)
         assert all(t.x is None for t in result.trajectories)
     # (no figures: the assertions read the CSV files)
-    write_outputs(result, tmp_path / "out", export_samples=5000, export_front=True, figures=False)
+    write_outputs(result, tmp_path / "out", export_samples=2000, export_front=True, figures=False)
     scene = json.loads((tmp_path / "out" / "scene.json").read_text())
     assert scene[key] == pytest.approx(0.3) and scene[CASES[key]["heading"]] == pytest.approx(CASES[key]["angle"])
     written = sorted((tmp_path / "out" / "front_samples").glob("*.csv")) + [tmp_path / "out" / "best.csv"]
