@@ -225,12 +225,17 @@ def main(argv=None) -> int:
         print(f"{rec['scene']} seed {rec['seed']} {rec['mode']}: min T {fmt(rec.get('min_T'))} HV {fmt(rec.get('hv_ratio'))} "
               f"effort {fmt(rec.get('effort_ratio_attained_median'), '.2f')} cpu {rec['cpu']:.1f}s "
               f"edge gap {fmt(rec.get('edge_gap'), '.4f')} m", flush=True)
-    records = [done[item] for item in items]
-    command = "python benchmarks/bench_optimality.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    RESULTS.mkdir(exist_ok=True)
-    write_json(RESULTS / f"{args.out_name}.json", {"command": command.strip(), "records": records})
-    atomic_write_text(RESULTS / f"{args.out_name}.md", render(records, command.strip()))
+    write_results("bench_optimality.py", argv, args.out_name, [done[item] for item in items], render)
     return 0
+
+
+def write_results(script: str, argv, out_name: str, records: list, render) -> None:
+    """benchmarks/results/OUT_NAME.json (the command that made it and the records) and OUT_NAME.md
+    (``render(records, command)``), for this script and the others that write their records so."""
+    command = (f"python benchmarks/{script} " + " ".join(argv if argv is not None else sys.argv[1:])).strip()
+    RESULTS.mkdir(exist_ok=True)
+    write_json(RESULTS / f"{out_name}.json", {"command": command, "records": records})
+    atomic_write_text(RESULTS / f"{out_name}.md", render(records, command))
 
 
 if __name__ == "__main__":

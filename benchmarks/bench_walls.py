@@ -41,12 +41,12 @@ import time
 
 import numpy as np
 
-from wmr_pymoo.output.atomic import atomic_write_text, write_json
 from wmr_pymoo.planner import plan, verify
 from wmr_pymoo.world.scenario import load_scenario
 
+from bench_optimality import write_results
+
 HERE = Path(__file__).resolve().parent
-RESULTS = HERE / "results"
 SCENE = HERE.parent / "examples" / "scenes" / "room_partition.toml"
 PARTITION_X, PARTITION_TOP, PARTITION_BOTTOM, HALF_WIDTH = 2.0, 2.2, 0.30, 0.05
 
@@ -128,10 +128,7 @@ def main(argv=None) -> int:
                   f"{rec['n_through_wall']} through a wall, over/under {rec['n_over']}/{rec['n_under']}, "
                   f"verify {rec['n_verified']}/{rec['n_front']}, min T {fmt(rec['min_T'], '.3f')} s, "
                   f"rerun {rec['wall_rerun']}, cpu {rec['cpu']:.1f} s", flush=True)
-    command = "python benchmarks/bench_walls.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    RESULTS.mkdir(exist_ok=True)
-    write_json(RESULTS / f"{args.out_name}.json", {"command": command.strip(), "records": records})
-    atomic_write_text(RESULTS / f"{args.out_name}.md", render(records, command.strip()))
+    write_results("bench_walls.py", argv, args.out_name, records, render)
     return 0
 
 
