@@ -142,6 +142,12 @@ def _corner_nodes(obstacles, delta: float) -> np.ndarray:
     return np.vstack(nodes) if nodes else np.empty((0, 2))
 
 
+def _too_near(ob, points: np.ndarray, need: float) -> np.ndarray:
+    """Which points lie less than ``need`` (m) from obstacle ``ob``: a distance field's own test
+    (``below``, which needs no exact distance) where it has one, else its signed distance."""
+    return ob.below(points, need) if hasattr(ob, "below") else ob.signed_distance(points) < need
+
+
 def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: float) -> np.ndarray:
     """For segments a[i] -> b[i] (each (E, 2)): does the clearance stay >= need at samples ``step``
     apart (so >= need - step / 2 everywhere)?  Only obstacles near a segment are sampled."""
@@ -167,7 +173,7 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
         rows = np.repeat(np.arange(idx.size), n)
         s = (np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
         pts = a[idx][rows] + s[:, None] * d[idx][rows]
-        bad = ob.below(pts, need) if hasattr(ob, "below") else ob.signed_distance(pts) < need
+        bad = _too_near(ob, pts, need)
         hit = np.zeros(idx.size, dtype=bool)
         np.logical_or.at(hit, rows, bad)
         free[idx[hit]] = False
@@ -255,7 +261,7 @@ def _guide_path(scene, measured, need: float):
     P = np.column_stack([X.ravel(), Y.ravel()])
     free = np.ones(len(P), dtype=bool)
     for ob in measured:
-        free &= ~(ob.below(P, need) if hasattr(ob, "below") else ob.signed_distance(P) < need)
+        free &= ~_too_near(ob, P, need)
     ny, nx = X.shape
     grid = free.reshape(ny, nx)
     idx = np.arange(ny * nx).reshape(ny, nx)
