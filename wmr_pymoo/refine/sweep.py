@@ -415,17 +415,16 @@ class Sweep:
         mean sample spacing along the straight line from the start to the goal (``S (m - 1)``
         intervals) and the footprint's radius: one of two values per scene and structure, so that
         the NLP's code, compiled once, serves every run of the scene."""
-        chord = float(np.linalg.norm(self.scene.goal - self.scene.start))
-        spacing = chord / (self.S * (self.options.m - 1))
-        R = self.scene.robot.radius
         fixed = [ob for ob in self.pieces if not ob.moving]
         if not fixed or not starts:
             return 1.0
+        chord = float(np.linalg.norm(self.scene.goal - self.scene.start))
+        spacing = chord / (self.S * (self.options.m - 1))
+        R = self.scene.robot.radius
         u = np.linspace(0.0, self.model.curve.n_spans, 200)
         P = np.concatenate([self.model.curve.evaluate_at(st.ctrl, u, order=0)[0] for st in starts])
         spare = passage_spare(lambda Q: np.stack([ob.signed_distance(Q) for ob in fixed]), P, R,
                               2.0 * R + 4.0 * spacing)
-        self.passage_spare = spare
         return reach_fraction(spacing, R, self.options.dense, spare)
 
     # -- 2. fastest --------------------------------------------------------------------------------
