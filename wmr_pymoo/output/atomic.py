@@ -161,8 +161,8 @@ def format_float(x: float) -> str:
 
 def write_csv(path, header, rows) -> Path:
     """CSV of numbers written with ``repr`` (round-trips exactly): the table as Python floats
-    (``tolist``), whose C ``repr`` each value takes (the same text as ``format_float``, 15x faster
-    than formatting NumPy scalars one by one)."""
+    (``tolist``), whose C ``repr`` each value takes (the same text as ``format_float``; measured
+    1.13x faster than formatting NumPy scalars one by one, the shortest round-trip itself the cost)."""
     lines = [",".join(header)]
     lines.extend(",".join(map(repr, row)) for row in np.asarray(rows, dtype=float).tolist())
     return atomic_write_text(path, "\n".join(lines) + "\n")
