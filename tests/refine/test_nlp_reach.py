@@ -31,29 +31,31 @@ def disc_row(nlp, ctrl, law):
     return values[:nlp._n_span_rows * nlp.S].reshape(nlp.S * nlp.m, n)[:, -1]
 
 
-def test_the_rows_keep_the_given_fraction_of_the_distance_covered_within_half_a_sample_interval():
+@pytest.mark.parametrize("h", [4.0, 40.0])  # 40 s spans: a_max dt^2 / 8 (1.1 m) far above dt/2 v_max (1.0 m)
+def test_the_rows_keep_the_given_fraction_of_the_distance_covered_within_half_a_sample_interval(h):
     sc = field()
     S, m, f = 4, 7, 0.25
     weights = (1.0,) * (S + 3)
     x = np.linspace(0.0, 2.0, S + 3)
     ctrl = np.column_stack([x, 0.3 * np.sin(np.pi * x / 2.0)])
-    law = PiecewiseLaw.from_durations(np.full(S, 4.0))
+    law = PiecewiseLaw.from_durations(np.full(S, h))
     full = disc_row(NLPFormulation(sc, S, weights, m=m), ctrl, law)
     part = disc_row(NLPFormulation(sc, S, weights, m=m, reach=f), ctrl, law)
     # independently: the NumPy trajectory's distance to the disc at each sample, and the largest of its
     # speeds there and at the two neighbours dt = h / (m - 1) away (inside the spans, where both
     # neighbours are the span's own samples)
-    dt = 4.0 / (m - 1)
-    t = (np.arange(S)[:, None] * 4.0 + np.linspace(0.0, 4.0, m)).ravel()
+    dt = h / (m - 1)
+    t = (np.arange(S)[:, None] * h + np.linspace(0.0, h, m)).ravel()
     inner = np.tile(np.arange(m), S) % (m - 1) != 0
     model = TrajectoryModel(sc, spans=(S, weights))
     traj = Trajectory.from_law(model, ctrl, law)
     s = traj.sample(t)
     d = np.hypot(s.x - DISC.center[0], s.y - DISC.center[1]) - DISC.radius
     v = np.max([traj.sample(t + k * dt).v for k in (-1, 0, 1)], axis=0)
-    reach = 0.5 * dt * v + LIMITS.a_max * dt * dt / 8.0
+    # at most dt/2 (v + a_max dt / 4), and at most dt/2 v_max
+    reach = np.minimum(0.5 * dt * v + LIMITS.a_max * dt * dt / 8.0, 0.5 * dt * LIMITS.v_max)
     R = sc.robot.radius
-    tol = 2e-3 * LIMITS.v_max * dt  # the rows' smooth upper bound of the neighbours' speeds
+    tol = 2e-3 * LIMITS.v_max * dt  # the rows' smooth upper bounds of the neighbours' speeds and the cap
     np.testing.assert_allclose(full[inner], (d - R - reach)[inner], atol=tol)
     np.testing.assert_allclose(part[inner], (d - R - f * reach)[inner], atol=tol)
     # what the fraction gives back is (1 - f) of the reach, at every sample

@@ -204,3 +204,37 @@ def test_derivatives_are_the_time_derivatives_of_the_position(app1):
     np.testing.assert_allclose(np.hypot(*tr.derivative(3)(t).T), s.jerk, atol=1e-9)
     with pytest.raises(ValueError, match="order"):
         tr.derivative(4)
+
+
+def test_long_intervals_keep_at_most_the_distance_covered_at_v_max_and_stay_collision_free():
+    # on long sample intervals a_max dt^2 / 8 outgrows dt/2 v_max, the farthest the robot can go at its
+    # top speed: the margin is the smaller of the two (``TrajectoryModel.travel``), computed here from the
+    # sampled speeds, and trajectories that meet the sampled constraints with it (and the adaptive
+    # subdivision) are collision-free on a grid 100x denser (app1's paths, 20 times slower than its
+    # duration bounds allow)
+    from dataclasses import replace
+    from wmr_pymoo.operators.sampling import corridor_sample
+    app1 = load_scenario("app1")
+    h_max = app1.duration_bounds[1]
+    p = WMRProblem(replace(app1, duration_bounds=(app1.duration_bounds[0], 20.0 * h_max), between_samples="adaptive"),
+                   n_samples=40)
+    sc, lim = p.scene, p.scene.limits
+    X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),
+                        p.xl, p.xu, sc.segments, np.random.default_rng(0))
+    X[:, -sc.segments:] = 20.0 * h_max * np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments))
+    b = p.model.sample(X[:50])
+    base, _ = p.model.clearance_margin(b.h, b.kin.v)
+    dt = (b.h / (p.model.m - 1))[..., None]
+    vmax = np.maximum(b.kin.v[..., :-1], b.kin.v[..., 1:])
+    uncapped = 0.5 * dt * vmax + lim.a_max * dt * dt / 8.0
+    interval = np.minimum(uncapped, 0.5 * dt * lim.v_max)
+    want = np.concatenate([interval[..., :1], np.maximum(interval[..., :-1], interval[..., 1:]), interval[..., -1:]], axis=-1)
+    np.testing.assert_array_equal(base, want)
+    assert np.mean(uncapped > 0.5 * dt * lim.v_max) > 0.5  # the cap decides on most intervals here
+    G = p.evaluate(X, return_values_of=["G"])
+    cols = [i for i, n in enumerate(p.constraint_names) if n.startswith("clearance") or n in ("acceleration", "speed")]
+    ok = np.all(G[:, cols] <= 0, axis=1)
+    assert ok.sum() >= 5
+    for x in X[ok][:10]:
+        s = p.trajectory(x).sample(n=4000)
+        assert s.clearance.min() >= 0.0

@@ -163,15 +163,18 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     (no cover, no excess); a disc's single row is exact apart and on overlap.  The one configuration
     the rows do not see is two polygons crossing with no vertex of either inside the other (a long
     robot straddling a thin wall); the dense check (fcl, exact) rejects it.  The required clearance
-    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8)
-    (``TrajectoryModel.turn_margin`` without the turn-rate cap: larger, so conservative), plus the
+    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8), at most
+    rho omega_cap dt / 2 (``TrajectoryModel.turn_margin``, its minimum smoothed from above), plus the
     NLP's extra margin and the obstacle's motion."""
-    rho, alpha, _ = turn_bounds(robot, limits)
+    rho, alpha, cap = turn_bounds(robot, limits)
     e2 = _SMOOTH_OMEGA ** 2
     w = [ca.sqrt(o * o + e2) for o in omegas]  # smooth |omega|
     w_near = 0.5 * (w[0] + w[2] + ca.sqrt((w[0] - w[2]) ** 2 + e2))
     w_near = 0.5 * (w_near + w[1] + ca.sqrt((w_near - w[1]) ** 2 + e2))
     turn = rho * (0.5 * dt * w_near + alpha * dt * dt / 8.0)
+    if np.isfinite(cap):  # at most rho omega_cap dt / 2 (smoothly, by at most rho dt _SMOOTH_OMEGA / 4 above)
+        w_move = w_near + alpha * dt / 4.0
+        turn = rho * 0.5 * dt * 0.5 * (w_move + cap + _SMOOTH_OMEGA - ca.sqrt((w_move - cap) ** 2 + e2))
     sp = ca.sqrt(x1 * x1 + y1 * y1)
     c, s = x1 / sp, y1 / sp
     F = np.asarray(robot.footprint, dtype=float)
@@ -292,7 +295,7 @@ class NLPFormulation:
     comes too near a wall of a scene whose edge is one: ``refine.sweep``).
 
     ``reach``: the fraction (0, 1] of the between-samples reach (dt/2 times the nearby speed, plus
-    a_max dt^2/8) that the clearance rows keep on top of the radius; 1 (default) is the bound that
+    a_max dt^2/8, at most dt/2 v_max) that the clearance rows keep on top of the radius; 1 (default) is the bound that
     holds whatever the path does between samples.  A smaller fraction leaves the continuous-time
     guarantee to the caller's dense check (the sweep's, on a grid ``dense`` times finer, which raises
     the extra margin where the path dips between samples): through a passage a few cm wider than the
@@ -390,15 +393,20 @@ class NLPFormulation:
         t = t0 + h * xs[1]
         dt = h / (m - 1)
         # within dt/2 of a sample the robot moves at most dt/2 times the larger speed at the ends of
-        # the interval, plus a_max dt^2 / 8: the larger of the sample's two intervals decides
-        e2 = (_SMOOTH_MAX * lim.v_max) ** 2
+        # the interval, plus a_max dt^2 / 8, and at most dt/2 v_max (``TrajectoryModel.travel``): the
+        # larger of the sample's two intervals decides
+        e = _SMOOTH_MAX * lim.v_max
+        e2 = e * e
 
         def upper(x, y):  # a smooth upper bound of max(x, y) (by at most _SMOOTH_MAX v_max / 2): where
             # neighbouring speeds are nearly equal (cruising) a max would switch, and stall IPOPT
             return 0.5 * (x + y + ca.sqrt((x - y) ** 2 + e2))
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
-        reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
+        # a smooth upper bound of min(v_near + a_max dt / 4, v_max), by at most e / 2 above it
+        v_move = 0.5 * (v_near + lim.a_max * dt / 4.0 + lim.v_max + e
+                        - ca.sqrt((v_near + lim.a_max * dt / 4.0 - lim.v_max) ** 2 + e2))
+        reach = 0.5 * dt * v_move
         if self.reach != 1.0:  # a fraction of that bound, the dense check the guarantee (``reach``)
             reach = self.reach * reach
         n_before = len(rows)
