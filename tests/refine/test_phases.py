@@ -184,3 +184,59 @@ def test_a_walk_down_stops_once_twice_running_far_above_another_tracks_efforts(b
     sweep.walk_down(track, times)
     assert [(kind, T) for kind, T, _ in calls] == solves
     assert sweep.stats.n_walks_stopped == (len(solves) == 2)
+
+
+@pytest.mark.parametrize("converged", [False, True])
+def test_where_no_track_found_its_least_time_the_walks_go_below_the_least_time_found(block_scene, small_refine,
+                                                                                     converged):
+    # every minimum-time solve fails (the trajectories of several minutes whose least-time solves
+    # diverge): the one track begins at its start's 30 s and is walked down 0.9^k 30 s (k = 1 ... 5)
+    # above the route's time bound, then its least time solved from the lowest point; where a
+    # least time was found (at 30 s, converged), nothing is tried below it
+    from wmr_pymoo.refine.sweep import T_SLACK, WALK_BELOW, WALK_RATIO
+    from wmr_pymoo.world.routes import route_time_bound
+
+    def outcomes(kind, T, warm, origin):
+        if kind == "min_time":
+            return (30.0, 1.0, True) if converged else None
+        return (T, (30.0 / T) ** 3, True)
+
+    sweep, start, calls = _scripted_sweep(block_scene, replace(small_refine, fill=0.0), outcomes)
+    sweep.solves([start], 0.0)
+    below = sorted({T for kind, T, _ in calls if kind == "min_effort" and T < 30.0 * (1.0 - T_SLACK)}, reverse=True)
+    if converged:
+        assert below == []
+        return
+    bound = route_time_bound(block_scene)["time"]
+    want = [30.0 * WALK_RATIO ** k for k in range(1, WALK_BELOW + 1) if 30.0 * WALK_RATIO ** k > bound * (1 + T_SLACK)]
+    assert 1 <= len(want) and below == pytest.approx(want, rel=1e-12)
+    assert calls[-1][0] == "min_time" and calls[-1][2]  # from the lowest point reached, warm
+    assert min(c.T for c in sweep.found) == pytest.approx(want[-1])
+
+
+def test_long_paths_get_more_spans_so_that_the_nlps_samples_stay_near_each_other(block_scene):
+    # the straight line's decision vector (control points on the line: its polyline is the distance
+    # exactly) from a start 90 m from the goal, footprint radius R: spans per segment
+    # ceil(L / (S R spacing (m - 1))), at least the factor given; inf spacing keeps the factor
+    from wmr_pymoo.refine import RefineOptions
+    from wmr_pymoo.refine.sweep import span_factor
+
+    far = replace(block_scene, goal=np.array([90.0, 0.0]), workspace=(-1.0, 91.0, -1.0, 1.5), obstacles=(),
+                  duration_bounds=(1.0, 400.0))
+    problem = WMRProblem(far)
+    n_free = problem.model.n_free
+    x = np.concatenate([np.column_stack([np.linspace(0.0, 90.0, n_free + 2)[1:-1], np.zeros(n_free)]).ravel(),
+                        np.full(far.segments, 100.0)])
+    R, S = far.robot.radius, far.segments
+    for options in (RefineOptions(), RefineOptions(m=25, factor=1), RefineOptions(spacing=1.0)):
+        want = max(options.factor, int(np.ceil(90.0 / (S * R * options.spacing * (options.m - 1)))))
+        assert span_factor(problem, x[None], options) == want > options.factor
+    assert span_factor(problem, x[None], RefineOptions(spacing=np.inf)) == 3
+    assert span_factor(WMRProblem(block_scene), np.empty((0, problem.n_var)), RefineOptions()) == 3  # 2 m: the factor
+
+
+@pytest.mark.parametrize("spacing", [0.0, -1.0, True, "3"])
+def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
+    from wmr_pymoo.refine import RefineOptions
+    with pytest.raises(ValueError, match=r"^refine spacing: expected a number > 0"):
+        RefineOptions(spacing=spacing)

@@ -46,7 +46,7 @@ pipeline: ``Sweep``, ``refine``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import time
 
 import numpy as np
@@ -64,7 +64,7 @@ from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_w
 from wmr_pymoo.refine.tracks import Candidate, Outcome, SweepStats, Track, TrackState
 from wmr_pymoo.world.fields import map_field, split_obstacles
 from wmr_pymoo.world.geometry import convex_pieces
-from wmr_pymoo.world.routes import find_routes, homotopy_refs, space_time_refs, winding_angles
+from wmr_pymoo.world.routes import find_routes, homotopy_refs, route_time_bound, space_time_refs, winding_angles
 
 MODES = ("none", "retime", "full")
 
@@ -109,6 +109,14 @@ NEAR_PIECES = 6.0
 #: were in every NLP at first: inactive there, they moved IPOPT's paths enough to lose app4's way
 #: ahead of its moving obstacles (seed 2: HV ratio 0.98 -> 0.47; seed 1: 0.98 -> 0.90 with the one
 #: wall near its start alone).  The shipped applications now have an open edge (no rows, no rerun).
+
+#: Where no track's least time was found (every minimum-time solve failed: on trajectories of
+#: several minutes, whose steps in the durations IPOPT overshoots), the walks go on below the least
+#: time found, at WALK_RATIO^k times it (k = 1 ... WALK_BELOW), none below the route's time bound
+#: (``Sweep.times_below``): least-effort solves at fixed times, each warm from the one above, are the
+#: continuation that still converges there (the 100 m warehouse: 614 s from the search, 431 s refined).
+WALK_RATIO = 0.9
+WALK_BELOW = 5
 
 # (``PRUNE_FACTOR``, ``TWIN_EFFORT``, ``GAP_RATIO``: ``policies.py``; ``REPEAT_T``: ``solver.py``.)
 
@@ -156,6 +164,12 @@ class RefineOptions:
         Time-scaled copies of front members fill every gap of the front wider than ``fill`` times
         the least travel time found, after solves in the gaps that they would leave far above the
         front (``GAP_RATIO``); 0: neither.
+    spacing : float
+        The NLP's samples lie at most this many footprint radii apart along the longest path of the
+        front it refines: ``refine`` raises ``factor`` to the least that keeps them so
+        (``span_factor``; inf: ``factor`` as given).  Each sample's clearance row keeps the distance
+        covered within half a sample interval, about half the spacing: 3 radii keep it within
+        1.5 radii where a 100 m route at 12 spans kept 3 (and no solve converged).
     stop : callable, optional
         Asked before each solve; once it returns True no more solves are made and what was refined
         so far is the result (``info["interrupted"]``): how ``wmr-plan run`` stops on Ctrl-C.
@@ -173,6 +187,7 @@ class RefineOptions:
     max_tightenings: int = 3
     max_iter: int = 160
     fill: float = 0.02
+    spacing: float = 3.0
     stop: object = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
@@ -190,6 +205,8 @@ class RefineOptions:
         if isinstance(self.fill, bool) or not (isinstance(self.fill, (int, float)) and np.isfinite(self.fill)
                                                and self.fill >= 0.0):
             raise ValueError(f"refine fill: expected a number >= 0, got {plain(self.fill)}")
+        if isinstance(self.spacing, bool) or not (isinstance(self.spacing, (int, float)) and self.spacing > 0.0):
+            raise ValueError(f"refine spacing: expected a number > 0 (footprint radii; inf: none), got {plain(self.spacing)}")
 
 
 @dataclass
@@ -307,7 +324,7 @@ class Sweep:
         candidates = self.found + copies
         F, keep, trajectories, checks = self.exported_front(candidates)
         s = self.stats
-        info = {"mode": o.mode, "n_starts": len(starts), "time_fastest": t_fast,
+        info = {"mode": o.mode, "factor": o.factor, "n_starts": len(starts), "time_fastest": t_fast,
                 "time": time.perf_counter() - t0, "n_solves": s.n_solves,
                 "n_checks_failed": s.n_checks_failed,
                 "n_restarts": s.n_restarts, "n_given_up": s.n_given_up, "n_stalled": s.n_stalled,
@@ -332,7 +349,8 @@ class Sweep:
             T_min = min(c.T for c in self.found)
             grid = sweep_times(T_min, o.span, o.points)
             self.sweep(grid)
-            self.walks(np.concatenate([[T_min * (1.0 + T_SLACK)], grid]))
+            below = self.times_below(T_min) if all(track.walk for track in self.tracks) else []
+            self.walks(np.concatenate([below, [T_min * (1.0 + T_SLACK)], grid]))
         if self.found and o.fill > 0.0:
             self.split_gaps(min(c.T for c in self.found))
         return t_fast
@@ -567,6 +585,17 @@ class Sweep:
 
     # -- 4. walks ----------------------------------------------------------------------------------
 
+    def times_below(self, T_min: float) -> np.ndarray:
+        """The walks' times below the least time found ``T_min`` where no track found its own:
+        ``WALK_RATIO``^k ``T_min`` (k = 1 ... ``WALK_BELOW``), those above the route's time bound
+        (``world.routes.route_time_bound``, a lower bound of every trajectory's; none where there is
+        no bound: a moving goal)."""
+        bound = route_time_bound(self.scene)
+        if bound is None:
+            return np.empty(0)
+        times = T_min * WALK_RATIO ** np.arange(1, WALK_BELOW + 1)
+        return times[times > bound["time"] * (1.0 + T_SLACK)]
+
     def walks(self, times) -> None:
         """Every track whose least time was not found (``Track.walk``) walked down ``times``
         (``walk_down``, step 4), the sweep's efforts there at hand."""
@@ -798,4 +827,29 @@ def refine(problem, front_X, front_F, options: RefineOptions | None = None, prog
     -------
     RefineResult
     """
+    options = RefineOptions() if options is None else options
+    front_X = np.asarray(front_X, dtype=float).reshape(-1, problem.n_var)
+    factor = span_factor(problem, front_X, options)
+    if factor != options.factor:
+        progress = progress or (lambda line: None)
+        progress(f"  refine: {factor} spans per segment (not {options.factor}), for samples at most "
+                 f"{options.spacing:g} footprint radii apart along the front's longest path")
+        options = replace(options, factor=factor)
     return Sweep(problem, options, progress).run(front_X, front_F)
+
+
+def span_factor(problem, front_X, options: RefineOptions) -> int:
+    """Spans of the refined path per segment: ``options.factor``, or more where the NLP's samples
+    (``options.m`` per span) would lie more than ``options.spacing`` footprint radii apart along the
+    longest path among the decision vectors ``front_X`` (n, n_var) (its polyline through the search's
+    samples; the straight line where there are none)."""
+    if not np.isfinite(options.spacing):
+        return options.factor
+    scene = problem.scene
+    if len(front_X):
+        pos = problem.model.sample(np.asarray(front_X, dtype=float)).pos.reshape(len(front_X), -1, 2)
+        length = float(np.max(np.sum(np.linalg.norm(np.diff(pos, axis=1), axis=-1), axis=1)))
+    else:
+        length = float(np.linalg.norm(np.asarray(scene.goal) - np.asarray(scene.start)))
+    per_span = scene.robot.radius * options.spacing * (options.m - 1)  # m of path per span at that spacing
+    return int(max(options.factor, np.ceil(length / (scene.segments * per_span))))
