@@ -58,9 +58,7 @@ def test_wall_rows_equal_the_numpy_models_distances_minus_the_clearance_need():
     upper = lambda x, y: 0.5 * (x + y + np.sqrt((x - y) ** 2 + e2))  # noqa: E731  (the rows' smooth max)
     before = np.concatenate([v[:, :1], v[:, :-1]], axis=1)  # an end sample is its own outer neighbour
     after = np.concatenate([v[:, 1:], v[:, -1:]], axis=1)
-    near = upper(before, upper(v, after)) + LIMITS.a_max * dt[:, None] / 4
-    e = _SMOOTH_MAX * LIMITS.v_max  # the rows' smooth min(near, v_max), from above
-    reach = 0.5 * dt[:, None] * 0.5 * (near + LIMITS.v_max + e - np.sqrt((near - LIMITS.v_max) ** 2 + e * e))
+    reach = 0.5 * dt[:, None] * upper(before, upper(v, after)) + LIMITS.a_max * dt[:, None] ** 2 / 8
     need = R + margins[4] + reach.ravel()
     want = np.column_stack(wall_distances(pos[:, 0], pos[:, 1], sc.workspace)) - need[:, None]
     np.testing.assert_allclose(walls, want, rtol=0, atol=1e-10)

@@ -208,8 +208,8 @@ def test_derivatives_are_the_time_derivatives_of_the_position(app1):
 
 def test_long_intervals_keep_at_most_the_distance_covered_at_v_max_and_stay_collision_free():
     # on long sample intervals a_max dt^2 / 8 outgrows dt/2 v_max, the farthest the robot can go at its
-    # top speed: the margin is the smaller of the two (``TrajectoryModel.travel``), computed here from the
-    # sampled speeds, and trajectories that meet the sampled constraints with it (and the adaptive
+    # top speed: the margin is the smaller of the two (``physics.travel_excess``; blended in between and
+    # the acceleration bound to the bit on short intervals), computed here from the sampled speeds, and trajectories that meet the sampled constraints with it (and the adaptive
     # subdivision) are collision-free on a grid 100x denser (app1's paths, 20 times slower than its
     # duration bounds allow)
     from dataclasses import replace
@@ -227,10 +227,19 @@ def test_long_intervals_keep_at_most_the_distance_covered_at_v_max_and_stay_coll
     dt = (b.h / (p.model.m - 1))[..., None]
     vmax = np.maximum(b.kin.v[..., :-1], b.kin.v[..., 1:])
     uncapped = 0.5 * dt * vmax + lim.a_max * dt * dt / 8.0
-    interval = np.minimum(uncapped, 0.5 * dt * lim.v_max)
+    w = np.clip(lim.a_max * dt / (4.0 * lim.v_max) - 1.0, 0.0, 1.0)  # 0 on short intervals, 1 on long ones
+    interval = uncapped - w * (uncapped - np.minimum(uncapped, 0.5 * dt * lim.v_max))
     want = np.concatenate([interval[..., :1], np.maximum(interval[..., :-1], interval[..., 1:]), interval[..., -1:]], axis=-1)
-    np.testing.assert_array_equal(base, want)
-    assert np.mean(uncapped > 0.5 * dt * lim.v_max) > 0.5  # the cap decides on most intervals here
+    np.testing.assert_allclose(base, want, rtol=1e-12, atol=0)
+    assert np.mean((w == 1.0) & (uncapped > 0.5 * dt * lim.v_max)) > 0.5  # the cap decides on most intervals here
+    # on app1's own (short) intervals the margin is the acceleration bound to the bit
+    short = WMRProblem("app1", n_samples=40)
+    b1 = short.model.sample(np.clip(X[:50], short.xl, short.xu))
+    dt1 = (b1.h / (short.model.m - 1))[..., None]
+    assert np.all(lim.a_max * dt1 / 4.0 <= lim.v_max)
+    base1, _ = short.model.clearance_margin(b1.h, b1.kin.v)
+    inner = 0.5 * dt1 * np.maximum(b1.kin.v[..., :-1], b1.kin.v[..., 1:]) + lim.a_max * dt1 * dt1 / 8.0
+    np.testing.assert_array_equal(base1[..., 1:-1], np.maximum(inner[..., :-1], inner[..., 1:]))
     G = p.evaluate(X, return_values_of=["G"])
     cols = [i for i, n in enumerate(p.constraint_names) if n.startswith("clearance") or n in ("acceleration", "speed")]
     ok = np.all(G[:, cols] <= 0, axis=1)

@@ -41,13 +41,11 @@ def straight(model, y, T=24.0):
 
 def largest_margin(model, traj):
     """The largest between-samples margin of any sample (m): over every sample interval of duration
-    dt, dt/2 times the larger end speed plus a_max dt^2/8, at most dt/2 v_max (computed here from the
-    sampled speeds)."""
+    dt, dt/2 times the larger end speed plus a_max dt^2/8 (computed here from the sampled speeds)."""
     b = model.sample_law(traj.control_points, traj.law)
     dt = b.h[0] / (model.m - 1)  # (S,)
     v = b.kin.v[0]  # (S, m)
-    return float(np.max(np.minimum(0.5 * dt[:, None] * np.maximum(v[:, :-1], v[:, 1:]) + LIMITS.a_max * dt[:, None] ** 2 / 8,
-                                   0.5 * dt[:, None] * LIMITS.v_max)))
+    return float(np.max(0.5 * dt[:, None] * np.maximum(v[:, :-1], v[:, 1:]) + LIMITS.a_max * dt[:, None] ** 2 / 8))
 
 
 def dense_positions(model, X, factor):

@@ -18,8 +18,8 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.physics import (acceleration, box_distance, cubic, disc_distance, jerk, kinematics, motor_lines,
-                                     polygon_distance, polygon_edges, power_law, rational, speed, wall_distances,
-                                     wheel_speeds)
+                                     polygon_distance, polygon_edges, power_law, rational, speed, travel_excess,
+                                     wall_distances, wheel_speeds)
 from wmr_pymoo.model.timelaw import PiecewiseLaw, bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
 from wmr_pymoo.trajectory import HEADING_MIN_DISTANCE
@@ -54,6 +54,12 @@ OPTIONAL_MARGIN = {"wheel_speed": 0, "turn_rate": 0, "motor": 3}
 
 #: The workspace's walls, in the order of ``physics.wall_distances``.
 WALLS = ("x_min", "x_max", "y_min", "y_max")
+
+
+def _upper_min(e):
+    """A smooth upper bound of min(x, y), by at most e / 2 above it: (x + y + e - sqrt((x - y)^2 + e^2)) / 2
+    (``physics.travel_excess``'s minimum in the NLP, which a kink would stall)."""
+    return lambda x, y: 0.5 * (x + y + e - ca.sqrt((x - y) ** 2 + e * e))
 
 
 def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
@@ -163,8 +169,8 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     (no cover, no excess); a disc's single row is exact apart and on overlap.  The one configuration
     the rows do not see is two polygons crossing with no vertex of either inside the other (a long
     robot straddling a thin wall); the dense check (fcl, exact) rejects it.  The required clearance
-    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8), at most
-    rho omega_cap dt / 2 (``TrajectoryModel.turn_margin``, its minimum smoothed from above), plus the
+    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8), on long
+    intervals at most rho omega_cap dt / 2 (``physics.travel_excess`` in angles; smoothed from above), plus the
     NLP's extra margin and the obstacle's motion."""
     rho, alpha, cap = turn_bounds(robot, limits)
     e2 = _SMOOTH_OMEGA ** 2
@@ -172,9 +178,8 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     w_near = 0.5 * (w[0] + w[2] + ca.sqrt((w[0] - w[2]) ** 2 + e2))
     w_near = 0.5 * (w_near + w[1] + ca.sqrt((w_near - w[1]) ** 2 + e2))
     turn = rho * (0.5 * dt * w_near + alpha * dt * dt / 8.0)
-    if np.isfinite(cap):  # at most rho omega_cap dt / 2 (smoothly, by at most rho dt _SMOOTH_OMEGA / 4 above)
-        w_move = w_near + alpha * dt / 4.0
-        turn = rho * 0.5 * dt * 0.5 * (w_move + cap + _SMOOTH_OMEGA - ca.sqrt((w_move - cap) ** 2 + e2))
+    if np.isfinite(cap):  # on long intervals at most rho omega_cap dt / 2 (``physics.travel_excess``, in angles)
+        turn = turn - rho * travel_excess(CASADI, dt, w_near, alpha, cap, _upper_min(0.5 * dt * _SMOOTH_OMEGA))
     sp = ca.sqrt(x1 * x1 + y1 * y1)
     c, s = x1 / sp, y1 / sp
     F = np.asarray(robot.footprint, dtype=float)
@@ -393,20 +398,18 @@ class NLPFormulation:
         t = t0 + h * xs[1]
         dt = h / (m - 1)
         # within dt/2 of a sample the robot moves at most dt/2 times the larger speed at the ends of
-        # the interval, plus a_max dt^2 / 8, and at most dt/2 v_max (``TrajectoryModel.travel``): the
-        # larger of the sample's two intervals decides
+        # the interval, plus a_max dt^2 / 8, and on long intervals at most dt/2 v_max
+        # (``physics.travel_excess``): the larger of the sample's two intervals decides
         e = _SMOOTH_MAX * lim.v_max
-        e2 = e * e
+        e2 = (_SMOOTH_MAX * lim.v_max) ** 2
 
         def upper(x, y):  # a smooth upper bound of max(x, y) (by at most _SMOOTH_MAX v_max / 2): where
             # neighbouring speeds are nearly equal (cruising) a max would switch, and stall IPOPT
             return 0.5 * (x + y + ca.sqrt((x - y) ** 2 + e2))
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
-        # a smooth upper bound of min(v_near + a_max dt / 4, v_max), by at most e / 2 above it
-        v_move = 0.5 * (v_near + lim.a_max * dt / 4.0 + lim.v_max + e
-                        - ca.sqrt((v_near + lim.a_max * dt / 4.0 - lim.v_max) ** 2 + e2))
-        reach = 0.5 * dt * v_move
+        reach = (0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
+                 - travel_excess(CASADI, dt, v_near, lim.a_max, lim.v_max, _upper_min(0.5 * dt * e)))
         if self.reach != 1.0:  # a fraction of that bound, the dense check the guarantee (``reach``)
             reach = self.reach * reach
         n_before = len(rows)
