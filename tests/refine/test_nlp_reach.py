@@ -31,8 +31,9 @@ def disc_row(nlp, ctrl, law):
     return values[:nlp._n_span_rows * nlp.S].reshape(nlp.S * nlp.m, n)[:, -1]
 
 
-# the blend's weight w = a_max dt / (4 v_max) - 1 in [0, 1] (dt = h / 6): 0 at 4 s spans, 1/3 at 48 s, 1 at 80 s
-@pytest.mark.parametrize("h, w_want", [(4.0, 0.0), (48.0, 1.0 / 3.0), (80.0, 1.0)])
+# the cap's weight in the NLP (``NLP_RAMP`` = (2, 4)): r = a_max dt / (4 v_max) = h / 36 at dt = h / 6;
+# w = 3 s^2 - 2 s^3, s = (r - 2) / 2 in [0, 1]: 0 at 4 s spans, 1/2 at 108 s, 1 at 160 s
+@pytest.mark.parametrize("h, w_want", [(4.0, 0.0), (108.0, 0.5), (160.0, 1.0)])
 def test_the_rows_keep_the_given_fraction_of_the_distance_covered_within_half_a_sample_interval(h, w_want):
     sc = field()
     S, m, f = 4, 7, 0.25
@@ -53,10 +54,11 @@ def test_the_rows_keep_the_given_fraction_of_the_distance_covered_within_half_a_
     s = traj.sample(t)
     d = np.hypot(s.x - DISC.center[0], s.y - DISC.center[1]) - DISC.radius
     v = np.max([traj.sample(t + k * dt).v for k in (-1, 0, 1)], axis=0)
-    # dt/2 (v + a_max dt / 4); on long intervals (a_max dt / 4 from v_max to 2 v_max, blended) at most
+    # dt/2 (v + a_max dt / 4); on long intervals (a_max dt / 4 from 2 v_max to 4 v_max, blended) at most
     # dt/2 v_max
     b_a = 0.5 * dt * v + LIMITS.a_max * dt * dt / 8.0
-    w = np.clip(LIMITS.a_max * dt / (4.0 * LIMITS.v_max) - 1.0, 0.0, 1.0)
+    x = np.clip((LIMITS.a_max * dt / (4.0 * LIMITS.v_max) - 2.0) / 2.0, 0.0, 1.0)
+    w = x * x * (3.0 - 2.0 * x)
     assert w == pytest.approx(w_want, abs=1e-12)
     reach = b_a - w * (b_a - np.minimum(b_a, 0.5 * dt * LIMITS.v_max))
     R = sc.robot.radius

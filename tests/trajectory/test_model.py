@@ -227,7 +227,8 @@ def test_long_intervals_keep_at_most_the_distance_covered_at_v_max_and_stay_coll
     dt = (b.h / (p.model.m - 1))[..., None]
     vmax = np.maximum(b.kin.v[..., :-1], b.kin.v[..., 1:])
     uncapped = 0.5 * dt * vmax + lim.a_max * dt * dt / 8.0
-    w = np.clip(lim.a_max * dt / (4.0 * lim.v_max) - 1.0, 0.0, 1.0)  # 0 on short intervals, 1 on long ones
+    x = np.clip(lim.a_max * dt / (4.0 * lim.v_max) - 1.0, 0.0, 1.0)  # 0 on short intervals, 1 on long ones
+    w = x * x * (3.0 - 2.0 * x)
     interval = uncapped - w * (uncapped - np.minimum(uncapped, 0.5 * dt * lim.v_max))
     want = np.concatenate([interval[..., :1], np.maximum(interval[..., :-1], interval[..., 1:]), interval[..., -1:]], axis=-1)
     np.testing.assert_allclose(base, want, rtol=1e-12, atol=0)

@@ -217,7 +217,7 @@ def workspace_distance(xp, px, py, workspace):
     return xp.fmin(xp.fmin(dx0, dx1), xp.fmin(dy0, dy1))
 
 
-def travel_excess(xp, dt, v_near, a_max: float, v_max: float, smin=None):
+def travel_excess(xp, dt, v_near, a_max: float, v_max: float, smin=None, ramp=(1.0, 2.0)):
     """How much (m) the bound b_a = (dt/2) v_near + a_max dt^2 / 8 of the robot centre's travel within
     dt/2 of a sample (of an interval dt long whose larger end speed is v_near) exceeds the bound the
     clearance margins keep: b_a less this.
@@ -225,13 +225,16 @@ def travel_excess(xp, dt, v_near, a_max: float, v_max: float, smin=None):
     Two bounds hold: b_a (|p''| <= a_max) and b_v = (dt/2) v_max (|p'| <= v_max), both between
     samples by the same argument (the limits' margin at the samples; ``verify`` re-checks them
     densely).  b_a alone grows without bound on long intervals (a 100 m route at 0.22 m/s: dt = 8 s,
-    b_a = 20 m against b_v = 0.9 m).  The margins keep b_a while a_max dt / 4 <= v_max (the speed
-    b_a allows for stays within twice the top speed), min(b_a, b_v) from a_max dt / 4 >= 2 v_max,
-    and their convex blend in between (w = a_max dt / (4 v_max) - 1 clipped to [0, 1]): continuous
-    in dt, and exactly 0 on short intervals (every shipped application's), so that b_a less it is
-    b_a to the bit there.  ``smin(x, y)``: the minimum to use (default ``xp.fmin``; the NLP passes a
-    smooth upper bound of it, which keeps the result an upper bound)."""
+    b_a = 20 m against b_v = 0.9 m).  With r = a_max dt / (4 v_max) (the speed gain b_a allows for,
+    over the top speed) and ``ramp`` = (r0, r1), the margins keep b_a while r <= r0, min(b_a, b_v)
+    from r >= r1, and the blend b_a - w (b_a - min(b_a, b_v)) in between, w = 3 s^2 - 2 s^3,
+    s = (r - r0) / (r1 - r0): continuous with its first derivative in dt (the NLP's rows have no kink
+    there), an upper bound everywhere (a convex combination of two), and exactly 0 where r <= r0, so
+    that b_a less it is b_a to the bit on short intervals (every shipped application's).
+    ``smin(x, y)``: the minimum to use (default ``xp.fmin``; the NLP passes a smooth upper bound of it,
+    which keeps the result an upper bound)."""
     b_a = 0.5 * dt * v_near + a_max * dt * dt / 8.0
     low = (smin or xp.fmin)(b_a, 0.5 * dt * v_max)
-    w = xp.fmin(xp.fmax(a_max * dt / (4.0 * v_max) - 1.0, 0.0), 1.0)
-    return w * (b_a - low)
+    r0, r1 = ramp
+    x = xp.fmin(xp.fmax((a_max * dt / (4.0 * v_max) - r0) / (r1 - r0), 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x) * (b_a - low)

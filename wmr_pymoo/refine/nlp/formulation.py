@@ -46,6 +46,14 @@ def scene_parameters(scene) -> np.ndarray:
 #: Smoothing of the largest of neighbouring speeds in the clearance reach, relative to v_max.
 _SMOOTH_MAX = 1e-3
 
+#: The NLP's rows take the top-speed cap of the between-samples reach (``physics.travel_excess``)
+#: from a_max dt / 4 = 2 v_max on, fully from 4 v_max: where the search's margins begin it (1 v_max)
+#: the arena's NLPs lie (TurtleBot3 on 100-200 s trajectories, dt 0.35-0.7 s), and there even its
+#: first few per cent moved which solves converge (arena_1: the straight line's least effort at
+#: 108.05 s failed, its fastest 168 s against main's 108 s); the warehouse's (dt 1.5-2.5 s) are
+#: fully capped either way.
+NLP_RAMP = (2.0, 4.0)
+
 #: The margin (index into the NLP's margins: speed, acceleration, jerk, torque) that the rows of each
 #: optional limit share: the wheel speeds and the turn rate are velocities, as the speed; the motor
 #: line bounds the torque.  A dense check that finds an optional limit exceeded raises that margin
@@ -179,7 +187,7 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     w_near = 0.5 * (w_near + w[1] + ca.sqrt((w_near - w[1]) ** 2 + e2))
     turn = rho * (0.5 * dt * w_near + alpha * dt * dt / 8.0)
     if np.isfinite(cap):  # on long intervals at most rho omega_cap dt / 2 (``physics.travel_excess``, in angles)
-        turn = turn - rho * travel_excess(CASADI, dt, w_near, alpha, cap, _upper_min(0.5 * dt * _SMOOTH_OMEGA))
+        turn = turn - rho * travel_excess(CASADI, dt, w_near, alpha, cap, _upper_min(0.5 * dt * _SMOOTH_OMEGA), NLP_RAMP)
     sp = ca.sqrt(x1 * x1 + y1 * y1)
     c, s = x1 / sp, y1 / sp
     F = np.asarray(robot.footprint, dtype=float)
@@ -409,7 +417,7 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = (0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
-                 - travel_excess(CASADI, dt, v_near, lim.a_max, lim.v_max, _upper_min(0.5 * dt * e)))
+                 - travel_excess(CASADI, dt, v_near, lim.a_max, lim.v_max, _upper_min(0.5 * dt * e), NLP_RAMP))
         if self.reach != 1.0:  # a fraction of that bound, the dense check the guarantee (``reach``)
             reach = self.reach * reach
         n_before = len(rows)
