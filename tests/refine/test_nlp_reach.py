@@ -31,29 +31,38 @@ def disc_row(nlp, ctrl, law):
     return values[:nlp._n_span_rows * nlp.S].reshape(nlp.S * nlp.m, n)[:, -1]
 
 
-def test_the_rows_keep_the_given_fraction_of_the_distance_covered_within_half_a_sample_interval():
+# the cap's weight in the NLP (``NLP_RAMP`` = (2, 4)): r = a_max dt / (4 v_max) = h / 36 at dt = h / 6;
+# w = 3 s^2 - 2 s^3, s = (r - 2) / 2 in [0, 1]: 0 at 4 s spans, 1/2 at 108 s, 1 at 160 s
+@pytest.mark.parametrize("h, w_want", [(4.0, 0.0), (108.0, 0.5), (160.0, 1.0)])
+def test_the_rows_keep_the_given_fraction_of_the_distance_covered_within_half_a_sample_interval(h, w_want):
     sc = field()
     S, m, f = 4, 7, 0.25
     weights = (1.0,) * (S + 3)
     x = np.linspace(0.0, 2.0, S + 3)
     ctrl = np.column_stack([x, 0.3 * np.sin(np.pi * x / 2.0)])
-    law = PiecewiseLaw.from_durations(np.full(S, 4.0))
+    law = PiecewiseLaw.from_durations(np.full(S, h))
     full = disc_row(NLPFormulation(sc, S, weights, m=m), ctrl, law)
     part = disc_row(NLPFormulation(sc, S, weights, m=m, reach=f), ctrl, law)
     # independently: the NumPy trajectory's distance to the disc at each sample, and the largest of its
     # speeds there and at the two neighbours dt = h / (m - 1) away (inside the spans, where both
     # neighbours are the span's own samples)
-    dt = 4.0 / (m - 1)
-    t = (np.arange(S)[:, None] * 4.0 + np.linspace(0.0, 4.0, m)).ravel()
+    dt = h / (m - 1)
+    t = (np.arange(S)[:, None] * h + np.linspace(0.0, h, m)).ravel()
     inner = np.tile(np.arange(m), S) % (m - 1) != 0
     model = TrajectoryModel(sc, spans=(S, weights))
     traj = Trajectory.from_law(model, ctrl, law)
     s = traj.sample(t)
     d = np.hypot(s.x - DISC.center[0], s.y - DISC.center[1]) - DISC.radius
     v = np.max([traj.sample(t + k * dt).v for k in (-1, 0, 1)], axis=0)
-    reach = 0.5 * dt * v + LIMITS.a_max * dt * dt / 8.0
+    # dt/2 (v + a_max dt / 4); on long intervals (a_max dt / 4 from 2 v_max to 4 v_max, blended) at most
+    # dt/2 v_max
+    b_a = 0.5 * dt * v + LIMITS.a_max * dt * dt / 8.0
+    x = np.clip((LIMITS.a_max * dt / (4.0 * LIMITS.v_max) - 2.0) / 2.0, 0.0, 1.0)
+    w = x * x * (3.0 - 2.0 * x)
+    assert w == pytest.approx(w_want, abs=1e-12)
+    reach = b_a - w * (b_a - np.minimum(b_a, 0.5 * dt * LIMITS.v_max))
     R = sc.robot.radius
-    tol = 2e-3 * LIMITS.v_max * dt  # the rows' smooth upper bound of the neighbours' speeds
+    tol = 2e-3 * LIMITS.v_max * dt  # the rows' smooth upper bounds of the neighbours' speeds and the cap
     np.testing.assert_allclose(full[inner], (d - R - reach)[inner], atol=tol)
     np.testing.assert_allclose(part[inner], (d - R - f * reach)[inner], atol=tol)
     # what the fraction gives back is (1 - f) of the reach, at every sample

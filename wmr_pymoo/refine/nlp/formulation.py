@@ -18,8 +18,8 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.physics import (acceleration, box_distance, cubic, disc_distance, jerk, kinematics, motor_lines,
-                                     polygon_distance, polygon_edges, power_law, rational, speed, wall_distances,
-                                     wheel_speeds)
+                                     polygon_distance, polygon_edges, power_law, rational, speed, travel_excess,
+                                     wall_distances, wheel_speeds)
 from wmr_pymoo.model.timelaw import PiecewiseLaw, bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
 from wmr_pymoo.trajectory import HEADING_MIN_DISTANCE
@@ -46,6 +46,14 @@ def scene_parameters(scene) -> np.ndarray:
 #: Smoothing of the largest of neighbouring speeds in the clearance reach, relative to v_max.
 _SMOOTH_MAX = 1e-3
 
+#: The NLP's rows take the top-speed cap of the between-samples reach (``physics.travel_excess``)
+#: from a_max dt / 4 = 2 v_max on, fully from 4 v_max: where the search's margins begin it (1 v_max)
+#: the arena's NLPs lie (TurtleBot3 on 100-200 s trajectories, dt 0.35-0.7 s), and there even its
+#: first few per cent moved which solves converge (arena_1: the straight line's least effort at
+#: 108.05 s failed, its fastest 168 s against main's 108 s); the warehouse's (dt 1.5-2.5 s) are
+#: fully capped either way.
+NLP_RAMP = (2.0, 4.0)
+
 #: The margin (index into the NLP's margins: speed, acceleration, jerk, torque) that the rows of each
 #: optional limit share: the wheel speeds and the turn rate are velocities, as the speed; the motor
 #: line bounds the torque.  A dense check that finds an optional limit exceeded raises that margin
@@ -54,6 +62,12 @@ OPTIONAL_MARGIN = {"wheel_speed": 0, "turn_rate": 0, "motor": 3}
 
 #: The workspace's walls, in the order of ``physics.wall_distances``.
 WALLS = ("x_min", "x_max", "y_min", "y_max")
+
+
+def _upper_min(e):
+    """A smooth upper bound of min(x, y), by at most e / 2 above it: (x + y + e - sqrt((x - y)^2 + e^2)) / 2
+    (``physics.travel_excess``'s minimum in the NLP, which a kink would stall)."""
+    return lambda x, y: 0.5 * (x + y + e - ca.sqrt((x - y) ** 2 + e * e))
 
 
 def optional_rows(robot, limits, v, omega, tau_r, tau_l, margins) -> list:
@@ -163,15 +177,17 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     (no cover, no excess); a disc's single row is exact apart and on overlap.  The one configuration
     the rows do not see is two polygons crossing with no vertex of either inside the other (a long
     robot straddling a thin wall); the dense check (fcl, exact) rejects it.  The required clearance
-    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8)
-    (``TrajectoryModel.turn_margin`` without the turn-rate cap: larger, so conservative), plus the
+    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8), on long
+    intervals at most rho omega_cap dt / 2 (``physics.travel_excess`` in angles; smoothed from above), plus the
     NLP's extra margin and the obstacle's motion."""
-    rho, alpha, _ = turn_bounds(robot, limits)
+    rho, alpha, cap = turn_bounds(robot, limits)
     e2 = _SMOOTH_OMEGA ** 2
     w = [ca.sqrt(o * o + e2) for o in omegas]  # smooth |omega|
     w_near = 0.5 * (w[0] + w[2] + ca.sqrt((w[0] - w[2]) ** 2 + e2))
     w_near = 0.5 * (w_near + w[1] + ca.sqrt((w_near - w[1]) ** 2 + e2))
     turn = rho * (0.5 * dt * w_near + alpha * dt * dt / 8.0)
+    if np.isfinite(cap):  # on long intervals at most rho omega_cap dt / 2 (``physics.travel_excess``, in angles)
+        turn = turn - rho * travel_excess(CASADI, dt, w_near, alpha, cap, _upper_min(0.5 * dt * _SMOOTH_OMEGA), NLP_RAMP)
     sp = ca.sqrt(x1 * x1 + y1 * y1)
     c, s = x1 / sp, y1 / sp
     F = np.asarray(robot.footprint, dtype=float)
@@ -292,7 +308,7 @@ class NLPFormulation:
     comes too near a wall of a scene whose edge is one: ``refine.sweep``).
 
     ``reach``: the fraction (0, 1] of the between-samples reach (dt/2 times the nearby speed, plus
-    a_max dt^2/8) that the clearance rows keep on top of the radius; 1 (default) is the bound that
+    a_max dt^2/8, at most dt/2 v_max) that the clearance rows keep on top of the radius; 1 (default) is the bound that
     holds whatever the path does between samples.  A smaller fraction leaves the continuous-time
     guarantee to the caller's dense check (the sweep's, on a grid ``dense`` times finer, which raises
     the extra margin where the path dips between samples): through a passage a few cm wider than the
@@ -390,7 +406,9 @@ class NLPFormulation:
         t = t0 + h * xs[1]
         dt = h / (m - 1)
         # within dt/2 of a sample the robot moves at most dt/2 times the larger speed at the ends of
-        # the interval, plus a_max dt^2 / 8: the larger of the sample's two intervals decides
+        # the interval, plus a_max dt^2 / 8, and on long intervals at most dt/2 v_max
+        # (``physics.travel_excess``): the larger of the sample's two intervals decides
+        e = _SMOOTH_MAX * lim.v_max
         e2 = (_SMOOTH_MAX * lim.v_max) ** 2
 
         def upper(x, y):  # a smooth upper bound of max(x, y) (by at most _SMOOTH_MAX v_max / 2): where
@@ -398,7 +416,8 @@ class NLPFormulation:
             return 0.5 * (x + y + ca.sqrt((x - y) ** 2 + e2))
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
-        reach = 0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
+        reach = (0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
+                 - travel_excess(CASADI, dt, v_near, lim.a_max, lim.v_max, _upper_min(0.5 * dt * e), NLP_RAMP))
         if self.reach != 1.0:  # a fraction of that bound, the dense check the guarantee (``reach``)
             reach = self.reach * reach
         n_before = len(rows)
