@@ -130,6 +130,26 @@ def test_the_route_graph_of_a_second_query_equals_one_built_afresh(site):
     assert np.isfinite(kept_W[0]).any()  # the start has edges: the graph is not empty
 
 
+def test_a_query_searches_its_routes_once_and_gets_those_of_a_fresh_search(site, monkeypatch):
+    """The segment count (while the query's scene is read) and the sampling ask find_routes of the
+    same scene: the scene is built on the file's obstacle tuple from the start, so the second ask is
+    the cache's; and what the cache gives is what a search with empty caches gives."""
+    planner = MapPlanner(site)
+    searches = []
+    real = routes._find_routes
+    monkeypatch.setattr(routes, "_find_routes", lambda scene, k: searches.append(k) or real(scene, k))
+    scene = planner.scene_for(Query("q", (60.0, 270.0), (330.0, 30.0)))
+    assert scene.segments_auto and searches == [4]
+    kept = routes.find_routes(scene, 4)  # the sampling's ask
+    assert searches == [4]
+    routes._CACHE.clear(), routes._GRAPHS.clear()
+    fresh = routes.find_routes(scene, 4)
+    assert searches == [4, 4] and len(fresh) == len(kept) >= 2
+    for a, b in zip(kept, fresh):
+        np.testing.assert_array_equal(a.points, b.points)
+        assert a.length == b.length
+
+
 def test_wmr_plan_queries_refuses_a_bad_row_before_any_plan(site, tmp_path, capsys):
     queries = write_queries(tmp_path, "name,start_x,start_y,goal_x,goal_y\nok,50,50,350,250\nbad,50,50,900,50\n")
     out = tmp_path / "out"

@@ -105,3 +105,57 @@ def test_cell_distance_is_exact_where_asked_and_a_lower_bound_elsewhere():
     np.testing.assert_allclose(limited[near], exact[near], atol=1e-12)
     far = outside & (exact >= 0.1)
     assert np.all(limited[far] >= 0.1 - 1e-12) and np.all(limited[far] <= exact[far] + 1e-12)
+
+
+def taylor_before(f, points):
+    """``DistanceField.taylor`` (without ``third``) as it was written before the flat gather (commit
+    0f0cb7e): per-axis ``column_stack`` bases, 2-D fancy indexing of the clipped rows and columns,
+    ``scipy.ndimage``-free. The reference for the rewrite, which must give the same numbers."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    r, c = f.index_coordinates(p)
+    ny, nx = f.coefficients.shape
+    r, c = np.clip(r, 0.0, ny - 1.0), np.clip(c, 0.0, nx - 1.0)
+    r0, c0 = np.floor(r), np.floor(c)
+    tr, tc = r - r0, c - c0
+    rows = np.clip(r0.astype(np.intp)[:, None] + np.arange(-1, 3), 0, ny - 1)
+    cols = np.clip(c0.astype(np.intp)[:, None] + np.arange(-1, 3), 0, nx - 1)
+    C = f.coefficients[rows[:, :, None], cols[:, None, :]]
+
+    def basis(t):
+        t2, t3, u = t * t, t * t * t, 1.0 - t
+        return (np.column_stack([u ** 3, 3 * t3 - 6 * t2 + 4, -3 * t3 + 3 * t2 + 3 * t + 1, t3]) / 6.0,
+                np.column_stack([-0.5 * u * u, 1.5 * t2 - 2 * t, -1.5 * t2 + t + 0.5, 0.5 * t2]),
+                np.column_stack([u, 3 * t - 2, 1 - 3 * t, t]))
+    (bv, dv, hv), (bu, du, hu) = basis(tr), basis(tc)
+    res = f.resolution
+    Cv = np.matmul(np.stack([bv, dv, hv])[:, :, None, :], C[None])[:, :, 0, :]
+    val = np.sum(Cv[0] * bu, axis=1)
+    gu, gv = np.sum(Cv[0] * du, axis=1) / res, np.sum(Cv[1] * bu, axis=1) / res
+    huu, huv, hvv = (np.sum(Cv[0] * hu, axis=1) / res ** 2, np.sum(Cv[1] * du, axis=1) / res ** 2,
+                     np.sum(Cv[2] * bu, axis=1) / res ** 2)
+    co, si = f._c, f._s
+    return np.column_stack([val - f.margin, co * gu - si * gv, si * gu + co * gv,
+                            co * co * huu - 2 * co * si * huv + si * si * hvv,
+                            co * si * (huu - hvv) + (co * co - si * si) * huv,
+                            si * si * huu + 2 * co * si * huv + co * co * hvv])
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.4])
+def test_taylor_is_the_computation_it_replaced_and_the_fields_own_values(yaw):
+    # points inside, on the cells' lines, and beyond every edge (where both clip to the edge's values)
+    grid = random_grid(4, origin=(0.3, -0.2, yaw))
+    f = DistanceField(grid)
+    rng = np.random.default_rng(7)
+    c, s = np.cos(yaw), np.sin(yaw)
+    local = np.vstack([rng.uniform([-0.6, -0.6], [3.1, 2.6], (2000, 2)),
+                       np.column_stack([np.arange(-8, 60) * 0.05, np.full(68, 1.0)]),  # cell edges
+                       [[-5.0, -5.0], [10.0, 10.0], [-5.0, 10.0], [10.0, -5.0]]])  # far beyond the edges
+    pts = local @ np.array([[c, s], [-s, c]]) + np.array([0.3, -0.2])
+    new, old = f.taylor(pts), taylor_before(f, pts)
+    np.testing.assert_array_equal(new, old)  # the same arithmetic: the same bits
+    # and scipy's spline's values on the map (beyond the padding scipy's "nearest" extends differently)
+    on_map = np.all((local >= 0.0) & (local <= [2.5, 2.0]), axis=1)
+    assert on_map.sum() > 800
+    np.testing.assert_allclose(new[on_map, 0], f.lower_bound(pts[on_map]), atol=1e-12)
+    v3, t3 = f.taylor(pts, third=True)
+    np.testing.assert_array_equal(v3, new)

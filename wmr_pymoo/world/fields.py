@@ -133,6 +133,20 @@ class DistanceField:
         self.margin = MARGIN_CELLS * self.resolution
         x, y, yaw = self.origin
         self._c, self._s = math.cos(yaw), math.sin(yaw)
+        # for ``taylor``: the coefficients with one edge row and column before and two after (their
+        # edge's values), and the flat offsets of a 4 x 4 neighbourhood (rows -1..2, columns -1..2)
+        self._edge_padded = np.pad(self.coefficients, ((1, 2), (1, 2)), mode="edge").ravel()
+        a = np.arange(-1, 3)
+        self._offsets = (a[:, None] * (self.coefficients.shape[1] + 3) + a[None, :]).ravel()
+
+    def _index_pairs(self, p: np.ndarray) -> np.ndarray:
+        """``index_coordinates`` of points (n, 2) as one array (2, n): rows, then columns (the same
+        arithmetic)."""
+        dx, dy = p[:, 0] - self.origin[0], p[:, 1] - self.origin[1]
+        out = np.empty((2, len(p)))
+        out[0] = (-self._s * dx + self._c * dy) / self.resolution - 0.5 + PAD
+        out[1] = (self._c * dx + self._s * dy) / self.resolution - 0.5 + PAD
+        return out
 
     def to_map(self, points: np.ndarray) -> np.ndarray:
         """World points (..., 2) in the map's frame (relative to its origin, unrotated), m."""
@@ -156,35 +170,42 @@ class DistanceField:
         """The lower bound (field - margin) and its first and second derivatives in world coordinates
         at points (n, 2): shape (n, 6), columns (f, f_x, f_y, f_xx, f_xy, f_yy), m and 1/m.  The cubic
         B-spline's 4 x 4 coefficients round each point and its basis functions' derivatives, vectorized
-        (the NLP's map rows, ``refine.nlp``: about 60 us for 300 points).  With ``third`` also the
-        third derivatives (n, 4): (f_xxx, f_xxy, f_xyy, f_yyy), for the Jacobian of these values."""
+        (the NLP's map rows, ``refine.nlp``, evaluate it once per IPOPT iterate: 60-80 us for 104
+        points, against 200-330 us for the same arithmetic written with per-axis ``column_stack`` and
+        2-D fancy indexing, which ``tests/world/test_fields.py`` keeps as the reference).  With
+        ``third`` also the third derivatives (n, 4): (f_xxx, f_xxy, f_xyy, f_yyy), for the Jacobian of
+        these values."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        r, c = self.index_coordinates(p)
+        n = len(p)
         ny, nx = self.coefficients.shape
-        r = np.clip(r, 0.0, ny - 1.0)
-        c = np.clip(c, 0.0, nx - 1.0)
-        r0, c0 = np.floor(r), np.floor(c)
-        tr, tc = r - r0, c - c0
-        rows = np.clip(r0.astype(np.intp)[:, None] + np.arange(-1, 3), 0, ny - 1)
-        cols = np.clip(c0.astype(np.intp)[:, None] + np.arange(-1, 3), 0, nx - 1)
-        C = self.coefficients[rows[:, :, None], cols[:, None, :]]  # (n, 4 rows, 4 cols)
-        bv, dv, hv = _basis(tr)
-        bu, du, hu = _basis(tc)
+        rc = self._index_pairs(p)  # (2, n): rows, then columns
+        np.clip(rc, 0.0, np.array([[ny - 1.0], [nx - 1.0]]), out=rc)
+        f0 = np.floor(rc)
+        t = rc - f0
+        # the 4 x 4 coefficients round each point: one flat gather from the edge-padded copy (an index
+        # clipped to the grid reads the edge's value, as clipping each row and column index would)
+        base = (f0[0].astype(np.intp) + 1) * (nx + 3) + (f0[1].astype(np.intp) + 1)
+        C = self._edge_padded.take(base[:, None] + self._offsets).reshape(n, 4, 4)
+        b, d, h = _basis(t.ravel())
+        bv, dv, hv, bu, du, hu = b[:n], d[:n], h[:n], b[n:], d[n:], h[n:]
         res = self.resolution
         # the rows' weights first (value, first, second derivative along v), then the columns'
         Cv = np.matmul(np.stack([bv, dv, hv])[:, :, None, :], C[None])[:, :, 0, :]  # (3, n, 4)
-        val = np.sum(Cv[0] * bu, axis=1)
-        gu = np.sum(Cv[0] * du, axis=1) / res  # along the map's x (columns)
-        gv = np.sum(Cv[1] * bu, axis=1) / res
-        huu = np.sum(Cv[0] * hu, axis=1) / res ** 2
-        huv = np.sum(Cv[1] * du, axis=1) / res ** 2
-        hvv = np.sum(Cv[2] * bu, axis=1) / res ** 2
+        S = np.sum(Cv[[0, 0, 1, 0, 1, 2]] * np.stack([bu, du, bu, hu, du, bu]), axis=2)  # (6, n)
+        val = S[0]
+        gu = S[1] / res  # along the map's x (columns)
+        gv = S[2] / res
+        huu = S[3] / res ** 2
+        huv = S[4] / res ** 2
+        hvv = S[5] / res ** 2
         co, si = self._c, self._s  # (u, v) = R (p - o), R = [[co, si], [-si, co]]: grad_p = R^T grad_q
-        gx, gy = co * gu - si * gv, si * gu + co * gv
-        hxx = co * co * huu - 2 * co * si * huv + si * si * hvv
-        hyy = si * si * huu + 2 * co * si * huv + co * co * hvv
-        hxy = co * si * (huu - hvv) + (co * co - si * si) * huv
-        out = np.column_stack([val - self.margin, gx, gy, hxx, hxy, hyy])
+        out = np.empty((n, 6))
+        out[:, 0] = val - self.margin
+        out[:, 1] = co * gu - si * gv
+        out[:, 2] = si * gu + co * gv
+        out[:, 3] = co * co * huu - 2 * co * si * huv + si * si * hvv
+        out[:, 4] = co * si * (huu - hvv) + (co * co - si * si) * huv
+        out[:, 5] = si * si * huu + 2 * co * si * huv + co * co * hvv
         if not third:
             return out
         tv, tu = _basis3(len(p)), _basis3(len(p))
@@ -218,9 +239,11 @@ def _basis(t: np.ndarray) -> tuple:
     """The uniform cubic B-spline's four basis functions on a cell at fractional places t (n,), and
     their first and second derivatives: three arrays (n, 4), coefficients at offsets -1, 0, 1, 2."""
     t2, t3, u = t * t, t * t * t, 1.0 - t
-    b = np.column_stack([u ** 3, 3 * t3 - 6 * t2 + 4, -3 * t3 + 3 * t2 + 3 * t + 1, t3]) / 6.0
-    d = np.column_stack([-0.5 * u * u, 1.5 * t2 - 2 * t, -1.5 * t2 + t + 0.5, 0.5 * t2])
-    h = np.column_stack([u, 3 * t - 2, 1 - 3 * t, t])
+    b, d, h = np.empty((len(t), 4)), np.empty((len(t), 4)), np.empty((len(t), 4))
+    b[:, 0], b[:, 1], b[:, 2], b[:, 3] = u ** 3, 3 * t3 - 6 * t2 + 4, -3 * t3 + 3 * t2 + 3 * t + 1, t3
+    b /= 6.0
+    d[:, 0], d[:, 1], d[:, 2], d[:, 3] = -0.5 * u * u, 1.5 * t2 - 2 * t, -1.5 * t2 + t + 0.5, 0.5 * t2
+    h[:, 0], h[:, 1], h[:, 2], h[:, 3] = u, 3 * t - 2, 1 - 3 * t, t
     return b, d, h
 
 

@@ -152,11 +152,10 @@ class ScenarioFile:
         for key, value in (("start_heading", start_heading), ("goal_heading", goal_heading)):
             if value is not None:
                 data[key] = value
-        scene = _ScenarioReader(self.path, data, self._loaded, where).scene()
-        own = self.scene.obstacles
-        if len(scene.obstacles) == len(own) and all(a is b for a, b in zip(scene.obstacles, own)):
-            scene = replace(scene, obstacles=own)  # the same tuple: what is kept per map knows it (routes)
-        return scene
+        # the file's own obstacle tuple from the start: what is kept per map knows it by that tuple (the
+        # routes' graph and their cache, asked by the segment count while the scene is read, then by
+        # the sampling and the refinement: one class search per query, not two)
+        return _ScenarioReader(self.path, data, self._loaded, where, own_obstacles=self.scene.obstacles).scene()
 
 
 def _read_text(path: Path) -> str:
@@ -173,8 +172,10 @@ def _read_text(path: Path) -> str:
 class _ScenarioReader:
     """Reads one parsed TOML file into a ``Scene``; every check fails with a ``ScenarioError``."""
 
-    def __init__(self, path: Path, data: dict, loaded: dict | None = None, where: str | None = None):
+    def __init__(self, path: Path, data: dict, loaded: dict | None = None, where: str | None = None,
+                 own_obstacles: tuple | None = None):
         self.path, self.data = path, data
+        self.own_obstacles = own_obstacles  # a tuple to use if the obstacles read are its very objects
         self.label = str(path) if where is None else f"{path} ({where})"  # where a message says it is
         # obstacles[i] -> (its obstacles, its maps) as read before (``ScenarioFile``: the same file's
         # obstacles for other endpoints, read once); None: read every obstacle
@@ -371,6 +372,9 @@ class _ScenarioReader:
         tracked = [ob.name for ob in obstacles if getattr(ob, "track", None) is not None]
         if robot.footprint is not None and tracked:
             self.fail("robot.footprint", FOOTPRINT_WITH_TRACK.format(name=tracked[0]), d["robot"].get("footprint"))
+        own = self.own_obstacles
+        if own is not None and len(own) == len(obstacles) and all(a is b for a, b in zip(obstacles, own)):
+            obstacles = own  # the same objects: the same tuple (``ScenarioFile.with_endpoints``)
         scene = Scene(name=name, robot=robot, limits=limits, workspace=workspace, start=start, goal=goal,
                       goal_velocity=goal_velocity, obstacles=tuple(obstacles), segments=segments,
                       weights=tuple(weights), duration_bounds=(1.0, 2.0) if db is None else (db[0], db[1]),

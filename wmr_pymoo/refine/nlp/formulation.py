@@ -222,10 +222,29 @@ class _FieldCallback(ca.Callback):
 
     def eval(self, arg):
         P = np.array(arg[0]).T  # (n, 2)
+        return [self._values(P).T]
+
+    def _values(self, P: np.ndarray) -> np.ndarray:
+        """The fields' values at points P (n, 2), as (n, 6 n_maps); the last point's kept."""
         key = P.tobytes()
         if key != self._key:  # IPOPT asks the objective, rows, Jacobian and Hessian at one point in turn
-            self._key, self._value = key, np.vstack([f.taylor(P).T for f in self.fields])
-        return [self._value]
+            self._key = key
+            self._value = np.hstack([f.taylor(P) for f in self.fields]) if len(self.fields) > 1 \
+                else self.fields[0].taylor(P)
+        return self._value
+
+    # CasADi's numeric calls (IPOPT's) pass the raw buffers: no DM made from the input or the output.
+    # The input (2, n) and the output (6 n_maps, n) are column-major, so as C arrays they are (n, 2)
+    # and (n, 6 n_maps).  Measured on arena_1 (py-spy, the solves of two queries): the callback took
+    # 24 % of the solves, two thirds of it converting DMs to arrays and back.
+    def has_eval_buffer(self):
+        return True
+
+    def eval_buffer(self, arg, res):
+        P = np.frombuffer(arg[0], dtype=np.float64).reshape(self.n, 2)
+        out = np.frombuffer(res[0], dtype=np.float64).reshape(self.n, 6 * len(self.fields))
+        out[...] = self._values(P)
+        return 0
 
     def has_jacobian(self):
         return True
