@@ -65,3 +65,16 @@ def test_rate_is_positive_inside_for_extreme_duration_ratios():
     assert np.all(law.s1[:, 1:-1] > 0)  # interior segments: strictly positive
     assert np.all(law.s1 >= 0)
     assert np.all(np.diff(law.xi, axis=2) >= -1e-12)  # u never goes backwards
+
+
+def test_paper_law_coefficients_of_many_laws_are_each_laws_own():
+    # the batched call (the adaptive subdivision's) is the one-law call row by row, to the bit
+    from wmr_pymoo.model.timelaw import paper_law_coefficients
+    H = np.random.default_rng(3).uniform(0.2, 9.0, (7, 5))
+    batch = paper_law_coefficients(H)
+    assert batch.shape == (7, 5, 6)
+    np.testing.assert_array_equal(batch, np.stack([paper_law_coefficients(row) for row in H]))
+    # and one law's coefficients still describe xi: 0 at x = 0, 1 at x = 1 on every segment
+    A = paper_law_coefficients(H[0])
+    np.testing.assert_allclose(A.sum(axis=1), 1.0, atol=1e-12)
+    assert np.all(A[:, 0] == 0.0)

@@ -121,25 +121,28 @@ def paper_law_coefficients(h: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    h : ndarray, shape (S,)
+    h : ndarray, shape (S,), or (k, S) for k time laws at once
         Segment durations, s.
 
     Returns
     -------
-    ndarray, shape (S, 6)
-        ``xi_s(x) = sum_k A[s, k] x**k``.
+    ndarray, shape (S, 6), or (k, S, 6)
+        ``xi_s(x) = sum_k A[s, k] x**k``.  Element by element the same arithmetic for one law or
+        many (the adaptive subdivision asks for the laws of many trajectories at once).
     """
-    h = np.asarray(h, dtype=float).reshape(-1)
-    c = junction_rates(h[None])[0]
-    ca, cb = c[:-1], c[1:]
+    h = np.asarray(h, dtype=float)
+    one = h.ndim < 2
+    h = h.reshape(1, -1) if one else h
+    c = junction_rates(h)
+    ca, cb = c[:, :-1], c[:, 1:]
     beta = 30.0 * (1.0 / h - 0.5 * (ca + cb))
     dc = cb - ca
-    A = np.zeros((h.size, 6))
-    A[:, 1] = h * ca
-    A[:, 3] = h * (dc + beta / 3.0)
-    A[:, 4] = -0.5 * h * (dc + beta)
-    A[:, 5] = 0.2 * h * beta
-    return A
+    A = np.zeros(h.shape + (6,))
+    A[..., 1] = h * ca
+    A[..., 3] = h * (dc + beta / 3.0)
+    A[..., 4] = -0.5 * h * (dc + beta)
+    A[..., 5] = 0.2 * h * beta
+    return A[0] if one else A
 
 
 def bernstein_to_power(d: int) -> np.ndarray:

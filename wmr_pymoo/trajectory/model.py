@@ -627,7 +627,7 @@ class TrajectoryModel:
         """Power coefficients (k, S, d + 1) and durations (k, S) of the time laws of trajectories sel."""
         if b.law is not None:
             return b.law.A[None], b.law.h[None]
-        return np.stack([paper_law_coefficients(row) for row in b.h[sel]]), b.h[sel]
+        return paper_law_coefficients(b.h[sel]), b.h[sel]  # (one call for all: 1.3 % of a map query's time as a loop)
 
     def _at(self, b: BatchSamples, sel, idx, x, laws):
         """Positions (N, 2), times and speeds (N,) at the points (trajectory ``sel[idx[:, 0]]``, span
