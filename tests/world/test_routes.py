@@ -129,3 +129,51 @@ def test_a_large_map_without_a_route_near_its_diagonal_keeps_the_nodes_along_the
 def test_bad_k_is_refused():
     with pytest.raises(ValueError, match="k must be a positive integer"):
         find_routes(scene_with(), 0)
+
+
+def class_search_before(nodes, W, refs, k):
+    """``routes._class_search`` as written before commit "class search: one rounding per node"
+    (np.isin for the simple paths, one np.round and one tuple of NumPy scalars per neighbour):
+    the reference of the rewrite, which must find the same paths in the same order."""
+    import heapq
+    ang = np.arctan2(nodes[:, None, 1] - refs[None, :, 1], nodes[:, None, 0] - refs[None, :, 0])
+    nbrs = [np.flatnonzero(np.isfinite(W[u])) for u in range(len(nodes))]
+    heap = [(0.0, 0, 0, tuple(np.zeros(len(refs))), np.zeros(len(refs)), (0,))]
+    pushed, settled, found = 1, {}, []
+    while heap and len(found) < k:
+        cost, _, u, key, wind, path = heapq.heappop(heap)
+        if (u, key) in settled.setdefault(u, {}) or len(settled[u]) >= k:
+            continue
+        settled[u][(u, key)] = cost
+        if u == 1:
+            found.append((cost, list(path)))
+            continue
+        v = nbrs[u]
+        v = v[~np.isin(v, path)]
+        if v.size == 0:
+            continue
+        w_all = wind + (ang[v] - ang[u] + np.pi) % (2 * np.pi) - np.pi
+        loose = np.all(np.abs(w_all) <= 2 * np.pi, axis=1)
+        for vi, w_new, c in zip(v[loose].tolist(), w_all[loose], (cost + W[u, v])[loose]):
+            key_new = tuple(np.round(w_new, 6))
+            if (vi, key_new) not in settled.get(vi, {}):
+                heapq.heappush(heap, (float(c), pushed, vi, key_new, w_new, path + (vi,)))
+                pushed += 1
+    return found
+
+
+@pytest.mark.parametrize("k", [1, 3, 6])
+def test_the_class_search_finds_what_the_code_it_replaced_found(k):
+    # many small obstacles: many classes, nodes settled in up to k of them
+    from wmr_pymoo.world import routes as routes_module
+    rng = np.random.default_rng(11)
+    obs = [CircleObstacle(f"c{i}", rng.uniform(-2.2, 2.2, 2), 0.15) for i in range(12)]
+    obs = [ob for ob in obs if np.linalg.norm(ob.center - [-2.0, 0.3]) > 0.6 and np.linalg.norm(ob.center - [2.0, 0.0]) > 0.6]
+    scene = scene_with(*obs, PolygonObstacle("box", rectangle_vertices([0.3, 1.0], [0.5, 0.9], 20.0)))
+    nodes, W = routes_module.route_graph(scene)
+    refs = routes_module.homotopy_refs(scene)
+    new = routes_module._class_search(nodes, W, refs, k)
+    old = class_search_before(nodes, W, refs, k)
+    assert len(new) == len(old) == k  # enough classes for k routes
+    for (c_new, p_new), (c_old, p_old) in zip(new, old):
+        assert p_new == p_old and c_new == c_old

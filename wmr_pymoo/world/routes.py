@@ -344,16 +344,23 @@ def _class_search(nodes: np.ndarray, W: np.ndarray, refs: np.ndarray, k: int):
             found.append((cost, list(path)))
             continue
         v = nbrs[u]
-        v = v[~np.isin(v, path)]  # simple paths
+        keep = np.ones(v.size, dtype=bool)
+        for node in path:  # simple paths (np.isin's answer, without its sort: a path has a few nodes)
+            keep &= v != node
+        v = v[keep]
         if v.size == 0:
             continue
         inc = (ang[v] - ang[u] + np.pi) % (2 * np.pi) - np.pi  # (deg, m)
         w_all = wind + inc
         loose = np.all(np.abs(w_all) <= 2 * np.pi, axis=1)  # a path that loops around an obstacle is no route
-        for vi, w_new, c in zip(v[loose].tolist(), w_all[loose], (cost + W[u, v])[loose]):
-            key_new = tuple(np.round(w_new, 6))
+        w_loose = w_all[loose]
+        # the classes' keys: the rounded angles of all neighbours at once, as tuples of floats (equal,
+        # and hashed equal, to the tuples of NumPy scalars one np.round per neighbour gave)
+        keys = np.round(w_loose, 6).tolist()
+        for vi, w_new, c, key_new in zip(v[loose].tolist(), w_loose, (cost + W[u, v])[loose].tolist(), keys):
+            key_new = tuple(key_new)
             if (vi, key_new) not in settled.get(vi, {}):
-                heapq.heappush(heap, (float(c), pushed, vi, key_new, w_new, path + (vi,)))
+                heapq.heappush(heap, (c, pushed, vi, key_new, w_new, path + (vi,)))
                 pushed += 1
     return found
 
