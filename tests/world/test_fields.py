@@ -159,3 +159,12 @@ def test_taylor_is_the_computation_it_replaced_and_the_fields_own_values(yaw):
     np.testing.assert_allclose(new[on_map, 0], f.lower_bound(pts[on_map]), atol=1e-12)
     v3, t3 = f.taylor(pts, third=True)
     np.testing.assert_array_equal(v3, new)
+    # the third derivatives: central differences of the second (f_xx, f_xy, f_yy -> xxx, xxy, xyy, yyy)
+    e = 1e-6
+    inner = pts[on_map][:200]
+    _, t3 = f.taylor(inner, third=True)
+    dx = (f.taylor(inner + [e, 0.0]) - f.taylor(inner - [e, 0.0])) / (2 * e)
+    dy = (f.taylor(inner + [0.0, e]) - f.taylor(inner - [0.0, e])) / (2 * e)
+    fd = np.column_stack([dx[:, 3], dx[:, 4], dx[:, 5], dy[:, 5]])
+    ok = np.abs(t3 - fd) <= 1e-3 * (1 + np.abs(fd))
+    assert ok.mean() > 0.95  # (the cubic's third derivative jumps at the cell lines, where a difference straddles)

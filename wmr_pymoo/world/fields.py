@@ -192,22 +192,25 @@ class DistanceField:
         # the rows' weights first (value, first, second derivative along v), then the columns'
         Cv = np.matmul(np.stack([bv, dv, hv])[:, :, None, :], C[None])[:, :, 0, :]  # (3, n, 4)
         S = np.sum(Cv[[0, 0, 1, 0, 1, 2]] * np.stack([bu, du, bu, hu, du, bu]), axis=2)  # (6, n)
-        val = S[0]
-        gu = S[1] / res  # along the map's x (columns)
-        gv = S[2] / res
-        huu = S[3] / res ** 2
-        huv = S[4] / res ** 2
-        hvv = S[5] / res ** 2
-        co, si = self._c, self._s  # (u, v) = R (p - o), R = [[co, si], [-si, co]]: grad_p = R^T grad_q
+        S[1:3] /= res  # the gradient along the map's x (columns) and y, then the Hessian's u u, u v, v v
+        S[3:] /= res ** 2
         out = np.empty((n, 6))
-        out[:, 0] = val - self.margin
+        out[:, 0] = S[0] - self.margin
+        if self._s == 0.0 and self._c == 1.0:  # an unrotated map: the map's frame is the world's
+            out[:, 1:] = S[1:].T
+            return (out, self._third(p, C, bv, dv, hv, bu, du, hu)) if third else out
+        val, gu, gv, huu, huv, hvv = S
+        co, si = self._c, self._s  # (u, v) = R (p - o), R = [[co, si], [-si, co]]: grad_p = R^T grad_q
         out[:, 1] = co * gu - si * gv
         out[:, 2] = si * gu + co * gv
         out[:, 3] = co * co * huu - 2 * co * si * huv + si * si * hvv
         out[:, 4] = co * si * (huu - hvv) + (co * co - si * si) * huv
         out[:, 5] = si * si * huu + 2 * co * si * huv + co * co * hvv
-        if not third:
-            return out
+        return (out, self._third(p, C, bv, dv, hv, bu, du, hu)) if third else out
+
+    def _third(self, p, C, bv, dv, hv, bu, du, hu) -> np.ndarray:
+        """``taylor``'s third derivatives (n, 4) from its coefficients and bases."""
+        res, co, si = self.resolution, self._c, self._s
         tv, tu = _basis3(len(p)), _basis3(len(p))
         Fq = np.empty((len(p), 2, 2, 2))  # third derivatives in the map frame, index 0: u, 1: v
         uuu = np.einsum("ni,nij,nj->n", bv, C, tu)
@@ -219,7 +222,7 @@ class DistanceField:
                 Fq[(slice(None),) + idx] = v / res ** 3
         R = np.array([[co, si], [-si, co]])
         Fp = np.einsum("nijk,ia,jb,kc->nabc", Fq, R, R, R)
-        return out, np.column_stack([Fp[:, 0, 0, 0], Fp[:, 0, 0, 1], Fp[:, 0, 1, 1], Fp[:, 1, 1, 1]])
+        return np.column_stack([Fp[:, 0, 0, 0], Fp[:, 0, 0, 1], Fp[:, 0, 1, 1], Fp[:, 1, 1, 1]])
 
     def lower_bound(self, points: np.ndarray) -> np.ndarray:
         """A lower bound of the exact signed distance at world points (..., 2): field - margin, m."""
