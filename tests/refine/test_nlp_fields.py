@@ -164,3 +164,25 @@ def test_a_trajectorys_reported_clearance_is_the_exact_distance_to_the_cells():
     # the straight line at height y passes over the block's top face (y = 1.3): 5 cm clear in the middle
     middle = (s.x > 1.35) & (s.x < 1.65)
     np.testing.assert_allclose(s.clearance[middle], y - 1.3 - 0.1, atol=1e-9)
+
+
+def test_the_field_callbacks_buffer_and_matrix_entries_give_the_fields_taylor_values(monkeypatch):
+    # CasADi's numeric calls use eval_buffer (raw column-major buffers, no DM made); eval (DMs) stays
+    # for other callers: both are the fields' Taylor values, column by column, to the bit
+    from wmr_pymoo.refine.nlp.formulation import _FieldCallback
+    scene = room_scene()
+    f = map_field(scene.maps[0])
+    other = map_field(small_map())  # a second map: the values of both, one map's six rows after the other's
+    P = np.random.default_rng(2).uniform([0.2, 0.2], [2.8, 1.8], (30, 2))
+    cb = _FieldCallback("fields_test", (f, other), len(P))
+    q = ca.MX.sym("q", 2, len(P))
+    F = ca.Function("F", [q], [cb(q)])
+    used = []
+    real = _FieldCallback.eval_buffer
+    monkeypatch.setattr(_FieldCallback, "eval_buffer", lambda self, arg, res: used.append(1) or real(self, arg, res))
+    by_buffer = np.array(F(P.T))
+    assert used  # the numeric call went through the buffers
+    expected = np.vstack([f.taylor(P).T, other.taylor(P).T])  # (12, n)
+    np.testing.assert_array_equal(by_buffer, expected)
+    cb._key = None  # not the kept value: computed again through the matrix entry
+    np.testing.assert_array_equal(np.array(cb.eval([ca.DM(P.T)])[0]), expected)
