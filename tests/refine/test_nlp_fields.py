@@ -186,3 +186,40 @@ def test_the_field_callbacks_buffer_and_matrix_entries_give_the_fields_taylor_va
     np.testing.assert_array_equal(by_buffer, expected)
     cb._key = None  # not the kept value: computed again through the matrix entry
     np.testing.assert_array_equal(np.array(cb.eval([ca.DM(P.T)])[0]), expected)
+
+
+def test_the_objective_and_its_gradient_do_not_read_the_fields_and_skip_them_where_compiled(monkeypatch):
+    # the travel time and the effort do not depend on the maps' values or positions (their Jacobians in
+    # those inputs are structurally zero), so the objective and its gradient are called with zeros
+    # there: the same numbers as through the fields' callback, without calling it
+    from wmr_pymoo.refine.nlp.formulation import _FieldCallback
+    scene = room_scene()
+    nlp = TrajectoryNLP(scene, 4, refined_weights(scene, 1), m=5, obstacles=(), fields=(map_field(scene.maps[0]),))
+    f, g, grad = nlp.value_functions()
+    for fun in (f, grad):
+        for i in (2, 3):  # FV, P0
+            assert all(fun.sparsity_jac(i, o).nnz() == 0 for o in range(fun.n_out()))
+    assert g.sparsity_jac(2, 0).nnz() > 0  # the rows do read them
+    start = straight_line(scene, 1, 12.0)
+    x = nlp.pack(start.ctrl, start.law)
+    _, p, *_ = nlp.pose("min_time", start.ctrl, start.law)
+    p = np.concatenate([p, [1.0, 1e-6]]) if p.size == nlp._p.shape[0] else p
+    p = p[:nlp._p.shape[0] + 2]
+    calls = []
+    real = _FieldCallback.eval_buffer
+    monkeypatch.setattr(_FieldCallback, "eval_buffer", lambda self, arg, res: calls.append(1) or real(self, arg, res))
+    for fun in (f, grad):
+        through = nlp.with_fields(fun, 2)(x, p)
+        n = len(calls)
+        skipped = nlp.with_fields(fun, 2, uses_fields=False)(x, p)
+        assert len(calls) == n > 0  # the callback is not called
+        through = through if isinstance(through, (list, tuple)) else [through]
+        skipped = skipped if isinstance(skipped, (list, tuple)) else [skipped]
+        for a, b in zip(through, skipped):
+            np.testing.assert_array_equal(np.array(a), np.array(b))
+    if native.compiler() is not None:  # the compiled objective the solvers take: the same value
+        nlp.derivatives()
+        F = nlp._values[0]
+        n = len(calls)
+        np.testing.assert_allclose(np.array(F(x, p)), np.array(nlp.with_fields(f, 2)(x, p)), rtol=1e-13)
+        assert len(calls) == n + 1  # only the uncompiled reference's call

@@ -65,14 +65,20 @@ class NLPDerivatives(NLPFormulation):
         n = self.S * self.m
         return [ca.MX.sym("FV", 6 * len(self.fields), n), ca.MX.sym("P0", 2, n)]
 
-    def with_fields(self, f: ca.Function, n_lead: int) -> ca.Function:
+    def with_fields(self, f: ca.Function, n_lead: int, uses_fields: bool = True) -> ca.Function:
         """``f`` (inputs: its first ``n_lead`` (x, p, ...), then the maps' values and positions) as the
-        solvers call it: the positions from (x, p) (``positions``), the fields there (``field_values``)."""
+        solvers call it: the positions from (x, p) (``positions``), the fields there (``field_values``).
+        ``uses_fields`` False: ``f``'s outputs do not depend on those inputs (the objective and its
+        gradient: the travel time and the effort), which get zeros, so that IPOPT's calls of the
+        objective neither compute the positions nor call the fields' callback."""
         if not self.fields:
             return f
         args = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(n_lead)]
-        P0 = self._positions(args[0], args[1][:self._p.shape[0]])
-        out = f(*args, self.field_values(P0), P0)
+        if uses_fields:
+            P0 = self._positions(args[0], args[1][:self._p.shape[0]])
+            out = f(*args, self.field_values(P0), P0)
+        else:
+            out = f(*args, *(ca.DM.zeros(f.sparsity_in(i)) for i in range(n_lead, f.n_in())))
         return ca.Function(f.name(), args, list(out) if isinstance(out, (list, tuple)) else [out],
                            [f.name_in(i) for i in range(n_lead)], [f.name_out(i) for i in range(f.n_out())])
 
@@ -209,7 +215,10 @@ class NLPDerivatives(NLPFormulation):
                 try:
                     self._derivs = (self.with_fields(ca.external(H.name(), path), 4),
                                     self.with_fields(ca.external(J.name(), path), 2))
-                    self._values = tuple(self.with_fields(ca.external(f.name(), path), 2) for f in values)
+                    # the objective (nlp_f) and its gradient (grad_f) do not depend on the fields
+                    # (``tests/refine/test_nlp_fields.py`` checks their Jacobians' sparsity); the rows do
+                    self._values = tuple(self.with_fields(ca.external(f.name(), path), 2, uses_fields=k == 1)
+                                         for k, f in enumerate(values))
                 except RuntimeError:  # a library that does not load (a damaged cache file): CasADi's
                     self._values, path = None, None
             if path is None:  # CasADi's virtual machine: per span, with fewer operations (maps: per sample)

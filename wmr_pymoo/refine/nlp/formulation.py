@@ -222,9 +222,9 @@ class _FieldCallback(ca.Callback):
 
     def eval(self, arg):
         P = np.array(arg[0]).T  # (n, 2)
-        return [self._values(P).T]
+        return [self._taylor_values(P).T]
 
-    def _values(self, P: np.ndarray) -> np.ndarray:
+    def _taylor_values(self, P: np.ndarray) -> np.ndarray:
         """The fields' values at points P (n, 2), as (n, 6 n_maps); the last point's kept."""
         key = P.tobytes()
         if key != self._key:  # IPOPT asks the objective, rows, Jacobian and Hessian at one point in turn
@@ -243,7 +243,7 @@ class _FieldCallback(ca.Callback):
     def eval_buffer(self, arg, res):
         P = np.frombuffer(arg[0], dtype=np.float64).reshape(self.n, 2)
         out = np.frombuffer(res[0], dtype=np.float64).reshape(self.n, 6 * len(self.fields))
-        out[...] = self._values(P)
+        out[...] = self._taylor_values(P)
         return 0
 
     def has_jacobian(self):
