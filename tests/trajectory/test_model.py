@@ -204,3 +204,16 @@ def test_derivatives_are_the_time_derivatives_of_the_position(app1):
     np.testing.assert_allclose(np.hypot(*tr.derivative(3)(t).T), s.jerk, atol=1e-9)
     with pytest.raises(ValueError, match="order"):
         tr.derivative(4)
+
+
+def test_span_products_are_the_per_point_products_to_the_bit():
+    # the adaptive subdivision's numerators, each (trajectory, span) pair's product computed once and
+    # gathered, against the product per point they replaced (Mw[sp] @ ctrl[ta], commit 0f0cb7e)
+    from wmr_pymoo.trajectory.model import span_products
+    rng = np.random.default_rng(4)
+    S, n_ctrl, n_pop, N = 6, 9, 12, 5000
+    Mw, ctrl = rng.normal(size=(S, 4, n_ctrl)), rng.normal(size=(n_pop, n_ctrl, 2))
+    ta, sp = rng.integers(0, n_pop, N), rng.integers(0, S, N)  # many points per pair, in any order
+    np.testing.assert_array_equal(span_products(Mw, ctrl, ta, sp), np.matmul(Mw[sp], ctrl[ta]))
+    one = span_products(Mw, ctrl, ta[:1], sp[:1])
+    np.testing.assert_array_equal(one, np.matmul(Mw[sp[:1]], ctrl[ta[:1]]))

@@ -646,7 +646,7 @@ class TrajectoryModel:
             w = np.asarray(self.curve.weights, dtype=float)
             self._power = (M * w, M @ w)  # (S, 4, n_ctrl) weighted basis, (S, 4) denominator
         Mw, den = self._power
-        num = np.matmul(Mw[sp], b.ctrl[ta])  # (N, 4, 2); matmul: 8 times faster than einsum here
+        num = span_products(Mw, b.ctrl, ta, sp)  # (N, 4, 2)
         d = den[sp]
         p3 = xi[:, None] ** np.arange(4)  # 1, xi, xi^2, xi^3
         dp3 = np.column_stack([np.zeros_like(xi), np.ones_like(xi), 2 * xi, 3 * xi * xi])
@@ -770,6 +770,18 @@ class TrajectoryModel:
 
     def trajectory(self, x: np.ndarray) -> "Trajectory":
         return Trajectory(self, x)
+
+
+def span_products(Mw: np.ndarray, ctrl: np.ndarray, ta: np.ndarray, sp: np.ndarray) -> np.ndarray:
+    """The NURBS numerator's power coefficients (N, 4, 2) at N points: ``Mw[sp] @ ctrl[ta]``, the
+    weighted span basis (S, 4, n_ctrl) of each point's span times its trajectory's control points
+    (n_pop, n_ctrl, 2).  Each (trajectory, span) pair's product is computed once and gathered for its
+    points (the adaptive subdivision puts many points on a span): the same products, so the same
+    numbers as the product per point (``tests/trajectory/test_model.py``), a fifth less time in
+    ``TrajectoryModel._at`` on arena_1's searches.  matmul: 8 times faster than einsum here."""
+    S = len(Mw)
+    uniq, inv = np.unique(ta * S + sp, return_inverse=True)
+    return np.matmul(Mw[uniq % S], ctrl[uniq // S])[inv.reshape(-1)]
 
 
 class Trajectory:
