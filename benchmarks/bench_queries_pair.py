@@ -36,10 +36,11 @@ import hashlib, importlib.util, json, sys, time
 scenario, n, seed = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 spec = importlib.util.spec_from_file_location("bq", sys.argv[4])
 bq = importlib.util.module_from_spec(spec); spec.loader.exec_module(bq)
+import wmr_pymoo
 from wmr_pymoo.queries import MapPlanner
 planner = MapPlanner(scenario)
 queries = bq.draw_queries(planner, n, seed)
-print(json.dumps({"ready": [q.name for q in queries]}), flush=True)
+print(json.dumps({"ready": [q.name for q in queries], "package": wmr_pymoo.__file__}), flush=True)
 for line in sys.stdin:
     q = queries[int(line)]
     w, c = time.perf_counter(), time.process_time()
@@ -55,10 +56,13 @@ for line in sys.stdin:
 
 
 def start(tree: str, args) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=str(Path(tree).resolve()))
+    tree = Path(tree).resolve()
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    # run in the tree: ``python -c`` puts the working directory first on sys.path, so a worker started
+    # elsewhere would import the package found there (as a first version of this script did)
     p = subprocess.Popen([sys.executable, "-c", WORKER, str(Path(args.scenario).resolve()), str(args.queries),
                           str(args.seed), str(ROOT / "benchmarks" / "bench_queries.py")],
-                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env, cwd=tree)
     return p
 
 
@@ -84,9 +88,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     workers = {args.label_a: start(args.tree_a, args), args.label_b: start(args.tree_b, args)}
-    names = {label: json.loads(p.stdout.readline())["ready"] for label, p in workers.items()}
-    if names[args.label_a] != names[args.label_b]:
+    ready = {label: json.loads(p.stdout.readline()) for label, p in workers.items()}
+    if ready[args.label_a]["ready"] != ready[args.label_b]["ready"]:
         raise SystemExit("bench_queries_pair: the two trees drew different queries")
+    packages = {label: r["package"] for label, r in ready.items()}
+    print(f"packages: {packages}", flush=True)
+    if packages[args.label_a] == packages[args.label_b]:
+        raise SystemExit(f"bench_queries_pair: both workers imported {packages[args.label_a]}")
     rows = []
     for k in range(args.queries):
         order = [args.label_a, args.label_b] if k % 2 == 0 else [args.label_b, args.label_a]
@@ -115,7 +123,8 @@ def main(argv=None) -> int:
     meta = {"command": " ".join(["python", "benchmarks/bench_queries_pair.py"] + (argv if argv is not None else sys.argv[1:])),
             "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "machine": f"{platform.node()} {platform.machine()}, {platform.python_version()}",
-            "trees": {args.label_a: str(Path(args.tree_a).resolve()), args.label_b: str(Path(args.tree_b).resolve())}}
+            "trees": {args.label_a: str(Path(args.tree_a).resolve()), args.label_b: str(Path(args.tree_b).resolve())},
+            "packages": packages}
     out = ROOT / "benchmarks" / "results" / f"{args.out_name}.json"
     atomic_write_text(out, json.dumps({"meta": meta, "summary": summary, "queries": rows}, indent=1))
     print(f"wrote {out}")
