@@ -164,3 +164,62 @@ def test_a_trajectorys_reported_clearance_is_the_exact_distance_to_the_cells():
     # the straight line at height y passes over the block's top face (y = 1.3): 5 cm clear in the middle
     middle = (s.x > 1.35) & (s.x < 1.65)
     np.testing.assert_allclose(s.clearance[middle], y - 1.3 - 0.1, atol=1e-9)
+
+
+def test_the_field_callbacks_buffer_and_matrix_entries_give_the_fields_taylor_values(monkeypatch):
+    # CasADi's numeric calls use eval_buffer (raw column-major buffers, no DM made); eval (DMs) stays
+    # for other callers: both are the fields' Taylor values, column by column, to the bit
+    from wmr_pymoo.refine.nlp.formulation import _FieldCallback
+    scene = room_scene()
+    f = map_field(scene.maps[0])
+    other = map_field(small_map())  # a second map: the values of both, one map's six rows after the other's
+    P = np.random.default_rng(2).uniform([0.2, 0.2], [2.8, 1.8], (30, 2))
+    cb = _FieldCallback("fields_test", (f, other), len(P))
+    q = ca.MX.sym("q", 2, len(P))
+    F = ca.Function("F", [q], [cb(q)])
+    used = []
+    real = _FieldCallback.eval_buffer
+    monkeypatch.setattr(_FieldCallback, "eval_buffer", lambda self, arg, res: used.append(1) or real(self, arg, res))
+    by_buffer = np.array(F(P.T))
+    assert used  # the numeric call went through the buffers
+    expected = np.vstack([f.taylor(P).T, other.taylor(P).T])  # (12, n)
+    np.testing.assert_array_equal(by_buffer, expected)
+    cb._key = None  # not the kept value: computed again through the matrix entry
+    np.testing.assert_array_equal(np.array(cb.eval([ca.DM(P.T)])[0]), expected)
+
+
+def test_the_objective_and_its_gradient_do_not_read_the_fields_and_skip_them_where_compiled(monkeypatch):
+    # the travel time and the effort do not depend on the maps' values or positions (their Jacobians in
+    # those inputs are structurally zero), so the objective and its gradient are called with zeros
+    # there: the same numbers as through the fields' callback, without calling it
+    from wmr_pymoo.refine.nlp.formulation import _FieldCallback
+    scene = room_scene()
+    nlp = TrajectoryNLP(scene, 4, refined_weights(scene, 1), m=5, obstacles=(), fields=(map_field(scene.maps[0]),))
+    f, g, grad = nlp.value_functions()
+    for fun in (f, grad):
+        for i in (2, 3):  # FV, P0
+            assert all(fun.sparsity_jac(i, o).nnz() == 0 for o in range(fun.n_out()))
+    assert g.sparsity_jac(2, 0).nnz() > 0  # the rows do read them
+    start = straight_line(scene, 1, 12.0)
+    x = nlp.pack(start.ctrl, start.law)
+    _, p, *_ = nlp.pose("min_time", start.ctrl, start.law)
+    p = np.concatenate([p, [1.0, 1e-6]]) if p.size == nlp._p.shape[0] else p
+    p = p[:nlp._p.shape[0] + 2]
+    calls = []
+    real = _FieldCallback.eval_buffer
+    monkeypatch.setattr(_FieldCallback, "eval_buffer", lambda self, arg, res: calls.append(1) or real(self, arg, res))
+    for fun in (f, grad):
+        through = nlp.with_fields(fun, 2)(x, p)
+        n = len(calls)
+        skipped = nlp.with_fields(fun, 2, uses_fields=False)(x, p)
+        assert len(calls) == n > 0  # the callback is not called
+        through = through if isinstance(through, (list, tuple)) else [through]
+        skipped = skipped if isinstance(skipped, (list, tuple)) else [skipped]
+        for a, b in zip(through, skipped):
+            np.testing.assert_array_equal(np.array(a), np.array(b))
+    if native.compiler() is not None:  # the compiled objective the solvers take: the same value
+        nlp.derivatives()
+        F = nlp._values[0]
+        n = len(calls)
+        np.testing.assert_allclose(np.array(F(x, p)), np.array(nlp.with_fields(f, 2)(x, p)), rtol=1e-13)
+        assert len(calls) == n + 1  # only the uncompiled reference's call

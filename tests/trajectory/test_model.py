@@ -209,9 +209,9 @@ def test_derivatives_are_the_time_derivatives_of_the_position(app1):
 def test_long_intervals_keep_at_most_the_distance_covered_at_v_max_and_stay_collision_free():
     # on long sample intervals a_max dt^2 / 8 outgrows dt/2 v_max, the farthest the robot can go at its
     # top speed: the margin is the smaller of the two (``physics.travel_excess``; blended in between and
-    # the acceleration bound to the bit on short intervals), computed here from the sampled speeds, and trajectories that meet the sampled constraints with it (and the adaptive
-    # subdivision) are collision-free on a grid 100x denser (app1's paths, 20 times slower than its
-    # duration bounds allow)
+    # the acceleration bound to the bit on short intervals), computed here from the sampled speeds, and
+    # trajectories that meet the sampled constraints with it (and the adaptive subdivision) are
+    # collision-free on a grid 100x denser (app1's paths, 20 times slower than its duration bounds allow)
     from dataclasses import replace
     from wmr_pymoo.operators.sampling import corridor_sample
     app1 = load_scenario("app1")
@@ -248,3 +248,16 @@ def test_long_intervals_keep_at_most_the_distance_covered_at_v_max_and_stay_coll
     for x in X[ok][:10]:
         s = p.trajectory(x).sample(n=4000)
         assert s.clearance.min() >= 0.0
+
+
+def test_span_products_are_the_per_point_products_to_the_bit():
+    # the adaptive subdivision's numerators, each (trajectory, span) pair's product computed once and
+    # gathered, against the product per point they replaced (Mw[sp] @ ctrl[ta], commit 0f0cb7e)
+    from wmr_pymoo.trajectory.model import span_products
+    rng = np.random.default_rng(4)
+    S, n_ctrl, n_pop, N = 6, 9, 12, 5000
+    Mw, ctrl = rng.normal(size=(S, 4, n_ctrl)), rng.normal(size=(n_pop, n_ctrl, 2))
+    ta, sp = rng.integers(0, n_pop, N), rng.integers(0, S, N)  # many points per pair, in any order
+    np.testing.assert_array_equal(span_products(Mw, ctrl, ta, sp), np.matmul(Mw[sp], ctrl[ta]))
+    one = span_products(Mw, ctrl, ta[:1], sp[:1])
+    np.testing.assert_array_equal(one, np.matmul(Mw[sp[:1]], ctrl[ta[:1]]))
