@@ -57,6 +57,7 @@ from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check
 from wmr_pymoo.operators.choice import make_sampling
 from wmr_pymoo.operators.sbx_island import draw_mates, redraw_duplicates, sbx_pm_trials, tournament_parents
 from wmr_pymoo.operators.selection import constrained_first_front
+from wmr_pymoo.operators.time_scaling import time_scaled_trials, time_structure
 from wmr_pymoo.validation import plain
 from wmr_pymoo.memory import require_population_fits
 
@@ -192,7 +193,7 @@ def island_of(sizes, random_state):
 
 
 def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retries, random_state, pm_eta=None,
-                    pool=None, sbx=None, rank_pos=None):
+                    pool=None, sbx=None, rank_pos=None, scaling=None):
     """One generation of the adaptive HMODE's trial vectors, pure NumPy.
 
     Parameters
@@ -225,6 +226,11 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
         Position of each member in the best-first order (``sorted_order``): the SBX island's parents
         are then binary-tournament winners as in NSGA-II (``tournament_parents``, what the adaptive
         HMODE does); None: the target and a random mate (``draw_mates``).
+    scaling : (TimeStructure, G, spread) or None
+        One more island, the last (after the SBX island if there is one), whose trials are
+        time-scaled copies of binary-tournament winners (``operators/time_scaling.time_scaled_trials``
+        with the members' constraints ``G``, shape (n_pop, n_constr), and ``spread``); needs
+        ``rank_pos``.  None: no such island.
 
     Returns
     -------
@@ -236,8 +242,9 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
     -----
     Draws, in order: the island permutation, CR and F (``sample_parameters``, for every member), the
     mutation of the DE islands' members (``generate_mutants``), their crossover numbers, the
-    polynomial mutation's; then the SBX island's parents, SBX and mutation, the duplicates' re-draws.
-    Without the SBX island this is the stream of the adaptive HMODE before it (bit-identical runs).
+    polynomial mutation's; then the SBX island's parents, SBX and mutation, the duplicates' re-draws;
+    then the time-scaling island's parents and scales.  Without the SBX island this is the stream of
+    the adaptive HMODE before it (bit-identical runs), and so is it without the time-scaling island.
     """
     n_pop = len(X)
     codes_of_nodes = np.asarray(codes_of_nodes, dtype=np.intp)
@@ -255,7 +262,8 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
         n_var = X.shape[1]
         trial[de] = mut_pm(trial[de], np.asarray(xl, float), np.asarray(xu, float), np.full(len(de), float(pm_eta)),
                            np.full(len(de), 1.0 / n_var), at_least_once=False, random_state=random_state)
-    ga = np.flatnonzero(node >= n_de)
+    n_sbx = n_de + (sbx is not None)
+    ga = np.flatnonzero((node >= n_de) & (node < n_sbx))
     if len(ga):
         if sbx is None or xl is None or xu is None:
             raise ValueError("the SBX island needs finite bounds and sbx=(eta_c, eta_m)")
@@ -265,6 +273,13 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
             p1, p2 = tournament_parents(rank_pos, len(ga), random_state)
         trial[ga] = redraw_duplicates(sbx_pm_trials(X, p1, p2, xl, xu, sbx[0], sbx[1], random_state), X, xl, xu,
                                       sbx[1], random_state)
+    ts = np.flatnonzero(node >= n_sbx)
+    if len(ts):
+        if scaling is None or rank_pos is None:
+            raise ValueError("the time-scaling island needs scaling=(structure, G, spread) and rank_pos")
+        structure, G, spread = scaling
+        parents = tournament_parents(rank_pos, len(ts), random_state)[0]
+        trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state)
     return trial, dict(node=node, CR=CR, F=F)
 
 
@@ -383,18 +398,32 @@ class AdaptiveHMODEMating(HMODEMating):
         bounded = xl is not None and xu is not None and np.all(np.isfinite(xl)) and np.all(np.isfinite(xu))
         sbx = ((self.adaptation.sbx_eta, self.adaptation.sbx_pm_eta)
                if self.adaptation.sbx_island and bounded else None)
-        n_isl = len(self.codes) + (sbx is not None)
+        structure = time_structure(problem) if self.adaptation.time_scaling > 0 else None
+        n_adaptive = len(self.codes) + (sbx is not None)  # the islands re-sized by their survivors
+        n_fixed = self.adaptation.time_scaling_size(len(X)) if structure is not None else 0
+        if n_fixed == 0:
+            structure = None
+        n_isl = n_adaptive + (structure is not None)
         if self.state is None:
             self.state = new_state(n_isl, self.adaptation.memory_size, X.shape[1])
-        self.sizes = allocate_islands(self.state.quality, len(X), self.adaptation.floor(len(X), n_isl))
+        self.n_adaptive = n_adaptive
+        rest = len(X) - n_fixed
+        self.sizes = allocate_islands(self.state.quality[:n_adaptive], rest, self.adaptation.floor(len(X), n_isl))
+        if structure is not None:  # the time-scaling island: a fixed share, after the others
+            self.sizes = np.append(self.sizes, n_fixed)
         pool = None
         order = sorted_order(pop)
         if self.adaptation.p_best > 0:  # JADE's p-best: the best 100 p % by rank, then crowding
             pool = order[: max(2, int(round(self.adaptation.p_best * len(X))))]
         rank_pos = np.empty(len(X), dtype=np.intp)  # the SBX island's tournaments
         rank_pos[order] = np.arange(len(X))
+        scaling = None
+        if structure is not None:  # the spread of travel times over the best members
+            T = X[order[: max(2, int(round(self.adaptation.p_best * len(X))))], structure.start:].sum(axis=1)
+            scaling = (structure, np.asarray(pop.get("G"), float), float(T.max() / T.min()))
         trial, info = adaptive_trials(X, F_obj, CV, xl, xu, self.codes, self.state, self.sizes, self.max_retries,
-                                      random_state, pm_eta=self.adaptation.pm_eta, pool=pool, sbx=sbx, rank_pos=rank_pos)
+                                      random_state, pm_eta=self.adaptation.pm_eta, pool=pool, sbx=sbx, rank_pos=rank_pos,
+                                      scaling=scaling)
         n = len(trial) if n_offsprings is None else min(n_offsprings, len(trial))
         off = Population.new(X=trial[:n], hm_target=np.arange(n), hm_island=info["node"][:n],
                              hm_CR=info["CR"][:n], hm_F=info["F"][:n])
@@ -427,12 +456,13 @@ class AdaptiveHMODEMating(HMODEMating):
         delta = np.where(surv, improvement(Fp, CVp, Ft, CVt, f_range), 0.0)
         st = self.state
         update_memory(st, island, CR, F, delta)
+        na = getattr(self, "n_adaptive", len(st.quality))  # a fixed-size island learns no quality
+        a = island < na
         if self.adaptation.quality_rule == "multiplicative":
-            st.quality = update_quality_multiplicative(st.quality, island, surv, len(st.quality),
-                                                       self.adaptation.quality_eta)
+            st.quality[:na] = update_quality_multiplicative(st.quality[:na], island[a], surv[a], na,
+                                                            self.adaptation.quality_eta)
         else:
-            st.quality = update_quality(st.quality, island, surv, len(st.quality),
-                                        self.adaptation.quality_rate)
+            st.quality[:na] = update_quality(st.quality[:na], island[a], surv[a], na, self.adaptation.quality_rate)
         replaced = np.array([id(ind) not in kept for ind in parents], dtype=bool)
         st.archive = update_archive(st.archive, np.asarray(parents.get("X"), float)[replaced],
                                     self.adaptation.archive_size(len(parents)), random_state)

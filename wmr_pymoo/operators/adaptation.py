@@ -114,6 +114,7 @@ class Adaptation:
     sbx_pm_eta: float = 20.0
     quality_rule: str = "multiplicative"
     quality_eta: float = 0.5
+    time_scaling: float = 0.1
 
     def __post_init__(self):
         m = self.memory_size
@@ -121,7 +122,7 @@ class Adaptation:
             raise ValueError(f"memory_size must be an integer in [1, 100], got memory_size={m!r}")
         for name, lo, hi, open_lo in (("archive_rate", 0.0, 10.0, False), ("island_floor", 0.0, 1.0, False),
                                       ("quality_rate", 0.0, 1.0, True), ("p_best", 0.0, 1.0, False),
-                                      ("quality_eta", 0.0, 10.0, True)):
+                                      ("quality_eta", 0.0, 10.0, True), ("time_scaling", 0.0, 0.5, False)):
             v = getattr(self, name)
             ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) \
                 and np.isfinite(v) and (lo < v if open_lo else lo <= v) and v <= hi
@@ -147,6 +148,10 @@ class Adaptation:
     def floor(self, n_pop: int, n_islands: int) -> int:
         """Smallest island size for a population of ``n_pop``."""
         return int(min(max(1, round(self.island_floor * n_pop)), n_pop // n_islands))
+
+    def time_scaling_size(self, n_pop: int) -> int:
+        """Members of the time-scaling island for a population of ``n_pop`` (0: no island)."""
+        return int(round(self.time_scaling * n_pop))
 
     def archive_size(self, n_pop: int) -> int:
         return int(round(self.archive_rate * n_pop))
