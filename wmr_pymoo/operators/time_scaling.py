@@ -9,9 +9,10 @@ path and runs it ``c`` times slower: the time law of ``model/timelaw.py`` is the
 therefore gives a whole curve of the time/effort trade-off, and the graded limit constraints ``G_k =
 ln(ratio_k (1 + margin))`` move as ``G_k(c) = G_k - p_k ln c`` (``SCALING_POWERS``): every limit
 with ``p_k > 0`` is just met at ``c_fast = exp(max_k G_k / p_k)``, the fastest feasible run of that
-path.  The clearances do not change where obstacles and goal stand still (the samples' positions
-are the same; the between-samples margin ``v dt / 2`` is invariant), and change little where they
-move slowly (the evaluation decides: a scaled trial is evaluated like any other).
+path.  The clearances are not predicted: where obstacles and goal stand still the samples' positions
+are the same and the between-samples margin's ``v dt / 2`` is invariant, but its ``a_max dt^2 / 8``
+grows as ``c**2``, and moving obstacles or a moving goal meet the path at other times; a scaled
+trial is evaluated like any other, and the survival decides.
 
 ``time_scaled_trials`` makes one trial per parent: with probability 1/2 the parent's fastest feasible
 run (``c = c_fast``), else a run ``c = c_fast * rho**u`` (``u ~ U[0, 1)``), ``rho`` the spread of
@@ -32,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "scale_limits", "time_scaled_trials",
+__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "scalable", "scale_limits", "time_scaled_trials",
            "time_structure"]
 
 #: How a limit's ratio to its bound scales when every duration is multiplied by ``c``: ``ratio * c**-p``.
@@ -102,6 +103,18 @@ def fastest_scale(G, powers):
     G = np.asarray(G, float).reshape(len(G), -1)
     k = np.asarray(powers) > 0
     return np.exp(np.max(G[:, k] / np.asarray(powers)[k], axis=1))
+
+
+def scalable(G, powers):
+    """Members whose constraints that time scaling does not move (``p_k = 0``: the clearances) hold.
+
+    Only these are parents of the time-scaling island: a scaled copy of a path that collides fixes its
+    limits at once and, under the feasibility rules, would beat the trials that move the path out of
+    the obstacle (measured, app1 seed 8 with a 30 % island: the whole population one colliding path).
+    Returns a bool array of shape (m,)."""
+    G = np.asarray(G, float).reshape(len(G), -1)
+    k = np.asarray(powers) == 0
+    return np.all(G[:, k] <= 0.0, axis=1) if np.any(k) else np.ones(len(G), dtype=bool)
 
 
 def scale_limits(h, lo, hi):

@@ -1,0 +1,187 @@
+"""The adaptive HMODE against NSGA-II on the five applications, with a fixed reference (issue 36's test).
+
+Reads run files of the benchmark suite (``wmr-plan benchmark``'s ``--runs`` folders:
+``<problem>/<algorithm>/seedNNN.json``), so the runs are exactly the suite's (population 100, 10,000
+evaluations, corridor sampling, the search alone: no refinement).  Every run is measured against ONE
+reference per application: the non-dominated union of the final fronts of every run in the
+``--reference`` folders (e.g. the benchmark grid's 15 algorithms plus the candidates' runs), whose
+column minimum and maximum normalise every front (``experiments/fronts``: HV with reference point
+1.1, at most 1.21).  So a candidate and NSGA-II are normalised alike, and two candidates can be
+compared with each other.
+
+The test: two-sided Wilcoxon rank-sum of the candidate's HV against NSGA-II's over the seeds
+(``experiments/statistics.ranksum``), Holm-corrected over the applications (the family: one
+candidate against NSGA-II on the five apps), alpha 0.05; W (significantly better), L, T.  Also the
+median of the least travel time of each front (the fast end, which decides most of the HV).
+
+Usage::
+
+    wmr-plan benchmark --problems app1,app2,app3,app4,app5 --algorithms hmode-adaptive --seeds 11 \\
+        --workers 0 --out /tmp/c/out --runs /tmp/c/runs --no-report --quiet
+    python benchmarks/bench_hmode_vs_nsga2.py --candidate new=/tmp/c/runs --candidate grid=/work/bench-grid/runs \\
+        --baseline /work/bench-grid/runs --reference /work/bench-grid/runs --reference /tmp/c/runs \\
+        --seeds 11 --out-name hmode4_apps
+
+Writes ``benchmarks/results/OUT_NAME.md`` and ``.json`` (every run's HV and least T, the reference's
+size and normalisation, the git HEAD), atomically; without ``--out-name`` prints the table only.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+from pathlib import Path
+import shlex
+import sys
+
+import numpy as np
+
+APPS = ("app1", "app2", "app3", "app4", "app5")
+ALPHA = 0.05
+
+
+def load_front(path: Path):
+    """A run file's final feasible front, shape (n, 2), or None if the file is missing or incomplete."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+    if "front_F" not in data:
+        return None
+    return np.asarray(data["front_F"], dtype=float).reshape(-1, 2)
+
+
+def reference_of(problem: str, folders) -> np.ndarray:
+    """The non-dominated union of every run's front of ``problem`` in ``folders`` (any algorithm, seed)."""
+    from wmr_pymoo.experiments.fronts import nondominated_union
+
+    fronts = [load_front(p) for d in folders for p in sorted(Path(d, problem).glob("*/seed*.json"))]
+    return nondominated_union([F for F in fronts if F is not None])
+
+
+def measure(folder, algorithm: str, problem: str, seeds, U, norm) -> dict:
+    """HV (against ``U`` with ``norm``) and least T of each seed's run; missing seeds are left out."""
+    from wmr_pymoo.experiments.fronts import front_indicators
+
+    out = {"seed": [], "hv": [], "min_T": [], "n_front": []}
+    for s in seeds:
+        F = load_front(Path(folder, problem, algorithm, f"seed{s:03d}.json"))
+        if F is None:
+            continue
+        out["seed"].append(s)
+        out["hv"].append(float(front_indicators(F, U, norm)["hv"]) if len(F) else 0.0)
+        out["min_T"].append(float(F[:, 0].min()) if len(F) else float("inf"))
+        out["n_front"].append(int(len(F)))
+    return out
+
+
+def compare(cand: dict, base: dict, problems) -> dict:
+    """Per problem: medians, the rank-sum p and the Holm-adjusted p over ``problems``, the verdict."""
+    from wmr_pymoo.experiments.statistics import holm, ranksum
+
+    rows = {}
+    for p in problems:
+        stat, pv = ranksum(cand[p]["hv"], base[p]["hv"])
+        rows[p] = {"median": float(np.median(cand[p]["hv"])), "median_base": float(np.median(base[p]["hv"])),
+                   "min_T": float(np.median(cand[p]["min_T"])), "min_T_base": float(np.median(base[p]["min_T"])),
+                   "worst": float(np.min(cand[p]["hv"])), "worst_base": float(np.min(base[p]["hv"])),
+                   "n": len(cand[p]["hv"]), "n_base": len(base[p]["hv"]), "statistic": stat, "p": pv}
+    adj = holm([rows[p]["p"] for p in problems])
+    for p, pa in zip(problems, adj):
+        r = rows[p]
+        r["p_holm"] = pa
+        r["verdict"] = "T"
+        if pa is not None and pa < ALPHA and r["statistic"]:
+            r["verdict"] = "W" if r["statistic"] > 0 else "L"
+    return rows
+
+
+def table(name: str, rows: dict) -> list[str]:
+    w = sum(r["verdict"] == "W" for r in rows.values())
+    t = sum(r["verdict"] == "T" for r in rows.values())
+    lo = sum(r["verdict"] == "L" for r in rows.values())
+    lines = [f"### `{name}` against NSGA-II: W/T/L {w}/{t}/{lo}", "",
+             "| app | HV median | NSGA-II | worst seed | NSGA-II worst | min T median (s) | NSGA-II | p | Holm p | |",
+             "|---|--:|--:|--:|--:|--:|--:|--:|--:|:-:|"]
+    for p, r in rows.items():
+        lines.append(f"| {p} | {r['median']:.3f} | {r['median_base']:.3f} | {r['worst']:.3f} | {r['worst_base']:.3f} "
+                     f"| {r['min_T']:.2f} | {r['min_T_base']:.2f} | {r['p']:.3g} | {r['p_holm']:.3g} | {r['verdict']} |")
+    return lines
+
+
+def git_head() -> str:
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
+                              cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--candidate", action="append", required=True, metavar="NAME=DIR",
+                    help="a runs folder holding ALGORITHM's runs (repeatable)")
+    ap.add_argument("--algorithm", default="hmode-adaptive", help="the candidates' algorithm folder name")
+    ap.add_argument("--baseline", required=True, help="runs folder with nsga2's runs")
+    ap.add_argument("--reference", action="append", default=None,
+                    help="runs folders whose runs make the reference front (default: candidates + baseline)")
+    ap.add_argument("--problems", default=",".join(APPS))
+    ap.add_argument("--seeds", type=int, default=11)
+    ap.add_argument("--out-name", default=None)
+    args = ap.parse_args(argv)
+    from wmr_pymoo.experiments.fronts import normalization_of
+
+    cands = []
+    for c in args.candidate:
+        name, sep, folder = c.partition("=")
+        if not sep or not Path(folder).is_dir():
+            print(f"--candidate {c!r}: expected NAME=DIR with an existing folder", file=sys.stderr)
+            return 2
+        cands.append((name, folder))
+    problems = args.problems.split(",")
+    seeds = range(1, args.seeds + 1)
+    refs = args.reference or [f for _, f in cands] + [args.baseline]
+    result = {"command": " ".join(["python", "benchmarks/bench_hmode_vs_nsga2.py"] + [shlex.quote(a) for a in
+                                                                                          (argv or sys.argv[1:])]),
+              "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), "git": git_head(),
+              "reference": {}, "baseline": {}, "candidates": {}}
+    base, per = {}, {name: {} for name, _ in cands}
+    for p in problems:
+        U = reference_of(p, refs)
+        norm = normalization_of(U)
+        result["reference"][p] = {"n_points": int(len(U)), "ideal": norm.ideal.tolist(), "nadir": norm.nadir.tolist(),
+                                  "folders": [str(f) for f in refs]}
+        base[p] = measure(args.baseline, "nsga2", p, seeds, U, norm)
+        for name, folder in cands:
+            per[name][p] = measure(folder, args.algorithm, p, seeds, U, norm)
+    result["baseline"] = base
+    lines = [f"# `{args.algorithm}` against NSGA-II, fixed reference", "",
+             f"`{result['command']}` — {result['date']}, git {result['git']}.", "",
+             "HV of each run's final front (the search alone, the suite's runs) normalised by the column min/max "
+             "of one reference front per app: the non-dominated union of every run in "
+             + ", ".join(f"`{f}`" for f in refs) + ". Two-sided rank-sum against NSGA-II over the seeds, Holm over "
+             "the apps, alpha 0.05 (W: significantly better).", ""]
+    for name, _ in cands:
+        rows = compare(per[name], base, problems)
+        result["candidates"][name] = {"runs": per[name], "comparison": rows}
+        lines += table(name, rows) + [""]
+        lines.append("Per seed HV: " + "; ".join(f"{p} " + " ".join(f"{v:.2f}" for v in per[name][p]["hv"])
+                                                 for p in problems))
+        lines.append("")
+    lines.append("NSGA-II per seed HV: " + "; ".join(f"{p} " + " ".join(f"{v:.2f}" for v in base[p]["hv"])
+                                                   for p in problems))
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.out_name:
+        from wmr_pymoo.output.atomic import atomic_write_text, write_json
+
+        res = Path(__file__).parent / "results"
+        write_json(res / f"{args.out_name}.json", result)
+        atomic_write_text(res / f"{args.out_name}.md", text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
