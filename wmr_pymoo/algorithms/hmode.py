@@ -57,7 +57,7 @@ from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check
 from wmr_pymoo.operators.choice import make_sampling
 from wmr_pymoo.operators.sbx_island import draw_mates, redraw_duplicates, sbx_pm_trials, tournament_parents
 from wmr_pymoo.operators.selection import constrained_first_front
-from wmr_pymoo.operators.time_scaling import scalable, time_scaled_trials, time_structure
+from wmr_pymoo.operators.time_scaling import time_scaled_trials, time_structure
 from wmr_pymoo.validation import plain
 from wmr_pymoo.memory import require_population_fits
 
@@ -226,11 +226,11 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
         Position of each member in the best-first order (``sorted_order``): the SBX island's parents
         are then binary-tournament winners as in NSGA-II (``tournament_parents``, what the adaptive
         HMODE does); None: the target and a random mate (``draw_mates``).
-    scaling : (TimeStructure, G, spread, eligible) or None
+    scaling : (TimeStructure, G, spread, slow) or None
         One more island, the last (after the SBX island if there is one), whose trials are
-        time-scaled copies of binary-tournament winners among the members ``eligible`` (int array)
-        (``operators/time_scaling.time_scaled_trials`` with the members' constraints ``G``, shape
-        (n_pop, n_constr), and ``spread``); needs ``rank_pos``.  None: no such island.
+        time-scaled copies of binary-tournament winners (``operators/time_scaling.time_scaled_trials``
+        with the members' constraints ``G``, shape (n_pop, n_constr), ``spread`` and ``slow``); needs
+        ``rank_pos``.  None: no such island.
 
     Returns
     -------
@@ -276,10 +276,10 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
     ts = np.flatnonzero(node >= n_sbx)
     if len(ts):
         if scaling is None or rank_pos is None:
-            raise ValueError("the time-scaling island needs scaling=(structure, G, spread, eligible) and rank_pos")
-        structure, G, spread, eligible = scaling
-        parents = eligible[tournament_parents(rank_pos[eligible], len(ts), random_state)[0]]
-        trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state)
+            raise ValueError("the time-scaling island needs scaling=(structure, G, spread, slow) and rank_pos")
+        structure, G, spread, slow = scaling
+        parents = tournament_parents(rank_pos, len(ts), random_state)[0]
+        trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state, slow=slow)
     return trial, dict(node=node, CR=CR, F=F)
 
 
@@ -403,11 +403,7 @@ class AdaptiveHMODEMating(HMODEMating):
             structure = None
         n_adaptive = len(self.codes) + (sbx is not None)  # the islands re-sized by their survivors
         n_isl = n_adaptive + (structure is not None)
-        n_fixed, eligible = 0, None
-        if structure is not None:  # parents: the members whose unscaled constraints (clearances) hold
-            G = np.asarray(pop.get("G"), float)
-            eligible = np.flatnonzero(scalable(G, structure.powers))
-            n_fixed = self.adaptation.time_scaling_size(len(X)) if len(eligible) >= 2 else 0
+        n_fixed = self.adaptation.time_scaling_size(len(X)) if structure is not None else 0
         if self.state is None:
             self.state = new_state(n_isl, self.adaptation.memory_size, X.shape[1])
         self.n_adaptive = n_adaptive
@@ -424,7 +420,8 @@ class AdaptiveHMODEMating(HMODEMating):
         scaling = None
         if structure is not None:  # the spread of travel times over the best members
             T = X[order[: max(2, int(round(self.adaptation.p_best * len(X))))], structure.start:].sum(axis=1)
-            scaling = (structure, G, float(T.max() / T.min()), eligible)
+            scaling = (structure, np.asarray(pop.get("G"), float), float(T.max() / T.min()),
+                       self.adaptation.time_scaling_slow)
         trial, info = adaptive_trials(X, F_obj, CV, xl, xu, self.codes, self.state, self.sizes, self.max_retries,
                                       random_state, pm_eta=self.adaptation.pm_eta, pool=pool, sbx=sbx, rank_pos=rank_pos,
                                       scaling=scaling)

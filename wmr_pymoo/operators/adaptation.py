@@ -114,7 +114,8 @@ class Adaptation:
     sbx_pm_eta: float = 20.0
     quality_rule: str = "multiplicative"
     quality_eta: float = 0.5
-    time_scaling: float = 0.1
+    time_scaling: float = 0.2
+    time_scaling_slow: float = 0.5
 
     def __post_init__(self):
         m = self.memory_size
@@ -122,7 +123,8 @@ class Adaptation:
             raise ValueError(f"memory_size must be an integer in [1, 100], got memory_size={m!r}")
         for name, lo, hi, open_lo in (("archive_rate", 0.0, 10.0, False), ("island_floor", 0.0, 1.0, False),
                                       ("quality_rate", 0.0, 1.0, True), ("p_best", 0.0, 1.0, False),
-                                      ("quality_eta", 0.0, 10.0, True), ("time_scaling", 0.0, 0.5, False)):
+                                      ("quality_eta", 0.0, 10.0, True), ("time_scaling", 0.0, 0.5, False),
+                                      ("time_scaling_slow", 0.0, 1.0, False)):
             v = getattr(self, name)
             ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) \
                 and np.isfinite(v) and (lo < v if open_lo else lo <= v) and v <= hi

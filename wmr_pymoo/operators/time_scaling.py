@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "scalable", "scale_limits", "time_scaled_trials",
+__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "scale_limits", "time_scaled_trials",
            "time_structure"]
 
 #: How a limit's ratio to its bound scales when every duration is multiplied by ``c``: ``ratio * c**-p``.
@@ -105,18 +105,6 @@ def fastest_scale(G, powers):
     return np.exp(np.max(G[:, k] / np.asarray(powers)[k], axis=1))
 
 
-def scalable(G, powers):
-    """Members whose constraints that time scaling does not move (``p_k = 0``: the clearances) hold.
-
-    Only these are parents of the time-scaling island: a scaled copy of a path that collides fixes its
-    limits at once and, under the feasibility rules, would beat the trials that move the path out of
-    the obstacle (measured, app1 seed 8 with a 30 % island: the whole population one colliding path).
-    Returns a bool array of shape (m,)."""
-    G = np.asarray(G, float).reshape(len(G), -1)
-    k = np.asarray(powers) == 0
-    return np.all(G[:, k] <= 0.0, axis=1) if np.any(k) else np.ones(len(G), dtype=bool)
-
-
 def scale_limits(h, lo, hi):
     """The scales ``c`` that keep every duration within its bounds: ``[max(lo / h), min(hi / h)]``.
 
@@ -125,7 +113,7 @@ def scale_limits(h, lo, hi):
     return np.max(lo / h, axis=1), np.min(hi / h, axis=1)
 
 
-def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, random_state):
+def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, random_state, slow: float = 0.5):
     """Trials that are the parents' paths with every duration multiplied by one scale per trial.
 
     Parameters
@@ -138,6 +126,8 @@ def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, r
     spread : float >= 1
         Largest ratio of a slower draw to ``c_fast`` (``rho``: the best members' ``T_max / T_min``).
     random_state : numpy.random.Generator
+    slow : float in [0, 1]
+        Probability of a slower draw ``c_fast * spread**u``; otherwise the fastest run ``c_fast``.
 
     Returns
     -------
@@ -158,7 +148,7 @@ def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, r
     s = structure.start
     h = trial[:, s:]
     log_fast = np.log(fastest_scale(np.asarray(G)[parents], structure.powers)) + FAST_SLACK
-    at_fast = random_state.random(m) < 0.5
+    at_fast = random_state.random(m) >= slow
     u = random_state.random(m)
     at_fast &= np.abs(log_fast) >= MIN_LOG_STEP
     log_c = log_fast + np.where(at_fast, 0.0, u * np.log(max(float(spread), 1.0)))
