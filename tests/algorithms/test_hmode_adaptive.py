@@ -175,3 +175,50 @@ def test_adaptive_arguments_are_checked():
     with pytest.raises(ValueError, match="node_assignment must be 'random' with adaptive=True"):
         HMODE(adaptive=True, node_assignment="sorted")
     assert HMODE().adaptive is False and hmode_paper().adaptive is False
+
+
+#: main before the time-scaling island: its adaptive HMODE is ``Adaptation(time_scaling=0)`` on a WMR
+#: problem, and the default on a problem without durations (ZDT1: no island, the same random stream).
+BEFORE_TIME_SCALING = "0f0cb7e"
+WMR_ADAPTIVE_RUNS = """
+import sys, numpy as np
+from pymoo.optimize import minimize
+from pymoo.problems import get_problem
+from wmr_pymoo import WMRProblem
+from wmr_pymoo.algorithms import HMODE
+from wmr_pymoo.operators.adaptation import Adaptation
+out = [minimize(WMRProblem("app1"), HMODE(pop_size=20, adaptive=ADAPTIVE), ("n_gen", 4), seed=5).pop.get("X"),
+       minimize(get_problem("zdt1"), HMODE(pop_size=20, adaptive=True), ("n_gen", 8), seed=3).pop.get("X")]
+np.savez(sys.argv[1], *out)
+"""
+
+
+@pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
+def test_time_scaling_off_is_the_adaptive_hmode_before_it(tmp_path):
+    old, new = _same_runs(tmp_path, BEFORE_TIME_SCALING, WMR_ADAPTIVE_RUNS.replace("ADAPTIVE", "True"),
+                          WMR_ADAPTIVE_RUNS.replace("ADAPTIVE", "Adaptation(time_scaling=0)"))
+    for k in old.files:
+        np.testing.assert_array_equal(old[k], new[k])  # bit for bit, app1 and ZDT1
+    default = _runs_here(tmp_path, WMR_ADAPTIVE_RUNS.replace("ADAPTIVE", "True"), "default")
+    assert not np.array_equal(old["arr_0"], default["arr_0"])  # the island changes the WMR run
+    np.testing.assert_array_equal(old["arr_1"], default["arr_1"])  # and nothing on ZDT1
+
+
+def test_time_scaling_island_on_a_wmr_problem_holds_its_share_and_scales_paths():
+    cb = _Record()
+    p = WMRProblem("app1")
+    algo = minimize(p, HMODE(pop_size=30, adaptive=Adaptation(time_scaling=0.2)), ("n_gen", 6), seed=1,
+                    callback=cb).algorithm
+    sizes = [s for s in cb.data["sizes"] if len(s)]
+    assert all(len(s) == 7 and s.sum() == 30 and s[-1] == 6 for s in sizes)  # 5 DE + SBX + round(0.2 x 30)
+    # the island's trials of the last generation: each a member's path with other durations
+    parents = algo.pop  # after the last survival; make one more generation's trials from it
+    off = algo.mating.do(p, parents, random_state=np.random.default_rng(0), algorithm=algo)
+    isl = np.asarray(off.get("hm_island"))
+    X, T = parents.get("X"), off.get("X")
+    k = p.model.n_coord
+    for row in T[isl == 6]:
+        same = np.flatnonzero(np.all(X[:, :k] == row[:k], axis=1))
+        assert len(same)  # the path of a member, exactly (several members may share it, at other speeds)
+        ratio = row[k:] / X[same, k:]  # one scale for every duration of one of them (within the bounds)
+        assert np.any(np.all(np.isclose(ratio, ratio[:, :1], rtol=1e-12), axis=1))
