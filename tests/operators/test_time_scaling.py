@@ -9,8 +9,7 @@ from pymoo.problems import get_problem
 from wmr_pymoo import WMRProblem
 from wmr_pymoo.operators.adaptation import Adaptation
 from wmr_pymoo.operators.sampling import CorridorSampling
-from wmr_pymoo.operators.time_scaling import (SCALING_POWERS, fastest_scale, key_tournament, path_keys, scale_limits,
-                                              time_scaled_trials,
+from wmr_pymoo.operators.time_scaling import (SCALING_POWERS, fastest_scale, scale_limits, time_scaled_trials,
                                               time_structure)
 
 
@@ -77,29 +76,3 @@ def test_time_scaling_share_is_checked():
     assert Adaptation(time_scaling=0).time_scaling_size(100) == 0
     with pytest.raises(ValueError, match=r"time_scaling must be a number in \[0, 0.5\], got time_scaling=0.6"):
         Adaptation(time_scaling=0.6)
-
-
-def test_path_keys_do_not_change_with_the_time_scale(app3):
-    """T c_fast and E T**3 of a path are the same for every scaled copy of it (the copies' own
-    evaluations, within the duration bounds), and inf where a clearance fails."""
-    p, X, out = app3
-    st = time_structure(p)
-    assert st.effort == 1  # objective_names ("T", "effort")
-    Y = X.copy()
-    Y[:, st.start:] *= 1.3  # 8-12 s -> 10.4-15.6 s, within 1-80 s: exact
-    new = p.evaluate(Y, return_as_dictionary=True)
-    a, b = path_keys(X, out["F"], out["G"], st), path_keys(Y, new["F"], new["G"], st)
-    clear = np.all(out["G"][:, 4:] <= 0, axis=1) & np.all(new["G"][:, 4:] <= 0, axis=1)
-    assert clear.sum() >= 2 and not np.all(clear)  # both cases occur on these paths
-    for ka, kb in zip(a, b):
-        np.testing.assert_allclose(ka[clear], kb[clear], rtol=1e-6)
-        assert np.all(np.isinf(ka[np.any(out["G"][:, 4:] > 0, axis=1)]))
-
-
-def test_key_tournament_takes_the_lower_key_then_the_lower_tie():
-    key = np.array([3.0, 1.0, np.inf, np.inf])
-    tie = np.array([0.0, 0.0, 5.0, 2.0])
-    win = key_tournament(key, tie, 2000, np.random.default_rng(1))
-    # member 1 wins every tournament it enters: P = 1 - (3/4)^2 = 7/16; member 2 only against itself: 1/16
-    assert abs(np.mean(win == 1) - 7 / 16) < 0.03 and abs(np.mean(win == 2) - 1 / 16) < 0.015
-    assert abs(np.mean(win == 3) - 3 / 16) < 0.025  # beats 2 (tie 2 < 5) and itself: 1/16 + 2/16

@@ -57,7 +57,7 @@ from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check
 from wmr_pymoo.operators.choice import make_sampling
 from wmr_pymoo.operators.sbx_island import draw_mates, redraw_duplicates, sbx_pm_trials, tournament_parents
 from wmr_pymoo.operators.selection import constrained_first_front
-from wmr_pymoo.operators.time_scaling import key_tournament, path_keys, time_scaled_trials, time_structure
+from wmr_pymoo.operators.time_scaling import time_scaled_trials, time_structure
 from wmr_pymoo.validation import plain
 from wmr_pymoo.memory import require_population_fits
 
@@ -277,18 +277,9 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
     if len(ts):
         if scaling is None or rank_pos is None:
             raise ValueError("the time-scaling island needs scaling=(structure, G, spread, slow) and rank_pos")
-        structure, G, spread, slow, by_path = scaling
-        if by_path:  # the fast runs from the paths that can run fastest, the slow ones from the least effort
-            at_fast = random_state.random(len(ts)) >= slow
-            t_fast, e_unit = path_keys(X, F_obj, G, structure)
-            cv = np.asarray(CV, float).reshape(-1)
-            parents = np.where(at_fast, key_tournament(t_fast, cv, len(ts), random_state),
-                               key_tournament(e_unit, cv, len(ts), random_state))
-            trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state, slow=slow,
-                                              at_fast=at_fast)
-        else:
-            parents = tournament_parents(rank_pos, len(ts), random_state)[0]
-            trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state, slow=slow)
+        structure, G, spread, slow = scaling
+        parents = tournament_parents(rank_pos, len(ts), random_state)[0]
+        trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state, slow=slow)
     return trial, dict(node=node, CR=CR, F=F)
 
 
@@ -430,7 +421,7 @@ class AdaptiveHMODEMating(HMODEMating):
         if structure is not None:  # the spread of travel times over the best members
             T = X[order[: max(2, int(round(self.adaptation.p_best * len(X))))], structure.start:].sum(axis=1)
             scaling = (structure, np.asarray(pop.get("G"), float), float(T.max() / T.min()),
-                       self.adaptation.time_scaling_slow, self.adaptation.time_scaling_parents == "path")
+                       self.adaptation.time_scaling_slow)
         trial, info = adaptive_trials(X, F_obj, CV, xl, xu, self.codes, self.state, self.sizes, self.max_retries,
                                       random_state, pm_eta=self.adaptation.pm_eta, pool=pool, sbx=sbx, rank_pos=rank_pos,
                                       scaling=scaling)

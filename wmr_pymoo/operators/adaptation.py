@@ -31,7 +31,7 @@ import numpy as np
 
 __all__ = ["Adaptation", "AdaptiveState", "CR_SIGMA", "F_SCALE", "allocate_islands", "improvement", "new_state",
            "sample_parameters", "update_archive", "update_memory", "update_quality", "update_quality_multiplicative",
-           "weighted_lehmer_mean", "QUALITY_RULES", "QUALITY_MIN", "TIME_SCALING_PARENTS"]
+           "weighted_lehmer_mean", "QUALITY_RULES", "QUALITY_MIN"]
 
 #: Standard deviation of the normal distribution of CR and scale of the Cauchy distribution of F
 #: around a memory cell (SHADE's 0.1).
@@ -43,8 +43,6 @@ MEMORY_INIT = 0.5
 #: >= 0 is positive with probability >= 1/2, so 50 rounds leave a row with probability <= 2**-50).
 MAX_F_REDRAWS = 50
 F_MIN = 1e-3
-#: How the time-scaling island picks its parents (``Adaptation.time_scaling_parents``).
-TIME_SCALING_PARENTS = ("rank", "path")
 #: Rules of the island qualities (``Adaptation.quality_rule``).
 QUALITY_RULES = ("multiplicative", "smooth")
 #: Least quality of an island under the multiplicative rule (the qualities sum to about 1), so an island
@@ -115,12 +113,6 @@ class Adaptation:
         Probability that a time-scaling trial is slower than its parent's fastest feasible run
         (``c_fast`` times up to the best members' spread of travel times); otherwise it is that
         fastest run.  Default 0.5.
-    time_scaling_parents : {"rank", "path"}
-        The island's parents: ``"rank"``, binary-tournament winners by rank, then crowding (as the
-        SBX island's); ``"path"``, by the two measures of a path that do not change with its time
-        scale (``time_scaling.path_keys``): a fast run's parent wins its tournament by the least
-        fastest feasible travel time ``T c_fast``, a slower run's by the least effort at a common
-        travel time, ``E T**3``.
 
     Raises ``ValueError`` naming the value outside these ranges.
     """
@@ -138,7 +130,6 @@ class Adaptation:
     quality_eta: float = 0.5
     time_scaling: float = 0.2
     time_scaling_slow: float = 0.5
-    time_scaling_parents: str = "rank"
 
     def __post_init__(self):
         m = self.memory_size
@@ -158,9 +149,6 @@ class Adaptation:
         if not isinstance(self.quality_rule, str) or self.quality_rule not in QUALITY_RULES:
             raise ValueError(f"quality_rule must be one of {', '.join(QUALITY_RULES)}, "
                              f"got quality_rule={self.quality_rule!r}")
-        if self.time_scaling_parents not in TIME_SCALING_PARENTS:
-            raise ValueError(f"time_scaling_parents must be one of {', '.join(TIME_SCALING_PARENTS)}, "
-                             f"got time_scaling_parents={self.time_scaling_parents!r}")
         if not isinstance(self.sbx_island, (bool, np.bool_)):
             raise ValueError(f"sbx_island must be True or False, got sbx_island={self.sbx_island!r}")
         for name in ("sbx_eta", "sbx_pm_eta"):

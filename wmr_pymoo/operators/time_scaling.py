@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "key_tournament", "path_keys", "scale_limits", "time_scaled_trials",
+__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "scale_limits", "time_scaled_trials",
            "time_structure"]
 
 #: How a limit's ratio to its bound scales when every duration is multiplied by ``c``: ``ratio * c**-p``.
@@ -62,15 +62,12 @@ class TimeStructure:
         Their bounds (s).
     powers : ndarray, shape (n_constr,)
         ``p_k`` of each column of ``G`` (``SCALING_POWERS``; 0: unchanged).
-    effort : int or None
-        The column of ``F`` that is the effort (``objective_names``), which scales as ``c**-3``.
     """
 
     start: int
     lo: np.ndarray
     hi: np.ndarray
     powers: np.ndarray
-    effort: int | None = None
 
 
 def time_structure(problem) -> TimeStructure | None:
@@ -87,9 +84,7 @@ def time_structure(problem) -> TimeStructure | None:
     powers = np.array([SCALING_POWERS.get(n, 0.0) for n in names], dtype=float)
     if not np.any(powers > 0):
         return None
-    objectives = tuple(getattr(problem, "objective_names", ()) or ())
-    effort = objectives.index("effort") if "effort" in objectives else None
-    return TimeStructure(int(start), xl[start:].copy(), xu[start:].copy(), powers, effort)
+    return TimeStructure(int(start), xl[start:].copy(), xu[start:].copy(), powers)
 
 
 def fastest_scale(G, powers):
@@ -119,33 +114,7 @@ def scale_limits(h, lo, hi):
     return np.max(lo / h, axis=1), np.min(hi / h, axis=1)
 
 
-def path_keys(X, F, G, structure: TimeStructure):
-    """Two measures of each member's *path*, the same for every time scale of it (lower is better):
-    its fastest feasible travel time ``T c_fast`` (``T`` the sum of its durations) and its effort
-    brought to a travel time of 1 s, ``E T**3`` (the effort scales as ``c**-3``), where ``E`` is the
-    objective named ``effort``.  A member that violates a constraint the scaling does not move (a
-    clearance) gets ``inf`` for both.  Returns two arrays of shape (n_pop,)."""
-    X, G = np.asarray(X, float), np.asarray(G, float).reshape(len(X), -1)
-    T = X[:, structure.start:].sum(axis=1)
-    fixed = np.asarray(structure.powers) == 0
-    clear = np.all(G[:, fixed] <= 0.0, axis=1) if np.any(fixed) else np.ones(len(X), dtype=bool)
-    t_fast = np.where(clear, T * fastest_scale(G, structure.powers), np.inf)
-    k = structure.effort
-    e_unit = np.where(clear, np.asarray(F, float)[:, k] * T ** 3, np.inf) if k is not None else t_fast
-    return t_fast, e_unit
-
-
-def key_tournament(key, tie, m: int, random_state):
-    """``m`` winners of binary tournaments (two members drawn with replacement): the lower ``key``
-    wins, then the lower ``tie`` (e.g. the violation).  Draws ``2 m`` integers."""
-    c = random_state.integers(0, len(key), size=(m, 2))
-    a, b = c[:, 0], c[:, 1]
-    first = (key[a] < key[b]) | ((key[a] == key[b]) & (tie[a] <= tie[b]))
-    return np.where(first, a, b)
-
-
-def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, random_state, slow: float = 0.5,
-                       at_fast=None):
+def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, random_state, slow: float = 0.5):
     """Trials that are the parents' paths with every duration multiplied by one scale per trial.
 
     Parameters
@@ -180,7 +149,7 @@ def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, r
     s = structure.start
     h = trial[:, s:]
     log_fast = np.log(fastest_scale(np.asarray(G)[parents], structure.powers)) + FAST_SLACK
-    at_fast = random_state.random(m) >= slow if at_fast is None else np.array(at_fast, dtype=bool)
+    at_fast = random_state.random(m) >= slow
     u = random_state.random(m)
     at_fast &= np.abs(log_fast) >= MIN_LOG_STEP
     log_c = log_fast + np.where(at_fast, 0.0, u * np.log(max(float(spread), 1.0)))
