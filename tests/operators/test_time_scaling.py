@@ -9,8 +9,7 @@ from pymoo.problems import get_problem
 from wmr_pymoo import WMRProblem
 from wmr_pymoo.operators.adaptation import Adaptation
 from wmr_pymoo.operators.sampling import CorridorSampling
-from wmr_pymoo.operators.time_scaling import (SCALING_POWERS, fastest_scale, scale_limits, time_scaled_trials,
-                                              time_structure)
+from wmr_pymoo.operators.time_scaling import fastest_scale, scale_limits, time_scaled_trials, time_structure
 
 
 @pytest.fixture(scope="module")
