@@ -22,6 +22,15 @@ Usage::
         --baseline /work/bench-grid/runs --reference /work/bench-grid/runs --reference /tmp/c/runs \\
         --seeds 11 --out-name hmode4_apps
 
+Generality on scenes of one's own (``--run-scenes``): the adaptive HMODE, the same without its
+time-scaling island (``hmode-adaptive-ts0``) and NSGA-II, each from the scene's own initial population,
+run into the ``--baseline`` folder and compared the same way::
+
+    python benchmarks/bench_hmode_vs_nsga2.py --run-scenes benchmarks/scenes/slalom.toml ... --seeds 5 \
+        --baseline /tmp/s/runs --candidate adaptive=/tmp/s/runs --candidate ts0=/tmp/s/runs ...
+
+(``--candidate ts0=/tmp/s/runs@hmode-adaptive-ts0``: a candidate's algorithm folder, when not ``--algorithm``).
+
 Writes ``benchmarks/results/OUT_NAME.md`` and ``.json`` (every run's HV and least T, the reference's
 size and normalisation, the git HEAD), atomically; without ``--out-name`` prints the table only.
 """
@@ -38,6 +47,50 @@ import numpy as np
 
 APPS = ("app1", "app2", "app3", "app4", "app5")
 ALPHA = 0.05
+
+
+#: ``--run-scenes``: the algorithms run on each scene (registry names, and the adaptive HMODE
+#: without its time-scaling island).
+SCENE_ALGORITHMS = ("hmode-adaptive", "hmode-adaptive-ts0", "nsga2")
+
+
+def scene_algorithm(name: str):
+    from wmr_pymoo.algorithms import HMODE
+    from wmr_pymoo.algorithms.registry import make_algorithm
+    from wmr_pymoo.operators.adaptation import Adaptation
+
+    if name == "hmode-adaptive-ts0":
+        return HMODE(pop_size=100, adaptive=Adaptation(time_scaling=0))
+    return make_algorithm(name, 100)  # the scene's own sampling (DefaultSampling)
+
+
+def run_scenes(scenes, seeds, budget: int, out: Path) -> None:
+    """Each scene x algorithm x seed, the search alone (population 100, ``budget`` evaluations, the
+    scene's own initial population), its final feasible front written as a run file of the suite's
+    layout: ``out/<scene stem>/<algorithm>/seedNNN.json`` (skipped where it exists)."""
+    import time
+
+    from pymoo.optimize import minimize
+
+    from wmr_pymoo import WMRProblem
+    from wmr_pymoo.experiments.fronts import nondominated_union
+    from wmr_pymoo.output.atomic import write_json
+
+    for scene in scenes:
+        problem = WMRProblem(scene)
+        for name in SCENE_ALGORITHMS:
+            for s in seeds:
+                path = Path(out, Path(scene).stem, name, f"seed{s:03d}.json")
+                if path.exists():
+                    continue
+                t0 = time.process_time()
+                res = minimize(problem, scene_algorithm(name), ("n_eval", int(budget)), seed=s, verbose=False)
+                F, CV = res.pop.get("F"), res.pop.get("CV")
+                feas = CV[:, 0] <= 0.0
+                front = nondominated_union([F[feas]])
+                write_json(path, {"front_F": front.tolist(), "n_eval": int(res.algorithm.evaluator.n_eval),
+                                  "cpu_s": time.process_time() - t0, "scene": str(scene)})
+                print(f"{Path(scene).stem} {name} seed {s}: {len(front)} points", flush=True)
 
 
 def load_front(path: Path):
@@ -101,7 +154,7 @@ def table(name: str, rows: dict) -> list[str]:
     t = sum(r["verdict"] == "T" for r in rows.values())
     lo = sum(r["verdict"] == "L" for r in rows.values())
     lines = [f"### `{name}` against NSGA-II: W/T/L {w}/{t}/{lo}", "",
-             "| app | HV median | NSGA-II | worst seed | NSGA-II worst | min T median (s) | NSGA-II | p | Holm p | |",
+             "| problem | HV median | NSGA-II | worst seed | NSGA-II worst | min T median (s) | NSGA-II | p | Holm p | |",
              "|---|--:|--:|--:|--:|--:|--:|--:|--:|:-:|"]
     for p, r in rows.items():
         lines.append(f"| {p} | {r['median']:.3f} | {r['median_base']:.3f} | {r['worst']:.3f} | {r['worst_base']:.3f} "
@@ -121,8 +174,11 @@ def git_head() -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--candidate", action="append", required=True, metavar="NAME=DIR",
-                    help="a runs folder holding ALGORITHM's runs (repeatable)")
+    ap.add_argument("--run-scenes", nargs="+", default=None, metavar="TOML",
+                    help="first run SCENE_ALGORITHMS on these scenario files into the --baseline folder")
+    ap.add_argument("--budget", type=int, default=10000)
+    ap.add_argument("--candidate", action="append", required=True, metavar="NAME=DIR[@ALGORITHM]",
+                    help="a runs folder holding ALGORITHM's runs (default --algorithm; repeatable)")
     ap.add_argument("--algorithm", default="hmode-adaptive", help="the candidates' algorithm folder name")
     ap.add_argument("--baseline", required=True, help="runs folder with nsga2's runs")
     ap.add_argument("--reference", action="append", default=None,
@@ -136,34 +192,38 @@ def main(argv=None) -> int:
     cands = []
     for c in args.candidate:
         name, sep, folder = c.partition("=")
+        folder, _, algorithm = folder.partition("@")
         if not sep or not Path(folder).is_dir():
-            print(f"--candidate {c!r}: expected NAME=DIR with an existing folder", file=sys.stderr)
+            print(f"--candidate {c!r}: expected NAME=DIR[@ALGORITHM] with an existing folder", file=sys.stderr)
             return 2
-        cands.append((name, folder))
+        cands.append((name, folder, algorithm or args.algorithm))
     problems = args.problems.split(",")
     seeds = range(1, args.seeds + 1)
-    refs = args.reference or [f for _, f in cands] + [args.baseline]
+    if args.run_scenes:
+        run_scenes(args.run_scenes, seeds, args.budget, Path(args.baseline))
+        problems = [Path(sc).stem for sc in args.run_scenes]
+    refs = args.reference or sorted({f for _, f, _ in cands} | {args.baseline})
     result = {"command": " ".join(["python", "benchmarks/bench_hmode_vs_nsga2.py"] + [shlex.quote(a) for a in
                                                                                           (argv or sys.argv[1:])]),
               "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), "git": git_head(),
               "reference": {}, "baseline": {}, "candidates": {}}
-    base, per = {}, {name: {} for name, _ in cands}
+    base, per = {}, {name: {} for name, _, _ in cands}
     for p in problems:
         U = reference_of(p, refs)
         norm = normalization_of(U)
         result["reference"][p] = {"n_points": int(len(U)), "ideal": norm.ideal.tolist(), "nadir": norm.nadir.tolist(),
                                   "folders": [str(f) for f in refs]}
         base[p] = measure(args.baseline, "nsga2", p, seeds, U, norm)
-        for name, folder in cands:
-            per[name][p] = measure(folder, args.algorithm, p, seeds, U, norm)
+        for name, folder, algorithm in cands:
+            per[name][p] = measure(folder, algorithm, p, seeds, U, norm)
     result["baseline"] = base
-    lines = [f"# `{args.algorithm}` against NSGA-II, fixed reference", "",
+    lines = [f"# {', '.join(f'`{n}`' for n, _, _ in cands)} against NSGA-II, fixed reference", "",
              f"`{result['command']}` — {result['date']}, git {result['git']}.", "",
              "HV of each run's final front (the search alone, the suite's runs) normalised by the column min/max "
              "of one reference front per app: the non-dominated union of every run in "
              + ", ".join(f"`{f}`" for f in refs) + ". Two-sided rank-sum against NSGA-II over the seeds, Holm over "
              "the apps, alpha 0.05 (W: significantly better).", ""]
-    for name, _ in cands:
+    for name, _, _ in cands:
         rows = compare(per[name], base, problems)
         result["candidates"][name] = {"runs": per[name], "comparison": rows}
         lines += table(name, rows) + [""]

@@ -262,7 +262,8 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
         n_var = X.shape[1]
         trial[de] = mut_pm(trial[de], np.asarray(xl, float), np.asarray(xu, float), np.full(len(de), float(pm_eta)),
                            np.full(len(de), 1.0 / n_var), at_least_once=False, random_state=random_state)
-    n_sbx = n_de + (sbx is not None)
+    # the islands after the DE ones: the SBX island, then the time-scaling island (each when given)
+    n_sbx = len(sizes) - 1 if scaling is not None else len(sizes)
     ga = np.flatnonzero((node >= n_de) & (node < n_sbx))
     if len(ga):
         if sbx is None or xl is None or xu is None:
@@ -275,8 +276,8 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
                                       sbx[1], random_state)
     ts = np.flatnonzero(node >= n_sbx)
     if len(ts):
-        if scaling is None or rank_pos is None:
-            raise ValueError("the time-scaling island needs scaling=(structure, G, spread, slow) and rank_pos")
+        if rank_pos is None:
+            raise ValueError("the time-scaling island needs rank_pos (its tournaments)")
         structure, G, spread, slow = scaling
         parents = tournament_parents(rank_pos, len(ts), random_state)[0]
         trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state, slow=slow)
