@@ -52,7 +52,7 @@ def test_fastest_scale_meets_the_tightest_limit():
 def test_scaled_trials_are_the_same_path_on_the_predicted_trade_off(app3):
     p, X, out = app3
     st = time_structure(p)
-    trial, c = time_scaled_trials(X, out["G"], np.arange(len(X)), st, 1.5, np.random.default_rng(0))
+    trial, c = time_scaled_trials(X, out["G"], np.arange(len(X)), st, 1.5, np.random.default_rng(0), slow=0.5)
     np.testing.assert_array_equal(trial[:, :st.start], X[:, :st.start])  # the path is untouched
     h = X[:, st.start:]
     lo, hi = scale_limits(h, st.lo, st.hi)
@@ -68,6 +68,7 @@ def test_scaled_trials_are_the_same_path_on_the_predicted_trade_off(app3):
     assert fast.any()  # at the fastest scale the tightest limit is met, to rounding
     np.testing.assert_allclose(new["G"][fast, :4].max(axis=1), 0.0, atol=1e-8)
     assert np.all(c[ok] >= fastest_scale(G0, st.powers) * (1 - 1e-12))  # never faster than the fastest
+    assert not fast.all() and np.all(c[ok] <= 1.5 * fastest_scale(G0, st.powers) * (1 + 1e-9))  # slower: <= spread
 
 
 def test_time_scaling_share_is_checked():

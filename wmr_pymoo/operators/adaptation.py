@@ -112,7 +112,9 @@ class Adaptation:
     time_scaling_slow : float in [0, 1]
         Probability that a time-scaling trial is slower than its parent's fastest feasible run
         (``c_fast`` times up to the best members' spread of travel times); otherwise it is that
-        fastest run.  Default 0.5.
+        fastest run (a parent already at its fastest gets a slower copy).  Default 0: the fast end
+        decides the apps' HV, and 0.5 was no better (11 seeds: median HV within 0.03 on every app,
+        the least T of the fronts later on four of five).
 
     Raises ``ValueError`` naming the value outside these ranges.
     """
@@ -129,7 +131,7 @@ class Adaptation:
     quality_rule: str = "multiplicative"
     quality_eta: float = 0.5
     time_scaling: float = 0.2
-    time_scaling_slow: float = 0.5
+    time_scaling_slow: float = 0.0
 
     def __post_init__(self):
         m = self.memory_size

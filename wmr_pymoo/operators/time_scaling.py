@@ -15,7 +15,7 @@ grows as ``c**2``, and moving obstacles or a moving goal meet the path at other 
 trial is evaluated like any other, and the survival decides.
 
 ``time_scaled_trials`` makes one trial per parent: the parent's fastest feasible run (``c = c_fast``),
-or with probability ``slow`` (``Adaptation.time_scaling_slow``, 1/2) a run ``c = c_fast * rho**u``
+or with probability ``slow`` (``Adaptation.time_scaling_slow``, default 0) a run ``c = c_fast * rho**u``
 (``u ~ U[0, 1)``), ``rho`` the spread of travel times over the best members (``T_max / T_min``), so the
 trials cover the front's range from its fast end; ``c`` is kept where every duration stays within its
 bounds (there the scaling is exact).
@@ -114,7 +114,7 @@ def scale_limits(h, lo, hi):
     return np.max(lo / h, axis=1), np.min(hi / h, axis=1)
 
 
-def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, random_state, slow: float = 0.5):
+def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, random_state, slow: float = 0.0):
     """Trials that are the parents' paths with every duration multiplied by one scale per trial.
 
     Parameters
