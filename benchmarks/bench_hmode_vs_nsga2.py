@@ -88,6 +88,7 @@ def run_scenes(scenes, seeds, budget: int, out: Path) -> None:
                 F, CV = res.pop.get("F"), res.pop.get("CV")
                 feas = CV[:, 0] <= 0.0
                 front = nondominated_union([F[feas]])
+                path.parent.mkdir(parents=True, exist_ok=True)
                 write_json(path, {"front_F": front.tolist(), "n_eval": int(res.algorithm.evaluator.n_eval),
                                   "cpu_s": time.process_time() - t0, "scene": str(scene)})
                 print(f"{Path(scene).stem} {name} seed {s}: {len(front)} points", flush=True)
@@ -193,7 +194,7 @@ def main(argv=None) -> int:
     for c in args.candidate:
         name, sep, folder = c.partition("=")
         folder, _, algorithm = folder.partition("@")
-        if not sep or not Path(folder).is_dir():
+        if not sep or not (Path(folder).is_dir() or args.run_scenes):
             print(f"--candidate {c!r}: expected NAME=DIR[@ALGORITHM] with an existing folder", file=sys.stderr)
             return 2
         cands.append((name, folder, algorithm or args.algorithm))
