@@ -525,8 +525,10 @@ class HMODE(GeneticAlgorithm):
         and F per DE island, p-best, JADE's archive, island sizes following multiplicative weights
         on their survivor shares, and a sixth island with NSGA-II's SBX + polynomial mutation on a
         bounded problem
-        (``Adaptation(sbx_island=False)``: the five DE islands only).  ``CR`` and ``F_range`` are
-        then not used.
+        (``Adaptation(sbx_island=False)``: the five DE islands only); on a trajectory problem
+        (``WMRProblem``) a last island of fixed size (20 %) whose trials are members' paths at their
+        fastest feasible time scale (``operators/time_scaling.py``; ``Adaptation(time_scaling=0)``:
+        none).  ``CR`` and ``F_range`` are then not used.
     **kwargs
         Passed to :class:`pymoo.core.algorithm.Algorithm` (``termination``,
         ``callback``, ``save_history``, ``verbose``, ``seed``, ...: ``ALGORITHM_KEYWORDS``).
