@@ -150,12 +150,12 @@ def compare(cand: dict, base: dict, problems) -> dict:
     return rows
 
 
-def table(name: str, rows: dict) -> list[str]:
+def table(name: str, rows: dict, base: str = "NSGA-II") -> list[str]:
     w = sum(r["verdict"] == "W" for r in rows.values())
     t = sum(r["verdict"] == "T" for r in rows.values())
     lo = sum(r["verdict"] == "L" for r in rows.values())
-    lines = [f"### `{name}` against NSGA-II: W/T/L {w}/{t}/{lo}", "",
-             "| problem | HV median | NSGA-II | worst seed | NSGA-II worst | min T median (s) | NSGA-II | p | Holm p | |",
+    lines = [f"### `{name}` against {base}: W/T/L {w}/{t}/{lo}", "",
+             f"| problem | HV median | {base} | worst seed | {base} worst | min T median (s) | {base} | p | Holm p | |",
              "|---|--:|--:|--:|--:|--:|--:|--:|--:|:-:|"]
     for p, r in rows.items():
         lines.append(f"| {p} | {r['median']:.3f} | {r['median_base']:.3f} | {r['worst']:.3f} | {r['worst_base']:.3f} "
@@ -181,11 +181,13 @@ def main(argv=None) -> int:
     ap.add_argument("--candidate", action="append", required=True, metavar="NAME=DIR[@ALGORITHM]",
                     help="a runs folder holding ALGORITHM's runs (default --algorithm; repeatable)")
     ap.add_argument("--algorithm", default="hmode-adaptive", help="the candidates' algorithm folder name")
-    ap.add_argument("--baseline", required=True, help="runs folder with nsga2's runs")
+    ap.add_argument("--baseline", required=True, metavar="DIR[@ALGORITHM]",
+                    help="runs folder with the baseline's runs (default algorithm nsga2)")
     ap.add_argument("--reference", action="append", default=None,
                     help="runs folders whose runs make the reference front (default: candidates + baseline)")
     ap.add_argument("--problems", default=",".join(APPS))
-    ap.add_argument("--seeds", type=int, default=11)
+    ap.add_argument("--seeds", type=int, default=11, help="seeds FIRST..FIRST+SEEDS-1")
+    ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--out-name", default=None)
     args = ap.parse_args(argv)
     from wmr_pymoo.experiments.fronts import normalization_of
@@ -199,11 +201,13 @@ def main(argv=None) -> int:
             return 2
         cands.append((name, folder, algorithm or args.algorithm))
     problems = args.problems.split(",")
-    seeds = range(1, args.seeds + 1)
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
     if args.run_scenes:
-        run_scenes(args.run_scenes, seeds, args.budget, Path(args.baseline))
+        run_scenes(args.run_scenes, seeds, args.budget, Path(args.baseline.partition("@")[0]))
         problems = [Path(sc).stem for sc in args.run_scenes]
-    refs = args.reference or sorted({f for _, f, _ in cands} | {args.baseline})
+    base_dir, _, base_algo = args.baseline.partition("@")
+    base_algo = base_algo or "nsga2"
+    refs = args.reference or sorted({f for _, f, _ in cands} | {base_dir})
     result = {"command": " ".join(["python", "benchmarks/bench_hmode_vs_nsga2.py"] + [shlex.quote(a) for a in
                                                                                           (argv or sys.argv[1:])]),
               "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), "git": git_head(),
@@ -214,24 +218,24 @@ def main(argv=None) -> int:
         norm = normalization_of(U)
         result["reference"][p] = {"n_points": int(len(U)), "ideal": norm.ideal.tolist(), "nadir": norm.nadir.tolist(),
                                   "folders": [str(f) for f in refs]}
-        base[p] = measure(args.baseline, "nsga2", p, seeds, U, norm)
+        base[p] = measure(base_dir, base_algo, p, seeds, U, norm)
         for name, folder, algorithm in cands:
             per[name][p] = measure(folder, algorithm, p, seeds, U, norm)
     result["baseline"] = base
-    lines = [f"# {', '.join(f'`{n}`' for n, _, _ in cands)} against NSGA-II, fixed reference", "",
+    lines = [f"# {', '.join(f'`{n}`' for n, _, _ in cands)} against `{base_algo}`, fixed reference", "",
              f"`{result['command']}` — {result['date']}, git {result['git']}.", "",
              "HV of each run's final front (the search alone, the suite's runs) normalised by the column min/max "
              "of one reference front per app: the non-dominated union of every run in "
-             + ", ".join(f"`{f}`" for f in refs) + ". Two-sided rank-sum against NSGA-II over the seeds, Holm over "
+             + ", ".join(f"`{f}`" for f in refs) + f". Two-sided rank-sum against `{base_algo}` over the seeds, Holm over "
              "the apps, alpha 0.05 (W: significantly better).", ""]
     for name, _, _ in cands:
         rows = compare(per[name], base, problems)
         result["candidates"][name] = {"runs": per[name], "comparison": rows}
-        lines += table(name, rows) + [""]
+        lines += table(name, rows, "NSGA-II" if base_algo == "nsga2" else f"`{base_algo}`") + [""]
         lines.append("Per seed HV: " + "; ".join(f"{p} " + " ".join(f"{v:.2f}" for v in per[name][p]["hv"])
                                                  for p in problems))
         lines.append("")
-    lines.append("NSGA-II per seed HV: " + "; ".join(f"{p} " + " ".join(f"{v:.2f}" for v in base[p]["hv"])
+    lines.append(f"{base_algo} per seed HV: " + "; ".join(f"{p} " + " ".join(f"{v:.2f}" for v in base[p]["hv"])
                                                    for p in problems))
     text = "\n".join(lines) + "\n"
     print(text)
