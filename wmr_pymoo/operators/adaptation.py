@@ -99,6 +99,22 @@ class Adaptation:
     sbx_eta, sbx_pm_eta : float in [1, 1000]
         Distribution indices of that island's SBX and polynomial mutation (pymoo's NSGA-II
         defaults: 15 and 20).
+    time_scaling : float in [0, 0.5]
+        On a trajectory problem (one whose decision vector ends with segment durations, read by
+        ``operators/time_scaling.time_structure``: a ``WMRProblem``), the share of the population
+        given every generation to a last island whose trials are members' own paths with every
+        duration multiplied by one scale (``time_scaled_trials``).  A fixed share, not re-sized by
+        the survivors: its copies survive so often (one path gives a whole stretch of the
+        time/effort front) that under the multiplicative rule it took 88 of 100 members and the
+        paths stopped improving (app5 seed 7: least T 32.8 s against 26.3 s without the island,
+        23.3 s with a fixed 10 %).  Default 0.2 (20 of 100); 0: no island (then bit for bit the
+        adaptive HMODE before it).  Other problems never have the island.
+    time_scaling_slow : float in [0, 1]
+        Probability that a time-scaling trial is slower than its parent's fastest feasible run
+        (``c_fast`` times up to the best members' spread of travel times); otherwise it is that
+        fastest run (a parent already at its fastest gets a slower copy).  Default 0: the fast end
+        decides the apps' HV, and 0.5 was no better (11 seeds: median HV within 0.03 on every app,
+        the least T of the fronts later on four of five).
 
     Raises ``ValueError`` naming the value outside these ranges.
     """
@@ -114,6 +130,8 @@ class Adaptation:
     sbx_pm_eta: float = 20.0
     quality_rule: str = "multiplicative"
     quality_eta: float = 0.5
+    time_scaling: float = 0.2
+    time_scaling_slow: float = 0.0
 
     def __post_init__(self):
         m = self.memory_size
@@ -121,7 +139,8 @@ class Adaptation:
             raise ValueError(f"memory_size must be an integer in [1, 100], got memory_size={m!r}")
         for name, lo, hi, open_lo in (("archive_rate", 0.0, 10.0, False), ("island_floor", 0.0, 1.0, False),
                                       ("quality_rate", 0.0, 1.0, True), ("p_best", 0.0, 1.0, False),
-                                      ("quality_eta", 0.0, 10.0, True)):
+                                      ("quality_eta", 0.0, 10.0, True), ("time_scaling", 0.0, 0.5, False),
+                                      ("time_scaling_slow", 0.0, 1.0, False)):
             v = getattr(self, name)
             ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) \
                 and np.isfinite(v) and (lo < v if open_lo else lo <= v) and v <= hi
@@ -147,6 +166,10 @@ class Adaptation:
     def floor(self, n_pop: int, n_islands: int) -> int:
         """Smallest island size for a population of ``n_pop``."""
         return int(min(max(1, round(self.island_floor * n_pop)), n_pop // n_islands))
+
+    def time_scaling_size(self, n_pop: int) -> int:
+        """Members of the time-scaling island for a population of ``n_pop`` (0: no island)."""
+        return int(round(self.time_scaling * n_pop))
 
     def archive_size(self, n_pop: int) -> int:
         return int(round(self.archive_rate * n_pop))
