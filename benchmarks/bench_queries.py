@@ -132,16 +132,22 @@ def main(argv=None) -> int:
     print(f"load once {load_s:.2f} s (a separate run loads it again: median {summary['median_cold_load_s']:.2f} s); "
           f"median per query: plan {summary['median_plan_s']:.1f} s, write {summary['median_write_s']:.1f} s; "
           f"{summary['feasible']} of {len(rows)} feasible")
+    write_results("bench_queries.py", argv, {"options": options, "scenario": args.scenario}, summary, rows,
+                  args.out_name)
+    return 0
+
+
+def write_results(script: str, argv, meta: dict, summary: dict, rows: list, out_name: str) -> None:
+    """benchmarks/results/OUT_NAME.json: the command, when, the machine and ``meta``, the summary and
+    one row per query (full float precision)."""
     from wmr_pymoo.output.atomic import atomic_write_text
 
-    meta = {"command": " ".join(["python", "benchmarks/bench_queries.py"] + (argv if argv is not None else sys.argv[1:])),
+    head = {"command": " ".join(["python", f"benchmarks/{script}"] + (argv if argv is not None else sys.argv[1:])),
             "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            "machine": f"{platform.node()} {platform.machine()}, {platform.python_version()}",
-            "options": options, "scenario": args.scenario}
-    out = ROOT / "benchmarks" / "results" / f"{args.out_name}.json"
-    atomic_write_text(out, json.dumps({"meta": meta, "summary": summary, "queries": rows}, indent=1))
+            "machine": f"{platform.node()} {platform.machine()}, {platform.python_version()}", **meta}
+    out = ROOT / "benchmarks" / "results" / f"{out_name}.json"
+    atomic_write_text(out, json.dumps({"meta": head, "summary": summary, "queries": rows}, indent=1))
     print(f"wrote {out}")
-    return 0
 
 
 if __name__ == "__main__":

@@ -20,16 +20,16 @@ the median of the per-query CPU ratios b / a, and how many fronts are identical 
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
 import json
 import os
 from pathlib import Path
-import platform
 import statistics
 import subprocess
 import sys
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from bench_queries import write_results  # noqa: E402  (the results file as bench_queries.py writes it)
 
 WORKER = r"""
 import hashlib, importlib.util, json, sys, time
@@ -118,16 +118,9 @@ def main(argv=None) -> int:
     summary["identical_fronts"] = sum(r["same_front"] for r in rows)
     summary["n"] = len(rows)
     print(json.dumps(summary))
-    from wmr_pymoo.output.atomic import atomic_write_text
-
-    meta = {"command": " ".join(["python", "benchmarks/bench_queries_pair.py"] + (argv if argv is not None else sys.argv[1:])),
-            "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            "machine": f"{platform.node()} {platform.machine()}, {platform.python_version()}",
-            "trees": {args.label_a: str(Path(args.tree_a).resolve()), args.label_b: str(Path(args.tree_b).resolve())},
-            "packages": packages}
-    out = ROOT / "benchmarks" / "results" / f"{args.out_name}.json"
-    atomic_write_text(out, json.dumps({"meta": meta, "summary": summary, "queries": rows}, indent=1))
-    print(f"wrote {out}")
+    trees = {args.label_a: str(Path(args.tree_a).resolve()), args.label_b: str(Path(args.tree_b).resolve())}
+    write_results("bench_queries_pair.py", argv, {"trees": trees, "packages": packages}, summary, rows,
+                  args.out_name)
     return 0
 
 
