@@ -206,41 +206,59 @@ def test_derivatives_are_the_time_derivatives_of_the_position(app1):
         tr.derivative(4)
 
 
-def test_long_intervals_keep_at_most_the_distance_covered_at_v_max_and_stay_collision_free():
+def test_long_intervals_keep_at_most_the_distance_covered_at_v_max():
     # on long sample intervals a_max dt^2 / 8 outgrows dt/2 v_max, the farthest the robot can go at its
     # top speed: the margin is the smaller of the two (``physics.travel_excess``; blended in between and
-    # the acceleration bound to the bit on short intervals), computed here from the sampled speeds, and
-    # trajectories that meet the sampled constraints with it (and the adaptive subdivision) are
-    # collision-free on a grid 100x denser (app1's paths, 20 times slower than its duration bounds allow)
+    # the acceleration bound to the bit on short intervals), computed here from the sampled speeds (app1's
+    # paths, 60 times slower than its duration bounds allow)
     from dataclasses import replace
     from wmr_pymoo.operators.sampling import corridor_sample
     app1 = load_scenario("app1")
     h_max = app1.duration_bounds[1]
-    p = WMRProblem(replace(app1, duration_bounds=(app1.duration_bounds[0], 20.0 * h_max), between_samples="adaptive"),
+    p = WMRProblem(replace(app1, duration_bounds=(app1.duration_bounds[0], 60.0 * h_max), between_samples="adaptive"),
                    n_samples=40)
     sc, lim = p.scene, p.scene.limits
     X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),
                         p.xl, p.xu, sc.segments, np.random.default_rng(0))
-    X[:, -sc.segments:] = 20.0 * h_max * np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments))
+    X[:, -sc.segments:] = 60.0 * h_max * np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments))
     b = p.model.sample(X[:50])
     base, _ = p.model.clearance_margin(b.h, b.kin.v)
     dt = (b.h / (p.model.m - 1))[..., None]
     vmax = np.maximum(b.kin.v[..., :-1], b.kin.v[..., 1:])
     uncapped = 0.5 * dt * vmax + lim.a_max * dt * dt / 8.0
-    x = np.clip(lim.a_max * dt / (4.0 * lim.v_max) - 1.0, 0.0, 1.0)  # 0 on short intervals, 1 on long ones
-    w = x * x * (3.0 - 2.0 * x)
+    x = np.clip((lim.a_max * dt / (4.0 * lim.v_max) - 4.0) / 4.0, 0.0, 1.0)  # SEARCH_RAMP (4, 8): 0 on short
+    w = x * x * (3.0 - 2.0 * x)  # intervals, 1 on long ones
     interval = uncapped - w * (uncapped - np.minimum(uncapped, 0.5 * dt * lim.v_max))
     want = np.concatenate([interval[..., :1], np.maximum(interval[..., :-1], interval[..., 1:]), interval[..., -1:]], axis=-1)
     np.testing.assert_allclose(base, want, rtol=1e-12, atol=0)
-    assert np.mean((w == 1.0) & (uncapped > 0.5 * dt * lim.v_max)) > 0.5  # the cap decides on most intervals here
+    assert np.mean((w > 0.5) & (uncapped > 0.5 * dt * lim.v_max)) > 0.5  # the cap decides on most intervals here
     # on app1's own (short) intervals the margin is the acceleration bound to the bit
     short = WMRProblem("app1", n_samples=40)
     b1 = short.model.sample(np.clip(X[:50], short.xl, short.xu))
     dt1 = (b1.h / (short.model.m - 1))[..., None]
-    assert np.all(lim.a_max * dt1 / 4.0 <= lim.v_max)
+    assert np.all(lim.a_max * dt1 / 4.0 <= 4.0 * lim.v_max)
     base1, _ = short.model.clearance_margin(b1.h, b1.kin.v)
     inner = 0.5 * dt1 * np.maximum(b1.kin.v[..., :-1], b1.kin.v[..., 1:]) + lim.a_max * dt1 * dt1 / 8.0
     np.testing.assert_array_equal(base1[..., 1:-1], np.maximum(inner[..., :-1], inner[..., 1:]))
+
+
+
+def test_trajectories_that_meet_the_capped_margins_are_collision_free(monkeypatch):
+    # any ramp keeps an upper bound of the travel: with the cap from r = 1 (fully from 2), app1's paths 20
+    # times slower than its duration bounds allow, feasible for the sampled constraints (and the adaptive
+    # subdivision, whose leaves the cap reaches there), are collision-free on a grid 100x denser
+    from dataclasses import replace
+    import wmr_pymoo.trajectory.model as model_module
+    from wmr_pymoo.operators.sampling import corridor_sample
+    monkeypatch.setattr(model_module, "SEARCH_RAMP", (1.0, 2.0))
+    app1 = load_scenario("app1")
+    h_max = app1.duration_bounds[1]
+    p = WMRProblem(replace(app1, duration_bounds=(app1.duration_bounds[0], 20.0 * h_max), between_samples="adaptive"),
+                   n_samples=40)
+    sc = p.scene
+    X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),
+                        p.xl, p.xu, sc.segments, np.random.default_rng(0))
+    X[:, -sc.segments:] = 20.0 * h_max * np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments))
     G = p.evaluate(X, return_values_of=["G"])
     cols = [i for i, n in enumerate(p.constraint_names) if n.startswith("clearance") or n in ("acceleration", "speed")]
     ok = np.all(G[:, cols] <= 0, axis=1)

@@ -111,9 +111,9 @@ NEAR_PIECES = 6.0
 #: wall near its start alone).  The shipped applications now have an open edge (no rows, no rerun).
 
 #: Where no track's least time was found (every minimum-time solve failed: on trajectories of
-#: several minutes, whose steps in the durations IPOPT overshoots), the walks go on below the least
-#: time found, at WALK_RATIO^k times it (k = 1 ... WALK_BELOW), none below the route's time bound
-#: (``Sweep.times_below``): least-effort solves at fixed times, each warm from the one above, are the
+#: several minutes, whose steps in the durations IPOPT overshoots), after the walks every track is
+#: walked on below the least time found, at WALK_RATIO^k times it (k = 1 ... WALK_BELOW), none below
+#: the route's time bound (``Sweep.times_below``, ``Sweep.walks_below``): least-effort solves at fixed times, each warm from the one above, are the
 #: continuation that still converges there (the 100 m warehouse: 614 s from the search, 431 s refined).
 WALK_RATIO = 0.9
 WALK_BELOW = 5
@@ -349,8 +349,9 @@ class Sweep:
             T_min = min(c.T for c in self.found)
             grid = sweep_times(T_min, o.span, o.points)
             self.sweep(grid)
-            below = self.times_below(T_min) if all(track.walk for track in self.tracks) else []
-            self.walks(np.concatenate([below, [T_min * (1.0 + T_SLACK)], grid]))
+            self.walks(np.concatenate([[T_min * (1.0 + T_SLACK)], grid]))
+            if all(track.walk for track in self.tracks):  # no least time found: on below the least found
+                self.walks_below(self.times_below(min(c.T for c in self.found)))
         if self.found and o.fill > 0.0:
             self.split_gaps(min(c.T for c in self.found))
         return t_fast
@@ -603,17 +604,27 @@ class Sweep:
             if track.walk and not self.stopped:
                 self.walk_down(track, times)
 
-    def walk_down(self, track, times) -> None:
+    def walks_below(self, times) -> None:
+        """Every track walked down ``times`` (below the least time found: ``times_below``) from its own
+        fastest point found so far, after the walks of step 4, which it leaves as they were."""
+        for track in self.tracks:
+            own = [c for c in self.found if c.track is track and c.solution is not None]
+            if own and not self.stopped:
+                self.walk_down(track, times, origin=min(own, key=lambda c: c.T).solution)
+
+    def walk_down(self, track, times, origin=None) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
         down, each warm-started from the one above, until one fails, then the least time from the
         lowest point reached (a continuation towards the least time for a track whose minimum-time
-        solve did not converge).  The walk stops early, with no least-time solve, once the track's
-        effort is more than ``PRUNE_FACTOR`` times the least another track found at the same time
-        (the sweep's, to ``REPEAT_T``) at two times in a row (``policies.walk_stops``), as the sweep
-        drops such a track."""
+        solve did not converge); from ``origin`` (a solution of the track's; default its first
+        point).  The walk stops early, with no least-time solve, once the track's effort is more
+        than ``PRUNE_FACTOR`` times the least another track found at the same time (the sweep's, to
+        ``REPEAT_T``) at two times in a row (``policies.walk_stops``), as the sweep drops such a
+        track."""
+        origin = track.first if origin is None else origin  # where the walk begins
         warm, walked, others = None, [], []
-        for T in np.sort(times[times < track.first.law.T * (1.0 - T_SLACK)])[::-1]:
-            r = self.solve("min_effort", track, T=T, warm=track.first if warm is None else warm)
+        for T in np.sort(times[times < origin.law.T * (1.0 - T_SLACK)])[::-1]:
+            r = self.solve("min_effort", track, T=T, warm=origin if warm is None else warm)
             if not r.ok:
                 break
             warm = r.solution

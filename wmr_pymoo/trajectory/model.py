@@ -84,6 +84,14 @@ LIMIT_MARGIN = 0.01
 #: positive G) are unchanged; what is saved is the work on far obstacles (docs/formulation.md).
 CLEARANCE_FLOOR = 1.0
 
+#: The search's margins take the top-speed cap of the between-samples travel (``physics.travel_excess``)
+#: from a_max dt / 4 = 4 v_max on, fully from 8 v_max: the sample intervals of the shipped applications
+#: and most of the arena's maps' (r <= 3 there: TurtleBot3, 100-200 s trajectories at 100 samples) keep
+#: the acceleration bound to the bit, since even a blend there changed which queries were feasible
+#: (arena_1 q005 of ``bench_queries.py``: none against main's 69.2 s); the warehouse's top intervals
+#: (r 17-23) and a search's slowest members are capped.
+SEARCH_RAMP = (4.0, 8.0)
+
 #: Layouts of the clearance constraints (see ``TrajectoryModel``).
 CLEARANCE_LAYOUTS = ("auto", "per_obstacle", "worst")
 
@@ -453,7 +461,7 @@ class TrajectoryModel:
         v_near (``physics.travel_excess``: 0 on short intervals, the bound's excess over (dt/2) v_max
         on long ones)."""
         lim = self.scene.limits
-        return travel_excess(NUMPY, dt, v_near, lim.a_max, lim.v_max)
+        return travel_excess(NUMPY, dt, v_near, lim.a_max, lim.v_max, ramp=SEARCH_RAMP)
 
     def clearance_margin(self, h: np.ndarray, v: np.ndarray, omega=None) -> tuple[np.ndarray, np.ndarray]:
         """Clearance each sample must keep so that the trajectory is collision-free between samples.
