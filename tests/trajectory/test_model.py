@@ -95,20 +95,40 @@ def test_clearance_constraint_holds_between_samples(app):
     # trajectories that satisfy the sampled clearance constraints (with the inflation of
     # clearance_margin, which assumes |p''| <= a_max) are collision-free on a grid 100x denser,
     # static (app1) and moving (app4) obstacles alike
-    from wmr_pymoo.operators.sampling import corridor_sample
     p = WMRProblem(app, n_samples=40)
+    # slow trajectories (durations in the upper half of their range) keep |p''| within a_max
+    _assert_feasible_ones_are_collision_free(p, _slow_corridor_X(p), ("acceleration",))
+
+
+def _slow_corridor_X(p):
+    """3000 corridor-sampled decision vectors of problem p whose durations lie in the upper half of
+    their range (seeds 0 and 1)."""
+    from wmr_pymoo.operators.sampling import corridor_sample
     sc = p.scene
     X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),
                         p.xl, p.xu, sc.segments, np.random.default_rng(0))
-    # slow trajectories (durations in the upper half of their range) keep |p''| within a_max
     X[:, -sc.segments:] = np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments)) * p.xu[-sc.segments:]
+    return X
+
+
+def _assert_feasible_ones_are_collision_free(p, X, limits):
+    """At least 5 of X meet the clearance constraints and the named limits at the samples; the first
+    10 of those are collision-free on a grid of 4000 samples."""
     G = p.evaluate(X, return_values_of=["G"])
-    cols = [i for i, n in enumerate(p.constraint_names) if n.startswith("clearance") or n == "acceleration"]
+    cols = [i for i, n in enumerate(p.constraint_names) if n.startswith("clearance") or n in limits]
     ok = np.all(G[:, cols] <= 0, axis=1)
     assert ok.sum() >= 5
     for x in X[ok][:10]:
         s = p.trajectory(x).sample(n=4000)
         assert s.clearance.min() >= 0.0
+
+
+def _slow_app1(scale: float):
+    """app1 with its durations allowed ``scale`` times longer, the adaptive subdivision between samples."""
+    from dataclasses import replace
+    app1 = load_scenario("app1")
+    h_min, h_max = app1.duration_bounds
+    return WMRProblem(replace(app1, duration_bounds=(h_min, scale * h_max), between_samples="adaptive"), n_samples=40)
 
 
 def test_bad_sample_count():
@@ -211,16 +231,9 @@ def test_long_intervals_keep_at_most_the_distance_covered_at_v_max():
     # top speed: the margin is the smaller of the two (``physics.travel_excess``; blended in between and
     # the acceleration bound to the bit on short intervals), computed here from the sampled speeds (app1's
     # paths, 60 times slower than its duration bounds allow)
-    from dataclasses import replace
-    from wmr_pymoo.operators.sampling import corridor_sample
-    app1 = load_scenario("app1")
-    h_max = app1.duration_bounds[1]
-    p = WMRProblem(replace(app1, duration_bounds=(app1.duration_bounds[0], 60.0 * h_max), between_samples="adaptive"),
-                   n_samples=40)
-    sc, lim = p.scene, p.scene.limits
-    X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),
-                        p.xl, p.xu, sc.segments, np.random.default_rng(0))
-    X[:, -sc.segments:] = 60.0 * h_max * np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments))
+    p = _slow_app1(60.0)
+    lim = p.scene.limits
+    X = _slow_corridor_X(p)
     b = p.model.sample(X[:50])
     base, _ = p.model.clearance_margin(b.h, b.kin.v)
     dt = (b.h / (p.model.m - 1))[..., None]
@@ -242,30 +255,14 @@ def test_long_intervals_keep_at_most_the_distance_covered_at_v_max():
     np.testing.assert_array_equal(base1[..., 1:-1], np.maximum(inner[..., :-1], inner[..., 1:]))
 
 
-
 def test_trajectories_that_meet_the_capped_margins_are_collision_free(monkeypatch):
     # any ramp keeps an upper bound of the travel: with the cap from r = 1 (fully from 2), app1's paths 20
     # times slower than its duration bounds allow, feasible for the sampled constraints (and the adaptive
     # subdivision, whose leaves the cap reaches there), are collision-free on a grid 100x denser
-    from dataclasses import replace
     import wmr_pymoo.trajectory.model as model_module
-    from wmr_pymoo.operators.sampling import corridor_sample
     monkeypatch.setattr(model_module, "SEARCH_RAMP", (1.0, 2.0))
-    app1 = load_scenario("app1")
-    h_max = app1.duration_bounds[1]
-    p = WMRProblem(replace(app1, duration_bounds=(app1.duration_bounds[0], 20.0 * h_max), between_samples="adaptive"),
-                   n_samples=40)
-    sc = p.scene
-    X = corridor_sample(3000, sc.start, sc.goal, p.model.n_free, 0.5 * np.linalg.norm(sc.goal - sc.start),
-                        p.xl, p.xu, sc.segments, np.random.default_rng(0))
-    X[:, -sc.segments:] = 20.0 * h_max * np.random.default_rng(1).uniform(0.5, 1.0, (len(X), sc.segments))
-    G = p.evaluate(X, return_values_of=["G"])
-    cols = [i for i, n in enumerate(p.constraint_names) if n.startswith("clearance") or n in ("acceleration", "speed")]
-    ok = np.all(G[:, cols] <= 0, axis=1)
-    assert ok.sum() >= 5
-    for x in X[ok][:10]:
-        s = p.trajectory(x).sample(n=4000)
-        assert s.clearance.min() >= 0.0
+    p = _slow_app1(20.0)
+    _assert_feasible_ones_are_collision_free(p, _slow_corridor_X(p), ("acceleration", "speed"))
 
 
 def test_span_products_are_the_per_point_products_to_the_bit():
