@@ -217,7 +217,7 @@ def workspace_distance(xp, px, py, workspace):
     return xp.fmin(xp.fmin(dx0, dx1), xp.fmin(dy0, dy1))
 
 
-def travel_excess(xp, dt, v_near, a_max: float, v_max: float, smin=None, ramp=(1.0, 2.0)):
+def travel_excess(xp, dt, v_near, a_max: float, v_max: float, ramp: tuple, smin=None):
     """How much (m) the bound b_a = (dt/2) v_near + a_max dt^2 / 8 of the robot centre's travel within
     dt/2 of a sample (of an interval dt long whose larger end speed is v_near) exceeds the bound the
     clearance margins keep: b_a less this.

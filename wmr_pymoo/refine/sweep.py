@@ -113,8 +113,9 @@ NEAR_PIECES = 6.0
 #: Where no track's least time was found (every minimum-time solve failed: on trajectories of
 #: several minutes, whose steps in the durations IPOPT overshoots), after the walks every track is
 #: walked on below the least time found, at WALK_RATIO^k times it (k = 1 ... WALK_BELOW), none below
-#: the route's time bound (``Sweep.times_below``, ``Sweep.walks_below``): least-effort solves at fixed times, each warm from the one above, are the
-#: continuation that still converges there (the 100 m warehouse: 614 s from the search, 431 s refined).
+#: the route's time bound (``Sweep.times_below``, ``Sweep.walks_below``): least-effort solves at fixed
+#: times, each warm from the one above, are the continuation that still converges there (the 100 m
+#: warehouse's pair 2: 614 s from the search, 431-518 s refined).
 WALK_RATIO = 0.9
 WALK_BELOW = 5
 
@@ -206,7 +207,8 @@ class RefineOptions:
                                                and self.fill >= 0.0):
             raise ValueError(f"refine fill: expected a number >= 0, got {plain(self.fill)}")
         if isinstance(self.spacing, bool) or not (isinstance(self.spacing, (int, float)) and self.spacing > 0.0):
-            raise ValueError(f"refine spacing: expected a number > 0 (footprint radii; inf: none), got {plain(self.spacing)}")
+            raise ValueError(f"refine spacing: expected a number > 0 (footprint radii; inf: none), "
+                             f"got {plain(self.spacing)}")
 
 
 @dataclass

@@ -461,17 +461,17 @@ class TrajectoryModel:
         v_near (``physics.travel_excess``: 0 on short intervals, the bound's excess over (dt/2) v_max
         on long ones)."""
         lim = self.scene.limits
-        return travel_excess(NUMPY, dt, v_near, lim.a_max, lim.v_max, ramp=SEARCH_RAMP)
+        return travel_excess(NUMPY, dt, v_near, lim.a_max, lim.v_max, SEARCH_RAMP)
 
     def clearance_margin(self, h: np.ndarray, v: np.ndarray, omega=None) -> tuple[np.ndarray, np.ndarray]:
         """Clearance each sample must keep so that the trajectory is collision-free between samples.
 
         Between two samples dt apart, any instant is within dt/2 of one of them; over dt/2 the robot
-        moves at most (dt/2) max(v_j, v_j+1) + a_max dt^2 / 8, and on long intervals at most (dt/2) v_max
-        (less ``travel_excess``), and the obstacle |v_obs| dt/2.  Sample
-        j must keep ``base_j + rate_j |v_obs|`` from an obstacle moving at |v_obs|, the larger of
-        its two intervals (the samples of a segment share dt).  An oriented footprint adds
-        ``turn_margin`` (its corners move at up to |v| + rho |omega|).
+        moves at most (dt/2) max(v_j, v_j+1) + a_max dt^2 / 8, and on long intervals at most
+        (dt/2) v_max (less ``travel_excess``), and the obstacle |v_obs| dt/2.  Sample j must keep
+        ``base_j + rate_j |v_obs|`` from an obstacle moving at |v_obs|, the larger of its two
+        intervals (the samples of a segment share dt).  An oriented footprint adds ``turn_margin``
+        (its corners move at up to |v| + rho |omega|).
 
         Parameters
         ----------
@@ -729,11 +729,11 @@ class TrajectoryModel:
         but by less than their margin are split into ``ADAPTIVE_FACTOR`` sub-intervals, the path is
         evaluated at the inserted times and the clearance queried there; sub-intervals still short
         are split again, up to ``ADAPTIVE_LEVELS`` times.  Each leaf interval of duration dt keeps
-        dt/2 (max(v_a, v_b) + |v_obs|) + a_max dt^2/8, less ``travel_excess``, at both its ends, so the footprint clears the
-        obstacle throughout (the argument of ``clearance_margin`` on the leaf).  An interval's value is
-        the smaller of its own shortfall and the largest of its sub-intervals' (either certifies it), a
-        column's the largest over the intervals, so subdividing never raises G; columns that were not
-        positive are left as they were.
+        dt/2 (max(v_a, v_b) + |v_obs|) + a_max dt^2/8, less ``travel_excess``, at both its ends, so
+        the footprint clears the obstacle throughout (the argument of ``clearance_margin`` on the
+        leaf).  An interval's value is the smaller of its own shortfall and the largest of its
+        sub-intervals' (either certifies it), a column's the largest over the intervals, so
+        subdividing never raises G; columns that were not positive are left as they were.
         """
         n, S, m = b.pos.shape[:3]
         moving = self.clearance.obstacle_speeds

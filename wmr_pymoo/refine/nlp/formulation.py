@@ -177,9 +177,9 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     (no cover, no excess); a disc's single row is exact apart and on overlap.  The one configuration
     the rows do not see is two polygons crossing with no vertex of either inside the other (a long
     robot straddling a thin wall); the dense check (fcl, exact) rejects it.  The required clearance
-    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8), on long
-    intervals at most rho omega_cap dt / 2 (``physics.travel_excess`` in angles; smoothed from above), plus the
-    NLP's extra margin and the obstacle's motion."""
+    is the centre's reach plus the corners' turn, rho (omega_near dt / 2 + alpha_max dt^2 / 8), on
+    long intervals at most rho omega_cap dt / 2 (``physics.travel_excess`` in angles; smoothed from
+    above), plus the NLP's extra margin and the obstacle's motion."""
     rho, alpha, cap = turn_bounds(robot, limits)
     e2 = _SMOOTH_OMEGA ** 2
     w = [ca.sqrt(o * o + e2) for o in omegas]  # smooth |omega|
@@ -187,7 +187,8 @@ def footprint_rows(robot, limits, obstacles, px, py, x1, y1, t, dt, reach, extra
     w_near = 0.5 * (w_near + w[1] + ca.sqrt((w_near - w[1]) ** 2 + e2))
     turn = rho * (0.5 * dt * w_near + alpha * dt * dt / 8.0)
     if np.isfinite(cap):  # on long intervals at most rho omega_cap dt / 2 (``physics.travel_excess``, in angles)
-        turn = turn - rho * travel_excess(CASADI, dt, w_near, alpha, cap, _upper_min(0.5 * dt * _SMOOTH_OMEGA), NLP_RAMP)
+        turn = turn - rho * travel_excess(CASADI, dt, w_near, alpha, cap, NLP_RAMP,
+                                          _upper_min(0.5 * dt * _SMOOTH_OMEGA))
     sp = ca.sqrt(x1 * x1 + y1 * y1)
     c, s = x1 / sp, y1 / sp
     F = np.asarray(robot.footprint, dtype=float)
@@ -327,12 +328,12 @@ class NLPFormulation:
     comes too near a wall of a scene whose edge is one: ``refine.sweep``).
 
     ``reach``: the fraction (0, 1] of the between-samples reach (dt/2 times the nearby speed, plus
-    a_max dt^2/8, at most dt/2 v_max) that the clearance rows keep on top of the radius; 1 (default) is the bound that
-    holds whatever the path does between samples.  A smaller fraction leaves the continuous-time
-    guarantee to the caller's dense check (the sweep's, on a grid ``dense`` times finer, which raises
-    the extra margin where the path dips between samples): through a passage a few cm wider than the
-    footprint the full bound (1.5 cm at 13 samples per span) closes most of it
-    (``refine.policies.reach_fraction``)."""
+    a_max dt^2/8, on long intervals at most dt/2 v_max) that the clearance rows keep on top of the
+    radius; 1 (default) is the bound that holds whatever the path does between samples.  A smaller
+    fraction leaves the continuous-time guarantee to the caller's dense check (the sweep's, on a grid
+    ``dense`` times finer, which raises the extra margin where the path dips between samples):
+    through a passage a few cm wider than the footprint the full bound (1.5 cm at 13 samples per
+    span) closes most of it (``refine.policies.reach_fraction``)."""
 
     def __init__(self, scene, n_spans: int, weights, degree: int = 5, m: int = 21, free_geometry: bool = True,
                  obstacles=None, walls=None, fields=(), reach: float = 1.0):
@@ -436,7 +437,7 @@ class NLPFormulation:
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
         reach = (0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
-                 - travel_excess(CASADI, dt, v_near, lim.a_max, lim.v_max, _upper_min(0.5 * dt * e), NLP_RAMP))
+                 - travel_excess(CASADI, dt, v_near, lim.a_max, lim.v_max, NLP_RAMP, _upper_min(0.5 * dt * e)))
         if self.reach != 1.0:  # a fraction of that bound, the dense check the guarantee (``reach``)
             reach = self.reach * reach
         n_before = len(rows)
