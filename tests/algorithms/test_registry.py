@@ -67,3 +67,35 @@ def test_every_registry_algorithm_runs_on_a_wmr_problem_with_honest_feasibility(
         assert res.opt is None and not np.any(cv <= 0.0)
     else:
         assert np.all(res.opt.get("feas")) and np.all(res.opt.get("CV") <= 0.0)
+
+
+@pytest.mark.slow  # numba compiles pymoo's projection: 6-8 s
+def test_agemoea2_survival_projects_a_point_at_the_ideal_point_on_the_diagonal():
+    # pymoo 0.6.2's AGE-MOEA2 divides by zero projecting a normalised front point with no positive
+    # coordinate (ZDT2 seed 5 of the benchmark left (0, -1e-12) there); the guarded survival projects
+    # it to the diagonal.  At p = 1 the projection is x / sum(x): by hand, (0.5, 0.5), (1, 0), (0.25, 0.75)
+    pytest.importorskip("numba")
+    from wmr_pymoo.algorithms.age2 import GuardedAGEMOEA2Survival
+
+    front = np.array([[0.0, -1e-12], [1.0, 0.0], [0.2, 0.6]])
+    D = GuardedAGEMOEA2Survival.pairwise_distances(front, 1.0)
+    P = np.array([[0.5, 0.5], [1.0, 0.0], [0.25, 0.75]])
+    expected = np.linalg.norm(P[:, None, :] - P[None, :, :], axis=2)
+    assert np.all(np.isfinite(D))
+    np.testing.assert_allclose(D + D.T if np.allclose(np.tril(D), 0) else D, expected, rtol=1e-12, atol=1e-12)
+    assert np.array_equal(front[0], [0.0, -1e-12])  # the caller's front is left alone
+
+
+@pytest.mark.slow  # numba compiles pymoo's projection: 6-8 s
+def test_agemoea2_survival_passes_an_ordinary_front_to_pymoo_unchanged():
+    pytest.importorskip("numba")
+    from pymoo.algorithms.moo.age2 import AGEMOEA2Survival
+
+    from wmr_pymoo.algorithms.age2 import GuardedAGEMOEA2Survival
+
+    rng = np.random.default_rng(3)
+    front = rng.uniform(0.01, 1.0, size=(12, 2))
+    for p in (0.5, 1.0, 2.0):
+        assert np.array_equal(GuardedAGEMOEA2Survival.pairwise_distances(front, p),
+                              AGEMOEA2Survival.pairwise_distances(front, p))
+    assert isinstance(make_algorithm("agemoea2").survival, GuardedAGEMOEA2Survival)

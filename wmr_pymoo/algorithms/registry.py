@@ -85,8 +85,9 @@ def _agemoea(pop_size, sampling):
 
 
 def _agemoea2(pop_size, sampling):
-    from pymoo.algorithms.moo.age2 import AGEMOEA2
-    return AGEMOEA2(pop_size=pop_size, sampling=sampling)
+    # pymoo's AGE-MOEA2 with its survival's division by zero at the ideal point mended (age2.py)
+    from wmr_pymoo.algorithms.age2 import guarded_agemoea2
+    return guarded_agemoea2(pop_size=pop_size, sampling=sampling)
 
 
 def _spea2(pop_size, sampling):
@@ -138,7 +139,9 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {a.name: a for a in (
     AlgorithmSpec("unsga3", "U-NSGA-III", _unsga3, description="100 Das-Dennis directions, pop 100"),
     AlgorithmSpec("smsemoa", "SMS-EMOA", _smsemoa, description="pymoo defaults, 100 offspring per generation"),
     AlgorithmSpec("agemoea", "AGE-MOEA", _agemoea, requires="numba"),
-    AlgorithmSpec("agemoea2", "AGE-MOEA2", _agemoea2, requires="numba"),
+    AlgorithmSpec("agemoea2", "AGE-MOEA2", _agemoea2, requires="numba",
+                  description="pymoo defaults; a front point at the ideal point projected on the diagonal "
+                              "(pymoo 0.6.2 divides by zero there)"),
     AlgorithmSpec("spea2", "SPEA2", _spea2),
     AlgorithmSpec("ctaea", "C-TAEA", _ctaea, description="100 Das-Dennis directions"),
     # pymoo's RVEA ignores the violation and its MOEAD asserts 'This implementation of MOEAD does not
