@@ -189,3 +189,33 @@ def test_scaling_section_states_each_bar_from_the_figures():
     assert "`worst`: 1,000 obstacles cost 2.99× the 10-obstacle scene: the 3× bar is **met**" in text
     assert "`per_obstacle`: 1,000 obstacles cost 3.01× the 10-obstacle scene: the 3× bar is **missed**" in text
     assert "speed-up 1.82×" in text and "| `worst` | 100 | 100 | 0.300 | 0.200 | 1.50× |" in text
+
+
+def test_the_pair_comparison_tests_each_problem_and_corrects_within_each_family():
+    # the adaptive HMODE against NSGA-II: apps and standard problems are separate Holm families.
+    # 11 seeds completely separated from 11: the rank-sum statistic is (rank sum - n (2n + 1) / 2) /
+    # sqrt(n n (2n + 1) / 12), its two-sided p erfc(z / sqrt 2) (the normal law), by hand here
+    from math import erfc, sqrt
+
+    from wmr_pymoo.experiments.benchmark.analysis import pair_comparison
+
+    lo, hi = list(np.linspace(0.1, 0.2, 11)), list(np.linspace(0.5, 0.6, 11))
+    hv = {"app1": {"hmode-adaptive": hi, "nsga2": lo},       # better
+          "app2": {"hmode-adaptive": lo, "nsga2": hi},       # worse
+          "app3": {"hmode-adaptive": hi, "nsga2": hi},       # the same values: p = 1
+          "zdt1": {"hmode-adaptive": hi, "nsga2": lo},
+          "zdt2": {"nsga2": lo}}                             # one side missing: not compared
+    rows = pair_comparison(hv)
+    n = 11
+    z = (sum(range(n + 1, 2 * n + 1)) - n * (2 * n + 1) / 2) / sqrt(n * n * (2 * n + 1) / 12)
+    p = erfc(z / sqrt(2))
+    assert set(rows) == {"app1", "app2", "app3", "zdt1"}
+    assert rows["app1"]["p"] == pytest.approx(p, rel=1e-12) and rows["app2"]["p"] == pytest.approx(p, rel=1e-12)
+    assert rows["app3"]["p"] == 1.0
+    # Holm over the three apps: the two smallest p times 3 and 2, the running maximum
+    assert rows["app1"]["p_holm"] == pytest.approx(3 * p) and rows["app2"]["p_holm"] == pytest.approx(3 * p)
+    assert rows["app3"]["p_holm"] == 1.0
+    assert rows["zdt1"]["p_holm"] == pytest.approx(p)  # alone in its family
+    assert [rows[k]["verdict"] for k in ("app1", "app2", "app3", "zdt1")] == ["win", "loss", "tie", "win"]
+    assert rows["app1"]["ratio"] == pytest.approx(np.median(hi) / np.median(lo))
+    assert rows["zdt1"]["family"] == "standard" and rows["app1"]["family"] == "apps"

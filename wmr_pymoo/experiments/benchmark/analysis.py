@@ -32,8 +32,11 @@ from wmr_pymoo.indicators import hypervolume
 
 #: The algorithm every other is compared with.
 REFERENCE = "hmode"
+#: The pair the report also tests problem by problem (issue 36): the adaptive HMODE against pymoo's
+#: NSGA-II, Holm's correction over the WMR applications and, apart, over the standard problems.
+PAIR = ("hmode-adaptive", "nsga2")
 
-__all__ = ["REFERENCE", "analyse", "attainment", "convergence", "load_results", "reference_front"]
+__all__ = ["PAIR", "REFERENCE", "analyse", "pair_comparison", "attainment", "convergence", "load_results", "reference_front"]
 
 
 def load_results(runs_dir, runs=None) -> list[dict]:
@@ -181,6 +184,36 @@ def analyse(out, runs, skipped, runs_dir=None) -> dict:
               for p, d in result["problems"].items()}
     med_igd = {p: {a: stats.median_iqr(v["igd_plus"])[0] for a, v in d["algorithms"].items()}
                for p, d in result["problems"].items()}
+    result["pair_hv"] = pair_comparison({p: {a: v["hv"] for a, v in d["algorithms"].items()}
+                                         for p, d in result["problems"].items()})
     result["average_rank_hv"] = stats.average_ranks(med_hv, True)
     result["average_rank_igd_plus"] = stats.average_ranks(med_igd, False)
     return result
+
+
+def pair_comparison(hv: dict, pair=PAIR, alpha: float = stats.ALPHA) -> dict:
+    """``pair[0]`` against ``pair[1]`` on each problem where both ran.
+
+    ``hv``: problem -> algorithm -> per-seed HV.  Returns problem -> {"family" ("apps" or "standard"),
+    "median_a", "median_b", "ratio" (median_a / median_b; None where median_b is 0), "statistic",
+    "p" (two-sided rank-sum), "p_holm" (Holm over the problems of the same family), "verdict"} with
+    the verdict from ``pair[0]``'s side: "win", "loss" or "tie" at ``alpha``.
+    """
+    a, b = pair
+    rows = {}
+    for p, per_alg in hv.items():
+        if a not in per_alg or b not in per_alg:
+            continue
+        ma, mb = stats.median_iqr(per_alg[a])[0], stats.median_iqr(per_alg[b])[0]
+        s, pv = stats.ranksum(per_alg[a], per_alg[b])  # HV is finite (0 without a feasible point)
+        rows[p] = {"family": "apps" if PROBLEMS[p].is_app else "standard", "median_a": ma, "median_b": mb,
+                   "ratio": ma / mb if mb else None, "statistic": s, "p": pv}
+    for family in ("apps", "standard"):
+        names = [p for p, r in rows.items() if r["family"] == family]
+        for p, pa in zip(names, stats.holm([rows[p]["p"] for p in names])):
+            r = rows[p]
+            r["p_holm"] = pa
+            r["verdict"] = "tie"
+            if pa is not None and pa < alpha and r["statistic"]:
+                r["verdict"] = "win" if r["statistic"] > 0 else "loss"
+    return rows

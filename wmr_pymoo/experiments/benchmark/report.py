@@ -14,10 +14,10 @@ import numpy as np
 from wmr_pymoo.algorithms.registry import ALGORITHMS
 from wmr_pymoo.experiments import statistics as stats
 from wmr_pymoo.experiments.statistics import min_holm_p
-from wmr_pymoo.experiments.benchmark.analysis import REFERENCE, analyse
+from wmr_pymoo.experiments.benchmark.analysis import PAIR, REFERENCE, analyse
 from wmr_pymoo.output.atomic import atomic_write_text, write_json
 
-__all__ = ["machine_meta", "make_figures", "render_markdown", "scaling_section", "write_report",
+__all__ = ["machine_meta", "make_figures", "pair_section", "render_markdown", "scaling_section", "write_report",
            "write_summary_csv"]
 
 
@@ -107,6 +107,7 @@ def render_markdown(analysis, meta, figures) -> str:
     for a in algos:
         v = [probs[p]["vs_hmode_hv"][a]["verdict"] for p in probs if a in probs[p]["vs_hmode_hv"]]
         L.append(f"| {labels[a]} | {v.count('win')} | {v.count('tie')} | {v.count('loss')} | {len(v)} |")
+    L += pair_section(analysis.get("pair_hv") or {}, labels)
     L += ["", "## Average rank over problems", "",
           "Rank of the median HV (and median IGD+) among the algorithms that ran on the problem (1 = best, ties "
           "averaged), averaged over the problems the algorithm ran on.", "",
@@ -168,6 +169,33 @@ def render_markdown(analysis, meta, figures) -> str:
           "`runs_summary.csv`; every computed value (medians, tests, curves, attainment surfaces): `analysis.json`.",
           ""]
     return "\n".join(L)
+
+
+def pair_section(rows: dict, labels: dict) -> list[str]:
+    """The table of ``PAIR[0]`` against ``PAIR[1]`` problem by problem (``analysis.pair_comparison``)."""
+    if not rows:
+        return []
+    a, b = (labels.get(n, n) for n in PAIR)
+    L = ["", f"## {a} against {b} (hypervolume)", "",
+         f"Per problem: median HV of each, their ratio, the two-sided rank-sum p of {a}'s seeds against {b}'s, "
+         "Holm-corrected over the WMR applications and, apart, over the standard problems; the verdict from "
+         f"{a}'s side (W better, L worse, T no significant difference at α = {stats.ALPHA}).", ""]
+    for family, what in (("apps", "WMR applications"), ("standard", "standard problems")):
+        fam = {p: r for p, r in rows.items() if r["family"] == family}
+        if not fam:
+            continue
+        v = [r["verdict"] for r in fam.values()]
+        ratios = [r["ratio"] for r in fam.values() if r["ratio"] is not None]
+        L.append(f"* {what}: W {v.count('win')}, T {v.count('tie')}, L {v.count('loss')} of {len(v)}"
+                 + (f"; the smallest ratio of the median HVs {min(ratios):.3f}, {sum(x >= 0.9 for x in ratios)} of "
+                    f"{len(ratios)} at 0.9 or more" if ratios else "") + ".")
+    L += ["", f"| problem | {a} HV | {b} HV | ratio | p | p Holm | verdict |", "|---|--:|--:|--:|--:|--:|:-:|"]
+    mark = {"win": "W", "tie": "T", "loss": "L"}
+    for p, r in rows.items():
+        ratio = "—" if r["ratio"] is None else f"{r['ratio']:.3f}"
+        L.append(f"| {p} | {r['median_a']:.4g} | {r['median_b']:.4g} | {ratio} | {r['p']:.3g} | {r['p_holm']:.3g} | "
+                 f"{mark[r['verdict']]} |")
+    return L
 
 
 def scaling_section(sc) -> list[str]:
