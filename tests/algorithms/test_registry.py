@@ -6,7 +6,7 @@ from pymoo.problems import get_problem
 
 from wmr_pymoo.algorithms import HMODE
 from wmr_pymoo.algorithms.presets import NSGA2_PAPER
-from wmr_pymoo.algorithms.registry import ALGORITHMS, PRESETS, make_algorithm, make_preset
+from wmr_pymoo.algorithms.registry import ALGORITHMS, PRESETS, make_algorithm, make_preset, missing_requirement
 from wmr_pymoo.operators.choice import DefaultSampling
 from wmr_pymoo.operators.sampling import CorridorSampling
 
@@ -42,6 +42,21 @@ def test_gde3_is_pymoos_seeded_gde3():
             for _ in range(2)]
     assert runs[0].algorithm.evaluator.n_eval == 200
     assert np.array_equal(runs[0].pop.get("X"), runs[1].pop.get("X"))  # a seed reproduces the run
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if ALGORITHMS[n].requires == "numba" else n
+                                  for n in ALGORITHMS if not missing_requirement(n)])  # numba compiles AGE-MOEA's: 3 s
+def test_a_seed_reproduces_a_run_whatever_ran_before_in_the_process(name):
+    # pymoo's SPEA2 shares one survival (and the ideal and nadir points it keeps) between all its
+    # instances: where minimize does not copy the algorithm (the benchmark's runner), the second run
+    # of a seed started from the first one's normalisation and was another run
+    def run(problem):
+        return minimize(get_problem(problem), make_algorithm(name, 20, "uniform"), ("n_eval", 600), seed=3,
+                        copy_algorithm=False).pop.get("X")
+
+    first = run("zdt1")
+    run("bnh")
+    assert np.array_equal(first, run("zdt1"))
 
 
 @pytest.mark.parametrize("name", list(ALGORITHMS))

@@ -91,8 +91,11 @@ def _agemoea2(pop_size, sampling):
 
 
 def _spea2(pop_size, sampling):
-    from pymoo.algorithms.moo.spea2 import SPEA2
-    return SPEA2(pop_size=pop_size, sampling=sampling)
+    # a survival of its own: pymoo's default argument is one SPEA2Survival for every SPEA2 of the
+    # process, and it keeps the ideal and nadir points it has seen (its ``norm``), so a run's result
+    # depended on the runs made before it in the same process (a benchmark worker's)
+    from pymoo.algorithms.moo.spea2 import SPEA2, SPEA2Survival
+    return SPEA2(pop_size=pop_size, sampling=sampling, survival=SPEA2Survival(normalize=True))
 
 
 def _ctaea(pop_size, sampling):
@@ -142,7 +145,7 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {a.name: a for a in (
     AlgorithmSpec("agemoea2", "AGE-MOEA2", _agemoea2, requires="numba",
                   description="pymoo defaults; a front point at the ideal point projected on the diagonal "
                               "(pymoo 0.6.2 divides by zero there)"),
-    AlgorithmSpec("spea2", "SPEA2", _spea2),
+    AlgorithmSpec("spea2", "SPEA2", _spea2, description="pymoo defaults, a fresh normalising survival per run"),
     AlgorithmSpec("ctaea", "C-TAEA", _ctaea, description="100 Das-Dennis directions"),
     # pymoo's RVEA ignores the violation and its MOEAD asserts 'This implementation of MOEAD does not
     # support any constraints.': both search on pymoo's ConstraintsAsPenalty (algorithms/penalty.py)
