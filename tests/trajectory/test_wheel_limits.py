@@ -97,3 +97,16 @@ def test_verify_judges_the_wheels_on_the_dense_grid_against_the_limits_themselve
         m = TrajectoryModel(scene(robot=robot, limits=Limits(v_max=10.0, a_max=10.0, j_max=10.0)))
         check = verify(Trajectory.from_law(m, t.control_points, t.law))
         assert check["feasible"] is ok and (check["constraints"]["wheel_speed"] <= 0) is ok
+
+
+def test_every_limit_is_declared_once_with_its_kind_and_time_power():
+    # a limit column without an entry would get no NLP margin and no time-scaling law
+    from wmr_pymoo.trajectory.model import CONSTRAINT_NAMES_OPTIONAL, LIMIT_KIND
+
+    assert tuple(LIMIT_KIND) == CONSTRAINT_NAMES_KINEMATIC + CONSTRAINT_NAMES_OPTIONAL
+    # each kinematic limit is its own kind; a ratio of a speed scales as 1/c, of an acceleration as
+    # 1/c^2, of a jerk as 1/c^3, of a torque (inertia times acceleration) as 1/c^2
+    assert {n: LIMIT_KIND[n] for n in CONSTRAINT_NAMES_KINEMATIC} == {
+        "speed": ("speed", 1.0), "acceleration": ("acceleration", 2.0), "jerk": ("jerk", 3.0),
+        "torque": ("torque", 2.0)}
+    assert all(kind in CONSTRAINT_NAMES_KINEMATIC for kind, _ in LIMIT_KIND.values())

@@ -34,15 +34,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wmr_pymoo.trajectory.model import LIMIT_KIND
+
 __all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "scale_limits", "time_scaled_trials",
            "time_structure"]
 
-#: How a limit's ratio to its bound scales when every duration is multiplied by ``c``: ``ratio * c**-p``.
-#: ``motor`` (the DC motor's line, ``tau / tau_stall + omega / omega_0 <= 1``) mixes ``c**-2`` and
-#: ``c**-1``; 1 is its slower part (the prediction is then exact or conservative when slowing down).
-#: A constraint not named here (clearances, workspace, straight stretches) is taken as unchanged.
-SCALING_POWERS = {"speed": 1.0, "acceleration": 2.0, "jerk": 3.0, "torque": 2.0, "wheel_speed": 1.0,
-                  "turn_rate": 1.0, "motor": 1.0}
+#: How a limit's ratio to its bound scales when every duration is multiplied by ``c``: ``ratio * c**-p``
+#: (``trajectory.model.LIMIT_KIND``, where each limit is declared).  ``motor`` (the DC motor's line,
+#: ``tau / tau_stall + omega / omega_0 <= 1``) mixes ``c**-2`` and ``c**-1``; 1 is its slower part (the
+#: prediction is then exact or conservative when slowing down).  A constraint not named here
+#: (clearances, workspace, straight stretches) is taken as unchanged.
+SCALING_POWERS = {name: power for name, (_, power) in LIMIT_KIND.items()}
 #: Relative step beyond ``c_fast``, so that the limit met exactly is not missed by rounding.
 FAST_SLACK = 1e-9
 #: Least ``|ln c|`` of a trial at the fastest run: a parent already at its fastest gets a spread draw

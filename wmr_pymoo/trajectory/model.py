@@ -47,6 +47,16 @@ CONSTRAINT_NAMES_KINEMATIC = ("speed", "acceleration", "jerk", "torque")
 #: (``limits.omega_max``) and the DC motor's torque-speed line (``robot.motor_no_load_speed``).
 CONSTRAINT_NAMES_OPTIONAL = ("wheel_speed", "turn_rate", "motor")
 
+#: Per limit: the kinematic limit of its kind, whose margin its NLP rows share (the wheel speeds and
+#: the turn rate are velocities, as the speed; the motor line bounds the torque:
+#: ``refine.nlp.OPTIONAL_MARGIN``), and the power ``p`` with which its ratio to its bound scales when
+#: every segment duration is multiplied by ``c``, ``ratio * c**-p`` (``operators.time_scaling``; the
+#: motor line mixes ``c**-2`` and ``c**-1``: 1, its slower part).  One table, so that a new limit is
+#: declared in one place.
+LIMIT_KIND = {"speed": ("speed", 1.0), "acceleration": ("acceleration", 2.0), "jerk": ("jerk", 3.0),
+              "torque": ("torque", 2.0), "wheel_speed": ("speed", 1.0), "turn_rate": ("speed", 1.0),
+              "motor": ("torque", 1.0)}
+
 
 def optional_limits(robot, limits) -> tuple:
     """The names (``CONSTRAINT_NAMES_OPTIONAL`` order) of the optional limits a robot and its limits

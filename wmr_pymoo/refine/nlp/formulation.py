@@ -23,7 +23,8 @@ from wmr_pymoo.model.physics import (acceleration, box_distance, cubic, disc_dis
 from wmr_pymoo.model.timelaw import PiecewiseLaw, bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
 from wmr_pymoo.trajectory import HEADING_MIN_DISTANCE
-from wmr_pymoo.trajectory.model import optional_limits, turn_bounds
+from wmr_pymoo.trajectory.model import (CONSTRAINT_NAMES_KINEMATIC, CONSTRAINT_NAMES_OPTIONAL, LIMIT_KIND, optional_limits,
+                                       turn_bounds)
 from wmr_pymoo.world.geometry import CircleObstacle, convex_pieces, rectangle_frame
 from wmr_pymoo.validation import plain
 
@@ -55,10 +56,10 @@ _SMOOTH_MAX = 1e-3
 NLP_RAMP = (2.0, 4.0)
 
 #: The margin (index into the NLP's margins: speed, acceleration, jerk, torque) that the rows of each
-#: optional limit share: the wheel speeds and the turn rate are velocities, as the speed; the motor
-#: line bounds the torque.  A dense check that finds an optional limit exceeded raises that margin
-#: (``refine.sweep.fold_excess``).
-OPTIONAL_MARGIN = {"wheel_speed": 0, "turn_rate": 0, "motor": 3}
+#: optional limit share, that of its kind (``trajectory.model.LIMIT_KIND``: the wheel speeds and the
+#: turn rate are velocities, as the speed; the motor line bounds the torque).  A dense check that finds
+#: an optional limit exceeded raises that margin (``refine.sweep.fold_excess``).
+OPTIONAL_MARGIN = {name: CONSTRAINT_NAMES_KINEMATIC.index(LIMIT_KIND[name][0]) for name in CONSTRAINT_NAMES_OPTIONAL}
 
 #: The workspace's walls, in the order of ``physics.wall_distances``.
 WALLS = ("x_min", "x_max", "y_min", "y_max")
