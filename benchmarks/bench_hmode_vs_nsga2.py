@@ -131,7 +131,7 @@ def measure(folder, algorithm: str, problem: str, seeds, U, norm) -> dict:
 
 def compare(cand: dict, base: dict, problems) -> dict:
     """Per problem: medians, the rank-sum p and the Holm-adjusted p over ``problems``, the verdict."""
-    from wmr_pymoo.experiments.statistics import holm, ranksum
+    from wmr_pymoo.experiments.statistics import holm_rows, ranksum
 
     rows = {}
     for p in problems:
@@ -140,13 +140,9 @@ def compare(cand: dict, base: dict, problems) -> dict:
                    "min_T": float(np.median(cand[p]["min_T"])), "min_T_base": float(np.median(base[p]["min_T"])),
                    "worst": float(np.min(cand[p]["hv"])), "worst_base": float(np.min(base[p]["hv"])),
                    "n": len(cand[p]["hv"]), "n_base": len(base[p]["hv"]), "statistic": stat, "p": pv}
-    adj = holm([rows[p]["p"] for p in problems])
-    for p, pa in zip(problems, adj):
-        r = rows[p]
-        r["p_holm"] = pa
-        r["verdict"] = "T"
-        if pa is not None and pa < ALPHA and r["statistic"]:
-            r["verdict"] = "W" if r["statistic"] > 0 else "L"
+    holm_rows(rows, problems, ALPHA)
+    for r in rows.values():
+        r["verdict"] = {"win": "W", "tie": "T", "loss": "L"}[r["verdict"]]
     return rows
 
 

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ALPHA", "average_ranks", "compare_to_reference", "holm", "median_iqr", "min_holm_p", "ranks_on_problem",
-           "ranksum", "summary"]
+__all__ = ["ALPHA", "average_ranks", "compare_to_reference", "holm", "holm_rows", "median_iqr", "min_holm_p", "ranks_on_problem",
+           "ranksum", "summary", "verdict"]
 
 ALPHA = 0.05
 
@@ -23,6 +23,24 @@ def holm(pvalues):
         running = max(running, min(1.0, (m - rank) * pvalues[i]))
         out[i] = running
     return out
+
+
+def verdict(statistic, p_adjusted, higher_is_better: bool = True, alpha: float = ALPHA) -> str:
+    """"win" (the first sample significantly better: adjusted p < alpha and the rank-sum statistic on the
+    better side), "loss" (significantly worse) or "tie"."""
+    if p_adjusted is None or p_adjusted >= alpha or not statistic:
+        return "tie"
+    return "win" if (statistic > 0) == higher_is_better else "loss"
+
+
+def holm_rows(rows: dict, names, alpha: float = ALPHA) -> dict:
+    """Holm's correction over the rows ``names`` of ``rows`` (each a dict with the rank-sum "statistic" and
+    "p" of higher-is-better values): sets each row's "p_holm" and "verdict"; returns ``rows``."""
+    names = list(names)
+    for name, pa in zip(names, holm([rows[n]["p"] for n in names])):
+        rows[name]["p_holm"] = pa
+        rows[name]["verdict"] = verdict(rows[name]["statistic"], pa, True, alpha)
+    return rows
 
 
 def _finite_or_big(values, higher_is_better):
@@ -87,11 +105,7 @@ def compare_to_reference(values: dict, reference: str, higher_is_better: bool, a
     adj = holm(ps)
     out = {}
     for n, s, p, pa in zip(names, stats, ps, adj):
-        verdict = "tie"
-        if pa is not None and pa < alpha and s is not None and s != 0:
-            better = s > 0 if higher_is_better else s < 0
-            verdict = "win" if better else "loss"
-        out[n] = {"statistic": s, "p": p, "p_holm": pa, "verdict": verdict}
+        out[n] = {"statistic": s, "p": p, "p_holm": pa, "verdict": verdict(s, pa, higher_is_better, alpha)}
     return out
 
 

@@ -209,11 +209,5 @@ def pair_comparison(hv: dict, pair=PAIR, alpha: float = stats.ALPHA) -> dict:
         rows[p] = {"family": "apps" if PROBLEMS[p].is_app else "standard", "median_a": ma, "median_b": mb,
                    "ratio": ma / mb if mb else None, "statistic": s, "p": pv}
     for family in ("apps", "standard"):
-        names = [p for p, r in rows.items() if r["family"] == family]
-        for p, pa in zip(names, stats.holm([rows[p]["p"] for p in names])):
-            r = rows[p]
-            r["p_holm"] = pa
-            r["verdict"] = "tie"
-            if pa is not None and pa < alpha and r["statistic"]:
-                r["verdict"] = "win" if r["statistic"] > 0 else "loss"
+        stats.holm_rows(rows, [p for p, r in rows.items() if r["family"] == family], alpha)
     return rows
