@@ -6,9 +6,20 @@ from pymoo.problems import get_problem
 
 from wmr_pymoo.algorithms import HMODE
 from wmr_pymoo.algorithms.presets import NSGA2_PAPER
-from wmr_pymoo.algorithms.registry import ALGORITHMS, PRESETS, make_algorithm, make_preset, missing_requirement
+from wmr_pymoo.algorithms.registry import ALGORITHMS, PRESETS, make_algorithm, make_preset
 from wmr_pymoo.operators.choice import DefaultSampling
 from wmr_pymoo.operators.sampling import CorridorSampling
+
+#: Tests that run pymoo's numba kernels (AGE-MOEA, AGE-MOEA2): numba compiles them in each process
+#: that first calls them (3-8 s), so these are slow and share one xdist worker, compiling once.
+NUMBA = (pytest.mark.slow, pytest.mark.xdist_group("numba"))
+
+
+def numba_kernels(test):
+    """Mark a test ``NUMBA``."""
+    for mark in NUMBA:
+        test = mark(test)
+    return test
 
 
 def test_presets_are_the_paper_settings():
@@ -44,12 +55,12 @@ def test_gde3_is_pymoos_seeded_gde3():
     assert np.array_equal(runs[0].pop.get("X"), runs[1].pop.get("X"))  # a seed reproduces the run
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if ALGORITHMS[n].requires == "numba" else n
-                                  for n in ALGORITHMS if not missing_requirement(n)])  # numba compiles AGE-MOEA's: 3 s
+@pytest.mark.parametrize("name", [n for n in ALGORITHMS if ALGORITHMS[n].requires != "numba"])
 def test_a_seed_reproduces_a_run_whatever_ran_before_in_the_process(name):
     # pymoo's SPEA2 shares one survival (and the ideal and nadir points it keeps) between all its
     # instances: where minimize does not copy the algorithm (the benchmark's runner), the second run
-    # of a seed started from the first one's normalisation and was another run
+    # of a seed started from the first one's normalisation and was another run.  (AGE-MOEA's and
+    # AGE-MOEA2's survivals keep no state; their numba kernels would cost 3-8 s to compile here.)
     def run(problem):
         return minimize(get_problem(problem), make_algorithm(name, 20, "uniform"), ("n_eval", 600), seed=3,
                         copy_algorithm=False).pop.get("X")
@@ -84,7 +95,7 @@ def test_every_registry_algorithm_runs_on_a_wmr_problem_with_honest_feasibility(
         assert np.all(res.opt.get("feas")) and np.all(res.opt.get("CV") <= 0.0)
 
 
-@pytest.mark.slow  # numba compiles pymoo's projection: 6-8 s
+@numba_kernels
 def test_agemoea2_survival_projects_a_point_at_the_ideal_point_on_the_diagonal():
     # pymoo 0.6.2's AGE-MOEA2 divides by zero projecting a normalised front point with no positive
     # coordinate (ZDT2 seed 5 of the benchmark left (0, -1e-12) there); the guarded survival projects
@@ -101,7 +112,7 @@ def test_agemoea2_survival_projects_a_point_at_the_ideal_point_on_the_diagonal()
     assert np.array_equal(front[0], [0.0, -1e-12])  # the caller's front is left alone
 
 
-@pytest.mark.slow  # numba compiles pymoo's projection: 6-8 s
+@numba_kernels
 def test_agemoea2_survival_passes_an_ordinary_front_to_pymoo_unchanged():
     pytest.importorskip("numba")
     from pymoo.algorithms.moo.age2 import AGEMOEA2Survival
