@@ -845,10 +845,18 @@ def refine(problem, front_X, front_F, options: RefineOptions | None = None, prog
     factor = span_factor(problem, front_X, options)
     if factor != options.factor:
         progress = progress or (lambda line: None)
+        max_iter = long_path_iterations(options.max_iter, factor, options.factor)
         progress(f"  refine: {factor} spans per segment (not {options.factor}), for samples at most "
-                 f"{options.spacing:g} footprint radii apart along the front's longest path")
-        options = replace(options, factor=factor)
+                 f"{options.spacing:g} footprint radii apart along the front's longest path; IPOPT's "
+                 f"iteration cap {max_iter} (not {options.max_iter})")
+        options = replace(options, factor=factor, max_iter=max_iter)
     return Sweep(problem, options, progress).run(front_X, front_F)
+
+
+def long_path_iterations(max_iter: int, factor: int, base: int) -> int:
+    """IPOPT's iteration cap per solve where ``span_factor`` raised the spans per segment from ``base``
+    to ``factor``: ``max_iter`` times factor / base (rounded up), the same cap per span."""
+    return int(np.ceil(max_iter * factor / base)) if factor > base else int(max_iter)
 
 
 def span_factor(problem, front_X, options: RefineOptions) -> int:
