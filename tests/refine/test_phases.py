@@ -235,6 +235,33 @@ def test_long_paths_get_more_spans_so_that_the_nlps_samples_stay_near_each_other
     assert span_factor(WMRProblem(block_scene), np.empty((0, problem.n_var)), RefineOptions()) == 3  # 2 m: the factor
 
 
+def test_the_iteration_cap_grows_with_the_spans_only_where_the_spacing_raised_them(monkeypatch):
+    # the same cap per span: 160 at 3 spans per segment -> 160 * 7 / 3 = 373.3, rounded up; where the
+    # factor is the one given (every shipped app and arena map at the defaults) the cap is the option's
+    from wmr_pymoo.refine import RefineOptions, sweep as sweep_module
+    from wmr_pymoo.refine.sweep import long_path_iterations
+
+    assert long_path_iterations(160, 7, 3) == 374 and long_path_iterations(160, 5, 3) == 267
+    assert long_path_iterations(160, 3, 3) == 160 and long_path_iterations(80, 1, 3) == 80
+    seen = []
+
+    class Recorder:  # refine's Sweep, recording the options it is given
+        def __init__(self, problem, options, progress=None):
+            seen.append(options)
+
+        def run(self, X, F):
+            return None
+
+    class Problem:
+        n_var = 2
+
+    monkeypatch.setattr(sweep_module, "Sweep", Recorder)
+    for factor, want in ((7, 374), (3, 160)):
+        monkeypatch.setattr(sweep_module, "span_factor", lambda problem, X, options, f=factor: f)
+        sweep_module.refine(Problem(), np.zeros((1, 2)), np.zeros((1, 2)), RefineOptions())
+        assert (seen[-1].factor, seen[-1].max_iter) == (factor, want)
+
+
 @pytest.mark.parametrize("spacing", [0.0, -1.0, True, "3"])
 def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
     from wmr_pymoo.refine import RefineOptions
