@@ -326,8 +326,8 @@ class Sweep:
         candidates = self.found + copies
         F, keep, trajectories, checks = self.exported_front(candidates)
         s = self.stats
-        info = {"mode": o.mode, "factor": o.factor, "max_iter": o.max_iter, "n_starts": len(starts), "time_fastest": t_fast,
-                "time": time.perf_counter() - t0, "n_solves": s.n_solves,
+        info = {"mode": o.mode, "factor": o.factor, "max_iter": o.max_iter, "n_starts": len(starts),
+                "time_fastest": t_fast, "time": time.perf_counter() - t0, "n_solves": s.n_solves,
                 "n_checks_failed": s.n_checks_failed,
                 "n_restarts": s.n_restarts, "n_given_up": s.n_given_up, "n_stalled": s.n_stalled,
                 "n_halved": s.n_halved, "n_walks_stopped": s.n_walks_stopped, "n_split": s.n_split,
