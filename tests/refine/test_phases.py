@@ -246,8 +246,8 @@ def test_the_iteration_cap_grows_with_the_spans_only_where_the_spacing_raised_th
     seen = []
 
     class Recorder:  # refine's Sweep, recording the options it is given
-        def __init__(self, problem, options, progress=None):
-            seen.append(options)
+        def __init__(self, problem, options, progress=None, long_path=False):
+            seen.append((options, long_path))
 
         def run(self, X, F):
             return None
@@ -259,7 +259,21 @@ def test_the_iteration_cap_grows_with_the_spans_only_where_the_spacing_raised_th
     for factor, want in ((7, 374), (3, 160)):
         monkeypatch.setattr(sweep_module, "span_factor", lambda problem, X, options, f=factor: f)
         sweep_module.refine(Problem(), np.zeros((1, 2)), np.zeros((1, 2)), RefineOptions())
-        assert (seen[-1].factor, seen[-1].max_iter) == (factor, want)
+        assert (seen[-1][0].factor, seen[-1][0].max_iter, seen[-1][1]) == (factor, want, factor != 3)
+
+
+def test_a_long_paths_nlp_keeps_the_long_path_reach_and_others_the_full_one(block_scene):
+    # the block scene has one obstacle, so no passage (an infinite spare): the full reach (1) unless
+    # the sweep is told the path is long, then long_path_reach (0.875 at the defaults)
+    from wmr_pymoo.refine import RefineOptions
+    from wmr_pymoo.refine.policies import long_path_reach
+    from wmr_pymoo.refine.starts import straight_line, straight_line_time
+    from wmr_pymoo.refine.sweep import Sweep
+
+    problem = WMRProblem(block_scene)
+    start = straight_line(block_scene, 3, straight_line_time(block_scene))
+    assert Sweep(problem, RefineOptions()).reach([start]) == 1.0
+    assert Sweep(problem, RefineOptions(), long_path=True).reach([start]) == long_path_reach(3.0, 8) == 0.875
 
 
 @pytest.mark.parametrize("spacing", [0.0, -1.0, True, "3"])

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from wmr_pymoo.refine.policies import (GAP_RATIO, NARROW_SHARE, PRUNE_FACTOR, REACH_SAFETY, TWIN_EFFORT, choose_gaps,
-                                       drop_redundant, front_indices, passage_spare, prune, reach_fraction,
-                                       walk_stops, wide_gaps)
+                                       drop_redundant, front_indices, long_path_reach, passage_spare, prune,
+                                       reach_fraction, walk_stops, wide_gaps)
 from wmr_pymoo.refine.tracks import TrackState
 
 ACTIVE, BEHIND, DROPPED = TrackState.ACTIVE, TrackState.BEHIND, TrackState.DROPPED
@@ -183,6 +183,17 @@ def test_reach_fraction_is_the_full_bound_at_most():
     assert reach_fraction(0.5, 0.16, 8, DOOR) == pytest.approx(0.125 + 0.5 / 0.64, rel=1e-12)  # just below
     assert reach_fraction(0.03, 0.16, 1, DOOR) == 1.0  # a check no denser than the NLP: nothing to leave to it
     assert reach_fraction(0.03, 0.16, 2, DOOR, safety=2.0) == 1.0  # 2 (1/2 + 0.047) > 1
+
+
+def test_a_long_paths_reach_is_the_narrow_passage_fraction_at_the_spacing_rules_bound():
+    # samples at most 3 radii apart, a check 8 times denser: 1/8 + 3/4 = 0.875, the value of
+    # reach_fraction for any radius at that spacing (s = 3 R) and no spare; wider spacings keep the
+    # whole reach (1/8 + 4/4 > 1)
+    assert long_path_reach(3.0, 8) == pytest.approx(0.875, rel=1e-12)
+    for R in (0.105, 0.16, 0.5):
+        assert long_path_reach(3.0, 8) == pytest.approx(reach_fraction(3.0 * R, R, 8, 0.0), rel=1e-12)
+    assert long_path_reach(1.0, 4) == pytest.approx(0.5, rel=1e-12)
+    assert long_path_reach(4.0, 8) == 1.0 and long_path_reach(3.0, 1) == 1.0
 
 
 @pytest.mark.parametrize("spacing, d", [(0.03, 0.16), (0.06, 0.16), (0.03, 0.5), (0.1, 0.2)])

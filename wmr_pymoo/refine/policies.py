@@ -176,6 +176,21 @@ def reach_fraction(spacing: float, radius: float, dense: int, spare: float = np.
     return float(min(1.0, safety * (1.0 / dense + spacing / (4.0 * radius))))
 
 
+def long_path_reach(spacing: float, dense: int, safety: float = REACH_SAFETY) -> float:
+    """The fraction of the between-samples reach that the NLP's clearance rows keep on a long path
+    (where ``refine.sweep.span_factor`` raised the spans so that the samples lie at most ``spacing``
+    footprint radii apart along it): ``reach_fraction`` at that spacing, safety (1 / dense +
+    spacing / 4), at most 1; 0.875 at the defaults (3 radii, a check 8 times denser).  A constant of
+    the options, not of the start and goal, so that the NLP compiled for one query serves the next.
+
+    The full reach, about half the spacing (1.5 radii at cruise), asks 2.5 radii of clearance from
+    every wall at every sample: on the 100 m warehouse's pair 1 the route bends along a wall where
+    the map allows 0.25 m for a 0.105 m footprint, and every solve stopped 9 mm short there
+    (docs/measurements.md); the sweep's dense check keeps the guarantee, as in narrow passages
+    (``reach_fraction``'s bound on a straight chord between samples)."""
+    return float(min(1.0, safety * (1.0 / dense + spacing / 4.0)))
+
+
 def passage_spare(distance, points, radius: float, reach: float) -> float:
     """The room per side (m) of the narrowest passage through which a path runs: at each of its
     ``points`` (n, 2) clear of the obstacles by ``radius``, the free width along the direction away

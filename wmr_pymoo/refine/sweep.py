@@ -57,7 +57,8 @@ from wmr_pymoo.validation import plain
 from wmr_pymoo.refine import native
 from wmr_pymoo.refine.nlp import OPTIONAL_MARGIN, WALLS, TrajectoryNLP
 from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, choose_gaps, drop_redundant,
-                                       front_indices, passage_spare, prune, reach_fraction, walk_stops, wide_gaps)
+                                       front_indices, long_path_reach, passage_spare, prune, reach_fraction,
+                                       walk_stops, wide_gaps)
 from wmr_pymoo.refine.solver import REPEAT_T, Solver
 from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, spread_members,
                                      straight_line, straight_line_time)
@@ -264,11 +265,16 @@ class Sweep:
         answers every solve the phases pose (``Sweep.solve``) in place of ``sweep.solver`` (the NLP,
         checked, each solve made once; built with the NLP by ``build_nlp``).  A hook for tests and
         experiments, which may script the answers or pass some on to ``sweep.solver.solve``.
+    long_path : bool
+        Whether ``refine`` raised the spans per segment for a long path (``span_factor``): the NLP's
+        clearance rows then keep at most ``policies.long_path_reach`` of the between-samples reach.
     """
 
-    def __init__(self, problem, options: RefineOptions | None = None, progress=None, solve=None):
+    def __init__(self, problem, options: RefineOptions | None = None, progress=None, solve=None,
+                 long_path: bool = False):
         options = RefineOptions() if options is None else options
         self.problem, self.options = problem, options
+        self.long_path = bool(long_path)
         self.progress = progress or (lambda line: None)
         scene = problem.scene
         self.scene = scene
@@ -435,10 +441,13 @@ class Sweep:
         points of each start's path) the full reach would halve, and there a function of the NLP's
         mean sample spacing along the straight line from the start to the goal (``S (m - 1)``
         intervals) and the footprint's radius: one of two values per scene and structure, so that
-        the NLP's code, compiled once, serves every run of the scene."""
+        the NLP's code, compiled once, serves every run of the scene.  On a long path (``long_path``)
+        at most ``policies.long_path_reach``, a constant of the options: a new start or goal on the map
+        compiles nothing new."""
+        long = long_path_reach(self.options.spacing, self.options.dense) if self.long_path else 1.0
         fixed = [ob for ob in self.pieces if not ob.moving]
         if not fixed or not starts:
-            return 1.0
+            return long
         chord = float(np.linalg.norm(self.scene.goal - self.scene.start))
         spacing = chord / (self.S * (self.options.m - 1))
         R = self.scene.robot.radius
@@ -446,7 +455,7 @@ class Sweep:
         P = np.concatenate([self.model.curve.evaluate_at(st.ctrl, u, order=0)[0] for st in starts])
         spare = passage_spare(lambda Q: np.stack([ob.signed_distance(Q) for ob in fixed]), P, R,
                               2.0 * R + 4.0 * spacing)
-        return reach_fraction(spacing, R, self.options.dense, spare)
+        return min(long, reach_fraction(spacing, R, self.options.dense, spare))
 
     # -- 2. fastest --------------------------------------------------------------------------------
 
@@ -843,14 +852,16 @@ def refine(problem, front_X, front_F, options: RefineOptions | None = None, prog
     options = RefineOptions() if options is None else options
     front_X = np.asarray(front_X, dtype=float).reshape(-1, problem.n_var)
     factor = span_factor(problem, front_X, options)
-    if factor != options.factor:
+    long_path = factor != options.factor
+    if long_path:
         progress = progress or (lambda line: None)
         max_iter = long_path_iterations(options.max_iter, factor, options.factor)
         progress(f"  refine: {factor} spans per segment (not {options.factor}), for samples at most "
                  f"{options.spacing:g} footprint radii apart along the front's longest path; IPOPT's "
-                 f"iteration cap {max_iter} (not {options.max_iter})")
+                 f"iteration cap {max_iter} (not {options.max_iter}), the clearance rows' reach "
+                 f"{long_path_reach(options.spacing, options.dense):.3g} of the full")
         options = replace(options, factor=factor, max_iter=max_iter)
-    return Sweep(problem, options, progress).run(front_X, front_F)
+    return Sweep(problem, options, progress, long_path=long_path).run(front_X, front_F)
 
 
 def long_path_iterations(max_iter: int, factor: int, base: int) -> int:
