@@ -235,6 +235,47 @@ def test_long_paths_get_more_spans_so_that_the_nlps_samples_stay_near_each_other
     assert span_factor(WMRProblem(block_scene), np.empty((0, problem.n_var)), RefineOptions()) == 3  # 2 m: the factor
 
 
+def test_the_iteration_cap_grows_with_the_spans_only_where_the_spacing_raised_them(monkeypatch):
+    # the same cap per span: 160 at 3 spans per segment -> 160 * 7 / 3 = 373.3, rounded up; where the
+    # factor is the one given (every shipped app and arena map at the defaults) the cap is the option's
+    from wmr_pymoo.refine import RefineOptions, sweep as sweep_module
+    from wmr_pymoo.refine.sweep import long_path_iterations
+
+    assert long_path_iterations(160, 7, 3) == 374 and long_path_iterations(160, 5, 3) == 267
+    assert long_path_iterations(160, 3, 3) == 160 and long_path_iterations(80, 1, 3) == 80
+    seen = []
+
+    class Recorder:  # refine's Sweep, recording the options it is given
+        def __init__(self, problem, options, progress=None, long_path=False):
+            seen.append((options, long_path))
+
+        def run(self, X, F):
+            return None
+
+    class Problem:
+        n_var = 2
+
+    monkeypatch.setattr(sweep_module, "Sweep", Recorder)
+    for factor, want in ((7, 374), (3, 160)):
+        monkeypatch.setattr(sweep_module, "span_factor", lambda problem, X, options, f=factor: f)
+        sweep_module.refine(Problem(), np.zeros((1, 2)), np.zeros((1, 2)), RefineOptions())
+        assert (seen[-1][0].factor, seen[-1][0].max_iter, seen[-1][1]) == (factor, want, factor != 3)
+
+
+def test_a_long_paths_nlp_keeps_the_long_path_reach_and_others_the_full_one(block_scene):
+    # the block scene has one obstacle, so no passage (an infinite spare): the full reach (1) unless
+    # the sweep is told the path is long, then long_path_reach (0.875 at the defaults)
+    from wmr_pymoo.refine import RefineOptions
+    from wmr_pymoo.refine.policies import long_path_reach
+    from wmr_pymoo.refine.starts import straight_line, straight_line_time
+    from wmr_pymoo.refine.sweep import Sweep
+
+    problem = WMRProblem(block_scene)
+    start = straight_line(block_scene, 3, straight_line_time(block_scene))
+    assert Sweep(problem, RefineOptions()).reach([start]) == 1.0
+    assert Sweep(problem, RefineOptions(), long_path=True).reach([start]) == long_path_reach(3.0, 8) == 0.875
+
+
 @pytest.mark.parametrize("spacing", [0.0, -1.0, True, "3"])
 def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
     from wmr_pymoo.refine import RefineOptions
