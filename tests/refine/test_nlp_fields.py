@@ -223,3 +223,27 @@ def test_the_objective_and_its_gradient_do_not_read_the_fields_and_skip_them_whe
         n = len(calls)
         np.testing.assert_allclose(np.array(F(x, p)), np.array(nlp.with_fields(f, 2)(x, p)), rtol=1e-13)
         assert len(calls) == n + 1  # only the uncompiled reference's call
+
+
+@pytest.mark.slow  # compiles the NLP's library (10-20 s on a loaded machine)
+def test_the_compiled_positions_are_the_virtual_machines_to_the_bit(compiled):
+    # on a map the samples' positions (where the fields' callback is asked) are compiled into the
+    # derivatives' library with the rest: the same operations as CasADi's virtual machine evaluates,
+    # so the same numbers to the bit (the fronts of a map's plans unchanged), at random variables
+    if native.compiler() is None:
+        pytest.skip("no C compiler")
+    scene = room_scene()
+    nlp = TrajectoryNLP(scene, 4, refined_weights(scene, 1), m=5, obstacles=(), fields=(map_field(scene.maps[0]),))
+    virtual = nlp._positions
+    nlp.derivatives()
+    if not nlp.compiled:
+        pytest.skip("the library did not build")
+    assert virtual.class_name() == "MXFunction" and nlp._positions.class_name() == "External"
+    start = straight_line(scene, 1, 12.0)
+    x = nlp.pack(start.ctrl, start.law)
+    _, p, *_ = nlp.pose("min_time", start.ctrl, start.law)
+    p = p[:nlp._p.shape[0]]
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        xr = x * (1.0 + 0.05 * rng.standard_normal(x.size))
+        np.testing.assert_array_equal(np.array(nlp._positions(xr, p)), np.array(virtual(xr, p)))

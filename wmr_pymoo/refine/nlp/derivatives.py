@@ -206,13 +206,20 @@ class NLPDerivatives(NLPFormulation):
                 gen = ca.CodeGenerator("derivatives.c", {"with_header": False})
                 # with the reverse derivatives of the objective and the rows (IPOPT's interface builds
                 # its gradient of the Lagrangian in the parameters from them, once per solve)
-                for f in (H, J, *values, values[0].reverse(1), values[1].reverse(1)):
+                # and, on a map, the samples' positions, where the fields' callback is asked (CasADi's
+                # virtual machine took 70-110 us a call on arena_1, 3.6 calls an iteration; compiled the
+                # same values to the bit, ``tests/refine/test_nlp_fields.py``)
+                for f in (H, J, *values, values[0].reverse(1), values[1].reverse(1),
+                          *([self._positions] if self.fields else [])):
                     gen.add(f)
                 t0 = time.perf_counter()
                 path = native.shared_library(gen.dump(), "derivatives")
                 self.compile_time = time.perf_counter() - t0  # wall time (compiling, or finding it in the cache)
             if path is not None:
+                virtual = getattr(self, "_positions", None)
                 try:
+                    if self.fields:  # before ``with_fields``, which calls it
+                        self._positions = ca.external(virtual.name(), path)
                     self._derivs = (self.with_fields(ca.external(H.name(), path), 4),
                                     self.with_fields(ca.external(J.name(), path), 2))
                     # the objective (nlp_f) and its gradient (grad_f) do not depend on the fields
@@ -221,6 +228,8 @@ class NLPDerivatives(NLPFormulation):
                                          for k, f in enumerate(values))
                 except RuntimeError:  # a library that does not load (a damaged cache file): CasADi's
                     self._values, path = None, None
+                    if self.fields:
+                        self._positions = virtual
             if path is None:  # CasADi's virtual machine: per span, with fewer operations (maps: per sample)
                 per = bool(self.fields)
                 self._derivs = (self.with_fields(self.hessian_function(per_sample=per), 4),
