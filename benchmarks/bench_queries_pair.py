@@ -7,7 +7,9 @@ different loads on a shared machine.  This script starts one worker process per 
 alternating which tree goes first (A B, B A, A B, ...), so both see the same load within a query's
 minute.  Each plan is ``plan`` with ``refine="full"`` and seed 1, as ``bench_queries.py`` plans it; its
 CPU time (``time.process_time`` of the worker) and wall time are recorded, with the front's min T,
-its size, whether it passed the dense check, and a hash of the front (``F`` to the bit).
+its size, whether it passed the dense check, a hash of the front (``F`` to the bit) and the front
+itself; where two fronts differ, their quality: min T b / a and the HV ratio b / a on the pair's
+common normalization (``hv_ratio``).
 
 Usage::
 
@@ -15,7 +17,8 @@ Usage::
         --scenario examples/maps/arena_1.toml --queries 20 --out-name queries_pair
 
 Writes ``benchmarks/results/<out-name>.json``: every query's pair of rows, the medians of each tree,
-the median of the per-query CPU ratios b / a, and how many fronts are identical to the bit.
+the median of the per-query CPU ratios b / a, how many fronts are identical to the bit, and the
+medians of the per-query min T and HV ratios b / a (with the least HV ratio).
 """
 from __future__ import annotations
 
@@ -26,6 +29,8 @@ from pathlib import Path
 import statistics
 import subprocess
 import sys
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -51,8 +56,20 @@ for line in sys.stdin:
                       "min_T": float(F[:, 0].min()) if F is not None else None,
                       "n_front": int(len(F)) if F is not None else 0,
                       "verified": bool(r.summary["verification"]["feasible"]),
-                      "front_sha1": hashlib.sha1(F.tobytes()).hexdigest() if F is not None else None}), flush=True)
+                      "front_sha1": hashlib.sha1(F.tobytes()).hexdigest() if F is not None else None,
+                      "F": F.tolist() if F is not None else None}), flush=True)
 """
+
+
+def hv_ratio(Fa: np.ndarray, Fb: np.ndarray) -> float:
+    """HV of front b over front a's (T, effort), both normalized by the union's ideal and nadir
+    (``indicators.hv.hypervolume``, reference 1.1 times the nadir): 1 where the fronts are one."""
+    from wmr_pymoo.indicators.hv import hypervolume
+
+    U = np.vstack([Fa, Fb])
+    ideal, nadir = U.min(axis=0), U.max(axis=0)
+    nadir = np.where(nadir > ideal, nadir, ideal + 1.0)
+    return float(hypervolume(Fb, ideal, nadir) / hypervolume(Fa, ideal, nadir))
 
 
 def start(tree: str, args) -> subprocess.Popen:
@@ -101,10 +118,14 @@ def main(argv=None) -> int:
         row = {label: ask(workers[label], k) for label in order}
         a, b = row[args.label_a], row[args.label_b]
         row["same_front"] = a["front_sha1"] == b["front_sha1"]
+        if a["feasible"] and b["feasible"]:
+            row["hv_ratio"] = hv_ratio(np.array(a["F"]), np.array(b["F"]))
         rows.append(row)
+        quality = "" if row["same_front"] or "hv_ratio" not in row else \
+            f" (min T {b['min_T'] / a['min_T']:.4f}, HV {row['hv_ratio']:.4f} of {args.label_a}'s)"
         print(f"{a['name']}: {args.label_a} {a['cpu_s']:.1f} s CPU ({a['wall_s']:.1f} wall), {args.label_b} "
-              f"{b['cpu_s']:.1f} s CPU ({b['wall_s']:.1f} wall), fronts {'identical' if row['same_front'] else 'DIFFER'}",
-              flush=True)
+              f"{b['cpu_s']:.1f} s CPU ({b['wall_s']:.1f} wall), fronts {'identical' if row['same_front'] else 'DIFFER'}"
+              f"{quality}", flush=True)
     for p in workers.values():
         p.stdin.close()
         p.wait()
@@ -115,6 +136,11 @@ def main(argv=None) -> int:
                           "feasible": sum(r[label]["feasible"] for r in rows),
                           "verified": sum(r[label]["verified"] for r in rows)}
     summary["median_cpu_ratio"] = statistics.median(r[args.label_b]["cpu_s"] / r[args.label_a]["cpu_s"] for r in rows)
+    both = [r for r in rows if r[args.label_a]["feasible"] and r[args.label_b]["feasible"]]
+    if both:
+        summary["median_min_T_ratio"] = statistics.median(r[args.label_b]["min_T"] / r[args.label_a]["min_T"] for r in both)
+        summary["median_hv_ratio"] = statistics.median(r["hv_ratio"] for r in both)
+        summary["min_hv_ratio"] = min(r["hv_ratio"] for r in both)
     summary["identical_fronts"] = sum(r["same_front"] for r in rows)
     summary["n"] = len(rows)
     print(json.dumps(summary))

@@ -247,3 +247,7 @@ def test_the_compiled_positions_are_the_virtual_machines_to_the_bit(compiled):
     for _ in range(20):
         xr = x * (1.0 + 0.05 * rng.standard_normal(x.size))
         np.testing.assert_array_equal(np.array(nlp._positions(xr, p)), np.array(virtual(xr, p)))
+    # IPOPT's interface differentiates them (its gradient of the Lagrangian in the parameters): the
+    # solvers build, and a solve runs
+    sol = nlp.solve("min_effort", start.ctrl, start.law, T=12.0)
+    assert np.all(np.isfinite(sol.x)) and sol.iterations > 0

@@ -208,9 +208,10 @@ class NLPDerivatives(NLPFormulation):
                 # its gradient of the Lagrangian in the parameters from them, once per solve)
                 # and, on a map, the samples' positions, where the fields' callback is asked (CasADi's
                 # virtual machine took 70-110 us a call on arena_1, 3.6 calls an iteration; compiled the
-                # same values to the bit, ``tests/refine/test_nlp_fields.py``)
-                for f in (H, J, *values, values[0].reverse(1), values[1].reverse(1),
-                          *([self._positions] if self.fields else [])):
+                # same values to the bit, ``tests/refine/test_nlp_fields.py``), with their reverse
+                # derivative (for that gradient of the Lagrangian)
+                maps = [self._positions, self._positions.reverse(1)] if self.fields else []
+                for f in (H, J, *values, values[0].reverse(1), values[1].reverse(1), *maps):
                     gen.add(f)
                 t0 = time.perf_counter()
                 path = native.shared_library(gen.dump(), "derivatives")
