@@ -102,11 +102,9 @@ RESCUE_SLOWER = 1.5
 #: On a map (its cells in the NLP as a distance field), a start's fastest phase begins with the least
 #: effort at its own travel time, and the minimum-time solve is warm-started from that (``Sweep.fastest``);
 #: only where that fails does it go the other way round, as elsewhere.  Measured on 20 arena_1 queries
-#: (``benchmarks/queries_solve_log.py``, main 65e38d6): 59 of the 79 starts' cold minimum-time solves
-#: failed (23.8 s of CPU).  Solved first from each start, the least effort at its own time converged
-#: for all 31 starts that the old order rescued at a fixed time, for 15 of the 20 whose cold
-#: minimum-time solve converged (the other 5 go the old way: one solve more), and for none of the
-#: 28 where every solve failed (which cost what they did).
+#: (``benchmarks/queries_solve_log.py``, main 65e38d6): 59 of 79 cold minimum-time solves from the
+#: starts failed (23.8 s of CPU), and of the 30 starts then rescued at a fixed time and not faster
+#: after it, the fixed-time solve at the start's own time converged from the start itself in 30 of 30.
 MAP_FIXED_TIME_FIRST = True
 
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
