@@ -159,39 +159,6 @@ def test_a_failed_least_time_that_stopped_nearly_feasible_is_where_the_rescue_be
     assert track.last.law.T == pytest.approx(35.0 * 1.001) and not track.walk
 
 
-def test_on_a_map_the_fixed_time_comes_first_and_the_least_time_is_warm_started_from_it(block_scene, small_refine):
-    # a map's NLP (its fields): the least effort at the start's own time (30 s), then the minimum time
-    # warm from it, then the least effort at that time; where the fixed time fails, the start goes the
-    # other way round (cold minimum time first), its fixed-time solve at 30 s not posed twice
-    from wmr_pymoo.refine.sweep import T_SLACK
-
-    def outcomes(kind, T, warm, origin):
-        return (20.0, 5.0, True) if kind == "min_time" else (T, 3.0, True)
-
-    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
-    sweep.fields = ("a map's field",)
-    track = sweep.fastest(start)
-    assert calls == [("min_effort", 30.0, False), ("min_time", None, True), ("min_effort", 20.0 * (1.0 + T_SLACK), True)]
-    assert not track.walk and track.last.law.T == pytest.approx(20.0 * (1.0 + T_SLACK))
-    # the least time fails from the fixed-time point: the track begins there and is walked
-    sweep, start, calls = _scripted_sweep(block_scene, small_refine,
-                                          lambda kind, T, warm, origin: None if kind == "min_time" else (T, 2.0, True))
-    sweep.fields = ("a map's field",)
-    track = sweep.fastest(start)
-    assert calls == [("min_effort", 30.0, False), ("min_time", None, True)]
-    assert track.walk and track.last.law.T == 30.0 and track.effort == 2.0
-    # the fixed time fails: cold minimum time first, as without a map (a real sweep's ``Solver`` answers
-    # the fixed-time rescue at the start's time from the first solve)
-    sweep, start, calls = _scripted_sweep(block_scene, small_refine,
-                                          lambda kind, T, warm, origin: None if kind == "min_effort" and warm is None
-                                          else (20.0, 5.0, True) if kind == "min_time" else (T, 3.0, True))
-    sweep.fields = ("a map's field",)
-    track = sweep.fastest(start)
-    assert calls[:2] == [("min_effort", 30.0, False), ("min_time", None, False)]
-    assert track.last.law.T == pytest.approx(20.0 * (1.0 + T_SLACK))
-    assert Sweep(WMRProblem(block_scene), small_refine).fields == ()  # no map (the shipped apps): the old order
-
-
 @pytest.mark.parametrize("ratios, solves", [
     ((3.0, 3.0, 1.0), [("min_effort", 27.0), ("min_effort", 24.0)]),  # twice above PRUNE_FACTOR: stopped
     ((3.0, 1.0, 3.0), [("min_effort", 27.0), ("min_effort", 24.0), ("min_effort", 21.0), ("min_time", None)]),

@@ -99,14 +99,6 @@ RESCUE_VIOLATION = 1e-2
 #: a failed solve costs up to 100 ms per iteration (app1: 20 s more per run).
 RESCUE_SLOWER = 1.5
 
-#: On a map (its cells in the NLP as a distance field), a start's fastest phase begins with the least
-#: effort at its own travel time, and the minimum-time solve is warm-started from that (``Sweep.fastest``);
-#: only where that fails does it go the other way round, as elsewhere.  Measured on 20 arena_1 queries
-#: (``benchmarks/queries_solve_log.py``, main 65e38d6): 59 of 79 cold minimum-time solves from the
-#: starts failed (23.8 s of CPU), and of the 30 starts then rescued at a fixed time and not faster
-#: after it, the fixed-time solve at the start's own time converged from the start itself in 30 of 30.
-MAP_FIXED_TIME_FIRST = True
-
 #: "Near" a start's path, in footprint radii (at least; or a quarter of the start-goal distance).
 NEAR_PIECES = 6.0
 
@@ -483,19 +475,10 @@ class Sweep:
         the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
-        succeeded.  On a map (``MAP_FIXED_TIME_FIRST``) the least effort at the start's own time comes
-        first, and the minimum-time solve is warm-started from it; where that first solve fails, the
-        start goes the way above (whose fixed-time solve at the start's time is then answered from it)."""
+        succeeded."""
         track = Track(start)
-        fixed = None  # where the track begins if its least time is never found
-        if self.fields and MAP_FIXED_TIME_FIRST:  # a map: the fixed time first, then the least time from it
-            first = self.solve("min_effort", track, T=start.law.T)
-            if first.ok:
-                fast = self.solve("min_time", track, warm=first.solution)
-                if not fast.ok:
-                    fixed = first
-                return self._first_point(track, start, fast, fixed)
         fast = self.solve("min_time", track)
+        fixed = None  # where the track begins if its least time is never found
         if not fast.ok:
             stop, rescue = fast.failed, None
             if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
@@ -511,11 +494,6 @@ class Sweep:
             fast = self.solve("min_time", track, warm=rescue.solution)
             if not fast.ok:  # still not faster: the track begins at the rescue's time, and is walked
                 fixed = rescue  # down towards the least time found after the fastest phase
-        return self._first_point(track, start, fast, fixed)
-
-    def _first_point(self, track, start, fast, fixed) -> Track:
-        """The track's first point, from its minimum-time solve ``fast`` (the least effort at its time),
-        or the fixed-time solve ``fixed`` where that failed; recorded, and the track returned."""
         track.walk = not fast.ok or not fast.solution.converged
         point = fixed if fixed is not None else self.solve("min_effort", track, T=fast.F[0] * (1.0 + T_SLACK),
                                                            warm=fast.solution)
