@@ -301,7 +301,7 @@ def cmd_run(args) -> int:
     if bound is not None:
         print(f"fastest trajectory: T = {bound['fastest_T']:.3f} s against the route bound {bound['time']:.3f} s "
               f"(the shortest route, {bound['route_length']:.3f} m, rest to rest at {bound['v_top']:.3g} m/s and "
-              f"{bound['a_top']:.3g} m/s^2): gap {100 * bound['gap']:+.1f} %")
+              f"{bound['a_top']:.3g} m/s^2; no turns, headings or jerk limit): gap {100 * bound['gap']:+.1f} %")
     if stopped:
         print(f"wmr-plan: interrupted in the {s['interrupted_stage']}: wrote the best front found so far "
               f"(marked \"interrupted\": true in {out / 'summary.json'})", file=sys.stderr)
