@@ -238,3 +238,13 @@ def travel_excess(xp, dt, v_near, a_max: float, v_max: float, ramp: tuple, smin=
     r0, r1 = ramp
     x = xp.fmin(xp.fmax((a_max * dt / (4.0 * v_max) - r0) / (r1 - r0), 0.0), 1.0)
     return x * x * (3.0 - 2.0 * x) * (b_a - low)
+
+
+def travel(xp, dt, v_near, a_max: float, v_max: float, ramp: tuple, smin=None, v_other=None):
+    """The bound (m) the clearance margins keep on the robot centre's travel within dt/2 of a sample
+    of an interval dt long whose larger end speed is v_near: b_a = (dt/2) v_near + a_max dt^2 / 8 less
+    ``travel_excess`` (the top-speed cap on long intervals).  ``v_other`` (m/s, e.g. an obstacle's
+    speed): its dt/2 added inside, (dt/2) (v_near + v_other) + a_max dt^2 / 8 less the same excess.
+    The search's margins (``trajectory.model``) and the NLP's rows (``refine.nlp``) both take it."""
+    v = v_near if v_other is None else v_near + v_other
+    return 0.5 * dt * v + a_max * dt * dt / 8.0 - travel_excess(xp, dt, v_near, a_max, v_max, ramp, smin)

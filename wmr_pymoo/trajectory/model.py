@@ -31,7 +31,7 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import NurbsCurveFamily, span_power_matrices
 from wmr_pymoo.model.ops import NUMPY
-from wmr_pymoo.model.physics import (acceleration, jerk, motor_lines, rational, speed, travel_excess, wheel_speeds,
+from wmr_pymoo.model.physics import (acceleration, jerk, motor_lines, rational, speed, travel, wheel_speeds,
                                      workspace_distance)
 from wmr_pymoo.model.robot import PathKinematics, path_kinematics, wheel_torques
 from wmr_pymoo.model.timelaw import PiecewiseLaw, TimeLawSamples, paper_law_coefficients, time_law
@@ -465,20 +465,19 @@ class TrajectoryModel:
         rho, alpha, cap = self._turn
         return rho * np.minimum(0.5 * dt * omega_near + alpha * dt * dt / 8.0, 0.5 * dt * cap)
 
-    def travel_excess(self, dt, v_near):
-        """How much (m) the bound (dt/2) v_near + a_max dt^2 / 8 of the robot's travel within dt/2 of
-        a sample exceeds the one the margins keep, on intervals dt long whose larger end speed is
-        v_near (``physics.travel_excess``: 0 on short intervals, the bound's excess over (dt/2) v_max
-        on long ones)."""
+    def travel(self, dt, v_near, v_other=None):
+        """The margins' bound (m) on the robot's travel within dt/2 of a sample of an interval dt long
+        whose larger end speed is v_near, (dt/2) v_near + a_max dt^2 / 8 less its top-speed cap on long
+        intervals (``physics.travel``, from ``SEARCH_RAMP``); ``v_other``'s dt/2 added (m/s)."""
         lim = self.scene.limits
-        return travel_excess(NUMPY, dt, v_near, lim.a_max, lim.v_max, SEARCH_RAMP)
+        return travel(NUMPY, dt, v_near, lim.a_max, lim.v_max, SEARCH_RAMP, v_other=v_other)
 
     def clearance_margin(self, h: np.ndarray, v: np.ndarray, omega=None) -> tuple[np.ndarray, np.ndarray]:
         """Clearance each sample must keep so that the trajectory is collision-free between samples.
 
         Between two samples dt apart, any instant is within dt/2 of one of them; over dt/2 the robot
         moves at most (dt/2) max(v_j, v_j+1) + a_max dt^2 / 8, and on long intervals at most
-        (dt/2) v_max (less ``travel_excess``), and the obstacle |v_obs| dt/2.  Sample j must keep
+        (dt/2) v_max (``travel``), and the obstacle |v_obs| dt/2.  Sample j must keep
         ``base_j + rate_j |v_obs|`` from an obstacle moving at |v_obs|, the larger of its two
         intervals (the samples of a segment share dt).  An oriented footprint adds ``turn_margin``
         (its corners move at up to |v| + rho |omega|).
@@ -497,7 +496,7 @@ class TrajectoryModel:
         """
         dt = (h / (self.m - 1))[..., None]  # (n_pop, S, 1)
         vmax = np.maximum(v[..., :-1], v[..., 1:])  # (n_pop, S, m-1)
-        interval = 0.5 * dt * vmax + self.scene.limits.a_max * dt * dt / 8.0 - self.travel_excess(dt, vmax)
+        interval = self.travel(dt, vmax)
         if self._turn is not None:
             w = np.abs(omega)
             interval = interval + self.turn_margin(dt, np.maximum(w[..., :-1], w[..., 1:]))
@@ -698,8 +697,7 @@ class TrajectoryModel:
         the |omega| of an oriented footprint (``turn_margin``)."""
         dt = (h / q)[..., None, None]
         vmax = np.maximum(v[..., :-1], v[..., 1:])[..., None]
-        margin = (0.5 * dt * (vmax + speeds) + self.scene.limits.a_max * dt * dt / 8.0
-                  - self.travel_excess(dt, vmax))
+        margin = self.travel(dt, vmax, speeds)
         if w is not None:
             margin = margin + self.turn_margin(dt, np.maximum(w[..., :-1], w[..., 1:])[..., None])
         return margin - np.minimum(d[..., :-1, :], d[..., 1:, :])
@@ -739,7 +737,7 @@ class TrajectoryModel:
         but by less than their margin are split into ``ADAPTIVE_FACTOR`` sub-intervals, the path is
         evaluated at the inserted times and the clearance queried there; sub-intervals still short
         are split again, up to ``ADAPTIVE_LEVELS`` times.  Each leaf interval of duration dt keeps
-        dt/2 (max(v_a, v_b) + |v_obs|) + a_max dt^2/8, less ``travel_excess``, at both its ends, so
+        dt/2 (max(v_a, v_b) + |v_obs|) + a_max dt^2/8, less its cap (``travel``), at both its ends, so
         the footprint clears the obstacle throughout (the argument of ``clearance_margin`` on the
         leaf).  An interval's value is the smaller of its own shortfall and the largest of its
         sub-intervals' (either certifies it), a column's the largest over the intervals, so

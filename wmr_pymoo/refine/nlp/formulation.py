@@ -18,7 +18,7 @@ import numpy as np
 
 from wmr_pymoo.model.nurbs import span_power_matrices
 from wmr_pymoo.model.physics import (acceleration, box_distance, cubic, disc_distance, jerk, kinematics, motor_lines,
-                                     polygon_distance, polygon_edges, power_law, rational, speed, travel_excess,
+                                     polygon_distance, polygon_edges, power_law, rational, speed, travel, travel_excess,
                                      wall_distances, wheel_speeds)
 from wmr_pymoo.model.timelaw import PiecewiseLaw, bernstein_to_power
 from wmr_pymoo.refine.nlp.backend import CASADI
@@ -430,15 +430,14 @@ class NLPFormulation:
         # the interval, plus a_max dt^2 / 8, and on long intervals at most dt/2 v_max
         # (``physics.travel_excess``): the larger of the sample's two intervals decides
         e = _SMOOTH_MAX * lim.v_max
-        e2 = (_SMOOTH_MAX * lim.v_max) ** 2
+        e2 = e * e
 
         def upper(x, y):  # a smooth upper bound of max(x, y) (by at most _SMOOTH_MAX v_max / 2): where
             # neighbouring speeds are nearly equal (cruising) a max would switch, and stall IPOPT
             return 0.5 * (x + y + ca.sqrt((x - y) ** 2 + e2))
 
         v_near = upper(speed_at(xs[0]), upper(kin.v, speed_at(xs[2])))
-        reach = (0.5 * dt * v_near + lim.a_max * dt * dt / 8.0
-                 - travel_excess(CASADI, dt, v_near, lim.a_max, lim.v_max, NLP_RAMP, _upper_min(0.5 * dt * e)))
+        reach = travel(CASADI, dt, v_near, lim.a_max, lim.v_max, NLP_RAMP, _upper_min(0.5 * dt * e))
         if self.reach != 1.0:  # a fraction of that bound, the dense check the guarantee (``reach``)
             reach = self.reach * reach
         n_before = len(rows)
