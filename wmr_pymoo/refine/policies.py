@@ -173,7 +173,14 @@ def reach_fraction(spacing: float, radius: float, dense: int, spare: float = np.
                          f"a spare, got {spacing!r}, {radius!r}, {dense!r}, {safety!r}, {share!r}, {spare!r}")
     if spacing / 2.0 < share * spare:
         return 1.0
-    return float(min(1.0, safety * (1.0 / dense + spacing / (4.0 * radius))))
+    return _chord_fraction(spacing / radius, dense, safety)
+
+
+def _chord_fraction(spacing: float, dense: int, safety: float) -> float:
+    """safety (1 / dense + spacing / 4), at most 1: the fraction of the between-samples reach that a
+    dense check ``dense`` times finer completes on a straight chord between samples ``spacing``
+    footprint radii apart (``reach_fraction``)."""
+    return float(min(1.0, safety * (1.0 / dense + spacing / 4.0)))
 
 
 def long_path_reach(spacing: float, dense: int, safety: float = REACH_SAFETY) -> float:
@@ -188,7 +195,7 @@ def long_path_reach(spacing: float, dense: int, safety: float = REACH_SAFETY) ->
     the map allows 0.25 m for a 0.105 m footprint, and every solve stopped 9 mm short there
     (docs/measurements.md); the sweep's dense check keeps the guarantee, as in narrow passages
     (``reach_fraction``'s bound on a straight chord between samples)."""
-    return float(min(1.0, safety * (1.0 / dense + spacing / 4.0)))
+    return _chord_fraction(spacing, dense, safety)
 
 
 def passage_spare(distance, points, radius: float, reach: float) -> float:
