@@ -140,8 +140,7 @@ class DistanceField:
         self._offsets = (a[:, None] * (self.coefficients.shape[1] + 3) + a[None, :]).ravel()
 
     def _index_pairs(self, p: np.ndarray) -> np.ndarray:
-        """``index_coordinates`` of points (n, 2) as one array (2, n): rows, then columns (the same
-        arithmetic)."""
+        """``index_coordinates`` of points (n, 2) as one array (2, n): rows, then columns."""
         dx, dy = p[:, 0] - self.origin[0], p[:, 1] - self.origin[1]
         out = np.empty((2, len(p)))
         out[0] = (-self._s * dx + self._c * dy) / self.resolution - 0.5 + PAD
@@ -155,9 +154,11 @@ class DistanceField:
         return np.stack([self._c * dx + self._s * dy, -self._s * dx + self._c * dy], axis=-1)
 
     def index_coordinates(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Fractional (row, col) of world points in ``coefficients`` (a coefficient's centre is integral)."""
-        q = self.to_map(points)
-        return q[..., 1] / self.resolution - 0.5 + PAD, q[..., 0] / self.resolution - 0.5 + PAD
+        """Fractional (row, col) of world points (..., 2) in ``coefficients`` (a coefficient's centre is
+        integral)."""
+        p = np.asarray(points, dtype=float)
+        rc = self._index_pairs(p.reshape(-1, 2))
+        return rc[0].reshape(p.shape[:-1]), rc[1].reshape(p.shape[:-1])
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         """The field at world points (..., 2), m: within ``margin`` above the exact signed distance."""
