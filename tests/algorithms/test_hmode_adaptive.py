@@ -18,9 +18,11 @@ from pymoo.problems import get_problem
 
 from wmr_pymoo import WMRProblem
 from wmr_pymoo.algorithms import HMODE, hmode_paper
+from wmr_pymoo.algorithms.hmode import rejected_order
 from wmr_pymoo.algorithms.registry import make_algorithm
 from wmr_pymoo.operators.adaptation import Adaptation
 from wmr_pymoo.operators.sampling import CorridorSampling
+from wmr_pymoo.operators.time_scaling import fastest_scale, time_structure
 
 #: The last commit before the adaptive HMODE (main at 8e61dca): its HMODE is the reference of the
 #: paper preset.
@@ -204,11 +206,58 @@ def test_time_scaling_off_is_the_adaptive_hmode_before_it(tmp_path):
     np.testing.assert_array_equal(old["arr_1"], default["arr_1"])  # and nothing on ZDT1
 
 
+#: main before the time-scaling island's parents among the rejected trials: its adaptive HMODE is
+#: ``Adaptation(time_scaling_rejected=0)``.
+BEFORE_REJECTED_PARENTS = "36ce729"
+
+
+@pytest.mark.slow  # about 3 s: a fresh interpreter imports the old package
+def test_rejected_parents_off_is_the_adaptive_hmode_before_them(tmp_path):
+    runs = WMR_ADAPTIVE_RUNS.replace('WMRProblem("app1")', 'WMRProblem("app3")').replace('("n_gen", 4)', '("n_gen", 12)')
+    old, new = _same_runs(tmp_path, BEFORE_REJECTED_PARENTS, runs.replace("ADAPTIVE", "True"),
+                          runs.replace("ADAPTIVE", "Adaptation(time_scaling_rejected=0)"))
+    for k in old.files:
+        np.testing.assert_array_equal(old[k], new[k])  # bit for bit, app3 and ZDT1
+    default = _runs_here(tmp_path, runs.replace("ADAPTIVE", "True"), "default")
+    assert not np.array_equal(old["arr_0"], default["arr_0"])  # the rejected parents change the WMR run
+    np.testing.assert_array_equal(old["arr_1"], default["arr_1"])  # and nothing on ZDT1 (no island)
+
+
+def test_rejected_order_sorts_the_predicted_points_among_the_members():
+    P = np.array([[1.0, 5.0], [2.0, 2.0], [3.0, 3.0], [5.0, 1.0]])
+    # alone: front 0 is (1, 5), (2, 2), (5, 1), its two ends first (infinite crowding, in P's order),
+    # then (2, 2); (3, 3), dominated by (2, 2), last
+    np.testing.assert_array_equal(rejected_order(P, np.empty((0, 2))), [0, 2, 3, 1])
+    # a member at (0.9, 4) dominates (1, 5) only: front 0 is the member, (2, 2) and (5, 1), of which
+    # (5, 1) is an end and (2, 2) not; front 1 is (1, 5) and (3, 3), both ends, in P's order
+    np.testing.assert_array_equal(rejected_order(P, np.array([[0.9, 4.0]])), [2, 1, 3, 0])
+
+
+def test_time_scaling_island_runs_rejected_trials_at_their_fastest_feasible_scale():
+    p = WMRProblem("app3")  # from generation 10 on, most rejected trials clear the blocks
+    algo = minimize(p, HMODE(pop_size=30, adaptive=True), ("n_gen", 15), seed=1).algorithm
+    rej = algo.mating.rejected
+    RX, RG = rej.get("X", "G")
+    k, st = p.model.n_coord, time_structure(p)
+    assert algo.mating._rejected(st, *algo.pop.get("F", "CV"), 6) is not None
+    off = algo.mating.do(p, algo.pop, random_state=np.random.default_rng(0), algorithm=algo)
+    isl, T = np.asarray(off.get("hm_island")), off.get("X")
+    trials = T[isl == 6]
+    assert len(trials) == 6  # round(0.2 x 30), every one of them from a rejected trial
+    for row in trials:
+        same = np.flatnonzero(np.all(RX[:, :k] == row[:k], axis=1))
+        assert len(same)  # a rejected trial's path, exactly
+        c = fastest_scale(RG[same], st.powers) * np.exp(1e-9)  # at its c_fast (FAST_SLACK)
+        assert np.any(np.all(np.isclose(row[k:], RX[same, k:] * c[:, None], rtol=1e-12), axis=1))
+    new = p.evaluate(trials, return_as_dictionary=True)
+    assert np.all(new["G"][:, :4] <= 1e-8)  # every limit met, as predicted
+
+
 def test_time_scaling_island_on_a_wmr_problem_holds_its_share_and_scales_paths():
     cb = _Record()
     p = WMRProblem("app1")
-    algo = minimize(p, HMODE(pop_size=30, adaptive=Adaptation(time_scaling=0.2)), ("n_gen", 6), seed=1,
-                    callback=cb).algorithm
+    algo = minimize(p, HMODE(pop_size=30, adaptive=Adaptation(time_scaling=0.2, time_scaling_rejected=0)),
+                    ("n_gen", 6), seed=1, callback=cb).algorithm
     sizes = [s for s in cb.data["sizes"] if len(s)]
     assert all(len(s) == 7 and s.sum() == 30 and s[-1] == 6 for s in sizes)  # 5 DE + SBX + round(0.2 x 30)
     # the island's trials of the last generation: each a member's path with other durations

@@ -9,7 +9,8 @@ from pymoo.problems import get_problem
 from wmr_pymoo import WMRProblem
 from wmr_pymoo.operators.adaptation import Adaptation
 from wmr_pymoo.operators.sampling import CorridorSampling
-from wmr_pymoo.operators.time_scaling import fastest_scale, scale_limits, time_scaled_trials, time_structure
+from wmr_pymoo.operators.time_scaling import (fastest_runs, fastest_scale, scale_limits, time_scaled_trials,
+                                             time_structure)
 
 
 @pytest.fixture(scope="module")
@@ -71,8 +72,51 @@ def test_scaled_trials_are_the_same_path_on_the_predicted_trade_off(app3):
     assert not fast.all() and np.all(c[ok] <= 1.5 * fastest_scale(G0, st.powers) * (1 + 1e-9))  # slower: <= spread
 
 
+def test_fastest_runs_predict_the_evaluated_run_of_trajectories_too_fast_for_their_limits(app3):
+    """A trajectory whose durations are too short for its limits (infeasible) has a fastest feasible
+    run slower than itself (c > 1): evaluated, it meets every limit with the tightest just met, at the
+    T and effort predicted; a trajectory through an obstacle, or whose c_fast leaves the durations'
+    bounds, is not kept."""
+    from pymoo.optimize import minimize
+    from wmr_pymoo.algorithms import HMODE
+    p = app3[0]
+    st = time_structure(p)
+    pop = minimize(p, HMODE(pop_size=30, adaptive=True), ("n_gen", 40), seed=2).pop  # paths that clear
+    X, G = pop.get("X", "G")
+    out0 = dict(G=G)
+    Xf = X.copy()
+    Xf[:, st.start:] *= fastest_scale(out0["G"], st.powers)[:, None] / 2  # each run twice too fast
+    Xf = Xf[np.all((Xf[:, st.start:] >= st.lo) & (2 * Xf[:, st.start:] <= st.hi), axis=1)]
+    out = p.evaluate(Xf, return_as_dictionary=True)
+    keep, c, P = fastest_runs(out["F"], out["G"], Xf, st)
+    np.testing.assert_allclose(c, 2.0, rtol=1e-9)  # the power laws: twice as slow is just feasible
+    clear = np.all(out["G"][:, st.powers == 0] <= 0, axis=1)
+    assert np.array_equal(keep, clear) and keep.sum() >= 3
+    G_hit = out["G"].copy()
+    G_hit[0, -1] = 1e-3  # the same trajectory through an obstacle
+    assert not fastest_runs(out["F"], G_hit, Xf, st)[0][0]
+    scaled = Xf[keep].copy()
+    scaled[:, st.start:] *= c[keep, None]
+    new = p.evaluate(scaled, return_as_dictionary=True)
+    np.testing.assert_allclose(new["F"], P[keep], rtol=1e-6)  # T c exactly, effort c**-3 (rounding)
+    np.testing.assert_allclose(new["G"][:, :4].max(axis=1), 0.0, atol=1e-8)  # the tightest limit just met
+    assert np.all(new["G"][:, :4] <= 1e-8)
+    narrow = TimeStructure_with_hi(st, 1.9 * Xf[:, st.start:].max(axis=1).min())  # no room to run twice as slow
+    assert not fastest_runs(out["F"], out["G"], Xf, narrow)[0].any()
+    F_nan = out["F"].copy()
+    F_nan[0] = np.nan
+    assert not fastest_runs(F_nan, out["G"], Xf, st)[0][0]
+
+
+def TimeStructure_with_hi(st, hi):
+    from dataclasses import replace
+    return replace(st, hi=np.full_like(st.hi, hi))
+
+
 def test_time_scaling_share_is_checked():
     assert Adaptation().time_scaling_size(100) == 20 and Adaptation(time_scaling=0.1).time_scaling_size(30) == 3
     assert Adaptation(time_scaling=0).time_scaling_size(100) == 0
     with pytest.raises(ValueError, match=r"time_scaling must be a number in \[0, 0.5\], got time_scaling=0.6"):
         Adaptation(time_scaling=0.6)
+    with pytest.raises(ValueError, match=r"time_scaling_rejected must be a number in \[0, 1\], got time_scaling_rejected=2"):
+        Adaptation(time_scaling_rejected=2)

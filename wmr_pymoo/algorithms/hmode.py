@@ -44,6 +44,8 @@ from pymoo.core.population import Population
 from pymoo.core.repair import NoRepair
 from pymoo.operators.mutation.pm import mut_pm
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
+from pymoo.operators.survival.rank_and_crowding.metrics import calc_crowding_distance
+from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 from pymoo.util.display.single import SingleObjectiveOutput
 
 from wmr_pymoo.algorithms.output import PlanningOutput
@@ -57,7 +59,7 @@ from wmr_pymoo.operators.mutation import (DEFAULT_VARIANTS, check_F_range, check
 from wmr_pymoo.operators.choice import make_sampling
 from wmr_pymoo.operators.sbx_island import draw_mates, redraw_duplicates, sbx_pm_trials, tournament_parents
 from wmr_pymoo.operators.selection import constrained_first_front
-from wmr_pymoo.operators.time_scaling import time_scaled_trials, time_structure
+from wmr_pymoo.operators.time_scaling import fastest_runs, time_scaled_trials, time_structure
 from wmr_pymoo.validation import plain
 from wmr_pymoo.memory import require_population_fits
 
@@ -226,11 +228,14 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
         Position of each member in the best-first order (``sorted_order``): the SBX island's parents
         are then binary-tournament winners as in NSGA-II (``tournament_parents``, what the adaptive
         HMODE does); None: the target and a random mate (``draw_mates``).
-    scaling : (TimeStructure, G, spread, slow) or None
+    scaling : (TimeStructure, G, spread, slow, rejected) or None
         One more island, the last (after the SBX island if there is one), whose trials are
         time-scaled copies of binary-tournament winners (``operators/time_scaling.time_scaled_trials``
         with the members' constraints ``G``, shape (n_pop, n_constr), ``spread`` and ``slow``); needs
-        ``rank_pos``.  None: no such island.
+        ``rank_pos``.  ``rejected`` is None or ``(RX, RG, r_pos, m)``: the first ``m`` of the
+        island's trials are instead the fastest feasible runs of rejected trials ``RX`` (constraints
+        ``RG``), tournament winners by their positions ``r_pos`` in a best-first order
+        (``rejected_order``).  None: no such island.
 
     Returns
     -------
@@ -278,10 +283,33 @@ def adaptive_trials(X, F_obj, CV, xl, xu, codes_of_nodes, state, sizes, max_retr
     if len(ts):
         if rank_pos is None:
             raise ValueError("the time-scaling island needs rank_pos (its tournaments)")
-        structure, G, spread, slow = scaling
-        parents = tournament_parents(rank_pos, len(ts), random_state)[0]
-        trial[ts], _ = time_scaled_trials(X, G, parents, structure, spread, random_state, slow=slow)
+        structure, G, spread, slow, rejected = scaling
+        m = 0 if rejected is None else int(rejected[3])
+        parents = tournament_parents(rank_pos, len(ts) - m, random_state)[0]
+        trial[ts[m:]], _ = time_scaled_trials(X, G, parents, structure, spread, random_state, slow=slow)
+        if m:  # the fastest feasible runs of rejected trials
+            RX, RG, r_pos = rejected[:3]
+            parents = tournament_parents(r_pos, m, random_state)[0]
+            trial[ts[:m]], _ = time_scaled_trials(RX, RG, parents, structure, 1.0, random_state)
     return trial, dict(node=node, CR=CR, F=F)
+
+
+def rejected_order(P, F_members):
+    """Positions of points ``P`` (m, 2) in a best-first order: the fronts of non-dominated sorting of
+    ``P`` together with ``F_members`` (the population's feasible objectives), then crowding distance
+    within a front (larger first); the members take part in the sorting only.  Ties keep ``P``'s
+    order.  Returns ``pos`` of shape (m,): ``pos[i]`` is point ``i``'s place (0 = best)."""
+    P = np.asarray(P, float)
+    Q = np.vstack([P, np.asarray(F_members, float).reshape(-1, P.shape[1])])
+    rank = np.empty(len(Q))
+    crowd = np.empty(len(Q))
+    for k, front in enumerate(NonDominatedSorting().do(Q)):
+        rank[front] = k
+        crowd[front] = calc_crowding_distance(Q[front])
+    order = np.lexsort((np.arange(len(P)), -crowd[:len(P)], rank[:len(P)]))
+    pos = np.empty(len(P), dtype=np.intp)
+    pos[order] = np.arange(len(P))
+    return pos
 
 
 # ---------------------------------------------------------------------------------------------
@@ -393,6 +421,7 @@ class AdaptiveHMODEMating(HMODEMating):
         self.adaptation = Adaptation() if adaptation is None else adaptation
         self.state = None
         self.sizes = None
+        self.rejected = None  # the trials the last survival did not keep (``learn``)
 
     def do(self, problem, pop, n_offsprings=None, random_state=None, algorithm=None, **kwargs):
         random_state, X, F_obj, CV, xl, xu = self._inputs(problem, pop, random_state, algorithm)
@@ -422,7 +451,7 @@ class AdaptiveHMODEMating(HMODEMating):
         if structure is not None:  # the spread of travel times over the best members
             T = X[order[: max(2, int(round(self.adaptation.p_best * len(X))))], structure.start:].sum(axis=1)
             scaling = (structure, np.asarray(pop.get("G"), float), float(T.max() / T.min()),
-                       self.adaptation.time_scaling_slow)
+                       self.adaptation.time_scaling_slow, self._rejected(structure, F_obj, CV, n_fixed))
         trial, info = adaptive_trials(X, F_obj, CV, xl, xu, self.codes, self.state, self.sizes, self.max_retries,
                                       random_state, pm_eta=self.adaptation.pm_eta, pool=pool, sbx=sbx, rank_pos=rank_pos,
                                       scaling=scaling)
@@ -435,6 +464,23 @@ class AdaptiveHMODEMating(HMODEMating):
             algorithm.data["island_sizes"] = self.sizes.copy()
             algorithm.data["node"] = info["node"]
         return off
+
+    def _rejected(self, structure, F_obj, CV, n_island):
+        """``(RX, RG, r_pos, m)`` for the time-scaling island (``adaptive_trials``' ``rejected``): of
+        the trials the last survival rejected, those ``fastest_runs`` keeps, their positions by the
+        objectives predicted at their fastest feasible run (``rejected_order``, with the feasible
+        members), and how many of the island's ``n_island`` trials they make; None when the share
+        is 0 or fewer than two qualify."""
+        share, rej = self.adaptation.time_scaling_rejected, self.rejected
+        m = int(round(share * n_island))
+        if m == 0 or rej is None or len(rej) < 2:
+            return None
+        RX, RF, RG = (np.asarray(rej.get(k), float) for k in ("X", "F", "G"))
+        keep, _, P = fastest_runs(RF, RG, RX, structure)
+        if np.count_nonzero(keep) < 2:
+            return None
+        feasible = np.asarray(CV, float).reshape(-1) <= 0
+        return RX[keep], RG.reshape(len(RX), -1)[keep], rejected_order(P[keep], np.asarray(F_obj, float)[feasible]), m
 
     def learn(self, parents, off, survivors, random_state) -> None:
         """Update memories, island qualities and archive from one survival.
@@ -465,6 +511,7 @@ class AdaptiveHMODEMating(HMODEMating):
                                                             self.adaptation.quality_eta)
         else:
             st.quality[:na] = update_quality(st.quality[:na], island[a], surv[a], na, self.adaptation.quality_rate)
+        self.rejected = off[~surv]  # the time-scaling island's next parents (``_rejected``)
         replaced = np.array([id(ind) not in kept for ind in parents], dtype=bool)
         st.archive = update_archive(st.archive, np.asarray(parents.get("X"), float)[replaced],
                                     self.adaptation.archive_size(len(parents)), random_state)
@@ -526,9 +573,11 @@ class HMODE(GeneticAlgorithm):
         on their survivor shares, and a sixth island with NSGA-II's SBX + polynomial mutation on a
         bounded problem
         (``Adaptation(sbx_island=False)``: the five DE islands only); on a trajectory problem
-        (``WMRProblem``) a last island of fixed size (20 %) whose trials are members' paths at their
+        (``WMRProblem``) a last island of fixed size (20 %) whose trials are paths run at their
         fastest feasible time scale (``operators/time_scaling.py``; ``Adaptation(time_scaling=0)``:
-        none).  ``CR`` and ``F_range`` are then not used.
+        none): the paths of the trials the last survival rejected that clear every obstacle, chosen
+        by the objectives predicted at that scale (``Adaptation(time_scaling_rejected=0)``: members'
+        paths).  ``CR`` and ``F_range`` are then not used.
     **kwargs
         Passed to :class:`pymoo.core.algorithm.Algorithm` (``termination``,
         ``callback``, ``save_history``, ``verbose``, ``seed``, ...: ``ALGORITHM_KEYWORDS``).

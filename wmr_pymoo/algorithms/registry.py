@@ -130,7 +130,8 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {a.name: a for a in (
     AlgorithmSpec("hmode-adaptive", "HMODE adaptive", lambda n, s: HMODE(pop_size=n, adaptive=True, sampling=s),
                   description="HMODE(adaptive=True): the five DE islands and an SBX island re-sized by their "
                               "survivors (floor 2 %), SHADE memories of CR and F per island, JADE archive, p-best "
-                              "20 %; on trajectory problems a time-scaling island (20 %)"),
+                              "20 %; on trajectory problems a time-scaling island (20 %) running rejected trials' paths at their "
+                              "fastest feasible speed"),
     AlgorithmSpec("mode", "MODE", lambda n, s: hmode_paper(pop_size=n, variants=("rand/1",), sampling=s),
                   description=f"HMODE(pop 100, CR={HMODE_PAPER_CR}, variants=('rand/1',)): DE/rand/1/bin"),
     AlgorithmSpec("nsga2_paper", "NSGA-II (paper)", lambda n, s: nsga2_paper(pop_size=n, sampling=s),

@@ -115,6 +115,16 @@ class Adaptation:
         fastest run (a parent already at its fastest gets a slower copy).  Default 0: the fast end
         decides the apps' HV, and 0.5 was no better (11 seeds: median HV within 0.03 on every app,
         the least T of the fronts later on four of five).
+    time_scaling_rejected : float in [0, 1]
+        The share of the time-scaling island's trials made from the trials the last survival
+        rejected (``operators/time_scaling.fastest_runs``: those whose paths clear every obstacle
+        and whose fastest feasible run keeps the durations in their bounds), each such parent the
+        winner of a binary tournament in the order of the objectives predicted at that run, ranked
+        together with the population's feasible members (non-dominated sorting, then crowding);
+        the rest are members as before.  Default 1; 0: every parent a member (then bit for bit the
+        adaptive HMODE before it).  Fewer than two such trials: members.  Measured (22 seeds,
+        10,000 evaluations, against NSGA-II): significantly better on app1, app2 and app4 (Holm),
+        least T earlier on all five apps (``docs/hmode.md``).
 
     Raises ``ValueError`` naming the value outside these ranges.
     """
@@ -132,6 +142,7 @@ class Adaptation:
     quality_eta: float = 0.5
     time_scaling: float = 0.2
     time_scaling_slow: float = 0.0
+    time_scaling_rejected: float = 1.0
 
     def __post_init__(self):
         m = self.memory_size
@@ -140,7 +151,8 @@ class Adaptation:
         for name, lo, hi, open_lo in (("archive_rate", 0.0, 10.0, False), ("island_floor", 0.0, 1.0, False),
                                       ("quality_rate", 0.0, 1.0, True), ("p_best", 0.0, 1.0, False),
                                       ("quality_eta", 0.0, 10.0, True), ("time_scaling", 0.0, 0.5, False),
-                                      ("time_scaling_slow", 0.0, 1.0, False)):
+                                      ("time_scaling_slow", 0.0, 1.0, False),
+                                      ("time_scaling_rejected", 0.0, 1.0, False)):
             v = getattr(self, name)
             ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) \
                 and np.isfinite(v) and (lo < v if open_lo else lo <= v) and v <= hi

@@ -22,6 +22,12 @@ bounds (there the scaling is exact).
 The DE and SBX islands move the paths; this island moves each path along its own trade-off curve,
 which a variation of the variables one at a time or by random differences rarely does exactly.
 
+The island's parents are mostly not members (``Adaptation.time_scaling_rejected``, default 1): they
+are the trials the last survival rejected whose paths clear every obstacle, ranked by the objectives
+``fastest_runs`` predicts at their fastest feasible run.  A DE trial with a good path but durations
+too short for its limits is infeasible and dies in the survival (feasibility rules); run at its
+``c_fast`` it meets its limits exactly, and may be faster than any member.
+
 ``time_structure(problem)`` reads that structure from a problem (``problem.model.n_coord``, the
 duration bounds, ``problem.constraint_names``); None for any other problem, which then has no such
 island (the standard test problems).
@@ -36,7 +42,7 @@ import numpy as np
 
 from wmr_pymoo.trajectory.model import LIMIT_KIND
 
-__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_scale", "scale_limits", "time_scaled_trials",
+__all__ = ["SCALING_POWERS", "TimeStructure", "fastest_runs", "fastest_scale", "scale_limits", "time_scaled_trials",
            "time_structure"]
 
 #: How a limit's ratio to its bound scales when every duration is multiplied by ``c``: ``ratio * c**-p``
@@ -114,6 +120,43 @@ def scale_limits(h, lo, hi):
     ``h`` shape (m, S) (s, positive); returns two arrays of shape (m,)."""
     h = np.asarray(h, float)
     return np.max(lo / h, axis=1), np.min(hi / h, axis=1)
+
+
+def fastest_runs(F, G, X, structure: TimeStructure):
+    """Which evaluated trajectories have a fastest feasible run that the scaling predicts, at what
+    scale, and the objectives predicted there.
+
+    A trajectory qualifies when its objectives are finite, every constraint the scaling does not
+    move (``p_k = 0``: the clearances, the workspace) is met, and ``c_fast`` keeps every duration
+    within its bounds (where the scaling is exact).  Its run at ``c_fast`` then meets every limit
+    (``G_k - p_k ln c_fast <= 0``) and has ``T c_fast`` and effort ``E c_fast**-3``; whether it still
+    clears the obstacles is left to its evaluation (the between-samples margin's ``a dt^2 / 8``
+    and moving obstacles change with the scale).
+
+    Parameters
+    ----------
+    F : ndarray, shape (m, 2)
+        Travel time (s) and effort of each trajectory.
+    G : ndarray, shape (m, n_constr)
+    X : ndarray, shape (m, n_var)
+    structure : TimeStructure
+
+    Returns
+    -------
+    keep : ndarray of bool, shape (m,)
+    c : ndarray, shape (m,)
+        ``c_fast`` of each trajectory (of every row, kept or not).
+    P : ndarray, shape (m, 2)
+        ``(T c_fast, E c_fast**-3)``.
+    """
+    F = np.asarray(F, float).reshape(len(X), -1)
+    G = np.asarray(G, float).reshape(len(X), -1)
+    c = fastest_scale(G, structure.powers)
+    lo, hi = scale_limits(np.asarray(X, float)[:, structure.start:], structure.lo, structure.hi)
+    fixed = structure.powers <= 0
+    keep = np.all(np.isfinite(F), axis=1) & np.all(G[:, fixed] <= 0, axis=1) & (c >= lo) & (c <= hi)
+    P = np.column_stack([F[:, 0] * c, F[:, 1] * c ** -3.0])
+    return keep, c, P
 
 
 def time_scaled_trials(X, G, parents, structure: TimeStructure, spread: float, random_state, slow: float = 0.0):
