@@ -139,6 +139,22 @@ def from_route(scene, curve, route, factor: int, T: float) -> Start:
     return Start(f"route {route.length:.3g} m", ctrl, PiecewiseLaw.from_durations(T * L / L.sum()).split(factor))
 
 
+def retimed(scene, curve, start: Start, factor: int) -> Start:
+    """A start's path at the pace of its length: the same control points, the paper's law with
+    durations in proportion to the segments' arc lengths (as ``from_route``'s), in total
+    ``start_time`` of the path's length (``START_SLOWDOWN`` times its least rest-to-rest time).
+
+    The search's members run their segments in about equal durations whatever their lengths, and
+    slowly: on arena_2 (issue 32 item 6) its fastest member took 254.9 s over 21.9 m (peak speed
+    0.21 m/s, mean 0.086 against v_max 0.22), and every minimum-time solve from the starts (255-272 s)
+    failed, where from this start (109.6 s) the least effort at its own time converged and the sweep
+    began there (109.6 s against 160.3 s: the route's bound is 97.7 s)."""
+    L = segment_lengths(curve, start.ctrl, scene.segments)
+    L = np.maximum(L, 1e-3 * L.sum()) if L.sum() > 0.0 else np.ones_like(L)
+    T = start_time(scene, float(L.sum()))
+    return Start(f"{start.name}, re-timed", start.ctrl, PiecewiseLaw.from_durations(T * L / L.sum()).split(factor))
+
+
 def spread_members(F: np.ndarray, k: int) -> list[int]:
     """Indices of up to k members of a front, spread evenly along it in order of T (both ends included)."""
     n = len(F)

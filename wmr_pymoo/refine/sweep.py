@@ -60,7 +60,7 @@ from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, cho
                                        front_indices, long_path_reach, passage_spare, prune, reach_fraction,
                                        walk_stops, wide_gaps)
 from wmr_pymoo.refine.solver import REPEAT_T, Solver
-from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, spread_members,
+from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, retimed, spread_members,
                                      straight_line, straight_line_time)
 from wmr_pymoo.refine.tracks import Candidate, Outcome, SweepStats, Track, TrackState
 from wmr_pymoo.world.fields import map_field, split_obstacles
@@ -113,12 +113,16 @@ NEAR_PIECES = 6.0
 
 #: Where no track's least time was found (every minimum-time solve failed: on trajectories of
 #: several minutes, whose steps in the durations IPOPT overshoots), after the walks every track is
-#: walked on below the least time found, at WALK_RATIO^k times it (k = 1 ... WALK_BELOW), none below
-#: the route's time bound (``Sweep.times_below``, ``Sweep.walks_below``): least-effort solves at fixed
-#: times, each warm from the one above, are the continuation that still converges there (the 100 m
-#: warehouse's pair 2: 614 s from the search, 431-518 s refined).
+#: walked on below the least time found (``Sweep.walks_below``, ``Sweep.walk_on``): least-effort
+#: solves at fixed times, each at WALK_RATIO times the one before and warm from it, down to the route's
+#: time bound (``Sweep.walk_floor``); a step that fails is tried again at the square root of its ratio
+#: (half the step in log T), at most ``WALK_HALVINGS`` times, before the walk ends.  The continuation
+#: still converges there (the 100 m warehouse's pair 2: 614 s from the search, 431-518 s refined).
+#: The walk was at most 5 steps (0.9^5 = 0.59 of the least time found) before issue 32 item 6:
+#: arena_2's ended at 0.9^5 271.5 = 160.3 s (+64 % over its 97.7 s bound) with every step converged
+#: in 24-55 iterations.
 WALK_RATIO = 0.9
-WALK_BELOW = 5
+WALK_HALVINGS = 2
 
 # (``PRUNE_FACTOR``, ``TWIN_EFFORT``, ``GAP_RATIO``: ``policies.py``; ``REPEAT_T``: ``solver.py``.)
 
@@ -352,14 +356,17 @@ class Sweep:
         ``tracks`` filled); the time of the fastest phase from ``t0``, s."""
         o = self.options
         self.tracks = self.fastest_tracks(starts)
+        if starts and all(track.walk for track in self.tracks):  # no least time found: the first start
+            self.retimed_track(starts[0])  # (the search's fastest member) at the pace of its length
         t_fast = time.perf_counter() - t0
         if self.tracks:
             T_min = min(c.T for c in self.found)
             grid = sweep_times(T_min, o.span, o.points)
             self.sweep(grid)
             self.walks(np.concatenate([[T_min * (1.0 + T_SLACK)], grid]))
-            if all(track.walk for track in self.tracks):  # no least time found: on below the least found
-                self.walks_below(self.times_below(min(c.T for c in self.found)))
+            floor = self.walk_floor()
+            if all(track.walk for track in self.tracks) and floor is not None:  # no least time found: on
+                self.walks_below(floor)  # below the least found, towards the route's bound
         if self.found and o.fill > 0.0:
             self.split_gaps(min(c.T for c in self.found))
         return t_fast
@@ -510,6 +517,22 @@ class Sweep:
         track.first = track.last
         return track
 
+    def retimed_track(self, start) -> None:
+        """Where no start's least time was found: the first start re-timed to the pace of its length
+        (``starts.retimed``) as one more start (``fastest``), if that is faster than the start itself;
+        its track joins ``tracks`` (of two on one path, the better is kept, as ``fastest_tracks``)."""
+        faster = retimed(self.scene, self.model.curve, start, self.options.factor)
+        if faster.law.T >= start.law.T * (1.0 - T_SLACK) or self.stopped:
+            return
+        track = self.fastest(faster)
+        if track is None:
+            return
+        twin = next((t for t in self.tracks if self.same_path(t.last, track.last)), None)
+        if twin is None:
+            self.tracks.append(track)
+        elif track.effort < twin.effort:
+            self.tracks[self.tracks.index(twin)] = track
+
     # -- 3. sweep ----------------------------------------------------------------------------------
 
     def sweep(self, grid) -> None:
@@ -597,16 +620,12 @@ class Sweep:
 
     # -- 4. walks ----------------------------------------------------------------------------------
 
-    def times_below(self, T_min: float) -> np.ndarray:
-        """The walks' times below the least time found ``T_min`` where no track found its own:
-        ``WALK_RATIO``^k ``T_min`` (k = 1 ... ``WALK_BELOW``), those above the route's time bound
-        (``world.routes.route_time_bound``, a lower bound of every trajectory's; none where there is
-        no bound: a moving goal)."""
+    def walk_floor(self) -> float | None:
+        """How far below the least time found the walks go where no track found its own: the route's
+        time bound (``world.routes.route_time_bound``, a lower bound of every trajectory's) times
+        1 + ``T_SLACK``; None where there is no bound (a moving goal)."""
         bound = route_time_bound(self.scene)
-        if bound is None:
-            return np.empty(0)
-        times = T_min * WALK_RATIO ** np.arange(1, WALK_BELOW + 1)
-        return times[times > bound["time"] * (1.0 + T_SLACK)]
+        return None if bound is None else bound["time"] * (1.0 + T_SLACK)
 
     def walks(self, times) -> None:
         """Every track whose least time was not found (``Track.walk``) walked down ``times``
@@ -615,13 +634,44 @@ class Sweep:
             if track.walk and not self.stopped:
                 self.walk_down(track, times)
 
-    def walks_below(self, times) -> None:
-        """Every track walked down ``times`` (below the least time found: ``times_below``) from its own
-        fastest point found so far, after the walks of step 4, which it leaves as they were."""
+    def walks_below(self, floor: float) -> None:
+        """Every track walked on from its own fastest point found so far towards ``floor`` (s: the
+        route's time bound, ``times_below``), after the walks of step 4, which it leaves as they were
+        (``walk_on``)."""
         for track in self.tracks:
             own = [c for c in self.found if c.track is track and c.solution is not None]
             if own and not self.stopped:
-                self.walk_down(track, times, origin=min(own, key=lambda c: c.T).solution)
+                self.walk_on(track, min(own, key=lambda c: c.T), floor)
+
+    def walk_on(self, track, point, floor: float) -> None:
+        """Least-effort solves below a track's fastest point found (``point``, a ``Candidate``) at
+        ``WALK_RATIO`` times the time before, each warm from the one before, down to ``floor`` (s, the
+        route's bound); a step that fails is tried at the square root of its ratio, at most
+        ``WALK_HALVINGS`` times (then the walk ends); then the least time from the lowest point
+        reached, and the least effort there, as ``walk_down``'s.  The walk stops early as
+        ``walk_down``'s does (``policies.walk_stops``)."""
+        warm, T, ratio, halvings = point.solution, point.T, WALK_RATIO, 0
+        walked, others, lowest = [], [], None
+        while T * ratio > floor and not self.stopped:
+            r = self.solve("min_effort", track, T=T * ratio, warm=warm)
+            if not r.ok:
+                if halvings == WALK_HALVINGS:
+                    break
+                ratio, halvings = float(np.sqrt(ratio)), halvings + 1
+                continue
+            T, warm, lowest = T * ratio, r.solution, r.solution
+            self.record(r, track, f"{track.start.name} (down)")
+            walked.append(r.F[1])
+            others.append(self.least_other_effort(T, track))
+            if walk_stops(walked, others):
+                self.stats.n_walks_stopped += 1
+                return
+        if lowest is None:
+            return
+        r = self.solve("min_time", track, warm=lowest)
+        if r.ok and r.F[0] < lowest.law.T * (1.0 - T_SLACK):
+            r2 = self.solve("min_effort", track, T=r.F[0] * (1.0 + T_SLACK), warm=r.solution)
+            self.record(r2 if r2.ok else r, track, f"{track.start.name} (down, fastest)")
 
     def walk_down(self, track, times, origin=None) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
