@@ -190,10 +190,10 @@ def test_a_walk_down_stops_once_twice_running_far_above_another_tracks_efforts(b
 def test_where_no_track_found_its_least_time_the_walks_go_below_the_least_time_found(block_scene, small_refine,
                                                                                      converged):
     # every minimum-time solve fails (the trajectories of several minutes whose least-time solves
-    # diverge): the one track begins at its start's 30 s and is walked down 0.9^k 30 s (k = 1 ... 5)
-    # above the route's time bound, then its least time solved from the lowest point; where a
-    # least time was found (at 30 s, converged), nothing is tried below it
-    from wmr_pymoo.refine.sweep import T_SLACK, WALK_BELOW, WALK_RATIO
+    # diverge): the one track begins at its start's 30 s and is walked down 0.9^k 30 s, every one
+    # above the route's time bound (1 + T_SLACK), then its least time solved from the lowest point;
+    # where a least time was found (at 30 s, converged), nothing is tried below it
+    from wmr_pymoo.refine.sweep import T_SLACK, WALK_RATIO
     from wmr_pymoo.world.routes import route_time_bound
 
     def outcomes(kind, T, warm, origin):
@@ -202,16 +202,107 @@ def test_where_no_track_found_its_least_time_the_walks_go_below_the_least_time_f
         return (T, (30.0 / T) ** 3, True)
 
     sweep, start, calls = _scripted_sweep(block_scene, replace(small_refine, fill=0.0), outcomes)
+    sweep.retimed_track = lambda start: None  # (its own test below)
     sweep.solves([start], 0.0)
     below = sorted({T for kind, T, _ in calls if kind == "min_effort" and T < 30.0 * (1.0 - T_SLACK)}, reverse=True)
     if converged:
         assert below == []
         return
     bound = route_time_bound(block_scene)["time"]
-    want = [30.0 * WALK_RATIO ** k for k in range(1, WALK_BELOW + 1) if 30.0 * WALK_RATIO ** k > bound * (1 + T_SLACK)]
-    assert 1 <= len(want) and below == pytest.approx(want, rel=1e-12)
+    want = [30.0 * WALK_RATIO ** k for k in range(1, 100) if 30.0 * WALK_RATIO ** k > bound * (1 + T_SLACK)]
+    assert 6 <= len(want) and below == pytest.approx(want, rel=1e-12)  # (30 s is 3.3 times the bound)
     assert calls[-1][0] == "min_time" and calls[-1][2]  # from the lowest point reached, warm
     assert min(c.T for c in sweep.found) == pytest.approx(want[-1])
+
+
+def test_a_walk_below_tries_a_failed_step_again_at_half_the_step_twice_then_ends(block_scene, small_refine):
+    # least-effort solves below 20 s fail: from 30 s the walk takes 27, 24.3, 21.87 (ratio 0.9), fails
+    # at 19.683, then at the ratio's square root 0.9^(1/2) succeeds at 20.75 and fails at 19.68, then at
+    # 0.9^(1/4) succeeds at 20.21 and fails at 19.69: two halvings used, the walk ends there, with the
+    # least time solved warm from its lowest point 20.21 s
+    from wmr_pymoo.refine.sweep import WALK_HALVINGS, WALK_RATIO
+    from wmr_pymoo.refine.tracks import Candidate, Track
+
+    def outcomes(kind, T, warm, origin):
+        return None if kind == "min_time" or T < 20.0 else (T, (30.0 / T) ** 3, True)
+
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
+    track = Track(start)
+    point = Candidate(30.0, 1.0, None, None, "start", _solution(start.ctrl, 30.0), track)
+    sweep.walk_on(track, point, floor=5.0)
+    q1, q2, q4 = WALK_RATIO, WALK_RATIO ** 0.5, WALK_RATIO ** 0.25
+    ok = [30.0 * q1, 30.0 * q1 ** 2, 30.0 * q1 ** 3]
+    ok += [ok[-1] * q2]
+    ok += [ok[-1] * q4]
+    want = [ok[0], ok[1], ok[2], ok[2] * q1, ok[3], ok[3] * q2, ok[4], ok[4] * q4]
+    assert WALK_HALVINGS == 2
+    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx(want, rel=1e-12)
+    assert all(T >= 20.0 for T in (ok[3], ok[4])) and ok[4] * q4 < 20.0
+    assert calls[-1] == ("min_time", None, True)
+    assert [c.T for c in sweep.found] == pytest.approx(ok, rel=1e-12)
+
+
+def test_a_walk_below_stops_at_the_floor(block_scene, small_refine):
+    # every step succeeds: 30 * 0.9^k while above the floor of 20 s (27, 24.3, 21.87; 19.68 < 20)
+    def outcomes(kind, T, warm, origin):
+        return None if kind == "min_time" else (T, (30.0 / T) ** 3, True)
+
+    from wmr_pymoo.refine.tracks import Candidate, Track
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
+    track = Track(start)
+    sweep.walk_on(track, Candidate(30.0, 1.0, None, None, "start", _solution(start.ctrl, 30.0), track), floor=20.0)
+    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx([27.0, 24.3, 21.87], rel=1e-12)
+
+
+def test_where_no_least_time_was_found_the_first_start_is_solved_again_at_the_pace_of_its_length(block_scene,
+                                                                                                  small_refine):
+    # every minimum-time solve fails; the first start (30 s, far slower than its 2 m allow) is posed
+    # again re-timed: its fastest phase (least time, then the least effort at its own time) runs from
+    # the re-timed start, whose time is START_SLOWDOWN times the path's least rest-to-rest time
+    from wmr_pymoo.refine.starts import START_SLOWDOWN, rest_to_rest_time, straight_line
+
+    def outcomes(kind, T, warm, origin):
+        return None if kind == "min_time" else (T, (30.0 / T) ** 3, True)
+
+    sweep, _, calls = _scripted_sweep(block_scene, replace(small_refine, fill=0.0), outcomes)
+    start = straight_line(block_scene, small_refine.factor, 30.0)
+    sweep.solves([start], 0.0)
+    lim = block_scene.limits
+    T_line = START_SLOWDOWN * rest_to_rest_time(2.0, lim.v_max, min(lim.a_max, block_scene.robot.tau_max
+                                                                     / block_scene.robot.k_linear), lim.j_max)
+    assert ("min_effort", pytest.approx(T_line, rel=1e-6), False) in calls  # the straight line's length: 2 m
+    assert [c.T for c in sweep.found if c.name == "straight line, re-timed"][0] == pytest.approx(T_line, rel=1e-6)
+    assert min(c.T for c in sweep.found) < 0.5 * 30.0  # and the walks below begin there
+
+
+def test_a_retimed_start_keeps_the_path_and_spends_time_in_proportion_to_arc_length(block_scene):
+    # the search's members run unequal segments in about equal times; re-timed, each segment's share
+    # of the time is its share of the length (measured here on a dense polyline of the curve), in all
+    # START_SLOWDOWN times the least rest-to-rest time of the whole length
+    from wmr_pymoo.refine.starts import START_SLOWDOWN, Start, refined_weights, rest_to_rest_time, retimed
+    from wmr_pymoo.model.timelaw import PiecewiseLaw
+    from wmr_pymoo.trajectory import TrajectoryModel
+
+    S, factor = block_scene.segments, 2
+    model = TrajectoryModel(block_scene, n_samples=S * factor * 9, spans=(S * factor, refined_weights(block_scene, factor)))
+    n = model.curve.n_ctrl
+    t = np.linspace(0.0, 1.0, n) ** 2  # control points bunched at the start: unequal segments
+    ctrl = np.column_stack([2.0 * t, 0.6 * np.sin(np.pi * t)])
+    law = PiecewiseLaw.from_durations(np.full(S, 40.0 / S)).split(factor)
+    st = retimed(block_scene, model.curve, Start("member", ctrl, law), factor)
+    assert st.name == "member, re-timed" and np.array_equal(st.ctrl, ctrl)
+    lengths = []
+    for s in range(S):
+        P = model.curve.evaluate_at(ctrl, np.linspace(s * factor, (s + 1) * factor, 4001), order=0)[0]
+        lengths.append(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+    lengths = np.array(lengths)
+    h = st.law.h.reshape(S, factor).sum(axis=1)
+    assert np.ptp(lengths / lengths.max()) > 0.3  # the segments do differ
+    assert h / h.sum() == pytest.approx(lengths / lengths.sum(), rel=1e-4)
+    lim, r = block_scene.limits, block_scene.robot
+    want = START_SLOWDOWN * rest_to_rest_time(lengths.sum(), lim.v_max, min(lim.a_max, r.tau_max / r.k_linear),
+                                              lim.j_max)
+    assert st.law.T == pytest.approx(want, rel=1e-4)
 
 
 def test_long_paths_get_more_spans_so_that_the_nlps_samples_stay_near_each_other(block_scene):
