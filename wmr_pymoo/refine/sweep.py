@@ -13,6 +13,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    T* (1 + ``T_SLACK``); where the minimum-time solve fails, the least effort at a fixed time is
    solved first and the minimum-time solve warm-started from it (``RESCUE_VIOLATION``,
    ``RESCUE_SLOWER``).  Each start becomes a ``Track``; of two on one path, the better is kept.
+   Where no start's least time was found, the first start re-timed to the pace of its length
+   (``starts.retimed``, ``Sweep.retimed_track``) is one more start.
 3. **Sweep** (``Sweep.sweep_step``).  At travel times from the least T* up to ``options.span`` T*
    (``sweep_times``), each track is carried from its last point to the least effort at T
    (``Sweep.carry``: warm, with multipliers and without, stopped past ``GIVE_UP``; from the start
@@ -25,7 +27,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
 4. **Walks** (``Sweep.walk_down``).  A track whose least time was not found (or not to IPOPT's
    tolerance) is walked down the sweep's times below its first point, then its least time solved
    for from the lowest point reached; a walk far above another track's efforts stops
-   (``walk_stops``).
+   (``walk_stops``).  Where no track found its least time, every track is walked on below the least
+   time found, towards the route's time bound (``walks_below``, ``walk_on``, ``WALK_HALVINGS``).
 5. **Gaps, then copies** (``Sweep.split_gaps``, ``Sweep.fill_in``).  A gap of the front that the
    faster neighbour's time-scaled copy would leave more than ``GAP_RATIO`` above the slower
    neighbour (``choose_gaps``) is solved in its middle, carried from the faster neighbour (at most
@@ -636,7 +639,7 @@ class Sweep:
 
     def walks_below(self, floor: float) -> None:
         """Every track walked on from its own fastest point found so far towards ``floor`` (s: the
-        route's time bound, ``times_below``), after the walks of step 4, which it leaves as they were
+        route's time bound, ``walk_floor``), after the walks of step 4, which it leaves as they were
         (``walk_on``)."""
         for track in self.tracks:
             own = [c for c in self.found if c.track is track and c.solution is not None]
