@@ -10,6 +10,7 @@ from wmr_pymoo.refine.nlp import TrajectoryNLP  # noqa: E402
 from wmr_pymoo.refine.starts import refined_weights, straight_line  # noqa: E402
 from wmr_pymoo.trajectory import Trajectory, TrajectoryModel, verify  # noqa: E402
 from wmr_pymoo.world.field_clearance import FieldClearanceModel, map_field  # noqa: E402
+from wmr_pymoo.world.fields import MARGIN_CELLS  # noqa: E402
 from wmr_pymoo.world.maps import OccupancyGrid, map_obstacles  # noqa: E402
 from wmr_pymoo.world.scene import Scene  # noqa: E402
 
@@ -122,11 +123,15 @@ def test_the_field_is_conservative_and_the_exact_check_judges_the_cells():
         tr = _straight(search, y)
         dense = verify(tr)["constraints"]["clearance:room"]  # the exact cells: the margin never enters
         assert (dense <= 0) is exact_ok, (c, dense)
-        # the search's model (the field's lower bound) refuses both: never clear where the cells are
-        # not (the margin), and conservative by up to its margin (3.9 cm > 2 cm) where they are
+        # the search's model (the field's lower bound) is never clear where the cells are not (the
+        # margin); 2 cm clear of a flat face it may pass: there the field is the exact distance
         G = search.evaluate_law(tr.control_points, tr.law).G[0]
-        assert G[search.clearance_columns].max() > 0
-    assert f.margin > 0.02
+        if not exact_ok:
+            assert G[search.clearance_columns].max() > 0
+    # the margin without a clearance is MARGIN_CELLS of the lattice; for clearances >= R = 0.1 m,
+    # spacing^2 / (3 R) (the lattice's spacing is at most the map's 5 cm cell)
+    assert f.margin == pytest.approx(MARGIN_CELLS * f.resolution, rel=1e-12) and f.resolution <= 0.05
+    assert map_field(small_map(), R).margin == pytest.approx(f.resolution ** 2 / (3 * R), rel=1e-12)
 
 
 @pytest.mark.slow

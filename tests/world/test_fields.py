@@ -2,8 +2,9 @@
 import numpy as np
 import pytest
 
-from wmr_pymoo.world.fields import (MARGIN_CELLS, CellDistance, DistanceField, _bspline_weights_bound,
-                                    exact_centre_distances)
+from wmr_pymoo.world.fields import (LATTICE_BUDGET, MARGIN_CELLS, PAD, CellDistance, DistanceField,
+                                    _bspline_weights_bound, exact_centre_distances, field_margin,
+                                    field_subdivision)
 from wmr_pymoo.world.maps import OccupancyGrid
 
 
@@ -90,9 +91,74 @@ def test_field_minus_margin_is_below_the_exact_distance_and_close_to_it(yaw):
     assert np.all(lower[~outside] <= 1e-12)  # inside a cell the field never says free
 
 
+@pytest.mark.parametrize("k", [2, 4])
+def test_a_subdivided_fields_centres_are_the_exact_distances_to_the_same_cells(k):
+    # k x k sub-cells per map cell: the coefficients at the sub-cells' centres are the exact signed
+    # distances to the map's own occupied squares (brute force), outside them; the spacing is res / k
+    grid = random_grid(4, shape=(12, 15))
+    f = DistanceField(grid, k)
+    assert f.resolution == pytest.approx(0.05 / k, rel=1e-15) and f.shape == (12 * k, 15 * k)
+    h = f.resolution
+    i, j = np.meshgrid(np.arange(12 * k), np.arange(15 * k), indexing="ij")
+    local = np.column_stack([(j.ravel() + 0.5) * h, (i.ravel() + 0.5) * h])
+    pts = local + np.array(grid.origin[:2])  # (yaw 0)
+    # the field's set: the map's cells and PAD sub-cells (PAD / k cells) of occupied padding round it
+    p = PAD // k
+    padded = OccupancyGrid(occupied=np.pad(grid.occupied, p, constant_values=True),
+                           unknown=np.pad(grid.unknown, p), resolution=0.05,
+                           origin=(grid.origin[0] - p * 0.05, grid.origin[1] - p * 0.05, 0.0))
+    ref = brute_signed_distance(padded, pts)
+    values = f.coefficients[PAD:-PAD, PAD:-PAD].ravel()
+    free = ref > 0
+    np.testing.assert_allclose(values[free], ref[free], atol=1e-12)
+    assert np.all(values[~free] < 0)
+
+
+@pytest.mark.parametrize("k", [1, 2, 4])
+def test_the_clearance_margin_is_conservative_for_every_threshold_above_it(k):
+    # field_margin's derived bound, checked on random points of a random map against the exact
+    # distance (brute force): (1) f <= sd + h^2 / (3 sd) where sd > 0, the inequality it rests on;
+    # (2) wherever f - M(R) >= c for a threshold c >= R, the exact distance is >= c
+    grid = random_grid(2, shape=(30, 36))
+    f = DistanceField(grid, k)
+    h = f.resolution
+    rng = np.random.default_rng(7)
+    pts = rng.uniform([0.3, -0.2], [0.3 + 36 * 0.05, -0.2 + 30 * 0.05], (4000, 2))
+    exact = brute_signed_distance(grid, pts)
+    edge = np.minimum.reduce([pts[:, 0] - 0.3, 0.3 + 1.8 - pts[:, 0], pts[:, 1] + 0.2, 1.3 - pts[:, 1]])
+    inner = (exact > 1e-3) & (exact < edge)  # (beyond the map's edge the field counts occupied padding)
+    value = f(pts)
+    assert inner.sum() > 1000
+    assert np.all(value[inner] <= exact[inner] + h * h / (3 * exact[inner]) + 1e-12)
+    assert np.all(value[inner] <= exact[inner] + MARGIN_CELLS * h + 1e-12)
+    for R in (0.02, 0.06, 0.105, 0.2):
+        M = field_margin(h, R)
+        assert M <= MARGIN_CELLS * h + 1e-15
+        for c in (R, R + 0.01, R + 0.05):
+            passed = value - M >= c
+            assert np.all(exact[passed] >= c - 1e-12), (k, R, c)
+    # at 5 cm cells and the TurtleBot's radius: 7.9 mm (not 39 mm); h^2 / (3 R) where R >= 1.21 h
+    assert field_margin(0.05, 0.105) == pytest.approx(0.05 ** 2 / (3 * 0.105), rel=1e-12)
+    assert field_margin(0.05, None) == pytest.approx(MARGIN_CELLS * 0.05, rel=1e-12)
+    assert field_margin(0.05, 0.01) == pytest.approx(MARGIN_CELLS * 0.05, rel=1e-12)  # a tiny clearance
+    assert field_margin(0.05, 0.03) == pytest.approx(1.21 * 0.05 - 0.03, rel=1e-12)  # (between them)
+
+
+def test_the_lattice_is_the_finest_that_the_budget_allows():
+    # (2 (k rows + 2 PAD) + 1) (2 (k cols + 2 PAD) + 1) half-spacing points at most LATTICE_BUDGET:
+    # the 400 x 400 arena gets 4 (3,217^2 = 10.3 M), the 2,000 x 2,000 warehouse 1 (4,017^2 = the budget)
+    def points(k, rows, cols):
+        return (2 * (k * rows + 2 * PAD) + 1) * (2 * (k * cols + 2 * PAD) + 1)
+    assert field_subdivision((400, 400)) == 4 and points(4, 400, 400) <= LATTICE_BUDGET
+    assert field_subdivision((2000, 2000)) == 1 and points(1, 2000, 2000) == LATTICE_BUDGET
+    assert field_subdivision((1000, 1000)) == 2 and points(4, 1000, 1000) > LATTICE_BUDGET >= points(2, 1000, 1000)
+    assert field_subdivision((3000, 3000)) == 1  # over the budget even at 1: the map's own cells
+
+
 def test_cell_distance_is_exact_where_asked_and_a_lower_bound_elsewhere():
     grid = random_grid(3)
     cells = CellDistance(grid)
+    finer = CellDistance(grid, DistanceField(grid, 4))  # the field's lattice finer than the cells
     rng = np.random.default_rng(6)
     pts = rng.uniform([0.3, -0.2], [0.3 + 2.5, -0.2 + 2.0], (2000, 2))
     exact = brute_signed_distance(grid, pts)
@@ -100,6 +166,7 @@ def test_cell_distance_is_exact_where_asked_and_a_lower_bound_elsewhere():
     outside = exact > 0
     np.testing.assert_allclose(d[outside], exact[outside], atol=1e-12)
     assert np.all(d[~outside] < 0)  # the verdict, overlap, is exact
+    np.testing.assert_array_equal(finer.signed_distance(pts), d)
     limited = cells.signed_distance(pts, limit=0.1)
     near = outside & (exact < 0.1)
     np.testing.assert_allclose(limited[near], exact[near], atol=1e-12)

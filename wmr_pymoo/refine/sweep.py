@@ -296,7 +296,7 @@ class Sweep:
         # a map's cells enter the NLP as its distance field (one row per sample), the other obstacles as
         # their convex pieces (``world.fields.split_obstacles``; as the search's model)
         others, maps = split_obstacles(scene, self.model.map_fields)
-        self.fields = tuple(map_field(g) for g in maps)
+        self.fields = tuple(map_field(g, scene.robot.radius) for g in maps)  # (the margin for clearances >= R)
         self.pieces = convex_pieces(others)
         self.moving = any(ob.moving for ob in self.pieces)  # some obstacle moves
         self.class_refs = space_time_refs(scene)  # (``signature``)

@@ -59,7 +59,7 @@ class FieldClearanceModel:
 
     @property
     def fields(self) -> tuple:
-        return tuple(map_field(g) for g in self.maps)
+        return tuple(map_field(g, self.robot_radius) for g in self.maps)
 
     @property
     def n_obstacles(self) -> int:
@@ -79,7 +79,7 @@ class FieldClearanceModel:
         grid = self.maps[j]
         if self.exact:
             return map_cells(grid).signed_distance(points, limit)
-        return map_field(grid).lower_bound(points)
+        return map_field(grid, self.robot_radius).lower_bound(points)
 
     def critical_clearance(self, points, times, base, rate, floor=None, worst: bool = False,
                            planar: bool = False, headings=None) -> np.ndarray:

@@ -35,6 +35,7 @@ Plain NumPy and SciPy.
 """
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 from dataclasses import dataclass
@@ -53,6 +54,19 @@ MARGIN_CELLS = 0.7794
 #: exact rectangles (fcl pieces, the NLP's convex pieces: the cost grows with the map's detail).
 FIELD_DEFAULT = True
 
+#: The field's lattice: a map's cells split into k x k (k in ``SUBDIVISIONS``, the largest whose
+#: half-spacing lattice, which the exact distances are computed on, has at most ``LATTICE_BUDGET``
+#: points: ``field_subdivision``).  The margin and the ridge's under-estimate are proportional to the
+#: lattice's spacing, so a small map gets a finer one; the budget is the 2,000 x 2,000-cell
+#: warehouse's lattice at k = 1 (4,017^2 points with the padding, ~1 GB peak while loading).
+SUBDIVISIONS = (4, 2, 1)
+LATTICE_BUDGET = 4_017 ** 2
+
+#: The place in a cell where the margin's two bounds meet is at s = h / (3 MARGIN_CELLS); the largest
+#: value of s + min(MARGIN_CELLS h, h^2 / (3 s)) below it, (MARGIN_CELLS + 1 / (3 MARGIN_CELLS)) h =
+#: 1.2071 h, rounded up (``field_margin``).
+_PEAK_CELLS = 1.21
+
 
 def _bspline_weights_bound(n: int = 401) -> float:
     """``MARGIN_CELLS`` recomputed (for the tests): max of sum_k B(u - i) B(v - j) |(u - i, v - j)| over
@@ -64,6 +78,41 @@ def _bspline_weights_bound(n: int = 401) -> float:
     U, V = np.meshgrid(u, u, indexing="ij")
     s = sum(B(U - i) * B(V - j) * np.hypot(U - i, V - j) for i in range(-2, 4) for j in range(-2, 4))
     return float(s.max())
+
+
+def field_subdivision(shape, budget: int = LATTICE_BUDGET) -> int:
+    """The field's cells per map cell along each axis for a map of ``shape`` (rows, cols) cells: the
+    largest k of ``SUBDIVISIONS`` whose half-spacing lattice of the padded grid, (2 (k rows + 2 PAD) +
+    1) (2 (k cols + 2 PAD) + 1) points, is at most ``budget`` (1 if none is)."""
+    rows, cols = (int(n) for n in shape)
+    for k in SUBDIVISIONS:
+        if (2 * (k * rows + 2 * PAD) + 1) * (2 * (k * cols + 2 * PAD) + 1) <= budget:
+            return k
+    return 1
+
+
+def field_margin(spacing: float, clearance: float | None = None) -> float:
+    """How far above the exact signed distance sd the field f may lie, m, where a caller asks
+    sd >= c for some c >= ``clearance`` (m; None: any c): f >= c + margin then implies sd >= c.
+
+    Without ``clearance``: ``MARGIN_CELLS`` spacing (f <= sd + sum_k w_k |x - c_k|, the module
+    docstring).  With it, a tighter bound where the point is clear: let p be x's nearest point of the
+    occupied set O and s = |x - p| = sd(x) > 0.  Each coefficient sd(c_k) <= |c_k - p| (p is in O),
+    and with c_k = x + d_k, |c_k - p| = |s n + d_k| <= s + n.d_k + |d_k|^2 / (2 s) (sqrt(s^2 + a) <=
+    s + a / (2 s)); the weights reproduce linear functions (sum w_k d_k = 0) and their second moment
+    is sum w_k |d_k|^2 = 2 spacing^2 / 3 everywhere (1/3 per axis: the cubic B-spline's variance), so
+    f(x) <= s + spacing^2 / (3 s).  With both bounds, g(s) = s + min(MARGIN_CELLS h, h^2 / (3 s)) (h the
+    spacing; s + MARGIN_CELLS h where s <= 0) bounds f; g rises but on (h / (3 MARGIN_CELLS), h / sqrt(3)),
+    where it stays below its value 1.2071 h at the first end (``_PEAK_CELLS``).  So if sd(x) < c then
+    f(x) < c + max(h^2 / (3 c), 1.21 h - c), and always f(x) <= sd(x) + MARGIN_CELLS h: with M(c) =
+    min(MARGIN_CELLS h, max(h^2 / (3 c), 1.21 h - c)), f >= c + M(c) implies sd >= c, and M falls
+    with c: M(clearance) serves every c >= clearance.  At the TurtleBot's 0.105 m on 5 cm cells 7.9 mm instead
+    of 39 mm; on a lattice of 1.25 cm 0.5 mm."""
+    h = float(spacing)
+    if clearance is None or not clearance > 0.0:
+        return MARGIN_CELLS * h
+    c = float(clearance)
+    return min(MARGIN_CELLS * h, max(h * h / (3.0 * c), _PEAK_CELLS * h - c))
 
 
 def exact_centre_distances(occupied: np.ndarray, res: float) -> np.ndarray:
@@ -111,26 +160,41 @@ class DistanceField:
     ----------
     grid : maps.OccupancyGrid
         Its ``occupied`` cells (row 0 the top of the image), ``resolution`` (m), ``origin`` (x, y, yaw).
+    subdivision : int
+        The field's lattice splits each map cell into k x k (k >= 1): the same occupied set O (each cell's
+        square the union of its k^2 sub-squares), its exact distances at the sub-cells' centres, the
+        spacing ``resolution`` = the map's / k (``map_field`` picks k by ``field_subdivision``).
 
     Attributes
     ----------
-    coefficients : ndarray, shape (rows + 2 PAD, cols + 2 PAD)
-        The B-spline's coefficients, row 0 the lowest: the exact signed distances at the padded grid's
-        cell centres, m.
+    coefficients : ndarray, shape (k rows + 2 PAD, k cols + 2 PAD)
+        The B-spline's coefficients, row 0 the lowest: the exact signed distances at the padded
+        lattice's cell centres, m.
+    resolution : float
+        The lattice's spacing, m (the map's cell side / ``subdivision``).
     margin : float
-        ``MARGIN_CELLS`` res, m: sd(x) >= field(x) - margin everywhere.
+        m: sd(x) >= c wherever field(x) - margin >= c, for every c >= ``clearance`` (``field_margin``;
+        ``MARGIN_CELLS`` resolution, for any c, without one).
     """
 
-    def __init__(self, grid):
+    def __init__(self, grid, subdivision: int = 1, clearance: float | None = None):
+        k = int(subdivision)
+        if k < 1:
+            raise ValueError(f"DistanceField: expected a subdivision >= 1, got {subdivision!r}")
         self.name = grid.name
-        self.resolution = float(grid.resolution)
+        self.cell = float(grid.resolution)
+        self.subdivision = k
+        self.resolution = self.cell / k
         self.origin = tuple(float(v) for v in grid.origin)
         occ = np.asarray(grid.occupied, dtype=bool)[::-1]  # row 0 the lowest (smallest y)
+        if k > 1:
+            occ = np.repeat(np.repeat(occ, k, axis=0), k, axis=1)
         padded = np.pad(occ, PAD, constant_values=True)
         values = exact_centre_distances(padded, self.resolution)
         self.coefficients = np.ascontiguousarray(np.clip(values, -1e3, 1e3))
         self.shape = occ.shape
-        self.margin = MARGIN_CELLS * self.resolution
+        self.clearance = clearance
+        self.margin = field_margin(self.resolution, clearance)
         x, y, yaw = self.origin
         self._c, self._s = math.cos(yaw), math.sin(yaw)
         # for ``taylor``: the coefficients with one edge row and column before and two after (their
@@ -138,6 +202,14 @@ class DistanceField:
         self._edge_padded = np.pad(self.coefficients, ((1, 2), (1, 2)), mode="edge").ravel()
         a = np.arange(-1, 3)
         self._offsets = (a[:, None] * (self.coefficients.shape[1] + 3) + a[None, :]).ravel()
+
+    def for_clearance(self, clearance: float | None) -> "DistanceField":
+        """The same field (its arrays shared) with the margin for thresholds of at least ``clearance``
+        m (``field_margin``)."""
+        out = copy.copy(self)
+        out.clearance = clearance
+        out.margin = field_margin(self.resolution, clearance)
+        return out
 
     def _index_pairs(self, p: np.ndarray) -> np.ndarray:
         """``index_coordinates`` of points (n, 2) as one array (2, n): rows, then columns."""
@@ -277,7 +349,8 @@ class CellDistance:
         self.field = DistanceField(grid) if field is None else field
         occ = np.asarray(grid.occupied, dtype=bool)[::-1]
         self.occupied = occ
-        res = self.field.resolution
+        self.resolution = float(grid.resolution)  # the map's cells (the field's lattice may be finer)
+        res = self.resolution
         i, j = np.nonzero(occ)
         local = np.column_stack([(j + 0.5) * res, (i + 0.5) * res])
         x, y, yaw = self.field.origin
@@ -292,7 +365,7 @@ class CellDistance:
         out = np.full(len(q), np.inf)
         if self._tree is None or len(q) == 0:
             return out
-        h = 0.5 * self.field.resolution
+        h = 0.5 * self.resolution
         lists = self._tree.query_ball_point(q, reach, return_sorted=False)
         counts = np.fromiter(map(len, lists), dtype=np.intp, count=len(lists))
         if counts.sum() == 0:
@@ -310,9 +383,8 @@ class CellDistance:
         nearest half-cell lattice point g (bilinear is exact at lattice points; the centre values are
         the coefficients at integer index coordinates), and |q - g| (N,), m: dg -+ |q - g| bound the
         exact distance at q (distance is 1-Lipschitz)."""
-        f = self.field
-        q = f.to_map(np.asarray(points, dtype=float).reshape(-1, 2))
-        res = f.resolution
+        q = self.field.to_map(np.asarray(points, dtype=float).reshape(-1, 2))
+        res = self.resolution
         r = q[:, 1] / res - 0.5 + PAD
         c = q[:, 0] / res - 0.5 + PAD
         rg, cg = np.round(2 * r) / 2, np.round(2 * c) / 2
@@ -324,7 +396,7 @@ class CellDistance:
         Inside an occupied square, a negative upper bound (the verdict, overlap, is exact)."""
         shape = np.shape(points)[:-1]
         q, dg, gap = self._nearest_lattice(points)
-        res = self.field.resolution
+        res = self.resolution
         lower = dg - gap
         out = lower.copy()
         rows, cols = self.occupied.shape
@@ -374,7 +446,7 @@ class CellDistance:
             for di in range(3):
                 for dj in range(3):
                     fine_occ[di:di + 2 * rows:2, dj:dj + 2 * cols:2] |= occ
-            half = 0.5 * self.field.resolution
+            half = 0.5 * self.resolution
             if fine_occ.any():
                 d = ndimage.distance_transform_edt(~fine_occ) * half
             else:
@@ -387,15 +459,22 @@ class CellDistance:
 _FIELDS: dict = {}  # id(grid) -> (grid, DistanceField, CellDistance or None): one field per loaded map
 
 
-def map_field(grid) -> DistanceField:
-    """The ``DistanceField`` of an occupancy grid, made once per grid object (cached)."""
+def map_field(grid, clearance: float | None = None) -> DistanceField:
+    """The ``DistanceField`` of an occupancy grid on the lattice ``field_subdivision`` picks, made once
+    per grid object (cached), with the margin for thresholds of at least ``clearance`` m (the robot's
+    radius: every clearance the search and the NLP ask of a map is at least that; None: any)."""
     entry = _FIELDS.get(id(grid))
     if entry is None or entry[0] is not grid:
         if len(_FIELDS) >= 8:
             _FIELDS.pop(next(iter(_FIELDS)))
-        entry = [grid, DistanceField(grid), None]
+        entry = [grid, DistanceField(grid, field_subdivision(np.shape(grid.occupied))), None, {}]
         _FIELDS[id(grid)] = entry
-    return entry[1]
+    if clearance is None:
+        return entry[1]
+    views = entry[3]
+    if clearance not in views:
+        views[clearance] = entry[1].for_clearance(clearance)
+    return views[clearance]
 
 
 def map_cells(grid) -> CellDistance:
