@@ -17,9 +17,13 @@ sd is 1-Lipschitz, so f(x) = sum w_k sd(c_k) <= sd(x) + sum w_k |x - c_k| and th
 function of x's place in its cell, is at most ``MARGIN_CELLS`` = 0.7794 cells (its maximum, at the
 cell's centre offset by half a cell in x and y, computed on a 401 x 401 grid of places; the Jensen
 bound sqrt(2/3) = 0.8165 holds too).  Hence sd(x) >= f(x) - ``margin``: a footprint of radius R whose
-centre keeps f >= R + margin clears every occupied cell.  Near a flat wall f = sd (linear functions
-are reproduced); near a convex corner f over-estimates sd (the margin's job), along a ridge (the
-middle of a corridor) f under-estimates it by up to about a third of a cell (conservative).
+centre keeps f >= R + margin clears every occupied cell.  For clearances of at least R the margin is
+tighter, about h^2 / (3 R) (``field_margin``, which derives it).  Near a flat wall f = sd (linear
+functions are reproduced); near a convex corner f over-estimates sd (the margin's job), along a ridge
+(the middle of a corridor) f under-estimates it by a third to 0.54 of a lattice cell (conservative).
+
+The lattice (``field_subdivision``): each map cell split into k x k, the finest k of ``SUBDIVISIONS``
+that ``LATTICE_BUDGET`` allows (the margin and the ridge's loss are proportional to the spacing).
 
 The grid is padded by ``PAD`` occupied cells: outside the map counts as occupied for the field (more
 conservative than the cells); the exact check (``CellDistance``) measures to the true cells only.
