@@ -229,7 +229,7 @@ def test_a_walk_below_tries_a_failed_step_again_at_half_the_step_twice_then_ends
     sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
     track = Track(start)
     point = Candidate(30.0, 1.0, None, None, "start", _solution(start.ctrl, 30.0), track)
-    sweep.walk_on(track, point, floor=5.0)
+    sweep.walk_on(track, point, top=30.0, floor=5.0)
     q1, q2, q4 = WALK_RATIO, WALK_RATIO ** 0.5, WALK_RATIO ** 0.25
     ok = [30.0 * q1, 30.0 * q1 ** 2, 30.0 * q1 ** 3]
     ok += [ok[-1] * q2]
@@ -250,8 +250,15 @@ def test_a_walk_below_stops_at_the_floor(block_scene, small_refine):
     from wmr_pymoo.refine.tracks import Candidate, Track
     sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
     track = Track(start)
-    sweep.walk_on(track, Candidate(30.0, 1.0, None, None, "start", _solution(start.ctrl, 30.0), track), floor=20.0)
+    sweep.walk_on(track, Candidate(30.0, 1.0, None, None, "start", _solution(start.ctrl, 30.0), track), top=30.0,
+                  floor=20.0)
     assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx([27.0, 24.3, 21.87], rel=1e-12)
+    # a track whose own fastest point (60 s) is above the least time found (25 s) walks below the
+    # latter only (22.5, from its point); at 25 * 0.9^2 = 20.25 > 20, 18.2 < 20: two steps
+    calls.clear()
+    sweep.walk_on(track, Candidate(60.0, 1.0, None, None, "start", _solution(start.ctrl, 60.0), track), top=25.0,
+                  floor=20.0)
+    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx([22.5, 20.25], rel=1e-12)
 
 
 def test_where_no_least_time_was_found_the_first_start_is_solved_again_at_the_pace_of_its_length(block_scene,

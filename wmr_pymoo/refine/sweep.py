@@ -641,19 +641,21 @@ class Sweep:
         """Every track walked on from its own fastest point found so far towards ``floor`` (s: the
         route's time bound, ``walk_floor``), after the walks of step 4, which it leaves as they were
         (``walk_on``)."""
+        top = min(c.T for c in self.found)  # the least time found: the walks begin below it
         for track in self.tracks:
             own = [c for c in self.found if c.track is track and c.solution is not None]
             if own and not self.stopped:
-                self.walk_on(track, min(own, key=lambda c: c.T), floor)
+                self.walk_on(track, min(own, key=lambda c: c.T), top, floor)
 
-    def walk_on(self, track, point, floor: float) -> None:
-        """Least-effort solves below a track's fastest point found (``point``, a ``Candidate``) at
-        ``WALK_RATIO`` times the time before, each warm from the one before, down to ``floor`` (s, the
+    def walk_on(self, track, point, top: float, floor: float) -> None:
+        """Least-effort solves below ``top`` (s, the least time found on any track), the first at
+        ``WALK_RATIO`` times it warm from the track's fastest point found (``point``, a ``Candidate``),
+        each next at ``WALK_RATIO`` times the one before, warm from it, while above ``floor`` (s, the
         route's bound); a step that fails is tried at the square root of its ratio, at most
         ``WALK_HALVINGS`` times (then the walk ends); then the least time from the lowest point
         reached, and the least effort there, as ``walk_down``'s.  The walk stops early as
         ``walk_down``'s does (``policies.walk_stops``)."""
-        warm, T, ratio, halvings = point.solution, point.T, WALK_RATIO, 0
+        warm, T, ratio, halvings = point.solution, min(top, point.T), WALK_RATIO, 0
         walked, others, lowest = [], [], None
         while T * ratio > floor and not self.stopped:
             r = self.solve("min_effort", track, T=T * ratio, warm=warm)
