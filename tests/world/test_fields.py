@@ -146,13 +146,15 @@ def test_the_clearance_margin_is_conservative_for_every_threshold_above_it(k):
 
 def test_the_lattice_is_the_finest_that_the_budget_allows():
     # (2 (k rows + 2 PAD) + 1) (2 (k cols + 2 PAD) + 1) half-spacing points at most LATTICE_BUDGET:
-    # the 400 x 400 arena gets 4 (3,217^2 = 10.3 M), the 2,000 x 2,000 warehouse 1 (4,017^2 = the budget)
+    # the small flat (130 x 170) gets 4, the 400 x 400 arena 2 (1,617^2 = 2.6 M; 4 would be 3,217^2),
+    # the 2,000 x 2,000 warehouse 1 (4,017^2, the map's own cells: over the budget at every k)
     def points(k, rows, cols):
         return (2 * (k * rows + 2 * PAD) + 1) * (2 * (k * cols + 2 * PAD) + 1)
-    assert field_subdivision((400, 400)) == 4 and points(4, 400, 400) <= LATTICE_BUDGET
-    assert field_subdivision((2000, 2000)) == 1 and points(1, 2000, 2000) == LATTICE_BUDGET
-    assert field_subdivision((1000, 1000)) == 2 and points(4, 1000, 1000) > LATTICE_BUDGET >= points(2, 1000, 1000)
-    assert field_subdivision((3000, 3000)) == 1  # over the budget even at 1: the map's own cells
+    for shape, k in (((130, 170), 4), ((400, 400), 2), ((2000, 2000), 1)):
+        assert field_subdivision(shape) == k
+        assert k == 1 or points(k, *shape) <= LATTICE_BUDGET
+        assert k == 4 or points(2 * k, *shape) > LATTICE_BUDGET
+    assert field_subdivision((400, 400), budget=points(4, 400, 400)) == 4
 
 
 def test_cell_distance_is_exact_where_asked_and_a_lower_bound_elsewhere():

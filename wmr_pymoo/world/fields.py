@@ -61,10 +61,12 @@ FIELD_DEFAULT = True
 #: The field's lattice: a map's cells split into k x k (k in ``SUBDIVISIONS``, the largest whose
 #: half-spacing lattice, which the exact distances are computed on, has at most ``LATTICE_BUDGET``
 #: points: ``field_subdivision``).  The margin and the ridge's under-estimate are proportional to the
-#: lattice's spacing, so a small map gets a finer one; the budget is the 2,000 x 2,000-cell
-#: warehouse's lattice at k = 1 (4,017^2 points with the padding, ~1 GB peak while loading).
+#: lattice's spacing, so a small map gets a finer one: the small flat (130 x 170 cells) k = 4
+#: (1.5 M points), the 400 x 400-cell arena k = 2 (2.6 M: 0.32 s of CPU to build, 5 MB of
+#: coefficients; at k = 4, 10.3 M points, 1.5 s and 21 MB, its runs peaked at 500 MB against 300 and
+#: took more CPU), the 2,000 x 2,000-cell warehouse k = 1 (16.1 M points, as before).
 SUBDIVISIONS = (4, 2, 1)
-LATTICE_BUDGET = 4_017 ** 2
+LATTICE_BUDGET = 3_000_000
 
 #: The place in a cell where the margin's two bounds meet is at s = h / (3 MARGIN_CELLS); the largest
 #: value of s + min(MARGIN_CELLS h, h^2 / (3 s)) below it, (MARGIN_CELLS + 1 / (3 MARGIN_CELLS)) h =
