@@ -146,11 +146,11 @@ def test_the_clearance_margin_is_conservative_for_every_threshold_above_it(k):
 
 def test_the_lattice_is_the_finest_that_the_budget_allows():
     # (2 (k rows + 2 PAD) + 1) (2 (k cols + 2 PAD) + 1) half-spacing points at most LATTICE_BUDGET:
-    # the small flat (130 x 170) gets 4, the 400 x 400 arena 2 (1,617^2 = 2.6 M; 4 would be 3,217^2),
-    # the 2,000 x 2,000 warehouse 1 (4,017^2, the map's own cells: over the budget at every k)
+    # the small flat (130 x 170) gets 4 (1,057 x 1,377), a 300 x 300 map 2, the 400 x 400 arena 1
+    # (2 would be 1,617^2 = 2.6 M) and so the 2,000 x 2,000 warehouse (4,017^2: over the budget at any k)
     def points(k, rows, cols):
         return (2 * (k * rows + 2 * PAD) + 1) * (2 * (k * cols + 2 * PAD) + 1)
-    for shape, k in (((130, 170), 4), ((400, 400), 2), ((2000, 2000), 1)):
+    for shape, k in (((130, 170), 4), ((300, 300), 2), ((400, 400), 1), ((2000, 2000), 1)):
         assert field_subdivision(shape) == k
         assert k == 1 or points(k, *shape) <= LATTICE_BUDGET
         assert k == 4 or points(2 * k, *shape) > LATTICE_BUDGET

@@ -62,11 +62,13 @@ FIELD_DEFAULT = True
 #: half-spacing lattice, which the exact distances are computed on, has at most ``LATTICE_BUDGET``
 #: points: ``field_subdivision``).  The margin and the ridge's under-estimate are proportional to the
 #: lattice's spacing, so a small map gets a finer one: the small flat (130 x 170 cells) k = 4
-#: (1.5 M points), the 400 x 400-cell arena k = 2 (2.6 M: 0.32 s of CPU to build, 5 MB of
-#: coefficients; at k = 4, 10.3 M points, 1.5 s and 21 MB, its runs peaked at 500 MB against 300 and
-#: took more CPU), the 2,000 x 2,000-cell warehouse k = 1 (16.1 M points, as before).
+#: (1.5 M points, 0.13 s of CPU to build), the 400 x 400-cell arena and the 2,000 x 2,000-cell
+#: warehouse k = 1 (as before).  The budget is set by the search's cost, not by memory: a finer
+#: lattice's larger coefficient array costs cache misses in every evaluation (the arena's field at
+#: 80,000 scattered points: 7.5 ms at k = 1, 18.9 ms at k = 2), and at k = 2 the arena's runs took
+#: about a quarter more CPU on the loaded machine (at k = 4 also 500 MB of peak against 300 MB).
 SUBDIVISIONS = (4, 2, 1)
-LATTICE_BUDGET = 3_000_000
+LATTICE_BUDGET = 2_000_000
 
 #: The place in a cell where the margin's two bounds meet is at s = h / (3 MARGIN_CELLS); the largest
 #: value of s + min(MARGIN_CELLS h, h^2 / (3 s)) below it, (MARGIN_CELLS + 1 / (3 MARGIN_CELLS)) h =
