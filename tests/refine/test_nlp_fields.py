@@ -131,7 +131,9 @@ def test_the_field_is_conservative_and_the_exact_check_judges_the_cells():
     # the margin without a clearance is MARGIN_CELLS of the lattice; for clearances >= R = 0.1 m,
     # spacing^2 / (3 R) (the lattice's spacing is at most the map's 5 cm cell)
     assert f.margin == pytest.approx(MARGIN_CELLS * f.resolution, rel=1e-12) and f.resolution <= 0.05
-    assert map_field(small_map(), R).margin == pytest.approx(f.resolution ** 2 / (3 * R), rel=1e-12)
+    import wmr_pymoo.world.fields as fields_module
+    want = f.resolution ** 2 / (3 * R) if fields_module.CLEARANCE_MARGIN else MARGIN_CELLS * f.resolution
+    assert map_field(small_map(), R).margin == pytest.approx(want, rel=1e-12)
 
 
 @pytest.mark.slow

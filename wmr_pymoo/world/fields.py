@@ -70,6 +70,14 @@ FIELD_DEFAULT = True
 SUBDIVISIONS = (4, 2, 1)
 LATTICE_BUDGET = 2_000_000
 
+#: Whether the search and the NLP use the margin for clearances of at least the robot's radius
+#: (``field_margin(h, R)``, ``map_field(grid, R)``) rather than the plain ``MARGIN_CELLS`` h.  Derived
+#: and tested, but off: on the arena's 5 cm cells (k = 1) it moved the searches and cost CPU (seed 1
+#: beside main: arena_1 34.3 s against 29.0, arena_2 47.5 against 36.0; 12 paired arena_1 queries at
+#: about 1.2 times main's CPU), though its fronts were faster (the arena of seed 2: +2.5, +7.2, +2.2 %
+#: over the route bounds against main's +9.2, +32.4, +13.4 %); docs/tried.md.
+CLEARANCE_MARGIN = False
+
 #: The place in a cell where the margin's two bounds meet is at s = h / (3 MARGIN_CELLS); the largest
 #: value of s + min(MARGIN_CELLS h, h^2 / (3 s)) below it, (MARGIN_CELLS + 1 / (3 MARGIN_CELLS)) h =
 #: 1.2071 h, rounded up (``field_margin``).
@@ -470,14 +478,15 @@ _FIELDS: dict = {}  # id(grid) -> (grid, DistanceField, CellDistance or None): o
 def map_field(grid, clearance: float | None = None) -> DistanceField:
     """The ``DistanceField`` of an occupancy grid on the lattice ``field_subdivision`` picks, made once
     per grid object (cached), with the margin for thresholds of at least ``clearance`` m (the robot's
-    radius: every clearance the search and the NLP ask of a map is at least that; None: any)."""
+    radius: every clearance the search and the NLP ask of a map is at least that; None: any) where
+    ``CLEARANCE_MARGIN`` is on, else the plain margin ``MARGIN_CELLS`` h."""
     entry = _FIELDS.get(id(grid))
     if entry is None or entry[0] is not grid:
         if len(_FIELDS) >= 8:
             _FIELDS.pop(next(iter(_FIELDS)))
         entry = [grid, DistanceField(grid, field_subdivision(np.shape(grid.occupied))), None, {}]
         _FIELDS[id(grid)] = entry
-    if clearance is None:
+    if clearance is None or not CLEARANCE_MARGIN:
         return entry[1]
     views = entry[3]
     if clearance not in views:
