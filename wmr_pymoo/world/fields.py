@@ -74,7 +74,7 @@ LATTICE_BUDGET = 2_000_000
 #: (``field_margin(h, R)``, ``map_field(grid, R)``) rather than the plain ``MARGIN_CELLS`` h.  Derived
 #: and tested, but off: on the arena's 5 cm cells (k = 1) it moved the searches and cost CPU (seed 1
 #: beside main: arena_1 34.3 s against 29.0, arena_2 47.5 against 36.0; 12 paired arena_1 queries at
-#: about 1.2 times main's CPU), though its fronts were faster (the arena of seed 2: +2.5, +7.2, +2.2 %
+#: 1.24 times main's CPU, median ratio), though its fronts were faster (the arena of seed 2: +2.5, +7.2, +2.2 %
 #: over the route bounds against main's +9.2, +32.4, +13.4 %); docs/tried.md.
 CLEARANCE_MARGIN = False
 
