@@ -5,6 +5,7 @@ Usage::
     python benchmarks/bench_sdf.py --scenes arena_1,arena_2 --out benchmarks/results/sdf_maps.json
     python benchmarks/bench_sdf.py --tree /work/main --scenes arena_1 --runs cold --label main ...
     python benchmarks/bench_sdf.py --scenes warehouse_1 --maps-dir /tmp/maps   # generated there first
+    python benchmarks/bench_sdf.py --scenes warehouse_1 --maps-dir /tmp/maps --seed 2  # the search's seed 2
 
 Each run is ``wmr-plan run SCENE`` at default settings in a child process of the tree ``--tree`` (put
 first on ``PYTHONPATH``; the child must import that tree), timed by ``/usr/bin/time``: wall time, CPU
@@ -47,12 +48,12 @@ def ensure_maps(maps_dir: Path, scenes) -> None:
                             str(maps_dir)], check=True)
 
 
-def one_run(tree: str, scene: Path, out: Path, cache: Path, timeout: float) -> dict:
+def one_run(tree: str, scene: Path, out: Path, cache: Path, timeout: float, seed: int | None = None) -> dict:
     env = dict(os.environ, PYTHONPATH=tree, WMR_PYMOO_CACHE=str(cache), OMP_NUM_THREADS="1",
                OPENBLAS_NUM_THREADS="1")
     with tempfile.NamedTemporaryFile("r", suffix=".time") as tf:
         cmd = ["/usr/bin/time", "-o", tf.name, "-f", "%e %U %S %M", sys.executable, "-c", CHILD, "run", str(scene),
-               "--out", str(out)]
+               "--out", str(out)] + ([] if seed is None else ["--seed", str(seed)])
         try:
             res = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout, cwd="/")
         except subprocess.TimeoutExpired:
@@ -111,6 +112,8 @@ def main(argv=None):
     ap.add_argument("--runs", default="cold,warm")
     ap.add_argument("--maps-dir", default=str(ROOT / "examples/maps"))
     ap.add_argument("--timeout", type=float, default=3600.0)
+    ap.add_argument("--seed", type=int, default=None, help="the runs' --seed (default: wmr-plan run's); the "
+                    "records go under SCENE@SEED")
     ap.add_argument("--out", default=None, help="JSON file (results are added to it)")
     ap.add_argument("--summary", action="store_true", help="print the table of --out's records and stop")
     args = ap.parse_args(argv)
@@ -131,8 +134,10 @@ def main(argv=None):
             for run in args.runs.split(","):
                 if run == "cold" and cache.exists() and scene == scenes[0]:
                     shutil.rmtree(cache)
-                rec = one_run(args.tree, maps_dir / f"{scene}.toml", work / f"{scene}_{run}", cache, args.timeout)
-                results.setdefault(label, {}).setdefault(scene, {})[run] = rec
+                rec = one_run(args.tree, maps_dir / f"{scene}.toml", work / f"{scene}_{run}", cache, args.timeout,
+                              args.seed)
+                key = scene if args.seed is None else f"{scene}@{args.seed}"
+                results.setdefault(label, {}).setdefault(key, {})[run] = rec
                 print(label, scene, run, json.dumps(rec), flush=True)
                 if args.out:
                     Path(args.out).write_text(json.dumps(results, indent=1))

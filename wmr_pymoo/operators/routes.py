@@ -21,14 +21,17 @@ from pymoo.core.sampling import Sampling
 from wmr_pymoo.model.nurbs import NurbsCurveFamily
 from wmr_pymoo.operators.sampling import CorridorSampling, encode_paths
 from wmr_pymoo.validation import plain
-from wmr_pymoo.world.routes import find_routes
+from wmr_pymoo.world.routes import BEND_ANGLE, find_routes
 
 __all__ = ["RouteSampling", "route_control_points"]
 
 
-def _polyline_points(route: np.ndarray, n: int) -> np.ndarray:
-    """n points on the polyline ``route`` (m, 2), its inner corners among them (as far as n allows),
-    the rest spread over the edges by arc length; both ends excluded.  Shape (n, 2)."""
+def _corner_points(route: np.ndarray, n: int) -> np.ndarray:
+    """n points on the polyline ``route`` (m, 2), its inner corners among them (as far as n allows,
+    the sharpest turns first), the rest where the gaps between those are longest; both ends
+    excluded.  Shape (n, 2).  The placement of the shipped applications' route starts; the corners'
+    places decide the points' spacing, so where the corners are many small jogs (a map's route past
+    jagged cells) the points bunch there and the path's long stretches get none (``_even_points``)."""
     seg = np.linalg.norm(np.diff(route, axis=0), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
     L = cum[-1]
@@ -51,15 +54,48 @@ def _polyline_points(route: np.ndarray, n: int) -> np.ndarray:
     return np.column_stack([x, y])
 
 
-def route_control_points(route: np.ndarray, curve: NurbsCurveFamily, steps: int = 8) -> np.ndarray:
-    """Free control points (S + 1, 2) whose NURBS (start and goal fixed at the route's ends) passes
-    near the route: targets on the route (``_polyline_points``) at the parameters where each control
-    point has the most influence (the Greville abscissae), then ``steps`` fixed-point corrections
-    V += target - C(u_target)."""
-    n_free = curve.n_ctrl - 2
-    targets = _polyline_points(np.asarray(route, dtype=float), n_free)
+def _even_points(route: np.ndarray, fractions: np.ndarray) -> np.ndarray:
+    """Points on the polyline ``route`` (m, 2) at the arc-length fractions ``fractions`` (n,), increasing in
+    (0, 1), each moved onto the polyline's bend nearest to it (a turn of more than ``BEND_ANGLE``) if that
+    lies within half the spacing of the fractions there: the sharpest bends first, each point onto one
+    bend at most.  Shape (n, 2).
+
+    Spread by arc length, the points of a NURBS fitted through them at uniform parameters
+    (``route_control_points``) advance about as far per span, so a time law of equal durations drives
+    the path at an even speed; a bend needs a point of its own, or the path cuts it.  Turns of a few
+    degrees (a route past a wall's jagged cells) are not bends; nor is a second bend closer than half
+    the spacing to one already taken: the points cannot resolve it."""
+    seg = np.linalg.norm(np.diff(route, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    L = cum[-1]
+    s = L * np.asarray(fractions, dtype=float)
+    edges = np.concatenate([[0.0], s, [L]])
+    half = 0.25 * (edges[2:] - edges[:-2])  # half the spacing around each point
+    d = np.diff(route, axis=0)
+    turn = np.abs(np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1)))
+    taken = np.zeros(len(s), bool)
+    for b in np.argsort(-turn, kind="stable"):
+        if turn[b] <= BEND_ANGLE:
+            break
+        j = int(np.argmin(np.abs(s - cum[b + 1])))
+        if not taken[j] and abs(s[j] - cum[b + 1]) <= half[j]:
+            s[j], taken[j] = cum[b + 1], True
+    x = np.interp(s, cum, route[:, 0])
+    y = np.interp(s, cum, route[:, 1])
+    return np.column_stack([x, y])
+
+
+def route_control_points(route: np.ndarray, curve: NurbsCurveFamily, steps: int = 8, even: bool = False) -> np.ndarray:
+    """Free control points (n_ctrl - 2, 2) whose NURBS (start and goal fixed at the route's ends) passes
+    near the route: targets on the route at the parameters where each control point has the most
+    influence (the Greville abscissae), then ``steps`` fixed-point corrections V += target - C(u_target).
+    The targets: ``even``, spread by arc length in proportion to the Greville abscissae and moved onto
+    the route's bends (``_even_points``: the path advances about as far per span); else the route's
+    corners and points between them (``_corner_points``)."""
     knots = np.concatenate([np.zeros(4), np.arange(1, curve.n_spans), np.full(4, curve.n_spans)])
     greville = np.array([knots[i + 1:i + 4].mean() for i in range(curve.n_ctrl)])[1:-1]
+    route = np.asarray(route, dtype=float)
+    targets = _even_points(route, greville / curve.n_spans) if even else _corner_points(route, len(greville))
     ctrl = np.vstack([route[0], targets, route[-1]])
     for _ in range(steps):
         C = curve.evaluate_at(ctrl, greville, order=0)[0]
@@ -95,7 +131,7 @@ class RouteSampling(Sampling):
         if not routes or routes[0].corners == 0:  # the straight line is free: the corridor is the seed
             return CorridorSampling()._do(problem, n_samples, random_state=random_state)
         n_route = n_samples
-        base = [route_control_points(r.points, model.curve) for r in routes]
+        base = [route_control_points(r.points, model.curve, even=True) for r in routes]
         share = np.array([(routes[0].length / r.length) ** 4 for r in routes])  # shorter routes get more
         pick = np.minimum(np.searchsorted(np.cumsum(share / share.sum()), (np.arange(n_route) + 0.5) / n_route),
                           len(routes) - 1)

@@ -126,13 +126,15 @@ def segment_lengths(curve, ctrl, segments: int) -> np.ndarray:
     return out
 
 
-def from_route(scene, curve, route, factor: int, T: float) -> Start:
+def from_route(scene, curve, route, factor: int, T: float, even: bool = False) -> Start:
     """A start along a route of ``world.routes.find_routes``: the refined path's free control points
     fitted to the route's polyline (``operators.routes.route_control_points``), the last one at the
     goal where it is at T, under the paper's law with durations in proportion to the segments' arc
     lengths (total T): the fitted control points are unevenly spread along the route, and equal
-    durations would drive its long segments several times faster than its short ones."""
-    free = route_control_points(route.points, curve)
+    durations would drive its long segments several times faster than its short ones.  ``even``: the
+    control points spread along the route by arc length and onto its bends (``route_control_points``;
+    on long paths, whose routes' corners are mostly a map's small jogs)."""
+    free = route_control_points(route.points, curve, even=even)
     ctrl = np.vstack([scene.start, free, scene.goal_at(T)])
     L = segment_lengths(curve, ctrl, scene.segments)
     L = np.maximum(L, 1e-3 * L.sum()) if L.sum() > 0.0 else np.ones_like(L)

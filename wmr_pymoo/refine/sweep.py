@@ -61,7 +61,7 @@ from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, cho
                                        walk_stops, wide_gaps)
 from wmr_pymoo.refine.solver import REPEAT_T, Solver
 from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, spread_members,
-                                     straight_line, straight_line_time)
+                                     start_time, straight_line, straight_line_time)
 from wmr_pymoo.refine.tracks import Candidate, Outcome, SweepStats, Track, TrackState
 from wmr_pymoo.world.fields import map_field, split_obstacles
 from wmr_pymoo.world.geometry import convex_pieces
@@ -373,16 +373,24 @@ class Sweep:
         starts = [from_decision_vector(self.problem.model, front_X[i], o.factor, f"front member {i}")
                   for i in spread_members(front_F, o.starts)]
         if o.mode == "full":
-            T0 = float(front_F[:, 0].min()) if len(front_F) else float(np.sum(self.scene.duration_bounds))
+            T0 = None  # the routes' own times (``route_starts``) where the search found nothing feasible
+            if len(front_F):
+                fastest = int(np.argmin(front_F[:, 0]))
+                if np.all(self.problem.model.evaluate(front_X[fastest][None]).G <= 0.0):
+                    T0 = float(front_F[fastest, 0])
             starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
             if o.routes > 0:
                 starts += self.route_starts(starts, T0)
         return starts
 
-    def route_starts(self, starts, T0: float) -> list:
+    def route_starts(self, starts, T0: float | None) -> list:
         """Up to ``routes`` starts along routes through the map whose homotopy class (winding angles
         around every fixed obstacle, ``world.routes``) differs from every other start's: the ways
-        round the obstacles that the search's front did not take."""
+        round the obstacles that the search's front did not take.  Each is timed at the search's
+        fastest time ``T0`` times its length over the start-goal distance, or where ``T0`` is None
+        (the search's member is infeasible, so its time says nothing of what is feasible) at
+        ``starts.start_time`` of its length, as the straight line.  On a long path (``long_path``)
+        its control points are spread by arc length (``from_route``'s ``even``)."""
         refs = homotopy_refs(self.scene)
         if len(refs) == 0:
             return []
@@ -398,8 +406,11 @@ class Sweep:
             sig = winding_angles(route.points, refs)
             if any(np.max(np.abs(sig - other)) < np.pi for other in seen):
                 continue
-            T = T0 * max(1.0, route.length / chord) if chord > 0 else T0
-            start = from_route(self.scene, self.model.curve, route, self.options.factor, T)
+            if T0 is None:
+                T = start_time(self.scene, route.length)
+            else:
+                T = T0 * max(1.0, route.length / chord) if chord > 0 else T0
+            start = from_route(self.scene, self.model.curve, route, self.options.factor, T, even=self.long_path)
             out.append(start)
             seen.append(signature(start.ctrl))
             if len(out) == self.options.routes:
