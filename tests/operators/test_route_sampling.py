@@ -7,7 +7,7 @@ import pytest
 
 from wmr_pymoo.model.nurbs import NurbsCurveFamily, repeat_segment_weights
 from wmr_pymoo.model.robot import Limits, RobotParams
-from wmr_pymoo.operators.routes import RouteSampling, route_control_points
+from wmr_pymoo.operators.routes import RouteSampling, _even_points, route_control_points
 from wmr_pymoo.operators.choice import DefaultSampling, make_sampling
 from wmr_pymoo.operators.sampling import CorridorSampling
 from wmr_pymoo.planner import plan
@@ -47,6 +47,53 @@ def test_route_control_points_put_the_nurbs_on_the_route(S):
     assert max(d) < 1e-4  # the fixed-point steps converge linearly: 0.1 mm after 30
     # the two corners are among the targets when there are enough free points
     assert all(np.min(np.linalg.norm(C - c, axis=1)) < 1e-4 for c in route[1:-1])
+
+
+def _jogged(n_jogs=9, amplitude=1e-3):
+    """A 10 m straight route along x with ``n_jogs`` inner corners that turn by about 0.1 degrees (a
+    map's route past jagged cells: corners, but no bends)."""
+    x = np.linspace(0.0, 10.0, n_jogs + 2)
+    y = amplitude * (np.arange(n_jogs + 2) % 2)
+    y[-1] = 0.0
+    return np.column_stack([x, y])
+
+
+def test_even_points_lie_at_their_arc_length_fractions_and_on_the_bends():
+    # an L: 6 m along x, then 4 m up; the fractions of S = 4 spans' free Greville abscissae
+    route = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 4.0]])
+    fractions = np.array([1 / 3, 1, 2, 3, 11 / 3]) / 4
+    P = _even_points(route, fractions)
+    # arc lengths 0.833, 2.5, 5, 7.5, 9.167 m; the bend at 6 m is 1 m from the third point, within half
+    # its spacing ((7.5 - 2.5) / 2 = 2.5 m): that point moves onto it, the others stay
+    expected = np.array([[10 / 12, 0.0], [2.5, 0.0], [6.0, 0.0], [6.0, 1.5], [6.0, 4 - 10 / 12]])
+    np.testing.assert_allclose(P, expected, atol=1e-12)
+    # a second bend 0.2 m after the first, closer than half the spacing to it: no point of its own
+    twice = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 0.2], [6.2, 0.2], [6.2, 4.0]])
+    Q = _even_points(twice, fractions)
+    assert sum(np.min(np.linalg.norm(Q - c, axis=1)) < 1e-12 for c in twice[1:-1]) == 1
+    # jogs of 0.1 degree are not bends: the points stay at their fractions (to the jogs' 1 mm)
+    np.testing.assert_allclose(_even_points(_jogged(), fractions), np.column_stack([10 * fractions, 0 * fractions]),
+                               atol=1.1e-3)
+
+
+@pytest.mark.parametrize("S", [4, 7])
+def test_even_control_points_advance_the_path_evenly_along_a_jagged_straight_route(S):
+    # B-splines have linear precision: control points at the Greville abscissae of a straight line
+    # reproduce it at a uniform parameter speed, so each of the S spans covers 10 / S m; the corner
+    # placement gives the 9 jogs (more than the free points at S = 4) points of their own instead
+    curve = NurbsCurveFamily(S, np.ones(S + 3))
+    route = _jogged()
+
+    def span_lengths(V):
+        ctrl = np.vstack([route[0], V, route[-1]])
+        P = curve.evaluate_at(ctrl, np.linspace(0.0, S, 200 * S + 1), order=0)[0]
+        return np.add.reduceat(np.linalg.norm(np.diff(P, axis=0), axis=1), np.arange(0, 200 * S, 200))
+
+    even = span_lengths(route_control_points(route, curve, even=True))
+    np.testing.assert_allclose(even, 10.0 / S, rtol=2e-3)
+    if S == 4:
+        corners = span_lengths(route_control_points(route, curve))
+        assert corners.max() / corners.min() > 1.5  # what the route sampling of a map's route did
 
 
 def test_the_population_is_shared_among_the_routes_by_length_and_follows_their_classes():

@@ -140,3 +140,26 @@ def test_route_starts_cover_every_segment_of_the_law_at_the_same_mean_speed(bloc
     h = start.law.h.reshape(S, small_refine.factor).sum(axis=1)  # the law's segment durations
     assert h.sum() == pytest.approx(20.0, rel=1e-12)
     assert L / h == pytest.approx(np.full(S, L.sum() / 20.0), rel=1e-4)
+
+
+def test_route_starts_take_their_own_time_where_the_search_member_is_infeasible(block_scene, small_refine):
+    from wmr_pymoo.operators.sampling import encode_paths
+    from wmr_pymoo.refine.starts import start_time
+    problem = WMRProblem(block_scene)
+    sweep = Sweep(problem, replace(small_refine, routes=2))
+    routes = find_routes(block_scene, k=4)
+    S = block_scene.segments
+    # a member on the straight line through the box, 12 s: infeasible (it runs through the box)
+    line = block_scene.start + np.linspace(0, 1, S + 3)[1:-1, None] * (block_scene.goal - block_scene.start)
+    X = encode_paths(problem.model, line[None], np.full((1, S), 12.0 / S))
+    assert np.any(problem.model.evaluate(X).G > 0.0)
+    added = [s for s in sweep.starts(X, np.array([[12.0, 1.0]])) if s.name.startswith("route")]
+    # the route below the box (the straight line's class is above its centre): timed by its own
+    # length, as the straight line is, not by the infeasible member's 12 s times L / chord
+    assert len(added) == 1
+    route = next(r for r in routes if added[0].name == f"route {r.length:.3g} m")
+    assert added[0].law.T == pytest.approx(start_time(block_scene, route.length), rel=1e-12)
+    # given the search's fastest feasible time T0 (here 20 s), a route start takes T0 times its length
+    # over the start-goal distance (2 m)
+    again = Sweep(problem, replace(small_refine, routes=2)).route_starts([], 20.0)
+    assert [s.law.T for s in again] == pytest.approx([20.0 * r.length / 2.0 for r in routes], rel=1e-12)
