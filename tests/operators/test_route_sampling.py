@@ -89,11 +89,20 @@ def test_even_control_points_advance_the_path_evenly_along_a_jagged_straight_rou
         P = curve.evaluate_at(ctrl, np.linspace(0.0, S, 200 * S + 1), order=0)[0]
         return np.add.reduceat(np.linalg.norm(np.diff(P, axis=0), axis=1), np.arange(0, 200 * S, 200))
 
-    even = span_lengths(route_control_points(route, curve, even=True))
+    even = span_lengths(route_control_points(route, curve, placement="even"))
     np.testing.assert_allclose(even, 10.0 / S, rtol=2e-3)
     if S == 4:
         corners = span_lengths(route_control_points(route, curve))
         assert corners.max() / corners.min() > 1.5  # what the route sampling of a map's route did
+        # the search's placement fixes the bends only (none here): each point halves the longest gap,
+        # so all five lie at distinct multiples of 10 / 8 m (5, 2.5, 7.5, then two of the 2.5 m gaps'
+        # middles, whichever the jogs' fractions of a micrometre make longest), not at the jogs
+        bends = route_control_points(route, curve, placement="bends", steps=0)
+        k = bends[:, 0] / 1.25
+        np.testing.assert_allclose(k, np.round(k), atol=1e-3)
+        assert len(set(np.round(k))) == 5 and {2.0, 4.0, 6.0} <= set(np.round(k))
+        with pytest.raises(ValueError, match="placement"):
+            route_control_points(route, curve, placement="jogs")
 
 
 def test_the_population_is_shared_among_the_routes_by_length_and_follows_their_classes():

@@ -134,7 +134,7 @@ def from_route(scene, curve, route, factor: int, T: float, even: bool = False) -
     durations would drive its long segments several times faster than its short ones.  ``even``: the
     control points spread along the route by arc length and onto its bends (``route_control_points``;
     on long paths, whose routes' corners are mostly a map's small jogs)."""
-    free = route_control_points(route.points, curve, even=even)
+    free = route_control_points(route.points, curve, placement="even" if even else "corners")
     ctrl = np.vstack([scene.start, free, scene.goal_at(T)])
     L = segment_lengths(curve, ctrl, scene.segments)
     L = np.maximum(L, 1e-3 * L.sum()) if L.sum() > 0.0 else np.ones_like(L)
