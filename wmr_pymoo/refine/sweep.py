@@ -610,14 +610,18 @@ class Sweep:
 
     def times_below(self, T_min: float) -> np.ndarray:
         """The walks' times below the least time found ``T_min`` where no track found its own:
-        ``WALK_RATIO``^k ``T_min`` (k = 1 ... ``WALK_BELOW``), those above the route's time bound
-        (``world.routes.route_time_bound``, a lower bound of every trajectory's; none where there is
-        no bound: a moving goal)."""
+        ``WALK_RATIO``^k ``T_min`` (k = 1 ... ``WALK_BELOW``), or where that falls to the route's time
+        bound B (``world.routes.route_time_bound``, a lower bound of every trajectory's) or below,
+        B + (T_min - B) / 2^k, the gap to the bound halved at each step (T_min within 1 / WALK_RATIO
+        of the bound walked towards it, not left where it is: the 100 m warehouse's pair 1, 762.9 s
+        against 693.4 s); those above B (none where there is no bound: a moving goal)."""
         bound = route_time_bound(self.scene)
         if bound is None:
             return np.empty(0)
-        times = T_min * WALK_RATIO ** np.arange(1, WALK_BELOW + 1)
-        return times[times > bound["time"] * (1.0 + T_SLACK)]
+        k = np.arange(1, WALK_BELOW + 1)
+        B = bound["time"] * (1.0 + T_SLACK)
+        times = np.maximum(T_min * WALK_RATIO ** k, B + (T_min - B) * 0.5 ** k)
+        return times[times > B]
 
     def walks(self, times) -> None:
         """Every track whose least time was not found (``Track.walk``) walked down ``times``
