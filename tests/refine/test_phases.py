@@ -281,3 +281,21 @@ def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
     from wmr_pymoo.refine import RefineOptions
     with pytest.raises(ValueError, match=r"^refine spacing: expected a number > 0"):
         RefineOptions(spacing=spacing)
+
+
+def test_the_walks_below_halve_the_gap_to_the_route_bound_where_the_steps_of_walk_ratio_pass_it(block_scene,
+                                                                                             small_refine):
+    # far above the bound B the times are 0.9^k T_min; at T_min = 1.05 B, 0.9 T_min is below B (no
+    # time at all by the steps alone): B' + (T_min - B') / 2^k, B' = B (1 + T_SLACK), every one above B'
+    from wmr_pymoo.refine.sweep import T_SLACK, Sweep, WALK_BELOW, WALK_RATIO
+    from wmr_pymoo.world.routes import route_time_bound
+
+    sweep = Sweep(WMRProblem(block_scene), small_refine)
+    B = route_time_bound(block_scene)["time"] * (1.0 + T_SLACK)
+    k = np.arange(1, WALK_BELOW + 1)
+    far = sweep.times_below(4.0 * B)
+    np.testing.assert_allclose(far, 4.0 * B * WALK_RATIO ** k, rtol=1e-12)  # 0.9^5 4 = 2.36, far above
+    near = sweep.times_below(1.05 * B)
+    np.testing.assert_allclose(near, B + 0.05 * B / 2.0 ** k, rtol=1e-12)
+    assert np.all(near > B) and np.all(np.diff(near) < 0)
+    assert sweep.times_below(0.99 * B).size == 0  # at the bound or below: nothing to walk to
