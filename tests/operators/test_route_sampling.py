@@ -94,13 +94,6 @@ def test_even_control_points_advance_the_path_evenly_along_a_jagged_straight_rou
     if S == 4:
         corners = span_lengths(route_control_points(route, curve))
         assert corners.max() / corners.min() > 1.5  # what the route sampling of a map's route did
-        # the search's placement fixes the bends only (none here): each point halves the longest gap,
-        # so all five lie at distinct multiples of 10 / 8 m (5, 2.5, 7.5, then two of the 2.5 m gaps'
-        # middles, whichever the jogs' fractions of a micrometre make longest), not at the jogs
-        bends = route_control_points(route, curve, placement="bends", steps=0)
-        k = bends[:, 0] / 1.25
-        np.testing.assert_allclose(k, np.round(k), atol=1e-3)
-        assert len(set(np.round(k))) == 5 and {2.0, 4.0, 6.0} <= set(np.round(k))
         with pytest.raises(ValueError, match="placement"):
             route_control_points(route, curve, placement="jogs")
 
@@ -170,3 +163,22 @@ def test_runs_find_the_shorter_aisle_through_the_shelves():
 
 def _through_aisle_polyline(points) -> bool:
     return bool(np.all(np.abs(points[1:-1, 1]) < 0.3))
+
+
+def test_the_route_sampling_spreads_the_points_evenly_where_the_route_has_more_corners_than_points(monkeypatch):
+    # a route from SQUARE's start to its goal with 9 jogs of 0.1 degree: more corners than the 5 free
+    # points, so the points are spread by arc length (placement "even"); the 2-corner route of the
+    # square keeps the corner placement (every corner a point of its own)
+    import wmr_pymoo.operators.routes as sampling_routes
+    from wmr_pymoo.world.routes import Route
+    problem = WMRProblem(SQUARE)
+    jogged = _jogged() * [0.4, 1.0] + SQUARE.start
+    jogged[-1] = SQUARE.goal
+    route = Route(points=jogged, length=float(np.sum(np.linalg.norm(np.diff(jogged, axis=0), axis=1))),
+                  winding=np.zeros(1))
+    assert route.corners == 9 > problem.model.n_free == 5
+    for given, placement in (((route,), "even"), (find_routes(SQUARE, 4), "corners")):
+        monkeypatch.setattr(sampling_routes, "find_routes", lambda scene, k, given=given: given)
+        ctrl, _ = problem.model.decode(_draw(RouteSampling(jitter=0.0), problem))
+        want = route_control_points(given[0].points, problem.model.curve, placement=placement)
+        np.testing.assert_array_equal(ctrl[0, 1:-1], want)

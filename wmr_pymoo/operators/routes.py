@@ -5,7 +5,9 @@ distinct homotopy classes (around a block left or right, through an aisle or a d
 population is shared among them in proportion to (L_1 / L_i)^4 (L_1 the shortest length: a route
 twice as long gets 1/16 of the shortest's share); each individual's
 free control points are put on its route (``route_control_points``): the route's corners get
-control points of their own, the other points are spread over its edges by arc length, and the
+control points of their own, the other points are spread over its edges by arc length (where the
+route has more corners than free points, as a map's route past jagged cells does, the points are
+spread by arc length instead and moved onto its bends: ``_even_points``), and the
 points are then moved so that the NURBS passes through their places on the route (a few fixed-point
 steps of B-spline interpolation), with a small random jitter along and across the route.  The
 travel time is drawn log-uniformly between 1.2 and 3 times the route length over v_max (at most the
@@ -26,26 +28,25 @@ from wmr_pymoo.world.routes import BEND_ANGLE, find_routes
 __all__ = ["RouteSampling", "route_control_points"]
 
 
-def _corner_points(route: np.ndarray, n: int, bends_only: bool = False) -> np.ndarray:
+def _corner_points(route: np.ndarray, n: int) -> np.ndarray:
     """n points on the polyline ``route`` (m, 2), its inner corners among them (as far as n allows,
-    the sharpest turns first; ``bends_only``: only those that turn by more than ``BEND_ANGLE``), the
-    rest where the gaps between those are longest; both ends excluded.  Shape (n, 2).
+    the sharpest turns first), the rest where the gaps between those are longest; both ends
+    excluded.  Shape (n, 2).
 
-    With every corner (the shipped applications' route starts), the corners' places decide the
-    points' spacing: where the corners are many small jogs (a map's route past jagged cells) the
-    points bunch there and the path's long stretches get none.  A jog of a few degrees needs no
-    point of its own (the NURBS through its neighbours passes within the jog's millimetres), so the
-    search's route sampling fixes the bends only; a wiggle of bends (arena_2: -127, +90 and +87
-    degrees within 0.7 m round a pillar) keeps a point on each."""
+    Where the route has more corners than points, the corners kept decide the points' spacing: on a
+    map, whose routes' corners are mostly jogs of a few degrees past jagged cells, the points bunch
+    at the sharpest jogs and the path's long stretches get none (the 100 m warehouse's pair 3: 29
+    corners, 5 free points, all at 56-88 m of 93.6 m); ``RouteSampling`` then spreads them evenly
+    (``_even_points``).  Where every corner gets a point, a wiggle of bends keeps a point on each
+    (arena_2: -127, +90 and +87 degrees within 0.7 m round a pillar), which the even spread cuts."""
     seg = np.linalg.norm(np.diff(route, axis=0), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
     L = cum[-1]
-    d = np.diff(route, axis=0)
-    turn = np.abs(np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1)))
     corners = cum[1:-1]
-    if bends_only:
-        corners, turn = corners[turn > BEND_ANGLE], turn[turn > BEND_ANGLE]
     if len(corners) > n:  # keep the n corners with the sharpest turns
+        d = np.diff(route, axis=0)
+        cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+        turn = np.abs(np.arctan2(cross, np.sum(d[:-1] * d[1:], axis=1)))
         corners = np.sort(corners[np.argsort(-turn)[:n]])
     # the remaining points on the edges, where the gaps between fixed arc lengths are longest
     fixed = list(corners)
@@ -97,18 +98,18 @@ def route_control_points(route: np.ndarray, curve: NurbsCurveFamily, steps: int 
     near the route: targets on the route at the parameters where each control point has the most
     influence (the Greville abscissae), then ``steps`` fixed-point corrections V += target - C(u_target).
     The targets (``placement``): ``"corners"``, the route's corners and points in the longest gaps
-    between them (``_corner_points``); ``"bends"``, the same with its bends only; ``"even"``, spread
-    by arc length in proportion to the Greville abscissae and moved onto the route's bends
-    (``_even_points``: the path advances about as far per span)."""
+    between them (``_corner_points``); ``"even"``, spread by arc length in proportion to the Greville
+    abscissae and moved onto the route's bends (``_even_points``: the path advances about as far per
+    span)."""
     knots = np.concatenate([np.zeros(4), np.arange(1, curve.n_spans), np.full(4, curve.n_spans)])
     greville = np.array([knots[i + 1:i + 4].mean() for i in range(curve.n_ctrl)])[1:-1]
     route = np.asarray(route, dtype=float)
-    if placement not in ("corners", "bends", "even"):
-        raise ValueError(f"placement: expected 'corners', 'bends' or 'even', got {plain(placement)}")
+    if placement not in ("corners", "even"):
+        raise ValueError(f"placement: expected 'corners' or 'even', got {plain(placement)}")
     if placement == "even":
         targets = _even_points(route, greville / curve.n_spans)
     else:
-        targets = _corner_points(route, len(greville), bends_only=placement == "bends")
+        targets = _corner_points(route, len(greville))
     ctrl = np.vstack([route[0], targets, route[-1]])
     for _ in range(steps):
         C = curve.evaluate_at(ctrl, greville, order=0)[0]
@@ -144,7 +145,8 @@ class RouteSampling(Sampling):
         if not routes or routes[0].corners == 0:  # the straight line is free: the corridor is the seed
             return CorridorSampling()._do(problem, n_samples, random_state=random_state)
         n_route = n_samples
-        base = [route_control_points(r.points, model.curve, placement="bends") for r in routes]
+        base = [route_control_points(r.points, model.curve, placement="even" if r.corners > model.n_free else "corners")
+                for r in routes]
         share = np.array([(routes[0].length / r.length) ** 4 for r in routes])  # shorter routes get more
         pick = np.minimum(np.searchsorted(np.cumsum(share / share.sum()), (np.arange(n_route) + 0.5) / n_route),
                           len(routes) - 1)
