@@ -182,3 +182,13 @@ def test_the_route_sampling_spreads_the_points_evenly_where_the_route_has_more_c
         ctrl, _ = problem.model.decode(_draw(RouteSampling(jitter=0.0), problem))
         want = route_control_points(given[0].points, problem.model.curve, placement=placement)
         np.testing.assert_array_equal(ctrl[0, 1:-1], want)
+
+
+def test_the_even_spread_is_taken_only_where_it_keeps_every_bend():
+    # an L (one 90 degree bend at 6 m of 10 m): the even points at S = 4 put one onto it (within half
+    # their spacing); two bends 0.2 m apart cannot both get one; jogs are no bends
+    from wmr_pymoo.operators.routes import keeps_bends
+    curve = NurbsCurveFamily(4, np.ones(7))
+    assert keeps_bends(np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 4.0]]), curve)
+    assert not keeps_bends(np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 0.2], [6.2, 0.2], [6.2, 4.0]]), curve)
+    assert keeps_bends(_jogged(), curve)

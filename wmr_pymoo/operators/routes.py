@@ -6,8 +6,9 @@ population is shared among them in proportion to (L_1 / L_i)^4 (L_1 the shortest
 twice as long gets 1/16 of the shortest's share); each individual's
 free control points are put on its route (``route_control_points``): the route's corners get
 control points of their own, the other points are spread over its edges by arc length (where the
-route has more corners than free points, as a map's route past jagged cells does, the points are
-spread by arc length instead and moved onto its bends: ``_even_points``), and the
+route has more corners than free points, as a map's route past jagged cells does, and the spread
+keeps every bend, the points are spread by arc length instead and moved onto its bends:
+``_even_points``, ``keeps_bends``), and the
 points are then moved so that the NURBS passes through their places on the route (a few fixed-point
 steps of B-spline interpolation), with a small random jitter along and across the route.  The
 travel time is drawn log-uniformly between 1.2 and 3 times the route length over v_max (at most the
@@ -92,6 +93,21 @@ def _even_points(route: np.ndarray, fractions: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y])
 
 
+def keeps_bends(route: np.ndarray, curve: NurbsCurveFamily) -> bool:
+    """Whether the even spread (``_even_points`` at the free control points' Greville fractions)
+    gives every bend of ``route`` (turns of more than ``BEND_ANGLE``) a point of its own."""
+    route = np.asarray(route, dtype=float)
+    d = np.diff(route, axis=0)
+    turn = np.abs(np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1)))
+    bends = route[1:-1][turn > BEND_ANGLE]
+    if len(bends) == 0:
+        return True
+    knots = np.concatenate([np.zeros(4), np.arange(1, curve.n_spans), np.full(4, curve.n_spans)])
+    greville = np.array([knots[i + 1:i + 4].mean() for i in range(curve.n_ctrl)])[1:-1]
+    P = _even_points(route, greville / curve.n_spans)
+    return bool(all(np.min(np.linalg.norm(P - b, axis=1)) < 1e-9 for b in bends))
+
+
 def route_control_points(route: np.ndarray, curve: NurbsCurveFamily, steps: int = 8,
                          placement: str = "corners") -> np.ndarray:
     """Free control points (n_ctrl - 2, 2) whose NURBS (start and goal fixed at the route's ends) passes
@@ -145,8 +161,8 @@ class RouteSampling(Sampling):
         if not routes or routes[0].corners == 0:  # the straight line is free: the corridor is the seed
             return CorridorSampling()._do(problem, n_samples, random_state=random_state)
         n_route = n_samples
-        base = [route_control_points(r.points, model.curve, placement="even" if r.corners > model.n_free else "corners")
-                for r in routes]
+        base = [route_control_points(r.points, model.curve, placement="even" if r.corners > model.n_free
+                                     and keeps_bends(r.points, model.curve) else "corners") for r in routes]
         share = np.array([(routes[0].length / r.length) ** 4 for r in routes])  # shorter routes get more
         pick = np.minimum(np.searchsorted(np.cumsum(share / share.sum()), (np.arange(n_route) + 0.5) / n_route),
                           len(routes) - 1)
