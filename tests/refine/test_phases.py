@@ -193,7 +193,7 @@ def test_where_no_track_found_its_least_time_the_walks_go_below_the_least_time_f
     # diverge): the one track begins at its start's 30 s and is walked down 0.9^k 30 s, every one
     # above the route's time bound (1 + T_SLACK), then its least time solved from the lowest point;
     # where a least time was found (at 30 s, converged), nothing is tried below it
-    from wmr_pymoo.refine.sweep import T_SLACK, WALK_RATIO
+    from wmr_pymoo.refine.sweep import T_SLACK, WALK_NEAR, WALK_RATIO
     from wmr_pymoo.world.routes import route_time_bound
 
     def outcomes(kind, T, warm, origin):
@@ -208,9 +208,13 @@ def test_where_no_track_found_its_least_time_the_walks_go_below_the_least_time_f
     if converged:
         assert below == []
         return
-    bound = route_time_bound(block_scene)["time"]
-    want = [30.0 * WALK_RATIO ** k for k in range(1, 100) if 30.0 * WALK_RATIO ** k > bound * (1 + T_SLACK)]
-    assert 6 <= len(want) and below == pytest.approx(want, rel=1e-12)  # (30 s is 3.3 times the bound)
+    floor = route_time_bound(block_scene)["time"] * (1 + T_SLACK)
+    want, T = [], 30.0  # 0.9 T, or half the gap to the floor where that is more, until within 1 % of it
+    while T > floor * (1 + WALK_NEAR):
+        T = max(WALK_RATIO * T, floor + 0.5 * (T - floor))
+        want.append(T)
+    assert 9 <= len(want) and below == pytest.approx(want, rel=1e-12)  # (30 s is 3.3 times the bound)
+    assert want[5] == pytest.approx(30.0 * WALK_RATIO ** 6) and want[-1] < floor * (1 + WALK_NEAR) < want[-2]
     assert calls[-1][0] == "min_time" and calls[-1][2]  # from the lowest point reached, warm
     assert min(c.T for c in sweep.found) == pytest.approx(want[-1])
 
@@ -242,8 +246,10 @@ def test_a_walk_below_tries_a_failed_step_again_at_half_the_step_twice_then_ends
     assert [c.T for c in sweep.found] == pytest.approx(ok, rel=1e-12)
 
 
-def test_a_walk_below_stops_at_the_floor(block_scene, small_refine):
-    # every step succeeds: 30 * 0.9^k while above the floor of 20 s (27, 24.3, 21.87; 19.68 < 20)
+def test_a_walk_below_halves_the_gap_to_the_floor_near_it_and_stops_within_one_percent(block_scene, small_refine):
+    # every step succeeds: 27, 24.3 (0.9 T), then 0.9 x 24.3 = 21.87 would leave less than half the gap
+    # to the floor of 20 s: 22.15, 21.075, 20.5375, 20.26875, 20.134375 (the gap halved), which is
+    # within 1 % of 20 s (20.2): the walk ends
     def outcomes(kind, T, warm, origin):
         return None if kind == "min_time" else (T, (30.0 / T) ** 3, True)
 
@@ -252,13 +258,21 @@ def test_a_walk_below_stops_at_the_floor(block_scene, small_refine):
     track = Track(start)
     sweep.walk_on(track, Candidate(30.0, 1.0, None, None, "start", _solution(start.ctrl, 30.0), track), top=30.0,
                   floor=20.0)
-    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx([27.0, 24.3, 21.87], rel=1e-12)
+    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx(
+        [27.0, 24.3, 22.15, 21.075, 20.5375, 20.26875, 20.134375], rel=1e-12)
     # a track whose own fastest point (60 s) is above the least time found (25 s) walks below the
-    # latter only (22.5, from its point); at 25 * 0.9^2 = 20.25 > 20, 18.2 < 20: two steps
+    # latter only (22.5 = 0.9 x 25 = 20 + 2.5, from its point), then halves the gap: 21.25 ... 20.15625
     calls.clear()
     sweep.walk_on(track, Candidate(60.0, 1.0, None, None, "start", _solution(start.ctrl, 60.0), track), top=25.0,
                   floor=20.0)
-    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx([22.5, 20.25], rel=1e-12)
+    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx(
+        [22.5, 21.25, 20.625, 20.3125, 20.15625], rel=1e-12)
+    # a least time within 1 / 0.9 of the floor (the 100 m warehouse's pair 1: 762.9 s against 693.4 s)
+    # is still walked towards it: 1.05 F -> 1.025 F, 1.0125 F, 1.00625 F
+    calls.clear()
+    sweep.walk_on(track, Candidate(21.0, 1.0, None, None, "start", _solution(start.ctrl, 21.0), track), top=21.0,
+                  floor=20.0)
+    assert [T for kind, T, _ in calls if kind == "min_effort"] == pytest.approx([20.5, 20.25, 20.125], rel=1e-12)
 
 
 def test_where_no_least_time_was_found_the_first_start_is_solved_again_at_the_pace_of_its_length(block_scene,
@@ -379,3 +393,5 @@ def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
     from wmr_pymoo.refine import RefineOptions
     with pytest.raises(ValueError, match=r"^refine spacing: expected a number > 0"):
         RefineOptions(spacing=spacing)
+
+

@@ -64,7 +64,7 @@ from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, cho
                                        walk_stops, wide_gaps)
 from wmr_pymoo.refine.solver import REPEAT_T, Solver
 from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, retimed, spread_members,
-                                     straight_line, straight_line_time)
+                                     start_time, straight_line, straight_line_time)
 from wmr_pymoo.refine.tracks import Candidate, Outcome, SweepStats, Track, TrackState
 from wmr_pymoo.world.fields import map_field, split_obstacles
 from wmr_pymoo.world.geometry import convex_pieces
@@ -124,8 +124,12 @@ NEAR_PIECES = 6.0
 #: The walk was at most 5 steps (0.9^5 = 0.59 of the least time found) before issue 32 item 6:
 #: arena_2's ended at 0.9^5 271.5 = 160.3 s (+64 % over its 97.7 s bound) with every step converged
 #: in 24-55 iterations.
+#: Near the floor a step halves the gap to it (where ``WALK_RATIO`` would leave less than half; the
+#: warehouse's pair 1 began within 1 / WALK_RATIO of its bound), and the walk ends within ``WALK_NEAR``
+#: of the floor (a further step could gain less than 1 %).
 WALK_RATIO = 0.9
 WALK_HALVINGS = 2
+WALK_NEAR = 0.01
 
 # (``PRUNE_FACTOR``, ``TWIN_EFFORT``, ``GAP_RATIO``: ``policies.py``; ``REPEAT_T``: ``solver.py``.)
 
@@ -383,16 +387,24 @@ class Sweep:
         starts = [from_decision_vector(self.problem.model, front_X[i], o.factor, f"front member {i}")
                   for i in spread_members(front_F, o.starts)]
         if o.mode == "full":
-            T0 = float(front_F[:, 0].min()) if len(front_F) else float(np.sum(self.scene.duration_bounds))
+            T0 = None  # the routes' own times (``route_starts``) where the search found nothing feasible
+            if len(front_F):
+                fastest = int(np.argmin(front_F[:, 0]))
+                if np.all(self.problem.model.evaluate(front_X[fastest][None]).G <= 0.0):
+                    T0 = float(front_F[fastest, 0])
             starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
             if o.routes > 0:
                 starts += self.route_starts(starts, T0)
         return starts
 
-    def route_starts(self, starts, T0: float) -> list:
+    def route_starts(self, starts, T0: float | None) -> list:
         """Up to ``routes`` starts along routes through the map whose homotopy class (winding angles
         around every fixed obstacle, ``world.routes``) differs from every other start's: the ways
-        round the obstacles that the search's front did not take."""
+        round the obstacles that the search's front did not take.  Each is timed at the search's
+        fastest time ``T0`` times its length over the start-goal distance, or where ``T0`` is None
+        (the search's member is infeasible, so its time says nothing of what is feasible) at
+        ``starts.start_time`` of its length, as the straight line.  On a long path (``long_path``)
+        its control points are spread by arc length (``from_route``'s ``even``)."""
         refs = homotopy_refs(self.scene)
         if len(refs) == 0:
             return []
@@ -408,8 +420,11 @@ class Sweep:
             sig = winding_angles(route.points, refs)
             if any(np.max(np.abs(sig - other)) < np.pi for other in seen):
                 continue
-            T = T0 * max(1.0, route.length / chord) if chord > 0 else T0
-            start = from_route(self.scene, self.model.curve, route, self.options.factor, T)
+            if T0 is None:
+                T = start_time(self.scene, route.length)
+            else:
+                T = T0 * max(1.0, route.length / chord) if chord > 0 else T0
+            start = from_route(self.scene, self.model.curve, route, self.options.factor, T, even=self.long_path)
             out.append(start)
             seen.append(signature(start.ctrl))
             if len(out) == self.options.routes:
@@ -650,21 +665,25 @@ class Sweep:
     def walk_on(self, track, point, top: float, floor: float) -> None:
         """Least-effort solves below ``top`` (s, the least time found on any track), the first at
         ``WALK_RATIO`` times it warm from the track's fastest point found (``point``, a ``Candidate``),
-        each next at ``WALK_RATIO`` times the one before, warm from it, while above ``floor`` (s, the
-        route's bound); a step that fails is tried at the square root of its ratio, at most
-        ``WALK_HALVINGS`` times (then the walk ends); then the least time from the lowest point
+        each next at ``WALK_RATIO`` times the one before, warm from it, or, where that would leave less
+        than half the gap to ``floor`` (s, the route's bound), at half that gap (so a least time within
+        1 / ``WALK_RATIO`` of the bound is still walked towards it: the 100 m warehouse's pair 1, 762.9 s
+        against 693.4 s), until within ``WALK_NEAR`` of the floor; a step that fails is tried at the
+        square root of its ratio and of its share of the gap, at most ``WALK_HALVINGS`` times (then the
+        walk ends); then the least time from the lowest point
         reached, and the least effort there, as ``walk_down``'s.  The walk stops early as
         ``walk_down``'s does (``policies.walk_stops``)."""
-        warm, T, ratio, halvings = point.solution, min(top, point.T), WALK_RATIO, 0
+        warm, T, ratio, keep, halvings = point.solution, min(top, point.T), WALK_RATIO, 0.5, 0
         walked, others, lowest = [], [], None
-        while T * ratio > floor and not self.stopped:
-            r = self.solve("min_effort", track, T=T * ratio, warm=warm)
+        while T > floor * (1.0 + WALK_NEAR) and not self.stopped:
+            T_next = max(T * ratio, floor + keep * (T - floor))  # near the floor: half the gap to it
+            r = self.solve("min_effort", track, T=T_next, warm=warm)
             if not r.ok:
                 if halvings == WALK_HALVINGS:
                     break
-                ratio, halvings = float(np.sqrt(ratio)), halvings + 1
+                ratio, keep, halvings = float(np.sqrt(ratio)), float(np.sqrt(keep)), halvings + 1
                 continue
-            T, warm, lowest = T * ratio, r.solution, r.solution
+            T, warm, lowest = T_next, r.solution, r.solution
             self.record(r, track, f"{track.start.name} (down)")
             walked.append(r.F[1])
             others.append(self.least_other_effort(T, track))
