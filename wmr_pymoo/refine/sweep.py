@@ -684,18 +684,10 @@ class Sweep:
                 ratio, keep, halvings = float(np.sqrt(ratio)), float(np.sqrt(keep)), halvings + 1
                 continue
             T, warm, lowest = T_next, r.solution, r.solution
-            self.record(r, track, f"{track.start.name} (down)")
-            walked.append(r.F[1])
-            others.append(self.least_other_effort(T, track))
-            if walk_stops(walked, others):
-                self.stats.n_walks_stopped += 1
+            if self.walked_to(r, T, track, walked, others):
                 return
-        if lowest is None:
-            return
-        r = self.solve("min_time", track, warm=lowest)
-        if r.ok and r.F[0] < lowest.law.T * (1.0 - T_SLACK):
-            r2 = self.solve("min_effort", track, T=r.F[0] * (1.0 + T_SLACK), warm=r.solution)
-            self.record(r2 if r2.ok else r, track, f"{track.start.name} (down, fastest)")
+        if lowest is not None:
+            self.fastest_below(track, lowest)
 
     def walk_down(self, track, times, origin=None) -> None:
         """Least-effort solves at the given times below a track's first point, from the highest
@@ -713,17 +705,27 @@ class Sweep:
             if not r.ok:
                 break
             warm = r.solution
-            self.record(r, track, f"{track.start.name} (down)")
-            walked.append(r.F[1])
-            others.append(self.least_other_effort(T, track))
-            if walk_stops(walked, others):
-                self.stats.n_walks_stopped += 1
+            if self.walked_to(r, T, track, walked, others):
                 return
-        if warm is None:
-            return
-        # from the lowest point reached, the least time may lie lower still
-        r = self.solve("min_time", track, warm=warm)
-        if r.ok and r.F[0] < warm.law.T * (1.0 - T_SLACK):
+        if warm is not None:
+            self.fastest_below(track, warm)
+
+    def walked_to(self, r, T, track, walked, others) -> bool:
+        """Record a walk's converged step ``r`` at ``T`` (s) and its effort beside the least another
+        track found there; True where the walk stops (``policies.walk_stops``)."""
+        self.record(r, track, f"{track.start.name} (down)")
+        walked.append(r.F[1])
+        others.append(self.least_other_effort(T, track))
+        if walk_stops(walked, others):
+            self.stats.n_walks_stopped += 1
+            return True
+        return False
+
+    def fastest_below(self, track, lowest) -> None:
+        """The end of a walk: from its lowest point reached (``lowest``, a solution), the least time,
+        which may lie lower still, and, if it does, the least effort at it (1 + ``T_SLACK``)."""
+        r = self.solve("min_time", track, warm=lowest)
+        if r.ok and r.F[0] < lowest.law.T * (1.0 - T_SLACK):
             r2 = self.solve("min_effort", track, T=r.F[0] * (1.0 + T_SLACK), warm=r.solution)
             self.record(r2 if r2.ok else r, track, f"{track.start.name} (down, fastest)")
 
