@@ -24,7 +24,7 @@ from pymoo.core.sampling import Sampling
 from wmr_pymoo.model.nurbs import NurbsCurveFamily
 from wmr_pymoo.operators.sampling import CorridorSampling, encode_paths
 from wmr_pymoo.validation import plain
-from wmr_pymoo.world.routes import BEND_ANGLE, find_routes
+from wmr_pymoo.world.routes import BEND_ANGLE, find_routes, turn_angles
 
 __all__ = ["RouteSampling", "route_control_points"]
 
@@ -45,10 +45,7 @@ def _corner_points(route: np.ndarray, n: int) -> np.ndarray:
     L = cum[-1]
     corners = cum[1:-1]
     if len(corners) > n:  # keep the n corners with the sharpest turns
-        d = np.diff(route, axis=0)
-        cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-        turn = np.abs(np.arctan2(cross, np.sum(d[:-1] * d[1:], axis=1)))
-        corners = np.sort(corners[np.argsort(-turn)[:n]])
+        corners = np.sort(corners[np.argsort(-turn_angles(route))[:n]])
     # the remaining points on the edges, where the gaps between fixed arc lengths are longest
     fixed = list(corners)
     for _ in range(n - len(fixed)):
@@ -79,8 +76,7 @@ def _even_points(route: np.ndarray, fractions: np.ndarray) -> np.ndarray:
     s = L * np.asarray(fractions, dtype=float)
     edges = np.concatenate([[0.0], s, [L]])
     half = 0.25 * (edges[2:] - edges[:-2])  # half the spacing around each point
-    d = np.diff(route, axis=0)
-    turn = np.abs(np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1)))
+    turn = turn_angles(route)
     taken = np.zeros(len(s), bool)
     for b in np.argsort(-turn, kind="stable"):
         if turn[b] <= BEND_ANGLE:
@@ -93,18 +89,21 @@ def _even_points(route: np.ndarray, fractions: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y])
 
 
+def _free_greville(curve: NurbsCurveFamily) -> np.ndarray:
+    """The Greville abscissae of the free control points (all but the first and last) of the cubic
+    family's clamped uniform knots: where each has the most influence, in [0, n_spans]."""
+    knots = np.concatenate([np.zeros(4), np.arange(1, curve.n_spans), np.full(4, curve.n_spans)])
+    return np.array([knots[i + 1:i + 4].mean() for i in range(curve.n_ctrl)])[1:-1]
+
+
 def keeps_bends(route: np.ndarray, curve: NurbsCurveFamily) -> bool:
     """Whether the even spread (``_even_points`` at the free control points' Greville fractions)
     gives every bend of ``route`` (turns of more than ``BEND_ANGLE``) a point of its own."""
     route = np.asarray(route, dtype=float)
-    d = np.diff(route, axis=0)
-    turn = np.abs(np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1)))
-    bends = route[1:-1][turn > BEND_ANGLE]
+    bends = route[1:-1][turn_angles(route) > BEND_ANGLE]
     if len(bends) == 0:
         return True
-    knots = np.concatenate([np.zeros(4), np.arange(1, curve.n_spans), np.full(4, curve.n_spans)])
-    greville = np.array([knots[i + 1:i + 4].mean() for i in range(curve.n_ctrl)])[1:-1]
-    P = _even_points(route, greville / curve.n_spans)
+    P = _even_points(route, _free_greville(curve) / curve.n_spans)
     return bool(all(np.min(np.linalg.norm(P - b, axis=1)) < 1e-9 for b in bends))
 
 
@@ -117,8 +116,7 @@ def route_control_points(route: np.ndarray, curve: NurbsCurveFamily, steps: int 
     between them (``_corner_points``); ``"even"``, spread by arc length in proportion to the Greville
     abscissae and moved onto the route's bends (``_even_points``: the path advances about as far per
     span)."""
-    knots = np.concatenate([np.zeros(4), np.arange(1, curve.n_spans), np.full(4, curve.n_spans)])
-    greville = np.array([knots[i + 1:i + 4].mean() for i in range(curve.n_ctrl)])[1:-1]
+    greville = _free_greville(curve)
     route = np.asarray(route, dtype=float)
     if placement not in ("corners", "even"):
         raise ValueError(f"placement: expected 'corners' or 'even', got {plain(placement)}")

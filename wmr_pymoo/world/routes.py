@@ -41,7 +41,7 @@ from wmr_pymoo.validation import plain
 from wmr_pymoo.world.fields import distance_obstacles
 
 __all__ = ["INFLATION", "MAX_NODES", "Route", "auto_segments", "find_routes", "homotopy_refs", "route_graph",
-           "route_time_bound",
+           "route_time_bound", "turn_angles",
            "winding_angles"]
 
 #: The map is inflated by R (1 + INFLATION); edges keep at least R (1 + INFLATION / 2).
@@ -58,6 +58,12 @@ GUIDE_CELLS = 400_000
 GUIDE_NODES = 100
 #: A route's turn counts as a bend for ``auto_segments`` above this angle (rad, 20 degrees).
 BEND_ANGLE = np.radians(20.0)
+
+
+def turn_angles(points) -> np.ndarray:
+    """How far a polyline ``points`` (m, 2) turns at each inner point, rad in [0, pi]: shape (m - 2,)."""
+    d = np.diff(np.asarray(points, dtype=float), axis=0)
+    return np.abs(np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,9 +83,7 @@ class Route:
     @property
     def bends(self) -> int:
         """Number of inner points where the route turns by more than ``BEND_ANGLE``."""
-        d = np.diff(self.points, axis=0)
-        turn = np.arctan2(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0], np.sum(d[:-1] * d[1:], axis=1))
-        return int(np.sum(np.abs(turn) > BEND_ANGLE))
+        return int(np.sum(turn_angles(self.points) > BEND_ANGLE))
 
 
 def _rings(ob):
