@@ -126,6 +126,13 @@ def segment_lengths(curve, ctrl, segments: int) -> np.ndarray:
     return out
 
 
+def length_weights(curve, ctrl, segments: int) -> np.ndarray:
+    """The segments' arc lengths (``segment_lengths``), each at least 10^-3 of their sum (all 1 on a
+    path of no length): the weights of durations in proportion to arc length."""
+    L = segment_lengths(curve, ctrl, segments)
+    return np.maximum(L, 1e-3 * L.sum()) if L.sum() > 0.0 else np.ones_like(L)
+
+
 def from_route(scene, curve, route, factor: int, T: float, even: bool = False) -> Start:
     """A start along a route of ``world.routes.find_routes``: the refined path's free control points
     fitted to the route's polyline (``operators.routes.route_control_points``), the last one at the
@@ -136,8 +143,7 @@ def from_route(scene, curve, route, factor: int, T: float, even: bool = False) -
     on long paths, whose routes' corners are mostly a map's small jogs)."""
     free = route_control_points(route.points, curve, placement="even" if even else "corners")
     ctrl = np.vstack([scene.start, free, scene.goal_at(T)])
-    L = segment_lengths(curve, ctrl, scene.segments)
-    L = np.maximum(L, 1e-3 * L.sum()) if L.sum() > 0.0 else np.ones_like(L)
+    L = length_weights(curve, ctrl, scene.segments)
     return Start(f"route {route.length:.3g} m", ctrl, PiecewiseLaw.from_durations(T * L / L.sum()).split(factor))
 
 
@@ -151,8 +157,7 @@ def retimed(scene, curve, start: Start, factor: int) -> Start:
     0.21 m/s, mean 0.086 against v_max 0.22), and every minimum-time solve from the starts (255-272 s)
     failed, where from this start (109.6 s) the least effort at its own time converged and the sweep
     began there (109.6 s against 160.3 s: the route's bound is 97.7 s)."""
-    L = segment_lengths(curve, start.ctrl, scene.segments)
-    L = np.maximum(L, 1e-3 * L.sum()) if L.sum() > 0.0 else np.ones_like(L)
+    L = length_weights(curve, start.ctrl, scene.segments)
     T = start_time(scene, float(L.sum()))
     return Start(f"{start.name}, re-timed", start.ctrl, PiecewiseLaw.from_durations(T * L / L.sum()).split(factor))
 

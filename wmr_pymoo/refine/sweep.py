@@ -490,14 +490,18 @@ class Sweep:
         tracks = []
         for start in starts:
             track = self.fastest(start)
-            if track is None:
-                continue
-            twin = next((t for t in tracks if self.same_path(t.last, track.last)), None)
-            if twin is None:
-                tracks.append(track)
-            elif track.effort < twin.effort:  # one path, two starts: carry the better one
-                tracks[tracks.index(twin)] = track
+            if track is not None:
+                self.keep_better(tracks, track)
         return tracks
+
+    def keep_better(self, tracks, track) -> None:
+        """Add ``track`` to ``tracks``, or, where one of them runs along its path (``same_path``),
+        keep the one of less effort in that one's place (one path, two starts: carry the better)."""
+        twin = next((t for t in tracks if self.same_path(t.last, track.last)), None)
+        if twin is None:
+            tracks.append(track)
+        elif track.effort < twin.effort:
+            tracks[tracks.index(twin)] = track
 
     def fastest(self, start) -> Track | None:
         """A start's track (step 2): its least time T* and its least effort at T* (1 + ``T_SLACK``).
@@ -538,18 +542,13 @@ class Sweep:
     def retimed_track(self, start) -> None:
         """Where no start's least time was found: the first start re-timed to the pace of its length
         (``starts.retimed``) as one more start (``fastest``), if that is faster than the start itself;
-        its track joins ``tracks`` (of two on one path, the better is kept, as ``fastest_tracks``)."""
+        its track joins ``tracks`` (``keep_better``, as in ``fastest_tracks``)."""
         faster = retimed(self.scene, self.model.curve, start, self.options.factor)
         if faster.law.T >= start.law.T * (1.0 - T_SLACK) or self.stopped:
             return
         track = self.fastest(faster)
-        if track is None:
-            return
-        twin = next((t for t in self.tracks if self.same_path(t.last, track.last)), None)
-        if twin is None:
-            self.tracks.append(track)
-        elif track.effort < twin.effort:
-            self.tracks[self.tracks.index(twin)] = track
+        if track is not None:
+            self.keep_better(self.tracks, track)
 
     # -- 3. sweep ----------------------------------------------------------------------------------
 
