@@ -2,6 +2,8 @@
 against the analytic power laws, and scaled trials checked by evaluating them (the time law of
 model/timelaw.py is exactly u(t / c) when every duration is multiplied by c, so T, the effort and the
 limits follow c, c**-3 and c**-p)."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from pymoo.problems import get_problem
@@ -101,15 +103,15 @@ def test_fastest_runs_predict_the_evaluated_run_of_trajectories_too_fast_for_the
     np.testing.assert_allclose(new["F"], P[keep], rtol=1e-6)  # T c exactly, effort c**-3 (rounding)
     np.testing.assert_allclose(new["G"][:, :4].max(axis=1), 0.0, atol=1e-8)  # the tightest limit just met
     assert np.all(new["G"][:, :4] <= 1e-8)
-    narrow = TimeStructure_with_hi(st, 1.9 * Xf[:, st.start:].max(axis=1).min())  # no room to run twice as slow
+    narrow = _with_durations_up_to(st, 1.9 * Xf[:, st.start:].max(axis=1).min())  # no room to run twice as slow
     assert not fastest_runs(out["F"], out["G"], Xf, narrow)[0].any()
     F_nan = out["F"].copy()
     F_nan[0] = np.nan
     assert not fastest_runs(F_nan, out["G"], Xf, st)[0][0]
 
 
-def TimeStructure_with_hi(st, hi):
-    from dataclasses import replace
+def _with_durations_up_to(st, hi):
+    """``st`` with every duration's upper bound ``hi`` (s)."""
     return replace(st, hi=np.full_like(st.hi, hi))
 
 
