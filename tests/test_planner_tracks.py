@@ -15,9 +15,18 @@ ROOT = Path(__file__).resolve().parent.parent
 N_CHECK = 4000
 
 
-def clear_in_continuous_time(gap, s, v_max, obstacle_speed):
-    """Whether sampled gaps (m) at the uniform times s.t keep the shapes apart between samples too."""
-    dt = float(s.t[1] - s.t[0])
+def centre(traj, n=N_CHECK):
+    """The robot's centre at n uniform times: (t (n,) s, x (n,) m, y (n,) m).  The positions are
+    ``traj.sample(n=n)``'s to the bit (its times within 1e-14 s of these), without its clearance queries
+    against the tracks, which cost most of its time."""
+    t = np.linspace(0.0, traj.T, n)
+    x, y = traj.derivative(0)(t).T
+    return t, x, y
+
+
+def clear_in_continuous_time(gap, t, v_max, obstacle_speed):
+    """Whether sampled gaps (m) at the uniform times t (s) keep the shapes apart between samples too."""
+    dt = float(t[1] - t[0])
     return gap.min() > 0.5 * dt * (v_max + obstacle_speed)
 
 
@@ -30,15 +39,15 @@ def test_the_tracked_obstacle_example_plans_clear_of_the_person(small_refine, co
     person = next(ob for ob in scene.obstacles if ob.name == "person")
     tr, R = person.track, scene.robot.radius
     for traj in r.trajectories:
-        s = traj.sample(n=N_CHECK)
-        centre = np.column_stack([np.interp(s.t, tr.t, tr.xy[:, 0]), np.interp(s.t, tr.t, tr.xy[:, 1])])
-        gap = np.hypot(s.x - centre[:, 0], s.y - centre[:, 1]) - person.radius - R
-        assert clear_in_continuous_time(gap, s, scene.limits.v_max, person.max_speed)
+        t, x, y = centre(traj)
+        px, py = np.interp(t, tr.t, tr.xy[:, 0]), np.interp(t, tr.t, tr.xy[:, 1])
+        gap = np.hypot(x - px, y - py) - person.radius - R
+        assert clear_in_continuous_time(gap, t, scene.limits.v_max, person.max_speed)
     # the person is in the way: the fastest plan comes within a few centimetres of it
     fastest = min(r.trajectories, key=lambda t: t.T)
-    s = fastest.sample(n=N_CHECK)
-    centre = np.column_stack([np.interp(s.t, tr.t, tr.xy[:, 0]), np.interp(s.t, tr.t, tr.xy[:, 1])])
-    assert (np.hypot(s.x - centre[:, 0], s.y - centre[:, 1]) - person.radius - R).min() < 0.1
+    t, x, y = centre(fastest)
+    px, py = np.interp(t, tr.t, tr.xy[:, 0]), np.interp(t, tr.t, tr.xy[:, 1])
+    assert (np.hypot(x - px, y - py) - person.radius - R).min() < 0.1
 
 
 TURNING = """name = "turnstile"
@@ -73,10 +82,10 @@ def test_a_plan_past_a_turning_arm_keeps_clear_of_it_at_every_instant(tmp_path, 
     scene = r.problem.scene
     R, arm = scene.robot.radius, scene.obstacles[0]
     for traj in r.trajectories:
-        s = traj.sample(n=N_CHECK)
-        a = np.interp(s.t, t, 0.4 * t)
-        dx, dy = s.x - 2.0, s.y - 1.0
+        ts, x, y = centre(traj)
+        a = np.interp(ts, t, 0.4 * t)
+        dx, dy = x - 2.0, y - 1.0
         qx = np.abs(np.cos(a) * dx + np.sin(a) * dy) - 0.6  # the arm's frame: half length 0.6 m
         qy = np.abs(-np.sin(a) * dx + np.cos(a) * dy) - 0.05  # half width 0.05 m
         gap = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0) - R
-        assert clear_in_continuous_time(gap, s, scene.limits.v_max, arm.max_speed)
+        assert clear_in_continuous_time(gap, ts, scene.limits.v_max, arm.max_speed)

@@ -28,10 +28,10 @@ def test_the_room_plans_round_the_partition_with_every_footprint_inside_the_wall
     assert info["wall_rerun"] and info["nlp_walls"] == ["x_min", "x_max", "y_min", "y_max"]
     least = np.inf
     for tr in r.trajectories:
-        s = tr.sample(n=4000)
-        gap = tr.model.wall_gap(np.column_stack([s.x, s.y]))
+        xy = tr.derivative(0)(np.linspace(0.0, tr.T, 4000))  # the centre: sample(n=4000)'s x, y
+        gap = tr.model.wall_gap(xy)
         least = min(least, float(gap.min()))
-        over = s.y[np.abs(s.x - 2.0) <= 0.05]  # where the centre passes the partition's width
+        over = xy[np.abs(xy[:, 0] - 2.0) <= 0.05, 1]  # where the centre passes the partition's width
         assert over.size and over.min() > 2.2  # round its top, not under it
         assert verify(tr)["constraints"]["workspace"] <= 0.0
     # the ends lie 0.30 - R = 0.08 m from the bottom wall, so no member's least gap exceeds that

@@ -143,9 +143,11 @@ def test_a_new_scene_names_the_route_sampling_and_the_applications_the_corridor(
 
 
 def _through_aisle(tr) -> bool:
-    s = tr.sample(n=4000)
-    inside = (s.x > 1.5) & (s.x < 2.5)
-    return bool(inside.any() and np.all(np.abs(s.y[inside]) < 0.3))
+    # the centre at 4,000 times: the positions of tr.sample(n=4000) (the same bits) without its
+    # clearance queries, which took three times as long as the positions here
+    x, y = tr.derivative(0)(np.linspace(0.0, tr.T, 4000)).T
+    inside = (x > 1.5) & (x < 2.5)
+    return bool(inside.any() and np.all(np.abs(y[inside]) < 0.3))
 
 
 @pytest.mark.slow  # three default-budget searches, about 15 s each

@@ -110,6 +110,5 @@ def test_the_refinement_adds_the_wall_rows_when_a_result_comes_too_near_a_wall(s
     assert info["nlp_walls"] == ["x_min", "x_max", "y_min", "y_max"]
     assert result.trajectories
     for tr in result.trajectories:
-        s = tr.sample(n=4000)
-        assert tr.model.wall_gap(np.column_stack([s.x, s.y])).min() >= 0.0
+        assert tr.model.wall_gap(tr.derivative(0)(np.linspace(0.0, tr.T, 4000))).min() >= 0.0
         assert verify(tr)["feasible"]

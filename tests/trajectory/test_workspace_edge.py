@@ -174,8 +174,8 @@ def test_a_plan_beside_the_partition_goes_round_the_top_with_its_footprint_insid
                   refine_options=small_refine)
     assert result.feasible and result.trajectories
     for tr in result.trajectories:
-        s = tr.sample(n=4000)
-        assert tr.model.wall_gap(np.column_stack([s.x, s.y])).min() >= 0.0
-        over = s.y[np.abs(s.x - 2.0) <= 0.05]  # where the centre passes the partition's width
+        xy = tr.derivative(0)(np.linspace(0.0, tr.T, 4000))  # the centre: sample(n=4000)'s x, y
+        assert tr.model.wall_gap(xy).min() >= 0.0
+        over = xy[np.abs(xy[:, 0] - 2.0) <= 0.05, 1]  # where the centre passes the partition's width
         assert over.size and over.min() > 2.2
         assert verify(tr)["feasible"]

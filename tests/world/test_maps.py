@@ -177,8 +177,7 @@ def test_plan_in_the_small_flat_is_collision_free_against_the_cells(seed):
     assert r.feasible and r.trajectories
     for traj in r.trajectories:
         assert verify(traj)["feasible"]
-        s = traj.sample(n=3000)
-        xy = np.column_stack([s.x, s.y])
+        xy = traj.derivative(0)(np.linspace(0.0, traj.T, 3000))  # the centre at 3,000 times
         # independent of the obstacles: no sample within R of GEOS's union of the occupied squares
         assert not shapely.dwithin(cells, shapely.points(xy), scene.robot.radius - 1e-9).any()
 

@@ -128,9 +128,9 @@ def test_plan_to_a_goal_in_an_aisle_is_collision_free_against_the_mesh(tmp_path,
     assert r.feasible and r.trajectories
     for traj in r.trajectories:
         assert verify(traj)["feasible"]
-        s = traj.sample(n=3000)
+        x, y = traj.derivative(0)(np.linspace(0.0, traj.T, 3000)).T  # the centre at 3,000 times
         for cx, cy in SHELVES:
-            qx = np.abs(s.x - cx) - SHELF_SIZE[0] / 2
-            qy = np.abs(s.y - cy) - SHELF_SIZE[1] / 2
+            qx = np.abs(x - cx) - SHELF_SIZE[0] / 2
+            qy = np.abs(y - cy) - SHELF_SIZE[1] / 2
             d = np.hypot(np.maximum(qx, 0), np.maximum(qy, 0)) + np.minimum(np.maximum(qx, qy), 0)
             assert d.min() >= scene.robot.radius - 1e-9

@@ -183,8 +183,8 @@ def test_plan_around_a_u_wall_given_as_one_polygon(tmp_path, seed):
     wall = Polygon(U)
     for traj in r.trajectories:
         assert verify(traj)["feasible"]
-        s = traj.sample(n=2000)
-        d = shapely.distance(wall, shapely.points(np.column_stack([s.x, s.y])))
+        xy = traj.derivative(0)(np.linspace(0.0, traj.T, 2000))  # the centre at 2,000 times
+        d = shapely.distance(wall, shapely.points(xy))
         assert d.min() >= scene.robot.radius - 1e-9
 
 
