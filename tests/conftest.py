@@ -18,14 +18,44 @@ os.environ.setdefault("WMR_PYMOO_COMPILE", "0")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
-@pytest.fixture(scope="module")
-def client():
-    """A ``distributed.Client`` on a new LocalCluster of 2 single-threaded workers (per test module)."""
-    pytest.importorskip("distributed")
-    from wmr_pymoo.experiments.executor import open_client
+#: The cluster of ``client`` while it is open: (the context manager of ``open_client``, its client).
+_CLUSTER = {}
 
-    with open_client(workers=2) as c:
-        yield c
+
+@pytest.fixture
+def client(request):
+    """A ``distributed.Client`` on a LocalCluster of 2 single-threaded workers, shared by the test files
+    that read this fixture when they run one after the other (tests/experiments/test_executor.py, then
+    tests/problems/test_distributed.py, in the ``dask`` group): one cluster for both instead of one per
+    file (a cluster's start, its worker processes and its close cost about 4.5 s of CPU and 5 s).  It
+    is closed after the last test of such a run of files (``pytest_runtest_teardown``), before any
+    other test, so no two clusters run at once."""
+    pytest.importorskip("distributed")
+    if "client" not in _CLUSTER:
+        from wmr_pymoo.experiments.executor import open_client
+
+        opened = open_client(workers=2)
+        _CLUSTER["client"] = (opened, opened.__enter__())
+    return _CLUSTER["client"][1]
+
+
+def _reads_client(item) -> bool:
+    return "client" in getattr(item, "fixturenames", ())
+
+
+def pytest_runtest_teardown(item, nextitem):
+    """Close ``client``'s cluster when the next test is not in a file that reads it (or there is none)."""
+    if "client" in _CLUSTER and (nextitem is None or nextitem.path not in _client_files(item.session)):
+        opened, _ = _CLUSTER.pop("client")
+        opened.__exit__(None, None, None)
+
+
+def _client_files(session) -> set:
+    """The files of this session's tests that read ``client`` (computed once per session)."""
+    files = getattr(session, "_wmr_client_files", None)
+    if files is None:
+        files = session._wmr_client_files = {i.path for i in session.items if _reads_client(i)}
+    return files
 
 
 @pytest.fixture(scope="module")
