@@ -43,11 +43,21 @@ def _reads_client(item) -> bool:
     return "client" in getattr(item, "fixturenames", ())
 
 
-def pytest_runtest_teardown(item, nextitem):
-    """Close ``client``'s cluster when the next test is not in a file that reads it (or there is none)."""
-    if "client" in _CLUSTER and (nextitem is None or nextitem.path not in _client_files(item.session)):
+def _close_cluster() -> None:
+    if "client" in _CLUSTER:
         opened, _ = _CLUSTER.pop("client")
         opened.__exit__(None, None, None)
+
+
+def pytest_runtest_teardown(item, nextitem):
+    """Close ``client``'s cluster when the next test is not in a file that reads it (or there is none)."""
+    if nextitem is None or nextitem.path not in _client_files(item.session):
+        _close_cluster()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """And at the end of a session that stopped early (Ctrl-C, ``-x``) with the cluster open."""
+    _close_cluster()
 
 
 def _client_files(session) -> set:
