@@ -523,6 +523,8 @@ class Sweep:
                 rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
             if rescue is None or not rescue.ok:
                 rescue = self.solve("min_effort", track, T=start.law.T)
+            if not rescue.ok and stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T < start.law.T:
+                rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)  # nearly there, faster
             if not rescue.ok and self.moving:  # where obstacles move, whether a fixed time is feasible
                 # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
                 # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
