@@ -159,6 +159,40 @@ def test_a_failed_least_time_that_stopped_nearly_feasible_is_where_the_rescue_be
     assert track.last.law.T == pytest.approx(35.0 * 1.001) and not track.walk
 
 
+@pytest.mark.parametrize("own_time_ok", [False, True])
+def test_a_failed_least_time_that_stopped_nearly_feasible_faster_than_the_start_is_the_last_rescue(
+        block_scene, small_refine, own_time_ok):
+    # the minimum-time solve failed at 20 s within RESCUE_VIOLATION of every row, faster than the
+    # start (30 s): the start's own time is rescued first, and only should that fail, the time where
+    # the failed solve stopped, from its result (the arena of seed 2's pair 3: front member 0 stopped
+    # at 63.09 s, violation 3.2e-6, and its rescue at its own 83.76 s failed: no track in the class of
+    # the shortest route)
+    from wmr_pymoo.refine.sweep import RESCUE_VIOLATION, T_SLACK
+
+    near = SimpleNamespace(violation=0.5 * RESCUE_VIOLATION, law=SimpleNamespace(T=20.0))
+    origins, calls = [], []
+
+    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
+        calls.append((kind, T, warm is not None))
+        origins.append(origin)
+        if kind == "min_time" and warm is None:
+            return Outcome(SolveStatus.FAILED, near)
+        if kind == "min_effort" and T == 30.0 and not own_time_ok:
+            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=30.0)))
+        T_found = 19.0 if kind == "min_time" else T
+        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T_found), np.array([T_found, 1.0]))
+
+    sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)  # (its obstacles fixed: no slower rescue)
+    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    track = sweep.fastest(start)
+    rescues = [("min_effort", 30.0)] + ([] if own_time_ok else [("min_effort", 20.0)])
+    assert [(kind, T) for kind, T, _ in calls[:-2]] == [("min_time", None)] + rescues
+    assert origins[len(rescues)] is (None if own_time_ok else near)  # the last rescue from the failed result
+    assert calls[-2] == ("min_time", None, True)  # warm from the rescue, then the least effort at its time
+    assert calls[-1] == ("min_effort", pytest.approx(19.0 * (1.0 + T_SLACK)), True)
+    assert track.last.law.T == pytest.approx(19.0 * (1.0 + T_SLACK)) and not track.walk
+
+
 @pytest.mark.parametrize("ratios, solves", [
     ((3.0, 3.0, 1.0), [("min_effort", 27.0), ("min_effort", 24.0)]),  # twice above PRUNE_FACTOR: stopped
     ((3.0, 1.0, 3.0), [("min_effort", 27.0), ("min_effort", 24.0), ("min_effort", 21.0), ("min_time", None)]),
