@@ -94,7 +94,9 @@ RESTART_RISE = 0.1
 GIVE_UP = 100.0
 
 #: A failed minimum-time solve that stopped within this violation of every row is where the
-#: fixed-time rescue of its start begins.
+#: fixed-time rescue of its start begins (slower than the start), or where it ends, should the rescue
+#: at the start's own time fail (faster: the arena of seed 2's pair 3, whose search member in the
+#: shortest route's class stopped at 63.09 s, violation 3.2e-6, and failed at its own 83.76 s).
 RESCUE_VIOLATION = 1e-2
 
 #: Where obstacles move and the least effort at a start's own travel time fails too, it is solved at
@@ -508,8 +510,9 @@ class Sweep:
         Should the minimum-time solve fail from the start, the least effort at a fixed travel time (a
         better-conditioned problem) is solved first and the minimum-time solve warm-started from it:
         at the time where the failed solve stopped if it stopped nearly feasible
-        (``RESCUE_VIOLATION``) and slower than the start, else at the start's own time, else (where
-        obstacles move) at ``RESCUE_SLOWER`` times that; should the minimum-time solve fail again,
+        (``RESCUE_VIOLATION``) and slower than the start, else at the start's own time, else there if
+        it stopped nearly feasible faster than the start (from its result), else (where obstacles
+        move) at ``RESCUE_SLOWER`` times the start's; should the minimum-time solve fail again,
         the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
@@ -519,12 +522,13 @@ class Sweep:
         fixed = None  # where the track begins if its least time is never found
         if not fast.ok:
             stop, rescue = fast.failed, None
-            if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
+            near = stop is not None and stop.violation < RESCUE_VIOLATION  # stopped nearly feasible
+            if near and stop.law.T > start.law.T:
                 rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
             if rescue is None or not rescue.ok:
                 rescue = self.solve("min_effort", track, T=start.law.T)
-            if not rescue.ok and stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T < start.law.T:
-                rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)  # nearly there, faster
+            if not rescue.ok and near and stop.law.T < start.law.T:  # faster than the start, nearly there
+                rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
             if not rescue.ok and self.moving:  # where obstacles move, whether a fixed time is feasible
                 # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
                 # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
