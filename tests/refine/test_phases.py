@@ -193,6 +193,27 @@ def test_a_failed_least_time_that_stopped_nearly_feasible_faster_than_the_start_
     assert track.last.law.T == pytest.approx(19.0 * (1.0 + T_SLACK)) and not track.walk
 
 
+def test_a_rescue_faster_than_the_start_that_did_not_converge_gives_no_track(block_scene, small_refine):
+    # the same, but the rescue at the stop's 20 s ends at IPOPT's cap (a feasible iterate, not
+    # converged): no track, as where no rescue succeeded (arena_1's route start: a capped 102.89 s
+    # began a track the sweep carried for 9 solves, 3.8 s of CPU, for 0.3 % on the least time)
+    from wmr_pymoo.refine.sweep import RESCUE_VIOLATION
+
+    near = SimpleNamespace(violation=0.5 * RESCUE_VIOLATION, law=SimpleNamespace(T=20.0))
+    calls = []
+
+    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
+        calls.append((kind, T))
+        if kind == "min_time" or T == 30.0:
+            return Outcome(SolveStatus.FAILED, near if kind == "min_time" else None)
+        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T, converged=False), np.array([T, 1.0]))
+
+    sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)
+    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    assert sweep.fastest(start) is None
+    assert calls == [("min_time", None), ("min_effort", 30.0), ("min_effort", 20.0)] and not sweep.found
+
+
 @pytest.mark.parametrize("ratios, solves", [
     ((3.0, 3.0, 1.0), [("min_effort", 27.0), ("min_effort", 24.0)]),  # twice above PRUNE_FACTOR: stopped
     ((3.0, 1.0, 3.0), [("min_effort", 27.0), ("min_effort", 24.0), ("min_effort", 21.0), ("min_time", None)]),

@@ -511,8 +511,9 @@ class Sweep:
         better-conditioned problem) is solved first and the minimum-time solve warm-started from it:
         at the time where the failed solve stopped if it stopped nearly feasible
         (``RESCUE_VIOLATION``) and slower than the start, else at the start's own time, else there if
-        it stopped nearly feasible faster than the start (from its result), else (where obstacles
-        move) at ``RESCUE_SLOWER`` times the start's; should the minimum-time solve fail again,
+        it stopped nearly feasible faster than the start (from its result; kept only if it converged),
+        else (where obstacles move) at ``RESCUE_SLOWER`` times the start's; should the minimum-time
+        solve fail again,
         the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
@@ -527,8 +528,9 @@ class Sweep:
                 rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
             if rescue is None or not rescue.ok:
                 rescue = self.solve("min_effort", track, T=start.law.T)
-            if not rescue.ok and near and stop.law.T < start.law.T:  # faster than the start, nearly there
-                rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
+            if not rescue.ok and near and stop.law.T < start.law.T:  # faster than the start, nearly there:
+                faster = self.solve("min_effort", track, T=stop.law.T, origin=stop)  # (kept if converged)
+                rescue = faster if faster.ok and faster.solution.converged else rescue
             if not rescue.ok and self.moving:  # where obstacles move, whether a fixed time is feasible
                 # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
                 # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
