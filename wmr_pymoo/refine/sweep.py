@@ -513,8 +513,7 @@ class Sweep:
         (``RESCUE_VIOLATION``) and slower than the start, else at the start's own time, else there if
         it stopped nearly feasible faster than the start (from its result; kept only if it converged),
         else (where obstacles move) at ``RESCUE_SLOWER`` times the start's; should the minimum-time
-        solve fail again,
-        the track begins at that fixed time.  Its first point is recorded in ``found``;
+        solve fail again, the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
         succeeded."""
