@@ -274,6 +274,35 @@ def test_where_no_track_found_its_least_time_the_walks_go_below_the_least_time_f
     assert min(c.T for c in sweep.found) == pytest.approx(want[-1])
 
 
+@pytest.mark.parametrize("found", [False, True])
+def test_where_no_track_found_its_least_time_the_first_start_and_the_routes_are_retimed(block_scene, small_refine,
+                                                                                      found):
+    # the route starts are timed from the search's fastest member (its T times the route's length over
+    # the start-goal distance), so where no least time was found they are re-timed to the pace of their
+    # lengths as that member is (the arena of seed 4, pair 2: its route at 289.4 s, re-timed 108.5 s,
+    # reached 96.45 s against 108.09 s); the other members and the straight line are not; where some
+    # start's least time was found, none is
+    from wmr_pymoo.refine.starts import Start
+
+    def outcomes(kind, T, warm, origin):
+        if kind == "min_time":
+            return (25.0, 1.0, True) if found and warm is None else None
+        return (T, (30.0 / T) ** 3, True)
+
+    sweep, _, calls = _scripted_sweep(block_scene, replace(small_refine, fill=0.0), outcomes)
+    n = sweep.model.curve.n_ctrl
+    line = np.column_stack([np.linspace(0.0, 2.0, n), np.zeros(n)])
+    law = SimpleNamespace(T=30.0)
+    starts = [Start(name, line + [0.0, dy], law, route=name == "route") for name, dy in
+              (("member 0", 0.0), ("member 1", 1.0), ("straight line", 2.0), ("route", 3.0))]
+    retimed = []
+    sweep.retimed_track = lambda start: retimed.append(start.name)
+    sweep.signature = lambda sol: np.zeros(1)  # (the scripted laws have no time samples: one class)
+    sweep.solves(starts, 0.0)
+    assert len(sweep.tracks) == 4 and all(t.walk is not found for t in sweep.tracks)
+    assert retimed == ([] if found else ["member 0", "route"])
+
+
 def test_a_walk_below_tries_a_failed_step_again_at_half_the_step_twice_then_ends(block_scene, small_refine):
     # least-effort solves below 20 s fail: from 30 s the walk takes 27, 24.3, 21.87 (ratio 0.9), fails
     # at 19.683, then at the ratio's square root 0.9^(1/2) succeeds at 20.75 and fails at 19.68, then at

@@ -19,11 +19,13 @@ from wmr_pymoo.operators.routes import route_control_points
 
 @dataclass(frozen=True, eq=False)
 class Start:
-    """A starting trajectory on the refined spans: its name, control points and time law."""
+    """A starting trajectory on the refined spans: its name, control points and time law; ``route``:
+    whether it was fitted to a route through the map (``from_route``)."""
 
     name: str
     ctrl: np.ndarray  # (factor S + 3, 2), m
     law: PiecewiseLaw
+    route: bool = False
 
 
 def refined_weights(scene, factor: int) -> np.ndarray:
@@ -144,7 +146,8 @@ def from_route(scene, curve, route, factor: int, T: float, even: bool = False) -
     free = route_control_points(route.points, curve, placement="even" if even else "corners")
     ctrl = np.vstack([scene.start, free, scene.goal_at(T)])
     L = length_weights(curve, ctrl, scene.segments)
-    return Start(f"route {route.length:.3g} m", ctrl, PiecewiseLaw.from_durations(T * L / L.sum()).split(factor))
+    return Start(f"route {route.length:.3g} m", ctrl, PiecewiseLaw.from_durations(T * L / L.sum()).split(factor),
+                 route=True)
 
 
 def retimed(scene, curve, start: Start, factor: int) -> Start:

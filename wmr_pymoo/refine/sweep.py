@@ -13,8 +13,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    T* (1 + ``T_SLACK``); where the minimum-time solve fails, the least effort at a fixed time is
    solved first and the minimum-time solve warm-started from it (``RESCUE_VIOLATION``,
    ``RESCUE_SLOWER``).  Each start becomes a ``Track``; of two on one path, the better is kept.
-   Where no start's least time was found, the first start re-timed to the pace of its length
-   (``starts.retimed``, ``Sweep.retimed_track``) is one more start.
+   Where no start's least time was found, the first start and the routes re-timed to the pace of
+   their lengths (``starts.retimed``, ``Sweep.retimed_track``) are more starts.
 3. **Sweep** (``Sweep.sweep_step``).  At travel times from the least T* up to ``options.span`` T*
    (``sweep_times``), each track is carried from its last point to the least effort at T
    (``Sweep.carry``: warm, with multipliers and without, stopped past ``GIVE_UP``; from the start
@@ -366,7 +366,8 @@ class Sweep:
         o = self.options
         self.tracks = self.fastest_tracks(starts)
         if starts and all(track.walk for track in self.tracks):  # no least time found: the first start
-            self.retimed_track(starts[0])  # (the search's fastest member) at the pace of its length
+            for start in [starts[0]] + [st for st in starts[1:] if st.route]:  # (the search's fastest
+                self.retimed_track(start)  # member) and the routes, timed from it, at the pace of their lengths
         t_fast = time.perf_counter() - t0
         if self.tracks:
             T_min = min(c.T for c in self.found)
@@ -547,9 +548,10 @@ class Sweep:
         return track
 
     def retimed_track(self, start) -> None:
-        """Where no start's least time was found: the first start re-timed to the pace of its length
-        (``starts.retimed``) as one more start (``fastest``), if that is faster than the start itself;
-        its track joins ``tracks`` (``keep_better``, as in ``fastest_tracks``)."""
+        """Where no start's least time was found: a start (the first, and each route, which is timed
+        from it) re-timed to the pace of its length (``starts.retimed``) as one more start (``fastest``),
+        if that is faster than the start itself; its track joins ``tracks`` (``keep_better``, as in
+        ``fastest_tracks``)."""
         faster = retimed(self.scene, self.model.curve, start, self.options.factor)
         if faster.law.T >= start.law.T * (1.0 - T_SLACK) or self.stopped:
             return
