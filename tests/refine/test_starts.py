@@ -33,6 +33,7 @@ def test_route_starts_take_the_ways_round_that_no_other_start_takes(block_scene,
     assert np.max(np.abs(s - routes[1].winding)) < np.pi / 2  # the other route's
     assert sweep.route_starts([given, added[0]], 20.0) == []  # every class taken: nothing added
     assert all(s.law.T > 0 and s.law.n_spans == curve.n_spans for s in added)
+    assert given.route and all(s.route for s in added)  # (re-timed where no least time is found)
 
 
 def test_the_nlp_takes_the_pieces_near_the_starts_paths_in_a_cluttered_scene(block_scene, small_refine):
