@@ -159,6 +159,61 @@ def test_a_failed_least_time_that_stopped_nearly_feasible_is_where_the_rescue_be
     assert track.last.law.T == pytest.approx(35.0 * 1.001) and not track.walk
 
 
+@pytest.mark.parametrize("own_time_ok", [False, True])
+def test_a_failed_least_time_that_stopped_nearly_feasible_faster_than_the_start_is_the_last_rescue(
+        block_scene, small_refine, own_time_ok):
+    # the minimum-time solve failed at 20 s within RESCUE_VIOLATION of every row, faster than the
+    # start (30 s): the start's own time is rescued first, and only should that fail, the time where
+    # the failed solve stopped, from its result (the arena of seed 2's pair 3: front member 0 stopped
+    # at 63.09 s, violation 3.2e-6, and its rescue at its own 83.76 s failed: no track in the class of
+    # the shortest route)
+    from wmr_pymoo.refine.sweep import RESCUE_VIOLATION, T_SLACK
+
+    near = SimpleNamespace(violation=0.5 * RESCUE_VIOLATION, law=SimpleNamespace(T=20.0))
+    origins, calls = [], []
+
+    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
+        calls.append((kind, T, warm is not None))
+        origins.append(origin)
+        if kind == "min_time" and warm is None:
+            return Outcome(SolveStatus.FAILED, near)
+        if kind == "min_effort" and T == 30.0 and not own_time_ok:
+            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=30.0)))
+        T_found = 19.0 if kind == "min_time" else T
+        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T_found), np.array([T_found, 1.0]))
+
+    sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)  # (its obstacles fixed: no slower rescue)
+    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    track = sweep.fastest(start)
+    rescues = [("min_effort", 30.0)] + ([] if own_time_ok else [("min_effort", 20.0)])
+    assert [(kind, T) for kind, T, _ in calls[:-2]] == [("min_time", None)] + rescues
+    assert origins[len(rescues)] is (None if own_time_ok else near)  # the last rescue from the failed result
+    assert calls[-2] == ("min_time", None, True)  # warm from the rescue, then the least effort at its time
+    assert calls[-1] == ("min_effort", pytest.approx(19.0 * (1.0 + T_SLACK)), True)
+    assert track.last.law.T == pytest.approx(19.0 * (1.0 + T_SLACK)) and not track.walk
+
+
+def test_a_rescue_faster_than_the_start_that_did_not_converge_gives_no_track(block_scene, small_refine):
+    # the same, but the rescue at the stop's 20 s ends at IPOPT's cap (a feasible iterate, not
+    # converged): no track, as where no rescue succeeded (arena_1's route start: a capped 102.89 s
+    # began a track the sweep carried for 9 solves, 3.8 s of CPU, for 0.3 % on the least time)
+    from wmr_pymoo.refine.sweep import RESCUE_VIOLATION
+
+    near = SimpleNamespace(violation=0.5 * RESCUE_VIOLATION, law=SimpleNamespace(T=20.0))
+    calls = []
+
+    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
+        calls.append((kind, T))
+        if kind == "min_time" or T == 30.0:
+            return Outcome(SolveStatus.FAILED, near if kind == "min_time" else None)
+        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T, converged=False), np.array([T, 1.0]))
+
+    sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)
+    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    assert sweep.fastest(start) is None
+    assert calls == [("min_time", None), ("min_effort", 30.0), ("min_effort", 20.0)] and not sweep.found
+
+
 @pytest.mark.parametrize("ratios, solves", [
     ((3.0, 3.0, 1.0), [("min_effort", 27.0), ("min_effort", 24.0)]),  # twice above PRUNE_FACTOR: stopped
     ((3.0, 1.0, 3.0), [("min_effort", 27.0), ("min_effort", 24.0), ("min_effort", 21.0), ("min_time", None)]),
@@ -217,6 +272,35 @@ def test_where_no_track_found_its_least_time_the_walks_go_below_the_least_time_f
     assert want[5] == pytest.approx(30.0 * WALK_RATIO ** 6) and want[-1] < floor * (1 + WALK_NEAR) < want[-2]
     assert calls[-1][0] == "min_time" and calls[-1][2]  # from the lowest point reached, warm
     assert min(c.T for c in sweep.found) == pytest.approx(want[-1])
+
+
+@pytest.mark.parametrize("found", [False, True])
+def test_where_no_track_found_its_least_time_the_first_start_and_the_routes_are_retimed(block_scene, small_refine,
+                                                                                      found):
+    # the route starts are timed from the search's fastest member (its T times the route's length over
+    # the start-goal distance), so where no least time was found they are re-timed to the pace of their
+    # lengths as that member is (the arena of seed 4, pair 2: its route at 289.4 s, re-timed 108.5 s,
+    # reached 96.45 s against 108.09 s); the other members and the straight line are not; where some
+    # start's least time was found, none is
+    from wmr_pymoo.refine.starts import Start
+
+    def outcomes(kind, T, warm, origin):
+        if kind == "min_time":
+            return (25.0, 1.0, True) if found and warm is None else None
+        return (T, (30.0 / T) ** 3, True)
+
+    sweep, _, calls = _scripted_sweep(block_scene, replace(small_refine, fill=0.0), outcomes)
+    n = sweep.model.curve.n_ctrl
+    line = np.column_stack([np.linspace(0.0, 2.0, n), np.zeros(n)])
+    law = SimpleNamespace(T=30.0)
+    starts = [Start(name, line + [0.0, dy], law, route=name == "route") for name, dy in
+              (("member 0", 0.0), ("member 1", 1.0), ("straight line", 2.0), ("route", 3.0))]
+    retimed = []
+    sweep.retimed_track = lambda start: retimed.append(start.name)
+    sweep.signature = lambda sol: np.zeros(1)  # (the scripted laws have no time samples: one class)
+    sweep.solves(starts, 0.0)
+    assert len(sweep.tracks) == 4 and all(t.walk is not found for t in sweep.tracks)
+    assert retimed == ([] if found else ["member 0", "route"])
 
 
 def test_a_walk_below_tries_a_failed_step_again_at_half_the_step_twice_then_ends(block_scene, small_refine):

@@ -13,8 +13,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    T* (1 + ``T_SLACK``); where the minimum-time solve fails, the least effort at a fixed time is
    solved first and the minimum-time solve warm-started from it (``RESCUE_VIOLATION``,
    ``RESCUE_SLOWER``).  Each start becomes a ``Track``; of two on one path, the better is kept.
-   Where no start's least time was found, the first start re-timed to the pace of its length
-   (``starts.retimed``, ``Sweep.retimed_track``) is one more start.
+   Where no start's least time was found, the first start and the routes re-timed to the pace of
+   their lengths (``starts.retimed``, ``Sweep.retimed_track``) are more starts.
 3. **Sweep** (``Sweep.sweep_step``).  At travel times from the least T* up to ``options.span`` T*
    (``sweep_times``), each track is carried from its last point to the least effort at T
    (``Sweep.carry``: warm, with multipliers and without, stopped past ``GIVE_UP``; from the start
@@ -94,7 +94,9 @@ RESTART_RISE = 0.1
 GIVE_UP = 100.0
 
 #: A failed minimum-time solve that stopped within this violation of every row is where the
-#: fixed-time rescue of its start begins.
+#: fixed-time rescue of its start begins (slower than the start), or where it ends, should the rescue
+#: at the start's own time fail (faster: the arena of seed 2's pair 3, whose search member in the
+#: shortest route's class stopped at 63.09 s, violation 3.2e-6, and failed at its own 83.76 s).
 RESCUE_VIOLATION = 1e-2
 
 #: Where obstacles move and the least effort at a start's own travel time fails too, it is solved at
@@ -364,7 +366,8 @@ class Sweep:
         o = self.options
         self.tracks = self.fastest_tracks(starts)
         if starts and all(track.walk for track in self.tracks):  # no least time found: the first start
-            self.retimed_track(starts[0])  # (the search's fastest member) at the pace of its length
+            for start in [starts[0]] + [st for st in starts[1:] if st.route]:  # (the search's fastest
+                self.retimed_track(start)  # member) and the routes, timed from it, at the pace of their lengths
         t_fast = time.perf_counter() - t0
         if self.tracks:
             T_min = min(c.T for c in self.found)
@@ -508,9 +511,10 @@ class Sweep:
         Should the minimum-time solve fail from the start, the least effort at a fixed travel time (a
         better-conditioned problem) is solved first and the minimum-time solve warm-started from it:
         at the time where the failed solve stopped if it stopped nearly feasible
-        (``RESCUE_VIOLATION``) and slower than the start, else at the start's own time, else (where
-        obstacles move) at ``RESCUE_SLOWER`` times that; should the minimum-time solve fail again,
-        the track begins at that fixed time.  Its first point is recorded in ``found``;
+        (``RESCUE_VIOLATION``) and slower than the start, else at the start's own time, else there if
+        it stopped nearly feasible faster than the start (from its result; kept only if it converged),
+        else (where obstacles move) at ``RESCUE_SLOWER`` times the start's; should the minimum-time
+        solve fail again, the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
         succeeded."""
@@ -519,10 +523,14 @@ class Sweep:
         fixed = None  # where the track begins if its least time is never found
         if not fast.ok:
             stop, rescue = fast.failed, None
-            if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
+            near = stop is not None and stop.violation < RESCUE_VIOLATION  # stopped nearly feasible
+            if near and stop.law.T > start.law.T:
                 rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
             if rescue is None or not rescue.ok:
                 rescue = self.solve("min_effort", track, T=start.law.T)
+            if not rescue.ok and near and stop.law.T < start.law.T:  # faster than the start, nearly there:
+                faster = self.solve("min_effort", track, T=stop.law.T, origin=stop)  # (kept if converged)
+                rescue = faster if faster.ok and faster.solution.converged else rescue
             if not rescue.ok and self.moving:  # where obstacles move, whether a fixed time is feasible
                 # depends on when the robot meets them: slower, it meets them elsewhere, and the limits
                 # leave more room (speeds fall as 1 / c, accelerations and torques as 1 / c^2)
@@ -540,9 +548,10 @@ class Sweep:
         return track
 
     def retimed_track(self, start) -> None:
-        """Where no start's least time was found: the first start re-timed to the pace of its length
-        (``starts.retimed``) as one more start (``fastest``), if that is faster than the start itself;
-        its track joins ``tracks`` (``keep_better``, as in ``fastest_tracks``)."""
+        """Where no start's least time was found: a start (the first, and each route, which is timed
+        from it) re-timed to the pace of its length (``starts.retimed``) as one more start (``fastest``),
+        if that is faster than the start itself; its track joins ``tracks`` (``keep_better``, as in
+        ``fastest_tracks``)."""
         faster = retimed(self.scene, self.model.curve, start, self.options.factor)
         if faster.law.T >= start.law.T * (1.0 - T_SLACK) or self.stopped:
             return
