@@ -177,3 +177,31 @@ def test_the_class_search_finds_what_the_code_it_replaced_found(k):
     assert len(new) == len(old) == k  # enough classes for k routes
     for (c_new, p_new), (c_old, p_old) in zip(new, old):
         assert p_new == p_old and c_new == c_old
+
+
+def test_a_search_for_more_routes_answers_one_for_fewer_and_builds_no_graph_again(monkeypatch):
+    # the scenario reader asks for 4 routes and the refinement for 3 on the same scene: the second
+    # answer is the first's first 3, which a search for 3 alone finds too (each checked here against a
+    # fresh search); a search for more than was searched searches again
+    from wmr_pymoo.world import routes as routes_module
+    rng = np.random.default_rng(11)
+    obs = [CircleObstacle(f"c{i}", rng.uniform(-2.2, 2.2, 2), 0.15) for i in range(12)]
+    obs = [ob for ob in obs if np.linalg.norm(ob.center - [-2.0, 0.3]) > 0.6 and np.linalg.norm(ob.center - [2.0, 0.0]) > 0.6]
+    scene = scene_with(*obs, PolygonObstacle("box", rectangle_vertices([0.3, 1.0], [0.5, 0.9], 20.0)))
+    fresh = {}
+    for k in (1, 3, 5):
+        routes_module._CACHE.clear()
+        fresh[k] = find_routes(scene, k)
+    assert len(fresh[5]) == 5
+    calls = []
+    search = routes_module._find_routes
+    monkeypatch.setattr(routes_module, "_find_routes", lambda sc, k: calls.append(k) or search(sc, k))
+    routes_module._CACHE.clear()
+    five = find_routes(scene, 5)
+    for k in (3, 1):
+        fewer = find_routes(scene, k)
+        assert fewer == five[:k]  # the cached routes themselves
+        assert [r.length for r in fewer] == [r.length for r in fresh[k]]
+        assert all(np.array_equal(a.points, b.points) for a, b in zip(fewer, fresh[k]))
+    assert calls == [5]
+    assert len(find_routes(scene, 6)) == 6 and calls == [5, 6]

@@ -424,16 +424,23 @@ def find_routes(scene, k: int = 4) -> tuple:
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise ValueError(f"find_routes: k must be a positive integer, got {plain(k)}")
     key = (id(scene.obstacles), tuple(scene.start), tuple(scene.goal), tuple(scene.workspace),
-           float(scene.robot.radius), int(k))
-    if key in _CACHE and _CACHE[key][0] is scene.obstacles:  # the scenario reader and the sampling ask twice
-        return _CACHE[key][1]
+           float(scene.robot.radius))
+    hit = _CACHE.get(key)
+    # the scenario reader (``auto_segments``), the sampling and the refinement's route starts ask in
+    # turn, with k = 4, 4 and (routes + starts) 3 or 4: a search for more routes answers one for fewer
+    # (``_class_search``: its first k are the k-search's), so the map's graphs are built once (the
+    # 100 m warehouse's pair 1: 6.0 s of CPU for the second search, pair 2: 2.6 s)
+    if hit is not None and hit[0] is scene.obstacles and hit[1] >= k:
+        return hit[2][:int(k)]
     routes = _find_routes(scene, int(k))
+    _CACHE.pop(key, None)
     if len(_CACHE) >= 8:
         _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = (scene.obstacles, routes)
+    _CACHE[key] = (scene.obstacles, int(k), routes)
     return routes
 
 
+#: ``find_routes``' answers: (the scene's obstacles, the k searched for, the routes) by the scene's ends.
 _CACHE: dict = {}
 
 
