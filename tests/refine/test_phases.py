@@ -296,6 +296,37 @@ def test_where_no_least_time_was_found_the_first_start_is_solved_again_at_the_pa
     assert min(c.T for c in sweep.found) < 0.5 * 30.0  # and the walks below begin there
 
 
+@pytest.mark.parametrize("route_track", [True, False])
+def test_a_route_start_at_the_pace_of_its_length_stands_for_the_retimed_start(block_scene, small_refine,
+                                                                             route_track):
+    # every minimum-time solve fails; the route start was timed by its own length (the search's member
+    # infeasible: ``Sweep.paced``), so where it gave a track the member is not posed again re-timed
+    # (the 100 m warehouse's pair 1: 10.1 s of capped solves for nothing); where the route gave no
+    # track (all its solves fail) the re-timed member is posed as before
+    from wmr_pymoo.model.timelaw import PiecewiseLaw
+    from wmr_pymoo.refine.starts import straight_line
+
+    names = []
+
+    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
+        names.append(track.start.name)
+        if kind == "min_time" or (track.start.name == "route" and not route_track):
+            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
+        law = track.start.law
+        sol = SimpleNamespace(ctrl=track.start.ctrl, law=PiecewiseLaw(law.h * (T / law.T), law.A), converged=True)
+        return Outcome(SolveStatus.SOLVED, sol, np.array([T, (30.0 / T) ** 3]))
+
+    sweep = Sweep(WMRProblem(block_scene), replace(small_refine, fill=0.0), solve=solve)
+    member = straight_line(block_scene, small_refine.factor, 30.0)
+    route = replace(straight_line(block_scene, small_refine.factor, 40.0), name="route")
+    route.ctrl[1:-1, 1] += 0.5  # another path than the member's (not merged with it)
+    sweep.paced = (route,)
+    sweep.solves([member, route], 0.0)
+    # (the re-timed member, on the member's path at a higher effort, is merged into the member's track)
+    assert {t.start.name for t in sweep.tracks} == ({"straight line", "route"} if route_track else {"straight line"})
+    assert ("straight line, re-timed" in names) is (not route_track)
+
+
 def test_a_retimed_start_keeps_the_path_and_spends_time_in_proportion_to_arc_length(block_scene):
     # the search's members run unequal segments in about equal times; re-timed, each segment's share
     # of the time is its share of the length (measured here on a dense polyline of the curve), in all

@@ -14,7 +14,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    solved first and the minimum-time solve warm-started from it (``RESCUE_VIOLATION``,
    ``RESCUE_SLOWER``).  Each start becomes a ``Track``; of two on one path, the better is kept.
    Where no start's least time was found, the first start re-timed to the pace of its length
-   (``starts.retimed``, ``Sweep.retimed_track``) is one more start.
+   (``starts.retimed``, ``Sweep.retimed_track``) is one more start, unless a route start timed by its
+   own length gave a track (``Sweep.paced_track``).
 3. **Sweep** (``Sweep.sweep_step``).  At travel times from the least T* up to ``options.span`` T*
    (``sweep_times``), each track is carried from its last point to the least effort at T
    (``Sweep.carry``: warm, with multipliers and without, stopped past ``GIVE_UP``; from the start
@@ -313,6 +314,7 @@ class Sweep:
         self.efforts = np.empty((0, 0))
         self.stopped = False
         self._ran = False
+        self.paced: tuple = ()  # the route starts timed by their own lengths (``starts``, ``paced_track``)
 
     # -- the pipeline ------------------------------------------------------------------------------
 
@@ -363,8 +365,9 @@ class Sweep:
         ``tracks`` filled); the time of the fastest phase from ``t0``, s."""
         o = self.options
         self.tracks = self.fastest_tracks(starts)
-        if starts and all(track.walk for track in self.tracks):  # no least time found: the first start
-            self.retimed_track(starts[0])  # (the search's fastest member) at the pace of its length
+        if starts and all(track.walk for track in self.tracks) and not self.paced_track():  # no least time
+            self.retimed_track(starts[0])  # found: the first start (the search's fastest member) at the pace
+            # of its length, unless a route start at that pace gave a track already
         t_fast = time.perf_counter() - t0
         if self.tracks:
             T_min = min(c.T for c in self.found)
@@ -394,7 +397,10 @@ class Sweep:
                     T0 = float(front_F[fastest, 0])
             starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
             if o.routes > 0:
-                starts += self.route_starts(starts, T0)
+                routes = self.route_starts(starts, T0)
+                if T0 is None:  # timed by their own lengths (``starts.start_time``): ``paced_track``
+                    self.paced = tuple(routes)
+                starts += routes
         return starts
 
     def route_starts(self, starts, T0: float | None) -> list:
@@ -538,6 +544,15 @@ class Sweep:
         self.advance(track, point if point.ok else fast, f"fastest from {start.name}")
         track.first = track.last
         return track
+
+    def paced_track(self) -> bool:
+        """Whether a track began from a route start timed by its own length (``paced``: where the
+        search's fastest member is infeasible, ``route_starts``): that start is what ``retimed_track``
+        would add, a path at the pace of its length (``START_SLOWDOWN`` times its least rest-to-rest
+        time, the durations in proportion to its segments' arc lengths).  The 100 m warehouse's pair 1
+        (seed 1): its route start's track began at 762.9 s, and the member re-timed to 789.7 s, 10-11 R
+        into the racks, capped both its solves at 267 iterations (10.1 s of CPU) for no track."""
+        return any(track.start is start for track in self.tracks for start in self.paced)
 
     def retimed_track(self, start) -> None:
         """Where no start's least time was found: the first start re-timed to the pace of its length
