@@ -450,3 +450,57 @@ def test_a_stalled_solve_is_stopped_where_it_would_only_have_failed_at_the_cap(n
     # a solve that converges is not stopped (the fixtures' rest-to-rest motion)
     plain = nlp.solve("min_effort", *(lambda s: (s.ctrl, s.law))(straight_line(nlp.scene, 2, SETTLED_T)), T=SETTLED_T)
     assert plain.success and not plain.stalled
+
+
+def _generated_source(monkeypatch):
+    """The C source ``TrajectoryNLP.derivatives`` hands to the compiler for ``_derivative_nlp()``, as
+    generated and as compiled (``unoptimized``), captured before compiling (the NLP then falls back to
+    CasADi's virtual machine)."""
+    from wmr_pymoo.refine import native
+    from wmr_pymoo.refine.nlp import derivatives
+    seen = []
+    monkeypatch.setattr(native, "compiler", lambda: "cc")
+    monkeypatch.setattr(native, "shared_library", lambda source, name, link=(): seen.append(source))
+    monkeypatch.setattr(derivatives, "unoptimized", lambda source: seen.append(source) or source)
+    _derivative_nlp().derivatives()
+    return seen[0], derivatives.OPTIMIZED
+
+
+def test_only_the_per_sample_blocks_are_compiled_optimized(monkeypatch):
+    # every generated function but the per-sample blocks and their loops over the samples is marked
+    # for -O0: the assembly over the spans, the rows of the junctions, the reverse derivatives
+    import re
+    from wmr_pymoo.refine.nlp.derivatives import unoptimized
+    source, keep = _generated_source(monkeypatch)
+    heads = re.findall(r"/\* ([A-Za-z0-9_]+):\(.*?\)->\(.*?\) \*/\n((?:__attribute__\(\(optimize\(\"O0\"\)\)\) )?)",
+                       unoptimized(source))
+    marked = {name for name, attribute in heads if attribute}
+    kept = {name for name, attribute in heads if not attribute}
+    assert {"block_hess", "block_jac", "block_grad"} <= kept  # (no map here: no "position")
+    assert {f"map{4 * 5}_block_hess", f"map{4 * 5}_block_jac"} <= kept  # 4 spans of 5 samples
+    assert all(keep.fullmatch(name) for name in kept) and not any(keep.fullmatch(name) for name in marked)
+    assert {"hess_lag", "jac_g", "nlp_f", "nlp_g", "grad_f", "adj1_nlp_f", "adj1_nlp_g", "rest_hess"} <= marked
+    assert unoptimized(source).replace('__attribute__((optimize("O0"))) ', "") == source  # nothing else changed
+
+
+@pytest.mark.slow
+def test_the_functions_compiled_at_two_levels_give_the_bits_of_those_at_one(monkeypatch, tmp_path):
+    # the library as compiled (the blocks at -O1, the rest at -O0) against the same source at -O1
+    # throughout: every function's outputs equal to the bit at a random point
+    import casadi as ca
+    from wmr_pymoo.refine import native
+    from wmr_pymoo.refine.nlp.derivatives import unoptimized
+    source, _ = _generated_source(monkeypatch)
+    monkeypatch.undo()
+    monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
+    monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")
+    if native.compiler() is None:
+        pytest.skip("no C compiler")
+    libs = [native.shared_library(text, "derivatives") for text in (source, unoptimized(source))]
+    assert None not in libs and libs[0] != libs[1]
+    rng = np.random.default_rng(5)
+    for name in ("hess_lag", "jac_g", "nlp_f", "nlp_g", "grad_f", "adj1_nlp_f", "adj1_nlp_g"):
+        f = [ca.external(name, lib) for lib in libs]
+        args = [rng.standard_normal(f[0].sparsity_in(i).shape) for i in range(f[0].n_in())]
+        out = [[np.asarray(ca.DM(v).nonzeros()) for v in (g(*args) if g.n_out() > 1 else [g(*args)])] for g in f]
+        assert all(np.array_equal(a, b) for a, b in zip(*out)), name

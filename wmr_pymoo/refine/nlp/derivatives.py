@@ -5,6 +5,7 @@ map from the variables to each span's local inputs, their C code generation, and
 """
 from __future__ import annotations
 
+import re
 import time
 
 import casadi as ca
@@ -12,6 +13,29 @@ import numpy as np
 
 from wmr_pymoo.refine import native
 from wmr_pymoo.refine.nlp.formulation import NLPFormulation
+
+#: The generated functions compiled at ``native.FLAGS``' -O1 (a name pattern); every other one at -O0
+#: (``unoptimized``).  These are the per-sample blocks and their loops over the samples (CasADi's
+#: ``map``), the same code whatever the span count, where an iteration's evaluations spend their time
+#: (with CasADi's sparse helpers, ``casadi_mtimes`` and the like, which keep -O1 too).  The rest -- the
+#: assembly over the spans (the products with the constant map L, the junctions' rows), the reverse
+#: derivatives IPOPT's interface evaluates once per solve -- grows with the span count, and gcc spent
+#: most of its time there: the 100 m warehouse's pair 1 (50 spans) compiled in 14.1-16.8 s of CPU at
+#: -O1 throughout, 5.6-7.8 s so; its Hessian, Jacobian and rows took as long an evaluation within the
+#: loaded machine's spread (Hessian 3.2-4.4 ms either way), to the same bits (gcc keeps IEEE
+#: arithmetic at every level: no fast-math, and no FMA contraction on x86-64's base instruction set).
+OPTIMIZED = re.compile(r"(map\d+_)?(block_hess|block_jac|block_grad|position)")
+
+#: A generated function's head: CasADi's comment "/* NAME:(inputs)->(outputs) */", then its definition.
+_HEAD = re.compile(r"(/\* ([A-Za-z0-9_]+):\(.*?\)->\(.*?\) \*/\n)(static int casadi_f\d+\(|"
+                   r"CASADI_SYMBOL_EXPORT int [A-Za-z0-9_]+\()")
+
+
+def unoptimized(source: str, keep: re.Pattern = OPTIMIZED) -> str:
+    """CasADi's generated C ``source`` with every generated function whose name ``keep`` does not match
+    (in full) marked for gcc's -O0 (``__attribute__((optimize("O0")))``; clang ignores it)."""
+    return _HEAD.sub(lambda m: m.group(0) if keep.fullmatch(m.group(2)) else
+                     f'{m.group(1)}__attribute__((optimize("O0"))) {m.group(3)}', source)
 
 
 class NLPDerivatives(NLPFormulation):
@@ -214,7 +238,7 @@ class NLPDerivatives(NLPFormulation):
                 for f in (H, J, *values, values[0].reverse(1), values[1].reverse(1), *maps):
                     gen.add(f)
                 t0 = time.perf_counter()
-                path = native.shared_library(gen.dump(), "derivatives")
+                path = native.shared_library(unoptimized(gen.dump()), "derivatives")
                 self.compile_time = time.perf_counter() - t0  # wall time (compiling, or finding it in the cache)
             if path is not None:
                 virtual = getattr(self, "_positions", None)
