@@ -296,6 +296,26 @@ def test_where_no_least_time_was_found_the_first_start_is_solved_again_at_the_pa
     assert min(c.T for c in sweep.found) < 0.5 * 30.0  # and the walks below begin there
 
 
+@pytest.mark.parametrize("infeasible", [False, True])
+def test_a_member_of_a_search_that_found_nothing_feasible_is_solved_at_its_own_time_first(block_scene, small_refine,
+                                                                                          infeasible):
+    # a feasible member: its least time first (cold); the least-violating member of a search with no
+    # feasible one (``Sweep.infeasible``): the least effort at its own time first, then the least time
+    # warm from it -- what the fixed-time rescue does after a failed least time, without that solve
+    from wmr_pymoo.refine.sweep import T_SLACK
+
+    def outcomes(kind, T, warm, origin):
+        return (25.0, 2.0, True) if kind == "min_time" else (T, 1.0, True)
+
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
+    if infeasible:
+        sweep.infeasible = (start,)
+    track = sweep.fastest(start)
+    head = [("min_effort", 30.0, False), ("min_time", None, True)] if infeasible else [("min_time", None, False)]
+    assert calls == head + [("min_effort", 25.0 * (1.0 + T_SLACK), True)]
+    assert track.first.law.T == pytest.approx(25.0 * (1.0 + T_SLACK)) and not track.walk
+
+
 @pytest.mark.parametrize("route_track", [True, False])
 def test_a_route_start_at_the_pace_of_its_length_stands_for_the_retimed_start(block_scene, small_refine,
                                                                              route_track):

@@ -12,7 +12,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    ``retime`` mode, free in ``full`` mode) finds the least travel time T*, then the least effort at
    T* (1 + ``T_SLACK``); where the minimum-time solve fails, the least effort at a fixed time is
    solved first and the minimum-time solve warm-started from it (``RESCUE_VIOLATION``,
-   ``RESCUE_SLOWER``).  Each start becomes a ``Track``; of two on one path, the better is kept.
+   ``RESCUE_SLOWER``), as from the start for the members of a search that found nothing feasible
+   (``Sweep.infeasible``).  Each start becomes a ``Track``; of two on one path, the better is kept.
    Where no start's least time was found, the first start re-timed to the pace of its length
    (``starts.retimed``, ``Sweep.retimed_track``) is one more start, unless a route start timed by its
    own length gave a track (``Sweep.paced_track``).
@@ -315,6 +316,7 @@ class Sweep:
         self.stopped = False
         self._ran = False
         self.paced: tuple = ()  # the route starts timed by their own lengths (``starts``, ``paced_track``)
+        self.infeasible: tuple = ()  # the search's members where the fastest is infeasible (``fastest``)
 
     # -- the pipeline ------------------------------------------------------------------------------
 
@@ -395,6 +397,8 @@ class Sweep:
                 fastest = int(np.argmin(front_F[:, 0]))
                 if np.all(self.problem.model.evaluate(front_X[fastest][None]).G <= 0.0):
                     T0 = float(front_F[fastest, 0])
+            if T0 is None:  # the search's members are infeasible: no least time from them first (``fastest``)
+                self.infeasible = tuple(starts)
             starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
             if o.routes > 0:
                 routes = self.route_starts(starts, T0)
@@ -519,12 +523,15 @@ class Sweep:
         the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
-        succeeded."""
+        succeeded.  A member of a search that found nothing feasible (``infeasible``) is solved at its
+        own time first (its cold least time did not converge on the 100 m warehouse: pair 1 capped at
+        267 iterations, 4.1 s of CPU, pair 2 stopped at a violation of 19.2)."""
         track = Track(start)
-        fast = self.solve("min_time", track)
+        # a member of a search that found nothing feasible (``infeasible``): its fixed-time rescue first
+        fast = self.solve("min_time", track) if not any(start is s for s in self.infeasible) else None
         fixed = None  # where the track begins if its least time is never found
-        if not fast.ok:
-            stop, rescue = fast.failed, None
+        if fast is None or not fast.ok:
+            stop, rescue = (None if fast is None else fast.failed), None
             if stop is not None and stop.violation < RESCUE_VIOLATION and stop.law.T > start.law.T:
                 rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
             if rescue is None or not rescue.ok:
