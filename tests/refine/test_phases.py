@@ -299,8 +299,8 @@ def test_where_no_least_time_was_found_the_first_start_is_solved_again_at_the_pa
 @pytest.mark.parametrize("infeasible", [False, True])
 def test_a_member_of_a_search_that_found_nothing_feasible_is_solved_at_its_own_time_first(block_scene, small_refine,
                                                                                           infeasible):
-    # a feasible member: its least time first (cold); the least-violating member of a search with no
-    # feasible one (``Sweep.infeasible``): the least effort at its own time first, then the least time
+    # a feasible member: its least time first (cold); on a long path the least-violating member of a
+    # search with no feasible one (``Sweep.infeasible``): the least effort at its own time first, then the least time
     # warm from it -- what the fixed-time rescue does after a failed least time, without that solve
     from wmr_pymoo.refine.sweep import T_SLACK
 
@@ -308,7 +308,7 @@ def test_a_member_of_a_search_that_found_nothing_feasible_is_solved_at_its_own_t
         return (25.0, 2.0, True) if kind == "min_time" else (T, 1.0, True)
 
     sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
-    if infeasible:
+    if infeasible:  # (``Sweep.starts`` sets it on long paths only)
         sweep.infeasible = (start,)
     track = sweep.fastest(start)
     head = [("min_effort", 30.0, False), ("min_time", None, True)] if infeasible else [("min_time", None, False)]

@@ -12,8 +12,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    ``retime`` mode, free in ``full`` mode) finds the least travel time T*, then the least effort at
    T* (1 + ``T_SLACK``); where the minimum-time solve fails, the least effort at a fixed time is
    solved first and the minimum-time solve warm-started from it (``RESCUE_VIOLATION``,
-   ``RESCUE_SLOWER``), as from the start for the members of a search that found nothing feasible
-   (``Sweep.infeasible``).  Each start becomes a ``Track``; of two on one path, the better is kept.
+   ``RESCUE_SLOWER``), as from the start on a long path for the members of a search that found
+   nothing feasible (``Sweep.infeasible``).  Each start becomes a ``Track``; of two on one path, the better is kept.
    Where no start's least time was found, the first start re-timed to the pace of its length
    (``starts.retimed``, ``Sweep.retimed_track``) is one more start, unless a route start timed by its
    own length gave a track (``Sweep.paced_track``).
@@ -316,7 +316,8 @@ class Sweep:
         self.stopped = False
         self._ran = False
         self.paced: tuple = ()  # the route starts timed by their own lengths (``starts``, ``paced_track``)
-        self.infeasible: tuple = ()  # the search's members where the fastest is infeasible (``fastest``)
+        self.infeasible: tuple = ()  # on a long path, the search's members where the fastest is
+        # infeasible (``starts``, ``fastest``)
 
     # -- the pipeline ------------------------------------------------------------------------------
 
@@ -397,8 +398,8 @@ class Sweep:
                 fastest = int(np.argmin(front_F[:, 0]))
                 if np.all(self.problem.model.evaluate(front_X[fastest][None]).G <= 0.0):
                     T0 = float(front_F[fastest, 0])
-            if T0 is None:  # the search's members are infeasible: no least time from them first (``fastest``)
-                self.infeasible = tuple(starts)
+            if T0 is None and self.long_path:  # infeasible members of a long path: no least time from
+                self.infeasible = tuple(starts)  # them first (``fastest``)
             starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
             if o.routes > 0:
                 routes = self.route_starts(starts, T0)
@@ -523,9 +524,12 @@ class Sweep:
         the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
-        succeeded.  A member of a search that found nothing feasible (``infeasible``) is solved at its
-        own time first (its cold least time did not converge on the 100 m warehouse: pair 1 capped at
-        267 iterations, 4.1 s of CPU, pair 2 stopped at a violation of 19.2)."""
+        succeeded.  On a long path (``long_path``) a member of a search that found nothing feasible
+        (``infeasible``) is solved at its own time first: on trajectories of several minutes the
+        minimum-time solves overshoot their steps in the durations (the 100 m warehouse: pair 1's
+        capped at 267 iterations, 4.1 s of CPU, pair 2's stopped at a violation of 19.2).  Not
+        elsewhere: arena_1's query q005 (a 12 m path) has no feasible member either, and there the
+        cold least time converged (71.26 s) where the fixed-time solve stalled."""
         track = Track(start)
         # a member of a search that found nothing feasible (``infeasible``): its fixed-time rescue first
         fast = self.solve("min_time", track) if not any(start is s for s in self.infeasible) else None
