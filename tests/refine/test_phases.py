@@ -446,3 +446,20 @@ def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
         RefineOptions(spacing=spacing)
 
 
+
+
+@pytest.mark.parametrize("long_path", [False, True])
+def test_only_a_long_paths_infeasible_members_skip_their_cold_least_time(block_scene, small_refine, long_path):
+    # the search's one member runs straight through the box (infeasible): ``starts`` names it in
+    # ``infeasible`` on a long path only (arena_1's q005, a short one, needs its cold least time), and
+    # the route starts, timed by their own lengths, in ``paced``
+    problem = WMRProblem(block_scene)
+    n_free = problem.model.n_free
+    pts = np.column_stack([np.linspace(0.0, 2.0, n_free + 2)[1:-1], np.zeros(n_free)]).ravel()
+    x = np.concatenate([pts, np.full(problem.n_var - pts.size, 5.0)])
+    assert np.any(problem.model.evaluate(x[None]).G > 0.0)  # through the box
+    sweep = Sweep(problem, small_refine, long_path=long_path)
+    starts = sweep.starts(x[None], np.array([[20.0, 1.0]]))
+    assert starts[0].name == "front member 0"
+    assert sweep.infeasible == ((starts[0],) if long_path else ())
+    assert sweep.paced and all(any(p is s for s in starts) for p in sweep.paced)
