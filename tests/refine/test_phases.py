@@ -380,6 +380,57 @@ def test_where_no_least_time_was_found_the_first_start_is_solved_again_at_the_pa
     assert min(c.T for c in sweep.found) < 0.5 * 30.0  # and the walks below begin there
 
 
+@pytest.mark.parametrize("infeasible", [False, True])
+def test_a_member_of_a_search_that_found_nothing_feasible_is_solved_at_its_own_time_first(block_scene, small_refine,
+                                                                                          infeasible):
+    # a feasible member: its least time first (cold); on a long path the least-violating member of a
+    # search with no feasible one (``Sweep.infeasible``): the least effort at its own time first, then the least time
+    # warm from it -- what the fixed-time rescue does after a failed least time, without that solve
+    from wmr_pymoo.refine.sweep import T_SLACK
+
+    def outcomes(kind, T, warm, origin):
+        return (25.0, 2.0, True) if kind == "min_time" else (T, 1.0, True)
+
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
+    if infeasible:  # (``Sweep.starts`` sets it on long paths only)
+        sweep.infeasible = (start,)
+    track = sweep.fastest(start)
+    head = [("min_effort", 30.0, False), ("min_time", None, True)] if infeasible else [("min_time", None, False)]
+    assert calls == head + [("min_effort", 25.0 * (1.0 + T_SLACK), True)]
+    assert track.first.law.T == pytest.approx(25.0 * (1.0 + T_SLACK)) and not track.walk
+
+
+@pytest.mark.parametrize("route_track", [True, False])
+def test_a_route_start_at_the_pace_of_its_length_stands_for_the_retimed_start(block_scene, small_refine,
+                                                                             route_track):
+    # every minimum-time solve fails; the route start was timed by its own length (the search's member
+    # infeasible: ``Sweep.paced``), so where it gave a track the member is not posed again re-timed
+    # (the 100 m warehouse's pair 1: 10.1 s of capped solves for nothing); where the route gave no
+    # track (all its solves fail) the re-timed member is posed as before
+    from wmr_pymoo.model.timelaw import PiecewiseLaw
+    from wmr_pymoo.refine.starts import straight_line
+
+    names = []
+
+    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
+        names.append(track.start.name)
+        if kind == "min_time" or (track.start.name == "route" and not route_track):
+            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
+        law = track.start.law
+        sol = SimpleNamespace(ctrl=track.start.ctrl, law=PiecewiseLaw(law.h * (T / law.T), law.A), converged=True)
+        return Outcome(SolveStatus.SOLVED, sol, np.array([T, (30.0 / T) ** 3]))
+
+    sweep = Sweep(WMRProblem(block_scene), replace(small_refine, fill=0.0), solve=solve)
+    member = straight_line(block_scene, small_refine.factor, 30.0)
+    route = replace(straight_line(block_scene, small_refine.factor, 40.0), name="route")
+    route.ctrl[1:-1, 1] += 0.5  # another path than the member's (not merged with it)
+    sweep.paced = (route,)
+    sweep.solves([member, route], 0.0)
+    # (the re-timed member, on the member's path at a higher effort, is merged into the member's track)
+    assert {t.start.name for t in sweep.tracks} == ({"straight line", "route"} if route_track else {"straight line"})
+    assert ("straight line, re-timed" in names) is (not route_track)
+
+
 def test_a_retimed_start_keeps_the_path_and_spends_time_in_proportion_to_arc_length(block_scene):
     # the search's members run unequal segments in about equal times; re-timed, each segment's share
     # of the time is its share of the length (measured here on a dense polyline of the curve), in all
@@ -479,3 +530,20 @@ def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
         RefineOptions(spacing=spacing)
 
 
+
+
+@pytest.mark.parametrize("long_path", [False, True])
+def test_only_a_long_paths_infeasible_members_skip_their_cold_least_time(block_scene, small_refine, long_path):
+    # the search's one member runs straight through the box (infeasible): ``starts`` names it in
+    # ``infeasible`` on a long path only (arena_1's q005, a short one, needs its cold least time), and
+    # the route starts, timed by their own lengths, in ``paced``
+    problem = WMRProblem(block_scene)
+    n_free = problem.model.n_free
+    pts = np.column_stack([np.linspace(0.0, 2.0, n_free + 2)[1:-1], np.zeros(n_free)]).ravel()
+    x = np.concatenate([pts, np.full(problem.n_var - pts.size, 5.0)])
+    assert np.any(problem.model.evaluate(x[None]).G > 0.0)  # through the box
+    sweep = Sweep(problem, small_refine, long_path=long_path)
+    starts = sweep.starts(x[None], np.array([[20.0, 1.0]]))
+    assert starts[0].name == "front member 0"
+    assert sweep.infeasible == ((starts[0],) if long_path else ())
+    assert sweep.paced and all(any(p is s for s in starts) for p in sweep.paced)

@@ -12,9 +12,11 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    ``retime`` mode, free in ``full`` mode) finds the least travel time T*, then the least effort at
    T* (1 + ``T_SLACK``); where the minimum-time solve fails, the least effort at a fixed time is
    solved first and the minimum-time solve warm-started from it (``RESCUE_VIOLATION``,
-   ``RESCUE_SLOWER``).  Each start becomes a ``Track``; of two on one path, the better is kept.
+   ``RESCUE_SLOWER``), as from the start on a long path for the members of a search that found
+   nothing feasible (``Sweep.infeasible``).  Each start becomes a ``Track``; of two on one path, the better is kept.
    Where no start's least time was found, the first start and the routes re-timed to the pace of
-   their lengths (``starts.retimed``, ``Sweep.retimed_track``) are more starts.
+   their lengths (``starts.retimed``, ``Sweep.retimed_track``) are more starts, unless a route start
+   timed by its own length gave a track (``Sweep.paced_track``).
 3. **Sweep** (``Sweep.sweep_step``).  At travel times from the least T* up to ``options.span`` T*
    (``sweep_times``), each track is carried from its last point to the least effort at T
    (``Sweep.carry``: warm, with multipliers and without, stopped past ``GIVE_UP``; from the start
@@ -315,6 +317,9 @@ class Sweep:
         self.efforts = np.empty((0, 0))
         self.stopped = False
         self._ran = False
+        self.paced: tuple = ()  # the route starts timed by their own lengths (``starts``, ``paced_track``)
+        self.infeasible: tuple = ()  # on a long path, the search's members where the fastest is
+        # infeasible (``starts``, ``fastest``)
 
     # -- the pipeline ------------------------------------------------------------------------------
 
@@ -365,9 +370,10 @@ class Sweep:
         ``tracks`` filled); the time of the fastest phase from ``t0``, s."""
         o = self.options
         self.tracks = self.fastest_tracks(starts)
-        if starts and all(track.walk for track in self.tracks):  # no least time found: the first start
-            for start in [starts[0]] + [st for st in starts[1:] if st.route]:  # (the search's fastest
-                self.retimed_track(start)  # member) and the routes, timed from it, at the pace of their lengths
+        if starts and all(track.walk for track in self.tracks) and not self.paced_track():  # no least time
+            for start in [starts[0]] + [st for st in starts[1:] if st.route]:  # found: the first start (the
+                self.retimed_track(start)  # search's fastest member) and the routes, timed from it, at the pace
+                # of their lengths, unless a route start at that pace gave a track already
         t_fast = time.perf_counter() - t0
         if self.tracks:
             T_min = min(c.T for c in self.found)
@@ -395,9 +401,14 @@ class Sweep:
                 fastest = int(np.argmin(front_F[:, 0]))
                 if np.all(self.problem.model.evaluate(front_X[fastest][None]).G <= 0.0):
                     T0 = float(front_F[fastest, 0])
+            if T0 is None and self.long_path:  # infeasible members of a long path: no least time from
+                self.infeasible = tuple(starts)  # them first (``fastest``)
             starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
             if o.routes > 0:
-                starts += self.route_starts(starts, T0)
+                routes = self.route_starts(starts, T0)
+                if T0 is None:  # timed by their own lengths (``starts.start_time``): ``paced_track``
+                    self.paced = tuple(routes)
+                starts += routes
         return starts
 
     def route_starts(self, starts, T0: float | None) -> list:
@@ -517,12 +528,18 @@ class Sweep:
         solve fail again, the track begins at that fixed time.  Its first point is recorded in ``found``;
         ``Track.walk`` says whether it is to be walked down (its least time was not found, or not to
         IPOPT's tolerance: below a local least time nothing near it is feasible).  None if no solve
-        succeeded."""
+        succeeded.  On a long path (``long_path``) a member of a search that found nothing feasible
+        (``infeasible``) is solved at its own time first: on trajectories of several minutes the
+        minimum-time solves overshoot their steps in the durations (the 100 m warehouse: pair 1's
+        capped at 267 iterations, 4.1 s of CPU, pair 2's stopped at a violation of 19.2).  Not
+        elsewhere: arena_1's query q005 (a 12 m path) has no feasible member either, and there the
+        cold least time converged (71.26 s) where the fixed-time solve stalled."""
         track = Track(start)
-        fast = self.solve("min_time", track)
+        # a member of a search that found nothing feasible (``infeasible``): its fixed-time rescue first
+        fast = self.solve("min_time", track) if not any(start is s for s in self.infeasible) else None
         fixed = None  # where the track begins if its least time is never found
-        if not fast.ok:
-            stop, rescue = fast.failed, None
+        if fast is None or not fast.ok:
+            stop, rescue = (None if fast is None else fast.failed), None
             near = stop is not None and stop.violation < RESCUE_VIOLATION  # stopped nearly feasible
             if near and stop.law.T > start.law.T:
                 rescue = self.solve("min_effort", track, T=stop.law.T, origin=stop)
@@ -546,6 +563,15 @@ class Sweep:
         self.advance(track, point if point.ok else fast, f"fastest from {start.name}")
         track.first = track.last
         return track
+
+    def paced_track(self) -> bool:
+        """Whether a track began from a route start timed by its own length (``paced``: where the
+        search's fastest member is infeasible, ``route_starts``): that start is what ``retimed_track``
+        would add, a path at the pace of its length (``START_SLOWDOWN`` times its least rest-to-rest
+        time, the durations in proportion to its segments' arc lengths).  The 100 m warehouse's pair 1
+        (seed 1): its route start's track began at 762.9 s, and the member re-timed to 789.7 s, 10-11 R
+        into the racks, capped both its solves at 267 iterations (10.1 s of CPU) for no track."""
+        return any(track.start is start for track in self.tracks for start in self.paced)
 
     def retimed_track(self, start) -> None:
         """Where no start's least time was found: a start (the first, and each route, which is timed
