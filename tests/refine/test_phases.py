@@ -86,16 +86,21 @@ def test_tracks_tried_again_after_every_carried_one_failed_keep_their_efforts(bl
     assert sweep.stats.n_halved == 1 and [c.name for c in sweep.found] == ["dropped"]
 
 
-def _scripted_sweep(block_scene, small_refine, outcomes):
+def _scripted_sweep(block_scene, small_refine, outcomes, origins=None):
     """A sweep whose solves are answered from ``outcomes`` (a function of kind, T, warm, origin: None
-    for a failure, else (T found, effort, converged)), recording every call."""
+    for a failure, an ``Outcome`` as it is, else (T found, effort, converged)), recording every call
+    (and, into ``origins`` if given, every call's ``origin``)."""
     calls = []
 
     def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
         calls.append((kind, T, warm is not None))
+        if origins is not None:
+            origins.append(origin)
         out = outcomes(kind, T, warm, origin)
         if out is None:
             return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
+        if isinstance(out, Outcome):
+            return out
         T_found, effort, converged = out
         return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T_found, converged), np.array([T_found, effort]))
 
@@ -141,18 +146,14 @@ def test_a_failed_least_time_that_stopped_nearly_feasible_is_where_the_rescue_be
     from wmr_pymoo.refine.sweep import RESCUE_VIOLATION
 
     near = SimpleNamespace(violation=0.5 * RESCUE_VIOLATION, law=SimpleNamespace(T=40.0))
-    origins, calls = [], []
 
-    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
-        calls.append((kind, T, warm is not None))
-        origins.append(origin)
+    def outcomes(kind, T, warm, origin):
         if kind == "min_time" and warm is None:
             return Outcome(SolveStatus.FAILED, near)
-        T_found = 35.0 if kind == "min_time" else T
-        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T_found), np.array([T_found, 1.0]))
+        return (35.0 if kind == "min_time" else T, 1.0, True)
 
-    sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)
-    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    origins = []
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes, origins)
     track = sweep.fastest(start)
     assert [(kind, T) for kind, T, _ in calls[:3]] == [("min_time", None), ("min_effort", 40.0), ("min_time", None)]
     assert origins[1] is near and calls[2][2]  # from the failed result; then warm from the rescue
@@ -170,20 +171,16 @@ def test_a_failed_least_time_that_stopped_nearly_feasible_faster_than_the_start_
     from wmr_pymoo.refine.sweep import RESCUE_VIOLATION, T_SLACK
 
     near = SimpleNamespace(violation=0.5 * RESCUE_VIOLATION, law=SimpleNamespace(T=20.0))
-    origins, calls = [], []
 
-    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
-        calls.append((kind, T, warm is not None))
-        origins.append(origin)
+    def outcomes(kind, T, warm, origin):
         if kind == "min_time" and warm is None:
             return Outcome(SolveStatus.FAILED, near)
         if kind == "min_effort" and T == 30.0 and not own_time_ok:
             return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=30.0)))
-        T_found = 19.0 if kind == "min_time" else T
-        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T_found), np.array([T_found, 1.0]))
+        return (19.0 if kind == "min_time" else T, 1.0, True)
 
-    sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)  # (its obstacles fixed: no slower rescue)
-    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    origins = []  # (the block scene's obstacles are fixed: no slower rescue)
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes, origins)
     track = sweep.fastest(start)
     rescues = [("min_effort", 30.0)] + ([] if own_time_ok else [("min_effort", 20.0)])
     assert [(kind, T) for kind, T, _ in calls[:-2]] == [("min_time", None)] + rescues
@@ -200,18 +197,16 @@ def test_a_rescue_faster_than_the_start_that_did_not_converge_gives_no_track(blo
     from wmr_pymoo.refine.sweep import RESCUE_VIOLATION
 
     near = SimpleNamespace(violation=0.5 * RESCUE_VIOLATION, law=SimpleNamespace(T=20.0))
-    calls = []
 
-    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
-        calls.append((kind, T))
+    def outcomes(kind, T, warm, origin):
         if kind == "min_time" or T == 30.0:
             return Outcome(SolveStatus.FAILED, near if kind == "min_time" else None)
-        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T, converged=False), np.array([T, 1.0]))
+        return (T, 1.0, False)
 
-    sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)
-    start = SimpleNamespace(name="start", ctrl=np.zeros((4, 2)), law=SimpleNamespace(T=30.0))
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
     assert sweep.fastest(start) is None
-    assert calls == [("min_time", None), ("min_effort", 30.0), ("min_effort", 20.0)] and not sweep.found
+    assert [(kind, T) for kind, T, _ in calls] == [("min_time", None), ("min_effort", 30.0), ("min_effort", 20.0)]
+    assert not sweep.found
 
 
 @pytest.mark.parametrize("ratios, solves", [
