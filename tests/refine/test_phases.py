@@ -399,11 +399,11 @@ def test_a_member_of_a_search_that_found_nothing_feasible_is_solved_at_its_own_t
 def test_a_route_start_at_the_pace_of_its_length_stands_for_the_retimed_start(block_scene, small_refine,
                                                                              route_track):
     # every minimum-time solve fails; the route start was timed by its own length (the search's member
-    # infeasible: ``Sweep.paced``), so where it gave a track the member is not posed again re-timed
+    # infeasible: ``Sweep.member_infeasible``), so where it gave a track the member is not posed again re-timed
     # (the 100 m warehouse's pair 1: 10.1 s of capped solves for nothing); where the route gave no
     # track (all its solves fail) the re-timed member is posed as before
     from wmr_pymoo.model.timelaw import PiecewiseLaw
-    from wmr_pymoo.refine.starts import straight_line
+    from wmr_pymoo.refine.starts import retimed, straight_line
 
     names = []
 
@@ -417,9 +417,11 @@ def test_a_route_start_at_the_pace_of_its_length_stands_for_the_retimed_start(bl
 
     sweep = Sweep(WMRProblem(block_scene), replace(small_refine, fill=0.0), solve=solve)
     member = straight_line(block_scene, small_refine.factor, 30.0)
-    route = replace(straight_line(block_scene, small_refine.factor, 40.0), name="route")
+    route = replace(straight_line(block_scene, small_refine.factor, 40.0), name="route", route=True)
     route.ctrl[1:-1, 1] += 0.5  # another path than the member's (not merged with it)
-    sweep.paced = (route,)
+    # timed by its own length, as ``route_starts`` times it where the member is infeasible
+    route = replace(route, law=retimed(block_scene, sweep.model.curve, route, small_refine.factor).law)
+    sweep.member_infeasible = True
     sweep.solves([member, route], 0.0)
     # (the re-timed member, on the member's path at a higher effort, is merged into the member's track)
     assert {t.start.name for t in sweep.tracks} == ({"straight line", "route"} if route_track else {"straight line"})
@@ -531,7 +533,7 @@ def test_a_spacing_that_is_not_a_positive_number_is_refused(spacing):
 def test_only_a_long_paths_infeasible_members_skip_their_cold_least_time(block_scene, small_refine, long_path):
     # the search's one member runs straight through the box (infeasible): ``starts`` names it in
     # ``infeasible`` on a long path only (arena_1's q005, a short one, needs its cold least time), and
-    # the route starts, timed by their own lengths, in ``paced``
+    # the route starts are timed by their own lengths (``member_infeasible``)
     problem = WMRProblem(block_scene)
     n_free = problem.model.n_free
     pts = np.column_stack([np.linspace(0.0, 2.0, n_free + 2)[1:-1], np.zeros(n_free)]).ravel()
@@ -541,4 +543,4 @@ def test_only_a_long_paths_infeasible_members_skip_their_cold_least_time(block_s
     starts = sweep.starts(x[None], np.array([[20.0, 1.0]]))
     assert starts[0].name == "front member 0"
     assert sweep.infeasible == ((starts[0],) if long_path else ())
-    assert sweep.paced and all(any(p is s for s in starts) for p in sweep.paced)
+    assert sweep.member_infeasible and any(s.route for s in starts)

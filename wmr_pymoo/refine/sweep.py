@@ -317,7 +317,8 @@ class Sweep:
         self.efforts = np.empty((0, 0))
         self.stopped = False
         self._ran = False
-        self.paced: tuple = ()  # the route starts timed by their own lengths (``starts``, ``paced_track``)
+        self.member_infeasible = False  # the search's fastest member infeasible (or none): the route
+        # starts timed by their own lengths (``starts``, ``paced_track``)
         self.infeasible: tuple = ()  # on a long path, the search's members where the fastest is
         # infeasible (``starts``, ``fastest``)
 
@@ -404,11 +405,9 @@ class Sweep:
             if T0 is None and self.long_path:  # infeasible members of a long path: no least time from
                 self.infeasible = tuple(starts)  # them first (``fastest``)
             starts.append(straight_line(self.scene, o.factor, straight_line_time(self.scene)))
+            self.member_infeasible = T0 is None  # the routes timed by their own lengths: ``paced_track``
             if o.routes > 0:
-                routes = self.route_starts(starts, T0)
-                if T0 is None:  # timed by their own lengths (``starts.start_time``): ``paced_track``
-                    self.paced = tuple(routes)
-                starts += routes
+                starts += self.route_starts(starts, T0)
         return starts
 
     def route_starts(self, starts, T0: float | None) -> list:
@@ -565,13 +564,13 @@ class Sweep:
         return track
 
     def paced_track(self) -> bool:
-        """Whether a track began from a route start timed by its own length (``paced``: where the
-        search's fastest member is infeasible, ``route_starts``): that start is what ``retimed_track``
+        """Whether a track began from a route start timed by its own length (``Start.route``, where the
+        search's fastest member is infeasible: ``member_infeasible``, ``route_starts``): that start is what ``retimed_track``
         would add, a path at the pace of its length (``START_SLOWDOWN`` times its least rest-to-rest
         time, the durations in proportion to its segments' arc lengths).  The 100 m warehouse's pair 1
         (seed 1): its route start's track began at 762.9 s, and the member re-timed to 789.7 s, 10-11 R
         into the racks, capped both its solves at 267 iterations (10.1 s of CPU) for no track."""
-        return any(track.start is start for track in self.tracks for start in self.paced)
+        return self.member_infeasible and any(track.start.route for track in self.tracks)
 
     def retimed_track(self, start) -> None:
         """Where no start's least time was found: a start (the first, and each route, which is timed
