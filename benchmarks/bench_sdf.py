@@ -115,6 +115,8 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=None, help="the runs' --seed (default: wmr-plan run's); the "
                     "records go under SCENE@SEED")
     ap.add_argument("--out", default=None, help="JSON file (results are added to it)")
+    ap.add_argument("--keep", default=None, help="folder: each run's front.csv and summary.json are copied to "
+                    "KEEP/LABEL/SCENE_RUN/ (to compare fronts, e.g. with benchmarks/compare_fronts.py)")
     ap.add_argument("--summary", action="store_true", help="print the table of --out's records and stop")
     args = ap.parse_args(argv)
     if args.summary:
@@ -138,6 +140,12 @@ def main(argv=None):
                               args.seed)
                 key = scene if args.seed is None else f"{scene}@{args.seed}"
                 results.setdefault(label, {}).setdefault(key, {})[run] = rec
+                if args.keep:
+                    kept = Path(args.keep) / label / f"{key}_{run}"
+                    kept.mkdir(parents=True, exist_ok=True)
+                    for name in ("front.csv", "summary.json"):
+                        if (work / f"{scene}_{run}" / name).exists():
+                            shutil.copy2(work / f"{scene}_{run}" / name, kept / name)
                 print(label, scene, run, json.dumps(rec), flush=True)
                 if args.out:
                     Path(args.out).write_text(json.dumps(results, indent=1))

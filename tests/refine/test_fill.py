@@ -112,3 +112,24 @@ def test_fill_in_spaces_the_copies_and_keeps_only_those_that_pass():
         rejected = sorted(set(40.0 + 12.0 * np.arange(1, 15) / 15) - set(np.round(kept_T, 9)))
         for T in rejected:
             assert not ref.check(*ref.slowed(ctrl, law, T))[1]
+
+
+def test_an_ended_tracks_last_point_is_copied_up_to_the_sweeps_end():
+    # a track whose sweep ended at 40 s (``Sweep.ends``) on a sweep that ran to 52 s: its point slowed
+    # down at times no more than 0.02 x 40 s = 0.8 s apart, evenly, the last at 52 s itself (15 of them),
+    # each effort the point's times (40 / T)^3; none where no track's sweep ended
+    scene = field()
+    ref = refiner(scene, fill=0.02)
+    ctrl, law = bent(scene, 40.0)
+    F0, ok0, _, _ = ref.check(ctrl, law)
+    assert ok0
+    point = Candidate(F0[0], F0[1], ctrl, law, "a")
+    ref.found, ref.sweep_end = [point], 52.0
+    assert ref.ended_copies() == []
+    ref.ends = [point]
+    copies = ref.ended_copies()
+    T = np.array([c.T for c in copies])
+    np.testing.assert_allclose(T, 40.0 + 12.0 * np.arange(1, 16) / 15, rtol=1e-12)
+    assert T[-1] == pytest.approx(52.0, rel=1e-12) and np.max(np.diff(np.r_[40.0, T])) <= 0.8 + 1e-9
+    np.testing.assert_allclose([c.effort for c in copies], F0[1] * (F0[0] / T) ** 3, rtol=1e-10)
+    assert all(c.solution is None and c.name == "a, slowed" for c in copies) and ref.stats.n_copies == 15

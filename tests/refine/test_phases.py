@@ -72,7 +72,8 @@ def test_tracks_tried_again_after_every_carried_one_failed_keep_their_efforts(bl
     def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
         if track.start.name == "carried":
             return Outcome(SolveStatus.FAILED)
-        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T), np.array([T, 0.5]), track.margins)
+        # (0.1: below the 5 s point slowed to 10 s, 1 x (5 / 10)^3, so its sweep does not end there)
+        return Outcome(SolveStatus.SOLVED, _solution(track.start.ctrl, T), np.array([T, 0.1]), track.margins)
 
     sweep = Sweep(WMRProblem(block_scene), small_refine, solve=solve)
     carried, dropped = (Track(Start(name, np.zeros((4, 2)), None), last=_solution(None, 5.0), effort=1.0)
@@ -82,7 +83,7 @@ def test_tracks_tried_again_after_every_carried_one_failed_keep_their_efforts(bl
     sweep.efforts = np.array([[0.9], [np.nan]])
     sweep.sweep_step(10.0)
     assert dropped.state is ACTIVE and carried.state is ACTIVE
-    np.testing.assert_array_equal(sweep.efforts, [[0.9, np.nan], [np.nan, 0.5]])
+    np.testing.assert_array_equal(sweep.efforts, [[0.9, np.nan], [np.nan, 0.1]])
     assert sweep.stats.n_halved == 1 and [c.name for c in sweep.found] == ["dropped"]
 
 
@@ -544,3 +545,55 @@ def test_only_a_long_paths_infeasible_members_skip_their_cold_least_time(block_s
     assert starts[0].name == "front member 0"
     assert sweep.infeasible == ((starts[0],) if long_path else ())
     assert sweep.member_infeasible and any(s.route for s in starts)
+
+
+@pytest.mark.parametrize("moving", [False, True])
+def test_a_static_tracks_sweep_ends_at_a_solve_no_lower_than_its_last_point_slowed_down(block_scene, small_refine,
+                                                                                      moving):
+    # a track at 20 s (effort 1) carried to the sweep times 22, 26, 32 s: at 22 s the solve needs 0.7,
+    # below the 20 s point slowed to 22 s ((20/22)^3 = 0.751); at 26 s it needs 1.05 x the 22 s point
+    # slowed to 26 s, no lower than that copy: where nothing moves the track's sweep ends there (the
+    # solve recorded, the 22 s point kept as its last), and at 32 s it makes no solve, its effort there
+    # that of the 22 s point slowed down; where the goal moves (a slowed copy is sheared, not the
+    # same motion) every sweep time is solved
+    from wmr_pymoo.refine.policies import slowed_effort
+
+    scene = replace(block_scene, goal_velocity=np.array([0.001, 0.0])) if moving else block_scene
+    E22 = 0.7
+    script = {22.0: E22, 26.0: 1.05 * slowed_effort(E22, 22.0, 26.0), 32.0: 0.2}
+
+    def outcomes(kind, T, warm, origin):
+        return (T, script[T], True)
+
+    sweep, start, calls = _scripted_sweep(scene, small_refine, outcomes)
+    track = Track(start, last=_solution(start.ctrl, 20.0), effort=1.0)
+    sweep.tracks = [track]
+    sweep.sweep(np.array([22.0, 26.0, 32.0]))
+    asked = [T for kind, T, _ in calls]
+    assert sweep.static is (not moving) and sweep.sweep_end == 32.0
+    if moving:
+        assert asked == [22.0, 26.0, 32.0] and not track.ended and track.effort == 0.2
+        np.testing.assert_allclose(sweep.efforts, [[E22, script[26.0], 0.2]], rtol=1e-15)
+        return
+    assert asked == [22.0, 26.0] and track.ended and sweep.stats.n_ended == 1
+    assert track.last.law.T == 22.0 and track.effort == E22  # the last point stays the 22 s one
+    assert [c.T for c in sweep.found] == [22.0, 26.0]  # the solve at 26 s is recorded all the same
+    assert [(c.T, c.effort) for c in sweep.ends] == [(22.0, E22)]
+    np.testing.assert_allclose(sweep.efforts, [[E22, slowed_effort(E22, 22.0, 26.0), slowed_effort(E22, 22.0, 32.0)]],
+                               rtol=1e-15)
+    assert track.state is ACTIVE  # (the only track: not pruned, and nothing to revive)
+
+
+def test_an_ended_track_stands_for_the_dropped_ones_no_revival(block_scene, small_refine):
+    # a dropped track is tried again only where no carried track reaches a sweep time: an ended track's
+    # slowed last point reaches every later one, so the dropped track makes no solve
+    def outcomes(kind, T, warm, origin):
+        return (T, 0.5, True)
+
+    sweep, start, calls = _scripted_sweep(block_scene, small_refine, outcomes)
+    ended = Track(start, last=_solution(start.ctrl, 20.0), effort=1.0, ended=True)
+    dropped = Track(start, last=_solution(start.ctrl, 20.0), effort=1.0, state=DROPPED)
+    sweep.tracks = [ended, dropped]
+    sweep.sweep(np.array([25.0]))
+    assert calls == [] and dropped.state is DROPPED
+    np.testing.assert_allclose(sweep.efforts, [[0.8 ** 3], [np.nan]], rtol=1e-15)

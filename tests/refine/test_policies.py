@@ -5,7 +5,7 @@ import pytest
 
 from wmr_pymoo.refine.policies import (GAP_RATIO, NARROW_SHARE, PRUNE_FACTOR, REACH_SAFETY, TWIN_EFFORT, choose_gaps,
                                        drop_redundant, front_indices, long_path_reach, passage_spare, prune,
-                                       reach_fraction, walk_stops, wide_gaps)
+                                       reach_fraction, slowed_effort, sweep_ends, walk_stops, wide_gaps)
 from wmr_pymoo.refine.tracks import TrackState
 
 ACTIVE, BEHIND, DROPPED = TrackState.ACTIVE, TrackState.BEHIND, TrackState.DROPPED
@@ -249,3 +249,18 @@ def test_a_path_past_one_obstacle_has_no_passage_and_colliding_points_are_ignore
     two = _boxes((1.0, 2.0, 0.5, 1.5), (1.0, 2.0, -1.0, 0.0))
     assert passage_spare(two, P, 0.16, 1.0) == pytest.approx((0.5 - 0.32) / 2, abs=1e-4)
     assert passage_spare(two, P, 0.16, 0.1) == np.inf  # the other side lies beyond the reach traced
+
+
+# -- slowed_effort, sweep_ends: a static track's sweep ends above its slowed last point ---------------
+
+def test_a_slowed_trajectorys_effort_falls_as_the_cube_of_the_time_ratio():
+    # the torques fall as 1 / c^2 over a time c times longer: c / c^4 (test_fill.py checks it on a path)
+    assert slowed_effort(8.0, 10.0, 20.0) == 1.0
+    assert slowed_effort(7.03e-8, 1116.091, 1271.496) == pytest.approx(4.7545e-8, rel=1e-4)  # warehouse pair 1
+
+
+@pytest.mark.parametrize("effort, ends", [(1.01, True), (1.0, True), (0.99, False)])
+def test_a_sweep_ends_at_a_solve_no_lower_than_its_last_point_slowed_down(effort, ends):
+    # the last point (10 s, 8) slowed to 20 s needs exactly 1: a solve at 20 s needing 1 or more added
+    # nothing its copies do not give
+    assert sweep_ends(8.0, 10.0, effort, 20.0) is ends

@@ -4,6 +4,8 @@
   that failed or was more than ``PRUNE_FACTOR`` times the best twice running);
 * ``drop_redundant``: which tracks repeat another's trade-offs (``TWIN_EFFORT``) or lose to one of
   their own space-time class, at the last two sweep times;
+* ``slowed_effort``, ``sweep_ends``: what a trajectory slowed down needs, and whether a static track's
+  sweep ends (a solve no lower than its last point slowed down to that time);
 * ``walk_stops``: whether a walk down stops (``PRUNE_FACTOR`` times another track's efforts twice
   running);
 * ``wide_gaps``, ``choose_gaps``: which gaps of the front are solved in (``GAP_RATIO``);
@@ -109,6 +111,24 @@ def drop_redundant(efforts, states, signatures, order=None, tol: float = TWIN_EF
             if np.max(np.abs(signatures[a] - signatures[b]), initial=0.0) < np.pi:
                 states[a] = TrackState.DROPPED
     return states
+
+
+def slowed_effort(effort: float, T_from: float, T: float) -> float:
+    """The effort of a trajectory of effort ``effort`` and travel time ``T_from`` (s) slowed down to
+    ``T`` (s): every duration times c = T / T_from, the same path and local time laws, so the torques
+    fall as 1 / c^2 over a time c times longer: effort c^-3, exactly (the torques are inertial)."""
+    return float(effort) * (float(T_from) / float(T)) ** 3
+
+
+def sweep_ends(effort_before: float, T_before: float, effort: float, T: float) -> bool:
+    """Whether a track's sweep ends at a solve (travel time ``T``, ``effort``) carried from its last
+    point (``T_before``, ``effort_before``): where the solve needs no less than that point slowed down
+    to T (``slowed_effort``), which is feasible at T wherever nothing moves, the solve added nothing
+    the time-scaled copies do not give, and the solves further up, each warm from the one before,
+    are taken to go the same way (the 100 m warehouse's pair 1: the solve at 1,271.5 s converged at
+    5.30e-8, the copy of the 1,116.1 s point needs 4.76e-8, and the three solves after it, 5.9 s of
+    CPU, all stayed above the copies)."""
+    return bool(effort >= slowed_effort(effort_before, T_before, T))
 
 
 def walk_stops(walk, others, factor: float = PRUNE_FACTOR) -> bool:

@@ -63,7 +63,7 @@ from wmr_pymoo.refine import native
 from wmr_pymoo.refine.nlp import OPTIONAL_MARGIN, WALLS, TrajectoryNLP
 from wmr_pymoo.refine.policies import (GAP_RATIO, PRUNE_FACTOR, TWIN_EFFORT, choose_gaps, drop_redundant,
                                        front_indices, long_path_reach, passage_spare, prune, reach_fraction,
-                                       walk_stops, wide_gaps)
+                                       slowed_effort, sweep_ends, walk_stops, wide_gaps)
 from wmr_pymoo.refine.solver import REPEAT_T, Solver
 from wmr_pymoo.refine.starts import (from_decision_vector, from_route, refined_weights, retimed, spread_members,
                                      start_time, straight_line, straight_line_time)
@@ -307,6 +307,11 @@ class Sweep:
         self.fields = tuple(map_field(g, scene.robot.radius) for g in maps)  # (the margin for clearances >= R)
         self.pieces = convex_pieces(others)
         self.moving = any(ob.moving for ob in self.pieces)  # some obstacle moves
+        # nothing moves and copies are made: a track's sweep may end above its slowed last point
+        # (``sweep_point``, ``policies.sweep_ends``), whose copies then stand for it (``ended_copies``)
+        self.static = not self.moving and not np.any(scene.goal_velocity != 0.0) and options.fill > 0.0
+        self.ends: list[Candidate] = []  # the last points of the tracks whose sweep ended
+        self.sweep_end = None  # the sweep's last travel time (s; ``sweep``)
         self.class_refs = space_time_refs(scene)  # (``signature``)
         self.nlp = None  # built for the starts (``build_nlp``)
         self.solver = None  # (``build_nlp``)
@@ -346,7 +351,8 @@ class Sweep:
             t_fast = self.solves(starts, time.perf_counter())
             self.found = first + self.found  # what the first pass found passed the check: it may stay on the front
         t_copies = time.perf_counter()
-        copies = self.fill_in(self.found, front(self.found)[1])
+        pool = self.found + self.ended_copies()  # (none where no track's sweep ended)
+        copies = pool[len(self.found):] + self.fill_in(pool, front(pool)[1])
         t_copies = time.perf_counter() - t_copies
         candidates = self.found + copies
         F, keep, trajectories, checks = self.exported_front(candidates)
@@ -355,7 +361,8 @@ class Sweep:
                 "time_fastest": t_fast, "time": time.perf_counter() - t0, "n_solves": s.n_solves,
                 "n_checks_failed": s.n_checks_failed,
                 "n_restarts": s.n_restarts, "n_given_up": s.n_given_up, "n_stalled": s.n_stalled,
-                "n_halved": s.n_halved, "n_walks_stopped": s.n_walks_stopped, "n_split": s.n_split,
+                "n_halved": s.n_halved, "n_ended": s.n_ended, "n_walks_stopped": s.n_walks_stopped,
+                "n_split": s.n_split,
                 "n_repeats": s.n_repeats, "n_found": len(self.found),
                 "n_copies": s.n_copies, "n_copies_kept": len(copies), "time_copies": t_copies,
                 "n_failed_final_check": s.n_failed_final_check,
@@ -589,6 +596,7 @@ class Sweep:
     def sweep(self, grid) -> None:
         """The epsilon-constraint sweep (step 3): ``sweep_step`` at each time of ``grid``, in order."""
         self.efforts = np.empty((len(self.tracks), 0))
+        self.sweep_end = float(grid[-1]) if len(grid) else None
         for T in grid:
             self.sweep_step(T)
 
@@ -620,9 +628,16 @@ class Sweep:
         """The least effort at T of each track, carried from its last point (``carry``): an array
         (NaN where it fails) and whether each track's own time lies below T (where not, it is not
         carried: neither a result nor a failure).  Where carrying fails, the step is halved once:
-        the track is carried to the time halfway and from there to T."""
+        the track is carried to the time halfway and from there to T.  Where nothing moves
+        (``static``), a solve that needs no less than the track's last point slowed down to T
+        (``policies.sweep_ends``) ends the track's sweep (``Track.ended``; the solve is recorded, the
+        last point stays the track's): from then on its effort at a sweep time is that point's slowed
+        down, with no solve, and its copies fill the front up to the sweep's end (``ended_copies``)."""
         efforts, reached = np.full(len(tracks), np.nan), np.ones(len(tracks), bool)
         for k, track in enumerate(tracks):
+            if track.ended:  # its last point slowed down to T stands for it
+                efforts[k] = slowed_effort(track.effort, track.last.law.T, T)
+                continue
             if T <= track.last.law.T * (1.0 + T_SLACK):  # not yet reached
                 reached[k] = False
                 continue
@@ -633,7 +648,14 @@ class Sweep:
                 if half.ok:
                     self.advance(track, half, f"{track.start.name} (half step)")
                     r = self.carry(track, T)
-            if r.ok:
+            if r.ok and self.static and sweep_ends(track.effort, track.last.law.T, r.F[1], r.F[0]):
+                self.record(r, track, f"{track.start.name} (no lower than its last point slowed down: its sweep ends)")
+                track.ended = True
+                self.stats.n_ended += 1
+                self.ends.append(Candidate(track.last.law.T, track.effort, track.last.ctrl, track.last.law,
+                                           track.start.name, track.last, track))
+                efforts[k] = slowed_effort(track.effort, track.last.law.T, T)
+            elif r.ok:
                 efforts[k] = self.advance(track, r, track.start.name)
         return efforts, reached
 
@@ -828,6 +850,29 @@ class Sweep:
                 w = np.clip((np.arange(n) - first) / (last - first), 0.0, 1.0)
             ctrl = ctrl + w[:, None] * shift
         return ctrl, law
+
+    def ended_copies(self) -> list:
+        """Checked time-scaled copies (``Candidate`` s with no solution) of the last point of every
+        track whose sweep ended (``ends``, ``sweep_point``), up to the sweep's last time
+        (``sweep_end``), at evenly spaced times no more than ``fill`` T_min apart, the last at the
+        sweep's end: they stand for the solves the track no longer makes (the same path and local time
+        laws, ``slowed``; in a static scene every copy passes its check, which is made as for any
+        other).  None where no track's sweep ended."""
+        out = []
+        if not self.ends or self.sweep_end is None:
+            return out
+        step = self.options.fill * min(c.T for c in self.found)
+        for end in self.ends:
+            n = int(np.ceil((self.sweep_end - end.T) / step))
+            for T in end.T + (self.sweep_end - end.T) * np.arange(1, n + 1) / max(n, 1):
+                if self.stop_asked():
+                    return out
+                ctrl, law = self.slowed(end.ctrl, end.law, T)
+                F, ok, _, _ = self.check(ctrl, law)
+                self.stats.n_copies += 1
+                if ok:
+                    out.append(Candidate(F[0], F[1], ctrl, law, f"{end.name}, slowed"))
+        return out
 
     def fill_in(self, candidates, keep) -> list:
         """Checked time-scaled copies (``Candidate`` s with no solution) of the front members ``keep``

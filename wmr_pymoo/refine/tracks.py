@@ -48,6 +48,9 @@ class Track:
     state: TrackState = TrackState.ACTIVE
     walk: bool = False  # its least time was not found (its minimum-time solves failed or did not
     # converge): walked down from its own time (``Sweep.walk_down``)
+    ended: bool = False  # its sweep ended (a static scene's solve came out no lower than its last point
+    # slowed down to that time, ``policies.sweep_ends``): no longer solved for; its last point's
+    # time-scaled copies stand for it at the later sweep times (``Sweep.sweep_point``, ``Sweep.ended_copies``)
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,6 +111,7 @@ class SweepStats:
     n_halved: int = 0  # sweep steps halved after a failure (``Sweep.sweep_point``)
     n_walks_stopped: int = 0  # walks down stopped far above another track's efforts (``Sweep.walk_down``)
     n_split: int = 0  # solves in gaps of the front (``Sweep.split_gaps``)
+    n_ended: int = 0  # tracks whose sweep ended above their slowed last point (``Sweep.sweep_point``)
     n_repeats: int = 0  # solves posed again, answered from what they gave (``Solver``)
     n_copies: int = 0  # time-scaled copies checked (``Sweep.fill_in``)
     n_failed_final_check: int = 0  # front members left out by ``Sweep.exported_front``
