@@ -205,3 +205,44 @@ def test_a_search_for_more_routes_answers_one_for_fewer_and_builds_no_graph_agai
         assert all(np.array_equal(a.points, b.points) for a, b in zip(fewer, fresh[k]))
     assert calls == [5]
     assert len(find_routes(scene, 6)) == 6 and calls == [5, 6]
+
+
+def segment_free_every_sample(obstacles, a, b, need, step):
+    """``routes._segment_free`` as written before the coarse pass (every sample of every segment near
+    an obstacle tested at once): the reference, whose answers the coarse-first test must give."""
+    from wmr_pymoo.world.routes import _too_near
+    free = np.ones(len(a), dtype=bool)
+    d = b - a
+    L = np.linalg.norm(d, axis=1)
+    for ob in obstacles:
+        n = np.maximum(2, np.ceil(L / step).astype(int) + 1)
+        rows = np.repeat(np.arange(len(a)), n)
+        s = (np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
+        hit = np.zeros(len(a), dtype=bool)
+        np.logical_or.at(hit, rows, _too_near(ob, a[rows] + s[:, None] * d[rows], need))
+        free &= ~hit
+    return free
+
+
+def test_the_coarse_first_segment_test_answers_as_every_sample_does():
+    # 400 random segments among small squares and discs, from a few mm (two samples) to 6 m long:
+    # blocked ones and free ones; and one segment near a tiny disc at a single sample, its middle one
+    # (x = 0 of 121 samples 0.016 m apart from x = -0.96 m), which is not one of the coarse ones
+    from wmr_pymoo.world import routes as routes_module
+    rng = np.random.default_rng(5)
+    obs = [PolygonObstacle(f"s{i}", rectangle_vertices(rng.uniform(-2.5, 2.5, 2), [0.2, 0.2])) for i in range(8)]
+    obs += [CircleObstacle(f"c{i}", rng.uniform(-2.5, 2.5, 2), 0.1) for i in range(8)]
+    a = rng.uniform(-3.0, 3.0, (400, 2))
+    b = a + rng.normal(0.0, 2.0, (400, 2)) * rng.choice([1e-3, 1.0], (400, 1))
+    need, step = R * (1 + 0.5 * INFLATION), INFLATION * R
+    got = routes_module._segment_free(obs, a, b, need, step)
+    want = segment_free_every_sample(obs, a, b, need, step)
+    np.testing.assert_array_equal(got, want)
+    assert 50 < (~want).sum() < 350  # both kinds (99 blocked)
+    # the tiny disc: 8 mm from the middle sample, 16.9 mm from its neighbours (0.016 m off, 0.01 m
+    # beside the disc's centre, less its 2 mm radius); 60 is not a multiple of the stride
+    tiny = CircleObstacle("tiny", np.array([0.0, 1e-2]), 2e-3)
+    a, b = np.array([[-0.96, 0.0], [-0.96, 0.05]]), np.array([[0.96, 0.0], [0.96, 0.05]])
+    assert step == pytest.approx(0.016) and 60 % routes_module.COARSE_STRIDE != 0
+    np.testing.assert_array_equal(segment_free_every_sample([tiny], a, b, 0.012, step), [False, True])
+    np.testing.assert_array_equal(routes_module._segment_free([tiny], a, b, 0.012, step), [False, True])

@@ -174,14 +174,34 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
         if idx.size == 0:
             continue
         n = np.maximum(2, np.ceil(L[idx] / step).astype(int) + 1)
-        rows = np.repeat(np.arange(idx.size), n)
-        s = (np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
-        pts = a[idx][rows] + s[:, None] * d[idx][rows]
-        bad = _too_near(ob, pts, need)
-        hit = np.zeros(idx.size, dtype=bool)
-        np.logical_or.at(hit, rows, bad)
-        free[idx[hit]] = False
+        for stride in (COARSE_STRIDE, 1):  # every COARSE_STRIDE-th sample first: most blocked segments
+            hit = _near_samples(ob, a[idx], d[idx], n, need, stride)  # end there, at a few of their samples
+            free[idx[hit]] = False
+            idx, n = idx[~hit], n[~hit]
+            if idx.size == 0:
+                break
     return free
+
+
+#: ``_segment_free`` tests every this-many-th sample of the segments first, then all samples of the
+#: segments still free: the same samples, so the same answers.  On the 100 m warehouse's pair 1 the
+#: start's and the goal's edges to all 400 nodes run up to 150 m, 14,000 samples each, and most
+#: are blocked within a few metres of their ends.
+COARSE_STRIDE = 16
+
+
+def _near_samples(ob, a: np.ndarray, d: np.ndarray, n: np.ndarray, need: float, stride: int) -> np.ndarray:
+    """For segments a[i] + s d[i] (each (E, 2)) sampled at s = k / (n[i] - 1), k = 0 ... n[i] - 1:
+    whether any of the samples k = 0, stride, 2 stride, ... and the last lies less than ``need`` from
+    obstacle ``ob`` (stride 1: every sample)."""
+    m = (n - 2) // stride + 2  # samples per segment: 0, stride, ... below n - 1, and n - 1
+    rows = np.repeat(np.arange(len(n)), m)
+    j = np.arange(rows.size) - np.repeat(np.cumsum(m) - m, m)
+    k = np.where(j == m[rows] - 1, n[rows] - 1, j * stride)
+    pts = a[rows] + (k / (n[rows] - 1))[:, None] * d[rows]
+    hit = np.zeros(len(n), dtype=bool)
+    np.logical_or.at(hit, rows, _too_near(ob, pts, need))
+    return hit
 
 
 def route_graph(scene, guide: bool = False):
