@@ -597,3 +597,34 @@ def test_an_ended_track_stands_for_the_dropped_ones_no_revival(block_scene, smal
     sweep.sweep(np.array([25.0]))
     assert calls == [] and dropped.state is DROPPED
     np.testing.assert_allclose(sweep.efforts, [[0.8 ** 3], [np.nan]], rtol=1e-15)
+
+
+@pytest.mark.parametrize("member_track", [True, False])
+def test_a_retimed_route_is_carried_only_if_it_begins_faster_than_every_track(block_scene, small_refine,
+                                                                             member_track):
+    # no least time found and no track from the starts' own times: the member (the straight line, 2 m)
+    # and a route (a longer path) are re-timed to the pace of their lengths, the route's slower; where
+    # the re-timed member gave a track, the route's track (its first point slower) is not carried (the
+    # arena of seed 2's pair 1: 17 solves for nothing); where it gave none, the route's is
+    from wmr_pymoo.model.timelaw import PiecewiseLaw
+    from wmr_pymoo.refine.starts import straight_line
+
+    def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
+        name = track.start.name
+        if kind == "min_time" or name in ("straight line", "route") or (
+                name == "straight line, re-timed" and not member_track):
+            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
+        law = track.start.law
+        sol = SimpleNamespace(ctrl=track.start.ctrl, law=PiecewiseLaw(law.h * (T / law.T), law.A), converged=True)
+        return Outcome(SolveStatus.SOLVED, sol, np.array([T, (30.0 / T) ** 3]))
+
+    sweep = Sweep(WMRProblem(block_scene), replace(small_refine, fill=0.0), solve=solve)
+    member = straight_line(block_scene, small_refine.factor, 30.0)
+    route = replace(straight_line(block_scene, small_refine.factor, 40.0), name="route", route=True)
+    route.ctrl[1:-1, 1] += 0.5  # a longer path than the member's: slower at the pace of its length
+    sweep.solves([member, route], 0.0)
+    firsts = {c.name: c.T for c in sweep.found if c.name.endswith("re-timed")}
+    assert ("route, re-timed" in firsts) and (("straight line, re-timed" in firsts) is member_track)
+    if member_track:
+        assert firsts["straight line, re-timed"] < firsts["route, re-timed"]  # the route begins slower
+    assert [t.start.name for t in sweep.tracks] == (["straight line, re-timed"] if member_track else ["route, re-timed"])

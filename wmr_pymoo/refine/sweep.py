@@ -25,7 +25,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
    ``policies.py``: a track that failed or was more than ``PRUNE_FACTOR`` times the best twice
    running is dropped (``prune``), so is a twin of another (``TWIN_EFFORT``) or one shadowed in its
    own space-time class (``drop_redundant``); dropped tracks are tried again at a time no carried
-   track reaches.
+   track reaches.  Where nothing moves, a track whose solve needs no less than its last point slowed
+   down to that time (``sweep_ends``) makes no more solves: its slowed last point stands for it.
 4. **Walks** (``Sweep.walk_down``).  A track whose least time was not found (or not to IPOPT's
    tolerance) is walked down the sweep's times below its first point, then its least time solved
    for from the lowest point reached; a walk far above another track's efforts stops
@@ -34,7 +35,8 @@ this order (the pseudocode and the tracks' state diagram: docs/formulation.md, "
 5. **Gaps, then copies** (``Sweep.split_gaps``, ``Sweep.fill_in``).  A gap of the front that the
    faster neighbour's time-scaled copy would leave more than ``GAP_RATIO`` above the slower
    neighbour (``choose_gaps``) is solved in its middle, carried from the faster neighbour (at most
-   ``options.points`` solves).  Then copies of the front's members slowed down (the same path and
+   ``options.points`` solves).  The last points of the tracks whose sweep ended are slowed down up to
+   the sweep's last time (``Sweep.ended_copies``).  Then copies of the front's members slowed down (the same path and
    local time laws, every duration stretched by T / T_i: the effort exactly times (T_i / T)^3;
    sheared to a moving goal, ``Sweep.slowed``) fill every gap wider than ``options.fill`` T_min,
    each checked, at no NLP solve.
@@ -583,13 +585,18 @@ class Sweep:
         """Where no start's least time was found: a start (the first, and each route, which is timed
         from it) re-timed to the pace of its length (``starts.retimed``) as one more start (``fastest``),
         if that is faster than the start itself; its track joins ``tracks`` (``keep_better``, as in
-        ``fastest_tracks``)."""
+        ``fastest_tracks``) -- a route's only if its first point is faster than every track's so far
+        (its first point stays in ``found``).  The arena of seed 2's pair 1: the re-timed route's track
+        began at 106.38 s, slower than the re-timed member's, stayed 4-7 % above its efforts and walked
+        to 105.50 s against the run's 102.03 s (17 solves, nothing on the front); the arena of seed 4's
+        pair 2, whose re-timed route began at 108.5 s before the re-timed member's 114.9 s, keeps it."""
         faster = retimed(self.scene, self.model.curve, start, self.options.factor)
         if faster.law.T >= start.law.T * (1.0 - T_SLACK) or self.stopped:
             return
         track = self.fastest(faster)
-        if track is not None:
-            self.keep_better(self.tracks, track)
+        if track is None or (start.route and any(t.first.law.T <= track.first.law.T for t in self.tracks)):
+            return
+        self.keep_better(self.tracks, track)
 
     # -- 3. sweep ----------------------------------------------------------------------------------
 
