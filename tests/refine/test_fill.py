@@ -133,3 +133,30 @@ def test_an_ended_tracks_last_point_is_copied_up_to_the_sweeps_end():
     assert T[-1] == pytest.approx(52.0, rel=1e-12) and np.max(np.diff(np.r_[40.0, T])) <= 0.8 + 1e-9
     np.testing.assert_allclose([c.effort for c in copies], F0[1] * (F0[0] / T) ** 3, rtol=1e-10)
     assert all(c.solution is None and c.name == "a, slowed" for c in copies) and ref.stats.n_copies == 15
+
+
+def test_no_gap_is_solved_from_an_ended_tracks_copies():
+    # an ended track's point at 40 s, its copies up to 52 s, and another track's member at 50 s needing
+    # a tenth of the point slowed down to 50 s: without the copies the gap (40 s, 50 s) would be solved
+    # in (the copy needs more than GAP_RATIO times the member's effort); with them, the gap next to the
+    # member is a copy's (no solution to carry from), so no gap solve is made there
+    from types import SimpleNamespace
+    from wmr_pymoo.refine.starts import Start
+    from wmr_pymoo.refine.tracks import Outcome, SolveStatus, Track
+
+    scene = field()
+    for with_copies in (True, False):
+        ref = refiner(scene, fill=0.02)
+        asked = []
+        ref._solve = lambda sweep, kind, track, T=None, **kw: asked.append(T) or Outcome(SolveStatus.FAILED)
+        ctrl, law = bent(scene, 40.0)
+        F0 = ref.check(ctrl, law)[0]
+        track = Track(Start("a", ctrl, law))
+        point = Candidate(F0[0], F0[1], ctrl, law, "a", SimpleNamespace(ctrl=ctrl, law=law), track)
+        other = Candidate(50.0, 0.1 * F0[1] * (F0[0] / 50.0) ** 3, ctrl, law, "b", SimpleNamespace(), Track(track.start))
+        ref.found, ref.sweep_end = [point, other], 52.0
+        ref.ends = [point] if with_copies else []
+        extra = ref.ended_copies()
+        assert (len(extra) == 15) is with_copies
+        ref.split_gaps(40.0, extra)
+        assert ref.stats.n_split == (0 if with_copies else 1) and asked == ([] if with_copies else [45.0, 45.0])

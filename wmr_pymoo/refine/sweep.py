@@ -314,6 +314,7 @@ class Sweep:
         self.static = not self.moving and not np.any(scene.goal_velocity != 0.0) and options.fill > 0.0
         self.ends: list[Candidate] = []  # the last points of the tracks whose sweep ended
         self.sweep_end = None  # the sweep's last travel time (s; ``sweep``)
+        self.extended: list[Candidate] = []  # their copies (``ended_copies``, made in ``solves``)
         self.class_refs = space_time_refs(scene)  # (``signature``)
         self.nlp = None  # built for the starts (``build_nlp``)
         self.solver = None  # (``build_nlp``)
@@ -353,8 +354,8 @@ class Sweep:
             t_fast = self.solves(starts, time.perf_counter())
             self.found = first + self.found  # what the first pass found passed the check: it may stay on the front
         t_copies = time.perf_counter()
-        pool = self.found + self.ended_copies()  # (none where no track's sweep ended)
-        copies = pool[len(self.found):] + self.fill_in(pool, front(pool)[1])
+        pool = self.found + self.extended  # (``ended_copies``: none where no track's sweep ended)
+        copies = self.extended + self.fill_in(pool, front(pool)[1])
         t_copies = time.perf_counter() - t_copies
         candidates = self.found + copies
         F, keep, trajectories, checks = self.exported_front(candidates)
@@ -393,8 +394,9 @@ class Sweep:
             floor = self.walk_floor()
             if all(track.walk for track in self.tracks) and floor is not None:  # no least time found: on
                 self.walks_below(floor)  # below the least found, towards the route's bound
+        self.extended = self.ended_copies()  # (none where no track's sweep ended)
         if self.found and o.fill > 0.0:
-            self.split_gaps(min(c.T for c in self.found))
+            self.split_gaps(min(c.T for c in self.found), self.extended)
         return t_fast
 
     # -- 1. starts ---------------------------------------------------------------------------------
@@ -798,28 +800,32 @@ class Sweep:
 
     # -- 5. gaps and copies ------------------------------------------------------------------------
 
-    def split_gaps(self, T_min) -> None:
+    def split_gaps(self, T_min, extra=()) -> None:
         """Solve in the middle of every gap of the front that the faster neighbour's time-scaled
         copy does not fill: where that copy, slowed to the slower neighbour's time, needs more than
         ``GAP_RATIO`` times the slower neighbour's effort (``policies.choose_gaps``: the front falls
         faster there than slowing down does, as where the geometry changes or a moving goal shears
         every copy), carried from the faster neighbour (``carry``); again on the new gaps, at most
         ``points`` solves in all.  Gaps no wider than the copies' spacing are left alone
-        (``policies.wide_gaps``), and a gap is looked at once."""
+        (``policies.wide_gaps``), and a gap is looked at once.  ``extra``: checked copies that join
+        the front looked at (``ended_copies``: where a track's sweep ended, its slowed last point's
+        copies, from which no gap is solved: the rule ended those solves)."""
         budget, tried = self.options.points, set()
         width = max(self.options.fill, 1e-3) * T_min
+        extra = list(extra)
         while budget > 0 and not self.stopped:
-            F, keep = front(self.found)
+            pool = self.found + extra
+            F, keep = front(pool)
             wide = wide_gaps(F[keep, 0], width)
             slowed = np.full(len(wide), np.nan)  # the faster neighbour's copy's effort (NaN: failed its check)
             looked = []
             for k, (i, j) in enumerate(zip(keep[:-1], keep[1:])):
-                c = self.found[i]
-                if c.solution is None or (i, j) in tried or not wide[k]:
+                c = pool[i]
+                if c.solution is None or (c, pool[j]) in tried or not wide[k]:
                     continue
-                tried.add((i, j))
+                tried.add((c, pool[j]))
                 looked.append(k)
-                E, ok, _, _ = self.check(*self.slowed(c.ctrl, c.law, self.found[j].T))
+                E, ok, _, _ = self.check(*self.slowed(c.ctrl, c.law, pool[j].T))
                 if ok:
                     slowed[k] = E[1]
             chosen = choose_gaps(F[keep, 1], slowed)
@@ -827,7 +833,7 @@ class Sweep:
             if not gaps:
                 return
             for k in gaps[:budget]:
-                c, T = self.found[keep[k]], 0.5 * (self.found[keep[k]].T + self.found[keep[k + 1]].T)
+                c, T = pool[keep[k]], 0.5 * (pool[keep[k]].T + pool[keep[k + 1]].T)
                 probe = Track(c.track.start, margins=c.track.margins, last=c.solution, effort=float(c.effort))
                 r = self.carry(probe, T)
                 self.stats.n_split += 1
