@@ -76,11 +76,15 @@ def test_time_scaled_copies_fill_every_gap_of_the_front(planned, mode):
     # no moving obstacle and a fixed goal: every copy passes its check (a slower copy of a checked
     # trajectory is within every limit, on the same path), so no gap is wider than the spacing
     assert np.diff(F[:, 0]).max() <= refined.options.fill * F[0, 0] * (1.0 + 1e-9)
-    # every copy is the solved member before it slowed down: its effort times (T_i / T)^3
+    # every copy is a solved trajectory of its start slowed down: its effort times (T_i / T)^3 -- the
+    # member before it, or, where that start's track ended its sweep (``policies.sweep_ends``), that
+    # track's last point, whose copies run on past a solve recorded there
+    ends = [tuple(p) for p in refined.info["ended_at"]]  # (T, effort) of each ended track's last point
     parent = None
     for (T, E), name in zip(F, names):
         if name.endswith(", slowed"):
-            assert E == pytest.approx(parent[1] * (parent[0] / T) ** 3, rel=1e-9)
+            candidates = [parent] + [p for p in ends if p[0] < T]
+            assert any(E == pytest.approx(p[1] * (p[0] / T) ** 3, rel=1e-9) for p in candidates)
         else:
             parent = (T, E)
 
