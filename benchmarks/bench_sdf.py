@@ -115,8 +115,8 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=None, help="the runs' --seed (default: wmr-plan run's); the "
                     "records go under SCENE@SEED")
     ap.add_argument("--out", default=None, help="JSON file (results are added to it)")
-    ap.add_argument("--keep", default=None, help="folder: each run's front.csv, summary.json and scene.json are copied to "
-                    "KEEP/LABEL/SCENE_RUN/ (to compare fronts, e.g. with benchmarks/compare_fronts.py)")
+    ap.add_argument("--keep", default=None, help="folder: each run's front.csv, summary.json and scene.json "
+                    "are copied to KEEP/LABEL/SCENE_RUN/ (to compare fronts: benchmarks/compare_fronts.py)")
     ap.add_argument("--summary", action="store_true", help="print the table of --out's records and stop")
     args = ap.parse_args(argv)
     if args.summary:

@@ -40,7 +40,8 @@ def compare(A: np.ndarray, B: np.ndarray) -> dict:
     ideal, nadir = both.min(axis=0), both.max(axis=0)
     hv = [float(hypervolume(F, ideal, nadir)) for F in (A, B)]
     ratios = np.array([attained(B, t) / e for t, e in A if t >= B[0, 0]])
-    return {"n": (len(A), len(B)), "T_min": (float(A[0, 0]), float(B[0, 0])), "T_max": (float(A[-1, 0]), float(B[-1, 0])),
+    return {"n": (len(A), len(B)), "T_min": (float(A[0, 0]), float(B[0, 0])),
+            "T_max": (float(A[-1, 0]), float(B[-1, 0])),
             "hv": hv, "hv_ratio": hv[1] / hv[0] if hv[0] > 0 else np.nan,
             "effort_ratio_median": float(np.median(ratios)) if ratios.size else np.nan,
             "effort_ratio_max": float(ratios.max()) if ratios.size else np.nan,
