@@ -334,38 +334,58 @@ def _class_search(nodes: np.ndarray, W: np.ndarray, refs: np.ndarray, k: int):
     Returns [(length, node list)], shortest first."""
     ang = np.arctan2(nodes[:, None, 1] - refs[None, :, 1], nodes[:, None, 0] - refs[None, :, 0])  # (V, m)
     nbrs = [np.flatnonzero(np.isfinite(W[u])) for u in range(len(nodes))]
-    start_key = tuple(np.zeros(len(refs)))
-    heap = [(0.0, 0, 0, start_key, np.zeros(len(refs)), (0,))]  # cost, tie-break, node, class, angles, path
+    # Per node, once (a node is expanded in up to k classes): its edges' lengths and the angles they
+    # turn around each obstacle; the simple-path filter one mask of the path's nodes.  A class is its
+    # winding angles rounded to 1e-6 rad (m of them: arena_1 has 68 obstacles), keyed by their bytes
+    # (with -0.0 made 0.0, bytes are equal exactly when the floats are) and named by a small integer
+    # once, so that a state's key hashes two integers.  The same arithmetic on the same values and
+    # the same classes as before, so the same paths, lengths and order (``tests/world/test_routes.py``
+    # against the code this replaced).
+    edges = {}
+    on_path = np.zeros(len(nodes), dtype=bool)
+    row = 8 * len(refs)  # bytes of a class's key
+    classes = {np.zeros(len(refs)).tobytes(): 0}  # a class's key -> its number
+    heap = [(0.0, 0, 0, 0, np.zeros(len(refs)), (0,))]  # cost, tie-break, node, class number, angles, path
     pushed = 1
-    settled = {}
+    settled = {}  # node -> {class number: cost}
     found = []
+    two_pi = 2 * np.pi
     while heap and len(found) < k:
         cost, _, u, key, wind, path = heapq.heappop(heap)
-        if (u, key) in settled.setdefault(u, {}) or len(settled[u]) >= k:
+        done = settled.setdefault(u, {})
+        if key in done or len(done) >= k:
             continue
-        settled[u][(u, key)] = cost
+        done[key] = cost
         if u == 1:
             found.append((cost, list(path)))
             continue
-        v = nbrs[u]
-        keep = np.ones(v.size, dtype=bool)
-        for node in path:  # simple paths (np.isin's answer, without its sort: a path has a few nodes)
-            keep &= v != node
-        v = v[keep]
+        if u not in edges:
+            v = nbrs[u]
+            edges[u] = (v, W[u, v], (ang[v] - ang[u] + np.pi) % two_pi - np.pi)  # (deg,), (deg,), (deg, m)
+        v, w_u, inc = edges[u]
+        on = list(path)
+        on_path[on] = True
+        keep = ~on_path[v]  # simple paths
+        on_path[on] = False
+        if not keep.all():
+            v, w_u, inc = v[keep], w_u[keep], inc[keep]
         if v.size == 0:
             continue
-        inc = (ang[v] - ang[u] + np.pi) % (2 * np.pi) - np.pi  # (deg, m)
         w_all = wind + inc
-        loose = np.all(np.abs(w_all) <= 2 * np.pi, axis=1)  # a path that loops around an obstacle is no route
-        w_loose = w_all[loose]
-        # the classes' keys: the rounded angles of all neighbours at once, as tuples of floats (equal,
-        # and hashed equal, to the tuples of NumPy scalars one np.round per neighbour gave)
-        keys = np.round(w_loose, 6).tolist()
-        for vi, w_new, c, key_new in zip(v[loose].tolist(), w_loose, (cost + W[u, v])[loose].tolist(), keys):
-            key_new = tuple(key_new)
-            if (vi, key_new) not in settled.get(vi, {}):
-                heapq.heappush(heap, (c, pushed, vi, key_new, w_new, path + (vi,)))
-                pushed += 1
+        loose = (np.abs(w_all) <= two_pi).all(axis=1)  # a path that loops around an obstacle is no route
+        if not loose.all():
+            v, w_u, w_all = v[loose], w_u[loose], w_all[loose]
+        # the classes' keys: the rounded angles of all neighbours at once (+ 0.0: -0.0 becomes 0.0)
+        keys = (w_all.round(6) + 0.0).tobytes()
+        for i, (vi, w_new, c) in enumerate(zip(v.tolist(), w_all, (cost + w_u).tolist())):
+            key_new = keys[i * row:(i + 1) * row]
+            number = classes.get(key_new)
+            if number is None:
+                number = classes[key_new] = len(classes)
+            elif number in settled.get(vi, ()):
+                continue
+            heapq.heappush(heap, (c, pushed, vi, number, w_new, path + (vi,)))
+            pushed += 1
     return found
 
 
