@@ -205,3 +205,22 @@ def test_a_search_for_more_routes_answers_one_for_fewer_and_builds_no_graph_agai
         assert all(np.array_equal(a.points, b.points) for a, b in zip(fewer, fresh[k]))
     assert calls == [5]
     assert len(find_routes(scene, 6)) == 6 and calls == [5, 6]
+
+
+def test_a_winding_angle_rounded_to_minus_zero_is_the_class_of_zero():
+    # two ways round no obstacle, above and below the line to a reference point far ahead: their
+    # winding angles about it round to 0.0 and -0.0 (checked here), one class, so k = 2 finds one
+    # route, as the tuples of floats the class search keyed by before said (-0.0 == 0.0); bytes
+    # of the rounded angles without the + 0.0 would make two classes and two routes
+    from wmr_pymoo.world import routes as routes_module
+    nodes = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.7], [1.0, -0.7]])
+    refs = np.array([[10.0, 0.0]])
+    wind = [winding_angles(nodes[p], refs)[0] for p in ([0, 2, 1], [0, 3, 1])]
+    rounded = np.round(wind, 6)
+    assert rounded[0] == rounded[1] == 0.0 and np.signbit(rounded).tolist() == [False, True]
+    W = np.full((4, 4), np.inf)
+    for a, b in ((0, 2), (2, 1), (0, 3), (3, 1)):
+        W[a, b] = W[b, a] = float(np.linalg.norm(nodes[a] - nodes[b]))
+    found = routes_module._class_search(nodes, W, refs, 2)
+    assert found == class_search_before(nodes, W, refs, 2)
+    assert len(found) == 1 and found[0][1] == [0, 2, 1]
