@@ -224,3 +224,35 @@ def test_a_winding_angle_rounded_to_minus_zero_is_the_class_of_zero():
     found = routes_module._class_search(nodes, W, refs, 2)
     assert found == class_search_before(nodes, W, refs, 2)
     assert len(found) == 1 and found[0][1] == [0, 2, 1]
+
+
+def test_segments_checked_from_their_ends_first_get_the_verdicts_of_every_sample_at_once():
+    # long segments among discs: some blocked near an end, some only in the middle (beyond
+    # END_SAMPLES of both ends), some free; the verdicts must be those of sampling each segment whole
+    # (the code before, inlined here), so a segment blocked in its middle alone is still blocked
+    from wmr_pymoo.world import routes as routes_module
+    rng = np.random.default_rng(5)
+    obs = [CircleObstacle(f"c{i}", rng.uniform(-4.0, 4.0, 2), 0.2) for i in range(15)]
+    a, b = rng.uniform(-5.0, 5.0, (300, 2)), rng.uniform(-5.0, 5.0, (300, 2))
+    need, step = 0.3, 0.02
+
+    def whole(a, b):
+        free = np.ones(len(a), dtype=bool)
+        for i in range(len(a)):
+            n = max(2, int(np.ceil(np.linalg.norm(b[i] - a[i]) / step)) + 1)
+            pts = a[i] + (np.arange(n) / (n - 1))[:, None] * (b[i] - a[i])
+            free[i] = min(float(np.min(ob.signed_distance(pts))) for ob in obs) >= need
+        return free
+
+    expected = whole(a, b)
+    got = routes_module._segment_free(obs, a, b, need, step)
+    # blocked only in the middle: the samples near both ends clear
+    k = routes_module.END_SAMPLES
+    middle = []
+    for i in np.flatnonzero(~expected):
+        n = max(2, int(np.ceil(np.linalg.norm(b[i] - a[i]) / step)) + 1)
+        ends = np.r_[0:k, n - k:n] / (n - 1)
+        if min(float(np.min(ob.signed_distance(a[i] + ends[:, None] * (b[i] - a[i])))) for ob in obs) >= need:
+            middle.append(i)
+    assert len(middle) >= 10 and expected.sum() >= 10 and (~expected).sum() - len(middle) >= 10
+    assert np.array_equal(got, expected)

@@ -14,7 +14,8 @@ initial population from them (``operators/routes.py``) and the refinement may st
 * **Edges.** Two nodes (each with its ``NEIGHBOURS`` nearest, start and goal with all) are joined when the straight segment between them is free: its clearance,
   sampled every ``INFLATION R``, stays above ``R (1 + INFLATION / 2)``, so the footprint clears
   every obstacle everywhere on the segment (the signed distance is 1-Lipschitz).  Only obstacles
-  whose bounding circle comes near the segment are sampled.
+  whose bounding circle comes near the segment are sampled, the samples near either end first
+  (``END_SAMPLES``), then the rest of the segments still free: the same verdicts.
 * **Routes.** Dijkstra on the graph augmented with the homotopy class: a state is a node and the
   winding angles of the path so far around one interior point of each fixed obstacle (its
   h-signature).  Two paths with the same ends are homotopic exactly when those angles agree (they
@@ -52,6 +53,9 @@ MAX_NODES = 400
 #: goal are tried to every node): with 100 generated obstacles (~540 corners) the full graph took 49 s.
 NEIGHBOURS = 24
 _DISC_SIDES = 16
+#: ``_segment_free`` checks the samples this near either end of a segment first (then the rest of
+#: the segments still free).
+END_SAMPLES = 8
 #: Largest grid of the guide (``_guide_path``), cells; its cell is R or larger.
 GUIDE_CELLS = 400_000
 #: Points of the guide that become nodes of the graph, at most.
@@ -175,11 +179,19 @@ def _segment_free(obstacles, a: np.ndarray, b: np.ndarray, need: float, step: fl
             continue
         n = np.maximum(2, np.ceil(L[idx] / step).astype(int) + 1)
         rows = np.repeat(np.arange(idx.size), n)
-        s = (np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
-        pts = a[idx][rows] + s[:, None] * d[idx][rows]
-        bad = _too_near(ob, pts, need)
+        j = np.arange(rows.size) - np.repeat(np.cumsum(n) - n, n)  # each sample's place on its segment
+        s = j / np.repeat(n - 1, n)
+        # the samples within END_SAMPLES of either end first, then the others of the segments still
+        # free: the same samples, each judged alone, so the same verdicts; most of the start's and
+        # goal's long edges to every node are blocked near an end (the 100 m warehouse's pair 1)
+        ends = (j < END_SAMPLES) | (j >= np.repeat(n, n) - END_SAMPLES)
+        A, D = a[idx], d[idx]
         hit = np.zeros(idx.size, dtype=bool)
-        np.logical_or.at(hit, rows, bad)
+        for part in (ends, ~ends):
+            part = np.flatnonzero(part & ~hit[rows])
+            if part.size:
+                r = rows[part]
+                np.logical_or.at(hit, r, _too_near(ob, A[r] + s[part, None] * D[r], need))
         free[idx[hit]] = False
     return free
 
