@@ -246,3 +246,49 @@ def test_the_coarse_first_segment_test_answers_as_every_sample_does():
     assert step == pytest.approx(0.016) and 60 % routes_module.COARSE_STRIDE != 0
     np.testing.assert_array_equal(segment_free_every_sample([tiny], a, b, 0.012, step), [False, True])
     np.testing.assert_array_equal(routes_module._segment_free([tiny], a, b, 0.012, step), [False, True])
+
+
+def test_a_winding_angle_rounded_to_minus_zero_is_the_class_of_zero():
+    # two ways round no obstacle, above and below the line to a reference point far ahead: their
+    # winding angles about it round to 0.0 and -0.0 (checked here), one class, so k = 2 finds one
+    # route, as the tuples of floats the class search keyed by before said (-0.0 == 0.0); bytes
+    # of the rounded angles without the + 0.0 would make two classes and two routes
+    from wmr_pymoo.world import routes as routes_module
+    nodes = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.7], [1.0, -0.7]])
+    refs = np.array([[10.0, 0.0]])
+    wind = [winding_angles(nodes[p], refs)[0] for p in ([0, 2, 1], [0, 3, 1])]
+    rounded = np.round(wind, 6)
+    assert rounded[0] == rounded[1] == 0.0 and np.signbit(rounded).tolist() == [False, True]
+    W = np.full((4, 4), np.inf)
+    for a, b in ((0, 2), (2, 1), (0, 3), (3, 1)):
+        W[a, b] = W[b, a] = float(np.linalg.norm(nodes[a] - nodes[b]))
+    found = routes_module._class_search(nodes, W, refs, 2)
+    assert found == class_search_before(nodes, W, refs, 2)
+    assert len(found) == 1 and found[0][1] == [0, 2, 1]
+
+
+def test_segments_checked_coarse_first_get_the_verdicts_of_every_sample_judged_alone():
+    # long segments among discs: some blocked at one of the coarse samples (every COARSE_STRIDE-th and
+    # the last), some only between them, some free; the verdicts must be those of sampling each
+    # segment whole, one segment at a time with the exact signed distance (independent of the
+    # vectorized code), so a segment blocked between its coarse samples alone is still blocked
+    from wmr_pymoo.world import routes as routes_module
+    rng = np.random.default_rng(5)
+    # discs of 0.2 m (their 0.25 m reach a chord longer than the coarse samples' 0.32 m spacing)
+    # and of 1 cm (a chord of at most 0.12 m: mostly between two coarse samples)
+    obs = [CircleObstacle(f"c{i}", rng.uniform(-4.0, 4.0, 2), r) for i, r in enumerate([0.2] * 8 + [0.01] * 30)]
+    a, b = rng.uniform(-5.0, 5.0, (300, 2)), rng.uniform(-5.0, 5.0, (300, 2))
+    need, step = 0.05, 0.02
+
+    def clear(i, fractions):
+        pts = a[i] + fractions[:, None] * (b[i] - a[i])
+        return min(float(np.min(ob.signed_distance(pts))) for ob in obs) >= need
+
+    counts = [max(2, int(np.ceil(np.linalg.norm(b[i] - a[i]) / step)) + 1) for i in range(len(a))]
+    expected = np.array([clear(i, np.arange(n) / (n - 1)) for i, n in enumerate(counts)])
+    got = routes_module._segment_free(obs, a, b, need, step)
+    stride = routes_module.COARSE_STRIDE
+    between = [i for i in np.flatnonzero(~expected)  # blocked, yet every coarse sample clear
+               if clear(i, np.r_[0:counts[i] - 1:stride, counts[i] - 1] / (counts[i] - 1))]
+    assert len(between) >= 10 and expected.sum() >= 10 and (~expected).sum() - len(between) >= 10
+    assert np.array_equal(got, expected)
