@@ -484,15 +484,18 @@ def test_only_the_per_sample_blocks_are_compiled_optimized(monkeypatch):
 
 
 @pytest.mark.slow
-def test_the_functions_compiled_at_two_levels_give_the_bits_of_those_at_one(monkeypatch, tmp_path):
+def test_the_functions_compiled_at_two_levels_give_the_bits_of_those_at_one(monkeypatch, compile_cache):
     # the library as compiled (the blocks at -O1, the rest at -O0) against the same source at -O1
-    # throughout: every function's outputs equal to the bit at a random point
+    # throughout: every function's outputs equal to the bit at a random point.  The module's cache:
+    # the library as compiled is the one test_sample_assembled_derivatives_and_values_equal_those_of_
+    # the_whole_nlp[True-5] built there (the same source, compiler and flags, so the same file name),
+    # found instead of compiled a second time (3-5 s of CPU)
     import casadi as ca
     from wmr_pymoo.refine import native
     from wmr_pymoo.refine.nlp.derivatives import unoptimized
     source, _ = _generated_source(monkeypatch)
     monkeypatch.undo()
-    monkeypatch.setenv("WMR_PYMOO_CACHE", str(tmp_path))
+    monkeypatch.setenv("WMR_PYMOO_CACHE", str(compile_cache))
     monkeypatch.setenv("WMR_PYMOO_COMPILE", "1")
     if native.compiler() is None:
         pytest.skip("no C compiler")

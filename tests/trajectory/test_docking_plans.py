@@ -5,12 +5,12 @@ over the last 0.3 m of every written trajectory is within 0.05 rad, read back fr
 the search and after the refinement; the same for ``start_departure`` (the start heading opposite to
 the direction of the goal).  Slow: planning runs."""
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from wmr_pymoo.planner import plan, write_outputs
-from wmr_pymoo.refine import RefineOptions
 from wmr_pymoo.world.scene import DOCKING_TOLERANCE
 
 pytestmark = pytest.mark.slow
@@ -58,20 +58,23 @@ def cache(tmp_path_factory):
 
 @pytest.mark.parametrize("refine", ["none", "full"])
 @pytest.mark.parametrize("key", list(CASES))
-def test_written_trajectories_keep_the_stretch_straight(tmp_path, key, refine, monkeypatch, cache):
-    # the refinement as a user runs it (compiled derivatives, in a cache of the module's own) with one
-    # start and five sweep times: with the suite's light settings (small_refine: three sweep times, a
-    # coarser NLP) its minimum-time solves from the stretch's line stalled and it added no member; with
-    # these it refines the whole front (78 members on the approach; 90-170 s a case with CasADi
-    # evaluating the derivatives, a few seconds compiled)
+def test_written_trajectories_keep_the_stretch_straight(tmp_path, key, refine, monkeypatch, cache, small_refine):
+    # the refinement as a user runs it (compiled derivatives, in a cache of the module's own) on the
+    # suite's coarser NLP (small_refine: 2 spans a segment, 9 samples a span) with one start and five
+    # sweep times: with small_refine's three sweep times its minimum-time solves from the stretch's
+    # line once stalled and it added no member; with five it refines the whole front (measured on
+    # seed 1: 24 and 25 members found by its solves, 121 and 115 written with the time-scaled copies,
+    # against 24 and 19 found, 126 and 116 written at the default NLP of 3 spans a segment and 13
+    # samples, which took 11.5 and 15.1 s of CPU to plan where these take 6.1 s each)
     monkeypatch.delenv("WMR_PYMOO_COMPILE", raising=False)
     monkeypatch.setenv("WMR_PYMOO_CACHE", str(cache))
     p = tmp_path / "scene.toml"
     p.write_text(SCENE.format(name=key, key=key, **CASES[key]))
-    result = plan(p, pop_size=40, n_gen=30, seed=1, refine=refine, refine_options=RefineOptions(starts=1, points=5))
+    result = plan(p, pop_size=40, n_gen=30, seed=1, refine=refine, refine_options=replace(small_refine, points=5))
     assert result.feasible
     if refine == "full":  # the written front is the refinement's (its members carry no decision vector)
         assert all(t.x is None for t in result.trajectories)
+        assert result.refined.info["n_found"] >= 10  # members of its own solves, not only time-scaled copies
     # (no figures: the assertions read the CSV files)
     write_outputs(result, tmp_path / "out", export_samples=2000, export_front=True, figures=False)
     scene = json.loads((tmp_path / "out" / "scene.json").read_text())
