@@ -71,7 +71,9 @@ def test_the_search_keeps_the_wheels_within_a_limit_below_v_max_over_r(tmp_path)
 
 
 @pytest.mark.slow
-def test_the_refinement_keeps_the_wheels_within_the_limit(tmp_path, small_refine):
+def test_the_refinement_keeps_the_wheels_within_the_limit(tmp_path, small_refine, compiled):
+    # compiled derivatives (tests/conftest.py's ``compiled``): this test and the TurtleBot3 one took 15.6 s
+    # of CPU together against 19.2 s with CasADi evaluating them (the compile included)
     path = tmp_path / "s.toml"
     path.write_text(SCENE)
     r = plan(path, pop_size=40, n_gen=60, seed=1, refine_options=small_refine)
@@ -83,7 +85,7 @@ def test_the_refinement_keeps_the_wheels_within_the_limit(tmp_path, small_refine
 
 
 @pytest.mark.slow
-def test_the_turtlebot3_scene_plans_within_its_motor_limit(small_refine):
+def test_the_turtlebot3_scene_plans_within_its_motor_limit(small_refine, compiled):
     """The TurtleBot3 example with a light search and refinement (its default settings, seeds 1-3, are
     benchmarks/bench_robot_scenes.py's: peak wheel speed 0.992-0.995 of the limit)."""
     r = plan(ROOT / "examples" / "scenes" / "turtlebot3_room.toml", pop_size=40, n_gen=40, seed=1,
