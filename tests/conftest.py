@@ -1,6 +1,7 @@
 """Shared fixtures: a 2-worker local Dask cluster, a hand-made population with the paper's DE
 formulas for the operator and HMODE tests, a small scene with light refinement settings, and that
 scene planned once per refinement mode for every test that reads such a run (slow lane)."""
+from contextlib import contextmanager
 import inspect
 import os
 from pathlib import Path
@@ -152,7 +153,29 @@ class CountingStop:
 
 
 @pytest.fixture(scope="session")
-def _block_runs(block_scene, small_refine):
+def _block_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("block-cache")
+
+
+@pytest.fixture
+def block_compiled(_block_cache):
+    """Compiled derivatives, in the session's cache of the block scene's full NLP, for a test that plans
+    ``block_scene`` with ``refine="full"`` again and compares with ``block_plans["full"]`` (the same
+    derivatives, so the same solves; the library compiled once for all of them)."""
+    with _compiling(_block_cache):
+        yield
+
+
+@contextmanager
+def _compiling(cache):
+    with pytest.MonkeyPatch.context() as mp:
+        mp.delenv("WMR_PYMOO_COMPILE", raising=False)
+        mp.setenv("WMR_PYMOO_CACHE", str(cache))
+        yield
+
+
+@pytest.fixture(scope="session")
+def _block_runs(block_scene, small_refine, _block_cache):
     from dataclasses import replace
 
     from wmr_pymoo.planner import plan
@@ -160,9 +183,10 @@ def _block_runs(block_scene, small_refine):
     never, first = CountingStop(), []
     runs = {mode: plan(block_scene, pop_size=30, n_gen=15, seed=3, refine=mode, refine_options=small_refine)
             for mode in ("none", "retime")}
-    runs["full"] = plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full",
-                        refine_options=replace(small_refine, stop=never),
-                        progress=lambda line: first.append(never.calls) if "refine: fastest" in line else None)
+    with _compiling(_block_cache):
+        runs["full"] = plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full",
+                            refine_options=replace(small_refine, stop=never),
+                            progress=lambda line: first.append(never.calls) if "refine: fastest" in line else None)
     return runs, (first[0] if first else None)
 
 
@@ -171,7 +195,12 @@ def block_plans(_block_runs):
     """``{mode: plan(block_scene, pop_size=30, n_gen=15, seed=3, refine=mode, refine_options=small_refine)}``
     for the modes none, retime and full, planned once per session (the tests of the refinement, its
     stop hook and the robot formats read the same runs).  The full run's stop hook never stops; it only
-    counts its questions (``block_first_point_solves``)."""
+    counts its questions (``block_first_point_solves``).  The full run evaluates compiled derivatives
+    (its library in a cache of the session's, which ``block_compiled`` lends the tests that plan it
+    again): with the three full refinements of the block scene in a session (this one, the stopped one
+    of tests/refine/test_stop.py and the reproduced one of tests/refine/test_sweep.py) the compile costs
+    less than CasADi's evaluation (measured: 3.6 s of CPU for the first, 1.7 s for the next, against
+    5.4 and 4.6 s); the retime run keeps CasADi's (1.2 s, where compiling its NLP took longer)."""
     return _block_runs[0]
 
 

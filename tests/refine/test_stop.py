@@ -21,9 +21,10 @@ class StopAfter:
         return self.calls > self.k
 
 
-def test_stop_ends_the_refinement_and_keeps_what_was_refined(block_scene, small_refine, block_first_point_solves):
+def test_stop_ends_the_refinement_and_keeps_what_was_refined(block_scene, small_refine, block_first_point_solves,
+                                                             block_compiled):
     # k: the solves the unstopped refinement (block_plans["full"], whose hook never stops) needed for
-    # its first point, plus one
+    # its first point, plus one (block_compiled: the same derivatives as that run, so the same solves)
     assert block_first_point_solves is not None, "the unstopped refinement found no point"
     k = block_first_point_solves + 1
     stop = StopAfter(k)

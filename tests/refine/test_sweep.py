@@ -62,8 +62,9 @@ def test_front_table_rebuilds_every_member(planned):
     assert layout["kind"] == "decision_vector" and rows.shape[1] == 2 + planned["none"].problem.n_var
 
 
-def test_the_refinement_is_reproducible(planned, block_scene, small_refine):
+def test_the_refinement_is_reproducible(planned, block_scene, small_refine, block_compiled):
     # planned["full"] ran with a stop hook that never stops and a progress callback: neither changes a bit
+    # (block_compiled: its derivatives, the library it compiled found in the session's cache)
     again = plan(block_scene, pop_size=30, n_gen=15, seed=3, refine="full", refine_options=small_refine)
     assert again.F.tolist() == planned["full"].F.tolist()
 
