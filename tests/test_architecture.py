@@ -6,6 +6,7 @@ or above it.  Each heavy dependency has one home.  The checker is tested on made
 so that it can fail.
 """
 import ast
+import functools
 import os
 from pathlib import Path
 import subprocess
@@ -58,6 +59,13 @@ def package_sources() -> dict:
     return {p.relative_to(PACKAGE).as_posix(): p.read_text() for p in sorted(PACKAGE.rglob("*.py"))}
 
 
+@functools.lru_cache(maxsize=None)
+def parsed(source: str, relpath: str) -> ast.Module:
+    """``ast.parse(source, relpath)``, once per source text in a process: the checks below read every
+    module's tree (about 0.2 s of CPU for the package each time); nothing changes a tree."""
+    return ast.parse(source, relpath)
+
+
 def room_of(relpath: str) -> str:
     first = relpath.split("/")[0]
     return first[:-3] if first.endswith(".py") else first
@@ -67,7 +75,7 @@ def imported_modules(relpath: str, source: str) -> list:
     """Absolute names of every module imported anywhere in a module (function-level imports too)."""
     package = ["wmr_pymoo"] + relpath.split("/")[:-1]
     names = []
-    for node in ast.walk(ast.parse(source, relpath)):
+    for node in ast.walk(parsed(source, relpath)):
         if isinstance(node, ast.Import):
             names += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -118,7 +126,7 @@ def module_edges(relpath: str, source: str, sources: dict) -> set:
     mod`` names the module ``pkg/mod.py`` where there is one, else ``pkg/__init__.py``."""
     package = ["wmr_pymoo"] + relpath.split("/")[:-1]
     edges = set()
-    for node in ast.walk(ast.parse(source, relpath)):
+    for node in ast.walk(parsed(source, relpath)):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -238,7 +246,7 @@ def test_api_page_lists_every_exported_name():
     text = (DOCS / "api.md").read_text()
     missing = []
     for relpath, source in package_sources().items():
-        for node in ast.parse(source).body:
+        for node in parsed(source, relpath).body:
             if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__all__" for t in node.targets):
                 missing += [f"{relpath}: {e.value}" for e in node.value.elts
                             if f"`{e.value}`" not in text and f"`{e.value}(" not in text]
