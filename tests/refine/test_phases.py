@@ -87,6 +87,19 @@ def test_tracks_tried_again_after_every_carried_one_failed_keep_their_efforts(bl
     assert sweep.stats.n_halved == 1 and [c.name for c in sweep.found] == ["dropped"]
 
 
+def _failed():
+    """A failed solve's outcome (its violation 1, no time found)."""
+    return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
+
+
+def _start_retimed(track, T):
+    """A converged solve at T that returns the track's start re-timed to T, with effort (30 / T)^3."""
+    from wmr_pymoo.model.timelaw import PiecewiseLaw
+    law = track.start.law
+    sol = SimpleNamespace(ctrl=track.start.ctrl, law=PiecewiseLaw(law.h * (T / law.T), law.A), converged=True)
+    return Outcome(SolveStatus.SOLVED, sol, np.array([T, (30.0 / T) ** 3]))
+
+
 def _scripted_sweep(block_scene, small_refine, outcomes, origins=None):
     """A sweep whose solves are answered from ``outcomes`` (a function of kind, T, warm, origin: None
     for a failure, an ``Outcome`` as it is, else (T found, effort, converged)), recording every call
@@ -99,7 +112,7 @@ def _scripted_sweep(block_scene, small_refine, outcomes, origins=None):
             origins.append(origin)
         out = outcomes(kind, T, warm, origin)
         if out is None:
-            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
+            return _failed()
         if isinstance(out, Outcome):
             return out
         T_found, effort, converged = out
@@ -403,7 +416,6 @@ def test_a_route_start_at_the_pace_of_its_length_stands_for_the_retimed_start(bl
     # infeasible: ``Sweep.member_infeasible``), so where it gave a track the member is not posed again re-timed
     # (the 100 m warehouse's pair 1: 10.1 s of capped solves for nothing); where the route gave no
     # track (all its solves fail) the re-timed member is posed as before
-    from wmr_pymoo.model.timelaw import PiecewiseLaw
     from wmr_pymoo.refine.starts import retimed, straight_line
 
     names = []
@@ -411,10 +423,8 @@ def test_a_route_start_at_the_pace_of_its_length_stands_for_the_retimed_start(bl
     def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
         names.append(track.start.name)
         if kind == "min_time" or (track.start.name == "route" and not route_track):
-            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
-        law = track.start.law
-        sol = SimpleNamespace(ctrl=track.start.ctrl, law=PiecewiseLaw(law.h * (T / law.T), law.A), converged=True)
-        return Outcome(SolveStatus.SOLVED, sol, np.array([T, (30.0 / T) ** 3]))
+            return _failed()
+        return _start_retimed(track, T)
 
     sweep = Sweep(WMRProblem(block_scene), replace(small_refine, fill=0.0), solve=solve)
     member = straight_line(block_scene, small_refine.factor, 30.0)
@@ -606,17 +616,14 @@ def test_a_retimed_route_is_carried_only_if_it_begins_faster_than_every_track(bl
     # and a route (a longer path) are re-timed to the pace of their lengths, the route's slower; where
     # the re-timed member gave a track, the route's track (its first point slower) is not carried (the
     # arena of seed 2's pair 1: 17 solves for nothing); where it gave none, the route's is
-    from wmr_pymoo.model.timelaw import PiecewiseLaw
     from wmr_pymoo.refine.starts import straight_line
 
     def solve(sweep, kind, track, T=None, warm=None, origin=None, give_up=None):
         name = track.start.name
         if kind == "min_time" or name in ("straight line", "route") or (
                 name == "straight line, re-timed" and not member_track):
-            return Outcome(SolveStatus.FAILED, SimpleNamespace(violation=1.0, law=SimpleNamespace(T=0.0)))
-        law = track.start.law
-        sol = SimpleNamespace(ctrl=track.start.ctrl, law=PiecewiseLaw(law.h * (T / law.T), law.A), converged=True)
-        return Outcome(SolveStatus.SOLVED, sol, np.array([T, (30.0 / T) ** 3]))
+            return _failed()
+        return _start_retimed(track, T)
 
     sweep = Sweep(WMRProblem(block_scene), replace(small_refine, fill=0.0), solve=solve)
     member = straight_line(block_scene, small_refine.factor, 30.0)
