@@ -73,9 +73,7 @@ def _client_files(session) -> set:
 def compiled(tmp_path_factory):
     """The refinement as a user runs it (compiled derivatives) in a cache of the module's own: for
     planning tests whose NLP solves cost more than the compile (the tracked obstacles, the headings)."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.delenv("WMR_PYMOO_COMPILE", raising=False)
-        mp.setenv("WMR_PYMOO_CACHE", str(tmp_path_factory.mktemp("cache")))
+    with _compiling(tmp_path_factory.mktemp("cache")):
         yield
 
 
@@ -168,6 +166,7 @@ def block_compiled(_block_cache):
 
 @contextmanager
 def _compiling(cache):
+    """Compiled derivatives (``WMR_PYMOO_COMPILE`` unset), their libraries in the folder ``cache``."""
     with pytest.MonkeyPatch.context() as mp:
         mp.delenv("WMR_PYMOO_COMPILE", raising=False)
         mp.setenv("WMR_PYMOO_CACHE", str(cache))

@@ -878,14 +878,8 @@ class Sweep:
         step = self.options.fill * min(c.T for c in self.found)
         for end in self.ends:
             n = int(np.ceil((self.sweep_end - end.T) / step))
-            for T in end.T + (self.sweep_end - end.T) * np.arange(1, n + 1) / max(n, 1):
-                if self.stop_asked():
-                    return out
-                ctrl, law = self.slowed(end.ctrl, end.law, T)
-                F, ok, _, _ = self.check(ctrl, law)
-                self.stats.n_copies += 1
-                if ok:
-                    out.append(Candidate(F[0], F[1], ctrl, law, f"{end.name}, slowed"))
+            if not self.checked_copies(end, end.T + (self.sweep_end - end.T) * np.arange(1, n + 1) / max(n, 1), out):
+                break
         return out
 
     def fill_in(self, candidates, keep) -> list:
@@ -903,15 +897,23 @@ class Sweep:
         for i, j in zip(keep[:-1], keep[1:]):
             T_i, T_j = candidates[i].T, candidates[j].T
             n = int(np.ceil((T_j - T_i) / step)) - 1
-            for T in T_i + (T_j - T_i) * np.arange(1, n + 1) / (n + 1):
-                if self.stop_asked():
-                    return out
-                ctrl, law = self.slowed(candidates[i].ctrl, candidates[i].law, T)
-                F, ok, _, _ = self.check(ctrl, law)
-                self.stats.n_copies += 1
-                if ok:
-                    out.append(Candidate(F[0], F[1], ctrl, law, f"{candidates[i].name}, slowed"))
+            if not self.checked_copies(candidates[i], T_i + (T_j - T_i) * np.arange(1, n + 1) / (n + 1), out):
+                break
         return out
+
+    def checked_copies(self, c, times, out) -> bool:
+        """Append to ``out`` the copies of candidate ``c`` slowed down to each of ``times`` (``slowed``)
+        that pass the check (``Candidate`` s with no solution, named after ``c``); False where a stop
+        was asked before the last of them (the copies made until then are kept)."""
+        for T in times:
+            if self.stop_asked():
+                return False
+            ctrl, law = self.slowed(c.ctrl, c.law, T)
+            F, ok, _, _ = self.check(ctrl, law)
+            self.stats.n_copies += 1
+            if ok:
+                out.append(Candidate(F[0], F[1], ctrl, law, f"{c.name}, slowed"))
+        return True
 
     # -- 6. the exported front ---------------------------------------------------------------------
 
