@@ -20,6 +20,8 @@ import numpy as np
 
 from wmr_pymoo.indicators import hypervolume
 
+from bench_optimality import compare as against  # the effort at equal T attained, as bench_optimality.py has it
+
 
 def read_front(path) -> np.ndarray:
     """(n, 2): T (s) and effort of a ``front.csv``, sorted by T."""
@@ -29,22 +31,17 @@ def read_front(path) -> np.ndarray:
     return F[np.argsort(F[:, 0], kind="stable")]
 
 
-def attained(F: np.ndarray, t: float) -> float:
-    """The least effort of the members of F (sorted by T) with T <= t; inf if none."""
-    E = F[F[:, 0] <= t, 1]
-    return float(E.min()) if E.size else np.inf
-
-
 def compare(A: np.ndarray, B: np.ndarray) -> dict:
     both = np.vstack([A, B])
     ideal, nadir = both.min(axis=0), both.max(axis=0)
     hv = [float(hypervolume(F, ideal, nadir)) for F in (A, B)]
-    ratios = np.array([attained(B, t) / e for t, e in A if t >= B[0, 0]])
+    ratios = against(B, A)  # B's members against A's as the reference (its HV ratio, in A's box, unused)
+    none = lambda v: np.nan if v is None else v
     return {"n": (len(A), len(B)), "T_min": (float(A[0, 0]), float(B[0, 0])),
             "T_max": (float(A[-1, 0]), float(B[-1, 0])),
             "hv": hv, "hv_ratio": hv[1] / hv[0] if hv[0] > 0 else np.nan,
-            "effort_ratio_median": float(np.median(ratios)) if ratios.size else np.nan,
-            "effort_ratio_max": float(ratios.max()) if ratios.size else np.nan,
+            "effort_ratio_median": none(ratios["effort_ratio_attained_median"]),
+            "effort_ratio_max": none(ratios["effort_ratio_attained_max"]),
             "identical": A.shape == B.shape and bool(np.array_equal(A, B))}
 
 
